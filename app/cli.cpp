@@ -1,0 +1,55 @@
+#include "app/cli.hpp"
+
+#include "app/context.hpp"
+#include "app/output.hpp"
+
+#include "sim/error.hpp"
+#include "stats/error.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <ostream>
+
+namespace hrcsim::app {
+
+int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Context ctx{out, err};
+  CLI::App app{"hrcsim: discrete-event simulation and statistics for human-robot collaboration"};
+  app.name("hrcsim");
+  app.require_subcommand(1);
+  add_run_command(app, ctx);
+  add_analyze_command(app, ctx);
+  add_srange_command(app, ctx);
+
+  // CLI11 wants argv order reversed when given a vector.
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  try {
+    app.parse(reversed);
+    return ok;
+  } catch (const CLI::CallForHelp&) {
+    out << app.help();
+    return ok;
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    err << "hrcsim: " << what << '\n';
+    return bad_input;
+  } catch (const sim::ScenarioError& e) {
+    err << "hrcsim: " << e.what() << '\n';
+    return bad_input;
+  } catch (const sim::HorizonError& e) {
+    err << "hrcsim: " << e.what() << '\n';
+    return bad_input;
+  } catch (const stats::DataError& e) {
+    err << "hrcsim: " << e.what() << '\n';
+    return bad_input;
+  } catch (const OutputError& e) {
+    err << "hrcsim: " << e.what() << '\n';
+    return bad_input;
+  } catch (const std::exception& e) {
+    err << "hrcsim: internal error: " << e.what() << '\n';
+    return internal_error;
+  }
+}
+
+} // namespace hrcsim::app

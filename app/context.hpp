@@ -1,0 +1,21 @@
+// What every subcommand needs from the outside world: its output streams.
+#pragma once
+
+#include <iosfwd>
+
+namespace CLI {
+class App;
+}
+
+namespace hrcsim::app {
+
+struct Context {
+  std::ostream& out;
+  std::ostream& err;
+};
+
+void add_run_command(CLI::App& app, Context& context);
+void add_analyze_command(CLI::App& app, Context& context);
+void add_srange_command(CLI::App& app, Context& context);
+
+} // namespace hrcsim::app

@@ -1,0 +1,5 @@
+#include "app/context.hpp"
+#include <CLI/CLI.hpp>
+namespace hrcsim::app {
+void add_srange_command(CLI::App&, Context&) {}
+}

@@ -1,0 +1,482 @@
+#include "sim/scenario.hpp"
+
+#include "sim/error.hpp"
+#include "sim/suggest.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+namespace hrcsim::sim {
+
+using nlohmann::json;
+
+std::string_view to_string(Model model) {
+  switch (model) {
+  case Model::timing:
+    return "timing";
+  case Model::sensor:
+    return "sensor";
+  case Model::adaptive:
+    return "adaptive";
+  }
+  return "?";
+}
+
+std::optional<Model> parse_model(std::string_view name) {
+  if (name == "timing")
+    return Model::timing;
+  if (name == "sensor")
+    return Model::sensor;
+  if (name == "adaptive")
+    return Model::adaptive;
+  return std::nullopt;
+}
+
+double population_mean_cube_s(const PopulationParams& p) {
+  return p.cube_median_s * std::sqrt(1.0 + p.cube_cv * p.cube_cv) *
+         std::sqrt(1.0 + p.subject_cv * p.subject_cv);
+}
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// One entry of the scenario schema: where the value lives, what it may be, where it goes.
+// The table below is the single source of truth for validation, defaults and key suggestions;
+// scenarios/README.md documents the same keys (a test checks that none is missing there).
+struct Field {
+  enum class Kind { number, integer, string, models };
+  std::string path;
+  Kind kind;
+  double min;      // inclusive lower bound (numbers, integers)
+  double max;      // inclusive upper bound
+  bool min_open;   // true: the value must be > min
+  std::vector<std::string> choices; // for strings
+  bool optional;   // may be absent and has no default (resolved later)
+  std::function<void(Scenario&, const json&)> apply;
+  std::function<json(const Scenario&)> read; // the value in force, for the resolved document
+};
+
+std::string describe(const Field& f) {
+  switch (f.kind) {
+  case Field::Kind::number:
+  case Field::Kind::integer: {
+    std::ostringstream s;
+    s << (f.kind == Field::Kind::integer ? "an integer" : "a number");
+    if (f.max == inf)
+      s << (f.min_open ? " > " : " >= ") << f.min;
+    else
+      s << " in " << (f.min_open ? "(" : "[") << f.min << ", " << f.max << "]";
+    return s.str();
+  }
+  case Field::Kind::string: {
+    std::string s = "one of";
+    for (const auto& c : f.choices)
+      s += " \"" + c + "\"";
+    return s;
+  }
+  case Field::Kind::models:
+    return "a non-empty list of distinct models from \"timing\", \"sensor\", \"adaptive\"";
+  }
+  return "?";
+}
+
+template <class T> std::function<void(Scenario&, const json&)> set_number(T Scenario::*group,
+                                                                         double T::*member) {
+  return [group, member](Scenario& s, const json& v) { (s.*group).*member = v.get<double>(); };
+}
+template <class T> std::function<json(const Scenario&)> get_number(T Scenario::*group,
+                                                                   double T::*member) {
+  return [group, member](const Scenario& s) { return json((s.*group).*member); };
+}
+template <class T> std::function<void(Scenario&, const json&)> set_int(T Scenario::*group,
+                                                                      int T::*member) {
+  return [group, member](Scenario& s, const json& v) { (s.*group).*member = v.get<int>(); };
+}
+template <class T> std::function<json(const Scenario&)> get_int(T Scenario::*group,
+                                                                int T::*member) {
+  return [group, member](const Scenario& s) { return json((s.*group).*member); };
+}
+
+Field number(std::string path, double min, bool min_open, double max,
+             std::function<void(Scenario&, const json&)> apply,
+             std::function<json(const Scenario&)> get) {
+  return Field{std::move(path), Field::Kind::number, min, max, min_open, {}, false,
+               std::move(apply), std::move(get)};
+}
+Field positive(std::string path, std::function<void(Scenario&, const json&)> apply,
+               std::function<json(const Scenario&)> get) {
+  return number(std::move(path), 0, true, inf, std::move(apply), std::move(get));
+}
+Field non_negative(std::string path, std::function<void(Scenario&, const json&)> apply,
+                   std::function<json(const Scenario&)> get) {
+  return number(std::move(path), 0, false, inf, std::move(apply), std::move(get));
+}
+Field fraction(std::string path, std::function<void(Scenario&, const json&)> apply,
+               std::function<json(const Scenario&)> get) {
+  return number(std::move(path), 0, false, 1, std::move(apply), std::move(get));
+}
+Field integer(std::string path, double min, double max,
+              std::function<void(Scenario&, const json&)> apply,
+              std::function<json(const Scenario&)> get) {
+  return Field{std::move(path), Field::Kind::integer, min, max, false, {}, false,
+               std::move(apply), std::move(get)};
+}
+
+#define NUM(group, member) set_number(&Scenario::group, &decltype(Scenario::group)::member), \
+                           get_number(&Scenario::group, &decltype(Scenario::group)::member)
+#define INT(group, member) set_int(&Scenario::group, &decltype(Scenario::group)::member), \
+                           get_int(&Scenario::group, &decltype(Scenario::group)::member)
+
+const std::vector<Field>& schema() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> f;
+    f.push_back(integer("study.subjects", 1, 1e6, INT(study, subjects)));
+    f.push_back(Field{"study.seed", Field::Kind::integer, 0, 18446744073709551615.0, false, {},
+                      false,
+                      [](Scenario& s, const json& v) { s.study.seed = v.get<std::uint64_t>(); },
+                      [](const Scenario& s) { return json(s.study.seed); }});
+    f.push_back(Field{"study.models", Field::Kind::models, 0, 0, false, {}, false,
+                      [](Scenario& s, const json& v) {
+                        s.study.models.clear();
+                        for (const auto& m : v)
+                          s.study.models.push_back(*parse_model(m.get<std::string>()));
+                      },
+                      [](const Scenario& s) {
+                        json a = json::array();
+                        for (Model m : s.study.models)
+                          a.push_back(std::string(to_string(m)));
+                        return a;
+                      }});
+    f.push_back(integer("task.cycles", 1, 1000, INT(task, cycles)));
+    f.push_back(integer("task.cubes_per_cycle", 1, 10000, INT(task, cubes_per_cycle)));
+    f.push_back(positive("population.cube_median_s", NUM(population, cube_median_s)));
+    f.push_back(number("population.cube_cv", 0, false, 5, NUM(population, cube_cv)));
+    f.push_back(number("population.subject_cv", 0, false, 5, NUM(population, subject_cv)));
+    f.push_back(number("population.learning_exponent", 0, false, 2,
+                       NUM(population, learning_exponent)));
+    f.push_back(positive("human.take_s", NUM(human, take_s)));
+    f.push_back(positive("human.attach_s", NUM(human, attach_s)));
+    f.push_back(fraction("human.pick_fraction", NUM(human, pick_fraction)));
+    f.push_back(positive("robot.deliver_s", NUM(robot, deliver_s)));
+    f.push_back(positive("robot.return_s", NUM(robot, return_s)));
+    f.push_back(positive("robot.secondary_chunk_s", NUM(robot, secondary_chunk_s)));
+    f.push_back(positive("timing.interval", NUM(timing, interval_s)));
+    f.push_back(Field{"timing.anchor", Field::Kind::string, 0, 0, false,
+                      {"task_start", "handover"}, false,
+                      [](Scenario& s, const json& v) {
+                        s.timing.anchor = v.get<std::string>() == "handover"
+                                              ? TimingAnchor::handover
+                                              : TimingAnchor::task_start;
+                      },
+                      [](const Scenario& s) {
+                        return json(s.timing.anchor == TimingAnchor::handover ? "handover"
+                                                                              : "task_start");
+                      }});
+    f.push_back(integer("sensor.trigger_pick", 1, 10000, INT(sensor, trigger_pick)));
+    auto weight = [&f](const char* name, double AdaptiveWeights::*member) {
+      f.push_back(non_negative(
+          std::string("adaptive.weights.") + name,
+          [member](Scenario& s, const json& v) { s.adaptive.weights.*member = v.get<double>(); },
+          [member](const Scenario& s) { return json(s.adaptive.weights.*member); }));
+    };
+    weight("alpha", &AdaptiveWeights::alpha);
+    weight("beta", &AdaptiveWeights::beta);
+    weight("gamma", &AdaptiveWeights::gamma);
+    weight("delta", &AdaptiveWeights::delta);
+    weight("epsilon", &AdaptiveWeights::epsilon);
+    weight("theta", &AdaptiveWeights::theta);
+    auto correction = [&f](const char* name, double AdaptiveCorrection::*member, double max) {
+      f.push_back(number(
+          std::string("adaptive.correction.") + name, 0, false, max,
+          [member](Scenario& s, const json& v) {
+            s.adaptive.correction.*member = v.get<double>();
+          },
+          [member](const Scenario& s) { return json(s.adaptive.correction.*member); }));
+    };
+    correction("small_error", &AdaptiveCorrection::small_error, inf);
+    correction("large_error", &AdaptiveCorrection::large_error, inf);
+    correction("rate_medium", &AdaptiveCorrection::rate_medium, 1);
+    correction("rate_large", &AdaptiveCorrection::rate_large, 1);
+    Field mean = positive("adaptive.population_mean_s", NUM(adaptive, population_mean_s));
+    mean.optional = true;
+    f.push_back(std::move(mean));
+    f.push_back(non_negative("adaptive.lead_s", NUM(adaptive, lead_s)));
+    f.push_back(Field{"limits.max_events_per_round", Field::Kind::integer, 100, 1e15, false, {},
+                      false,
+                      [](Scenario& s, const json& v) {
+                        s.limits.max_events_per_round = v.get<std::uint64_t>();
+                      },
+                      [](const Scenario& s) { return json(s.limits.max_events_per_round); }});
+    f.push_back(positive("limits.horizon_s", NUM(limits, horizon_s)));
+    return f;
+  }();
+  return fields;
+}
+#undef NUM
+#undef INT
+
+const Field* find_field(const std::string& path) {
+  for (const auto& f : schema())
+    if (f.path == path)
+      return &f;
+  return nullptr;
+}
+
+bool is_group(const std::string& path) {
+  for (const auto& f : schema())
+    if (f.path.size() > path.size() && f.path.compare(0, path.size(), path) == 0 &&
+        f.path[path.size()] == '.')
+      return true;
+  return false;
+}
+
+std::string short_value(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 40)
+    s = s.substr(0, 37) + "...";
+  return s;
+}
+
+[[noreturn]] void fail(const std::string& source, const std::string& path,
+                       const std::string& what) {
+  throw ScenarioError(source + ": " + path + ": " + what);
+}
+
+std::string unknown_key_message(const std::string& path) {
+  std::vector<std::string> candidates = scenario_key_paths();
+  candidates.push_back("include");
+  std::string msg = "unknown key";
+  if (auto best = nearest(path, candidates))
+    msg += " (did you mean '" + *best + "'?)";
+  return msg;
+}
+
+// Rejects keys the schema does not know, recursively; `prefix` is the dotted path of `node`.
+void check_keys(const json& node, const std::string& prefix, const std::string& source) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (prefix.empty() && it.key() == "include")
+      continue;
+    if (find_field(path))
+      continue;
+    if (is_group(path)) {
+      if (!it->is_object())
+        fail(source, path, "expected an object, got " + short_value(*it));
+      check_keys(*it, path, source);
+      continue;
+    }
+    fail(source, path, unknown_key_message(path));
+  }
+}
+
+json::json_pointer pointer_to(std::string dotted) {
+  for (auto& ch : dotted)
+    if (ch == '.')
+      ch = '/';
+  return json::json_pointer("/" + dotted);
+}
+
+const json* lookup(const json& doc, const std::string& path) {
+  const auto pointer = pointer_to(path);
+  return doc.contains(pointer) ? &doc.at(pointer) : nullptr;
+}
+
+void check_value(const Field& f, const json& v, const std::string& source) {
+  const std::string expected = "expected " + describe(f) + ", got " + short_value(v);
+  switch (f.kind) {
+  case Field::Kind::number: {
+    if (!v.is_number())
+      fail(source, f.path, expected);
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < f.min || (f.min_open && x == f.min) || x > f.max)
+      fail(source, f.path, expected);
+    return;
+  }
+  case Field::Kind::integer: {
+    if (!v.is_number_integer() || (v.is_number_integer() && !v.is_number_unsigned() &&
+                                   v.get<std::int64_t>() < 0 && f.min >= 0))
+      fail(source, f.path, expected);
+    const double x = v.get<double>();
+    if (x < f.min || x > f.max)
+      fail(source, f.path, expected);
+    return;
+  }
+  case Field::Kind::string: {
+    if (!v.is_string())
+      fail(source, f.path, expected);
+    const auto s = v.get<std::string>();
+    for (const auto& c : f.choices)
+      if (c == s)
+        return;
+    std::string msg = expected;
+    if (auto best = nearest(s, f.choices))
+      msg += " (did you mean \"" + *best + "\"?)";
+    fail(source, f.path, msg);
+  }
+  case Field::Kind::models: {
+    if (!v.is_array() || v.empty())
+      fail(source, f.path, expected);
+    std::vector<std::string> seen;
+    for (const auto& m : v) {
+      if (!m.is_string())
+        fail(source, f.path, expected);
+      const auto name = m.get<std::string>();
+      if (!parse_model(name)) {
+        std::string msg = "unknown model \"" + name + "\", " + expected;
+        if (auto best = nearest(name, {"timing", "sensor", "adaptive"}))
+          msg += " (did you mean \"" + *best + "\"?)";
+        fail(source, f.path, msg);
+      }
+      for (const auto& s : seen)
+        if (s == name)
+          fail(source, f.path, "model \"" + name + "\" listed twice, " + expected);
+      seen.push_back(name);
+    }
+    return;
+  }
+  }
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw ScenarioError(path + ": cannot open scenario file");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line L,
+    // column C: ..."; keep the part after the bracket.
+    std::string what = e.what();
+    const auto close = what.find("] ");
+    if (close != std::string::npos)
+      what = what.substr(close + 2);
+    throw ScenarioError(path + ": malformed JSON: " + what);
+  }
+}
+
+// Deep merge: values of `top` win, objects merge key by key.
+void merge_under(json& top, const json& base) {
+  for (auto it = base.begin(); it != base.end(); ++it) {
+    if (!top.contains(it.key()))
+      top[it.key()] = *it;
+    else if (top[it.key()].is_object() && it->is_object())
+      merge_under(top[it.key()], *it);
+  }
+}
+
+void resolve_includes(json& doc, const std::string& source, const std::filesystem::path& base_dir,
+                      int depth) {
+  if (!doc.is_object())
+    throw ScenarioError(source + ": expected a JSON object at the top level");
+  if (!doc.contains("include"))
+    return;
+  if (depth > 8)
+    fail(source, "include", "includes nested more than 8 deep (a cycle?)");
+  json includes = doc["include"];
+  doc.erase("include");
+  if (includes.is_string())
+    includes = json::array({includes});
+  if (!includes.is_array())
+    fail(source, "include", "expected a file name or a list of file names");
+  // Later includes win over earlier ones; the including document wins over all.
+  for (auto it = includes.rbegin(); it != includes.rend(); ++it) {
+    if (!it->is_string())
+      fail(source, "include", "expected a file name, got " + short_value(*it));
+    const std::filesystem::path file = base_dir / it->get<std::string>();
+    json included = read_json_file(file.string());
+    resolve_includes(included, file.string(), file.parent_path(), depth + 1);
+    check_keys(included, "", file.string());
+    merge_under(doc, included);
+  }
+}
+
+void apply_override(json& doc, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ScenarioError("--set " + assignment + ": expected key.path=value");
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  if (!find_field(path)) {
+    std::string what = is_group(path) ? "is a group of keys, not a value"
+                                      : unknown_key_message(path);
+    throw ScenarioError("--set " + path + ": " + what);
+  }
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::parse_error&) {
+    value = text; // a bare word such as handover is a string
+  }
+  check_value(*find_field(path), value, "--set");
+  doc[pointer_to(path)] = std::move(value);
+}
+
+void normalise(double& a, double& b, double& c, const std::string& source,
+               const std::string& group) {
+  const double sum = a + b + c;
+  if (!(sum > 0))
+    fail(source, group, "weights sum to zero; at least one must be positive");
+  a /= sum;
+  b /= sum;
+  c /= sum;
+}
+
+} // namespace
+
+std::vector<std::string> scenario_key_paths() {
+  std::vector<std::string> paths;
+  for (const auto& f : schema())
+    paths.push_back(f.path);
+  return paths;
+}
+
+Scenario scenario_from_json(json doc, const std::string& source,
+                            const std::vector<std::string>& overrides,
+                            const std::string& base_dir) {
+  resolve_includes(doc, source, base_dir, 0);
+  check_keys(doc, "", source);
+  for (const auto& o : overrides)
+    apply_override(doc, o);
+
+  Scenario s;
+  s.source = source;
+  for (const auto& f : schema()) {
+    if (const json* v = lookup(doc, f.path)) {
+      check_value(f, *v, source);
+      f.apply(s, *v);
+    }
+  }
+
+  // Cross-field rules: each names the field to change.
+  if (s.sensor.trigger_pick > s.task.cubes_per_cycle)
+    fail(source, "sensor.trigger_pick",
+         "expected an integer in [1, task.cubes_per_cycle = " +
+             std::to_string(s.task.cubes_per_cycle) + "], got " +
+             std::to_string(s.sensor.trigger_pick));
+  if (s.adaptive.correction.large_error < s.adaptive.correction.small_error)
+    fail(source, "adaptive.correction.large_error",
+         "expected a value >= adaptive.correction.small_error");
+  auto& w = s.adaptive.weights;
+  normalise(w.alpha, w.beta, w.gamma, source, "adaptive.weights (alpha, beta, gamma)");
+  normalise(w.delta, w.epsilon, w.theta, source, "adaptive.weights (delta, epsilon, theta)");
+  if (!lookup(doc, "adaptive.population_mean_s"))
+    s.adaptive.population_mean_s = population_mean_cube_s(s.population);
+
+  s.resolved = json::object();
+  for (const auto& f : schema())
+    s.resolved[pointer_to(f.path)] = f.read(s);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  json doc = read_json_file(path);
+  return scenario_from_json(std::move(doc), path, overrides,
+                            std::filesystem::path(path).parent_path().string());
+}
+
+} // namespace hrcsim::sim

@@ -1,0 +1,28 @@
+// Sensor model: the IR sensor's k-th B pick of a cycle (paper: the 13th) calls for the next cube;
+// the robot finishes the secondary chunk in hand and delivers at once.
+#pragma once
+
+#include "sim/pacing_policy.hpp"
+
+namespace hrcsim::sim {
+
+/// State: the last cycle whose trigger pick has been seen (plain, printable, comparable).
+struct SensorState {
+  int requested_after_cycle = 0;
+  bool operator==(const SensorState&) const = default;
+};
+
+class SensorPolicy final : public PacingPolicy {
+public:
+  SensorPolicy(int trigger_pick, int cycles);
+  void reset() override { state_ = {}; }
+  Decision decide(const Observation& observation) override;
+  const SensorState& state() const { return state_; }
+
+private:
+  int trigger_pick_;
+  int cycles_;
+  SensorState state_;
+};
+
+} // namespace hrcsim::sim

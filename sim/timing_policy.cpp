@@ -1,0 +1,20 @@
+#include "sim/timing_policy.hpp"
+
+namespace hrcsim::sim {
+
+TimingPolicy::TimingPolicy(const TimingParams& timing, const RobotParams& robot, int cycles)
+    : timing_(timing), robot_(robot), cycles_(cycles) {}
+
+double TimingPolicy::next_start(const Observation& o) const {
+  if (timing_.anchor == TimingAnchor::task_start)
+    return o.deliveries_started * timing_.interval_s;
+  return o.cycle_start_time + timing_.interval_s - robot_.deliver_s;
+}
+
+Decision TimingPolicy::decide(const Observation& o) {
+  if (!o.robot_free || o.deliveries_started >= cycles_)
+    return Decision::secondary();
+  return plan_delivery_at(o.now, next_start(o), robot_.secondary_chunk_s);
+}
+
+} // namespace hrcsim::sim

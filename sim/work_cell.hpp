@@ -1,0 +1,131 @@
+// WorkCell: the LEGO-tower cell of the paper (one human, one robot arm, one pacing policy) on one
+// Simulation. run_round() simulates one round (one tower) and returns its measures.
+#pragma once
+
+#include "sim/pacing_policy.hpp"
+#include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+namespace hrcsim::sim {
+
+/// One cycle (one cube A and its B cubes) of a round. Times are seconds from the round start.
+struct CycleRecord {
+  int cycle = 0;
+  double ready_time = 0;    ///< the human was ready for this cycle's cube (previous cycle ended)
+  double arrival_time = 0;  ///< the cube reached the handover point
+  double handover_time = 0; ///< the human took it: max(ready, arrival)
+  double end_time = 0;      ///< the cycle's last B cube was placed
+  double human_wait_s = 0;  ///< handover - ready
+  double robot_hold_s = 0;  ///< handover - arrival
+  /// The policy's prediction of end_time when the robot set off with the next cube (NaN when
+  /// the policy does not predict, or for the last cycle).
+  double predicted_end = 0;
+  /// Weights in force after the cycle's correction (policies that predict only).
+  std::optional<AdaptiveWeights> weights;
+};
+
+/// The measures of one round. assembly_time = human_busy + human_idle = robot_busy + robot_idle.
+struct RoundResult {
+  double assembly_time = 0; ///< task start to the last B cube placed
+  double human_idle = 0;    ///< waiting for cube A
+  double robot_idle = 0;    ///< robot_hold + robot_wait
+  double robot_hold = 0;    ///< at the handover point with a cube, human still busy
+  double robot_wait = 0;    ///< free, with no chunk that fits before the next delivery
+  double human_busy = 0;
+  double robot_busy = 0;    ///< motions, handovers and secondary work (a chunk cut by the end counts)
+  double total_idle() const { return human_idle + robot_idle; }
+  int secondary_chunks = 0; ///< completed before the round ended
+  std::uint64_t events = 0;
+  std::vector<CycleRecord> cycles;
+};
+
+/// One entry of the event trace (`hrcsim run --trace-out`).
+struct TraceEvent {
+  double time;
+  std::string_view actor; ///< "human" or "robot"
+  std::string_view kind;
+  int cycle;
+  int cube; ///< B cube within the cycle, 0 if none
+};
+
+/// Receives every trace event of a round, in time order. Optional: the work cell runs without.
+class TraceSink {
+public:
+  virtual ~TraceSink() = default;
+  /// Called by StudyRunner before each round it simulates.
+  virtual void begin_round(int /*subject*/, int /*round*/, Model /*model*/) {}
+  virtual void on_event(const TraceEvent& event) = 0;
+};
+
+class WorkCell {
+public:
+  explicit WorkCell(const Scenario& scenario);
+
+  /// Simulates one round. `cube_times` holds the B cube durations, cycle by cycle
+  /// (cycles x cubes_per_cycle values, all > 0). The policy is reset first. The result is valid
+  /// until the next call. Throws HorizonError when the round exceeds the scenario's limits.
+  const RoundResult& run_round(PacingPolicy& policy, std::span<const double> cube_times,
+                               TraceSink* trace = nullptr);
+
+private:
+  enum Human { h_waiting, h_taking, h_attaching, h_cubes, h_done, human_states };
+  enum Robot { r_delivering, r_holding, r_handover, r_returning, r_secondary, r_waiting,
+               robot_states };
+
+  /// Time spent in each state; entering a state closes the previous one.
+  template <std::size_t N> struct Clock {
+    int state = 0;
+    double since = 0;
+    std::array<double, N> total{};
+    void enter(int next, double now) {
+      total[state] += now - since;
+      state = next;
+      since = now;
+    }
+  };
+
+  void start_delivery();
+  void begin_handover();
+  void start_cube(int cube);
+  void robot_becomes_free(Trigger trigger);
+  void ask(Trigger trigger);
+  void act(const Decision& decision);
+  void finish();
+  void trace(std::string_view actor, std::string_view kind, int cube = 0);
+
+  void on_robot_arrived(std::uint64_t);
+  void on_handover_done(std::uint64_t);
+  void on_attach_done(std::uint64_t);
+  void on_cube_picked(std::uint64_t cube);
+  void on_cube_placed(std::uint64_t cube);
+  void on_robot_returned(std::uint64_t);
+  void on_chunk_done(std::uint64_t);
+  void on_wake(std::uint64_t);
+
+  const Scenario& scenario_;
+  Simulation sim_;
+  PacingPolicy* policy_ = nullptr;
+  TraceSink* trace_ = nullptr;
+  std::span<const double> cube_times_;
+
+  Clock<human_states> human_;
+  Clock<robot_states> robot_;
+  int cycle_ = 0;
+  int picks_ = 0;
+  int placed_ = 0;
+  int deliveries_ = 0;
+  double cycle_start_ = 0;
+  double ready_time_ = 0;
+  double arrival_time_ = 0;
+  double last_cube_s_ = 0;
+  EventId wake_ = 0;
+  RoundResult result_;
+};
+
+} // namespace hrcsim::sim
