@@ -17,7 +17,15 @@ std::string default_scenario_path() {
 
 void ScenarioOptions::add_to(CLI::App& command) {
   command.add_option("--scenario", path, "Scenario JSON (default: scenarios/paper.json)");
-  command.add_option("--seed", seed, "Overrides study.seed");
+  // CLI11 would wrap "-3" into 2^64 - 3 for an unsigned option; say what is expected instead.
+  const CLI::Validator non_negative(
+      [](std::string& text) {
+        return !text.empty() && text[0] == '-'
+                   ? "expected a non-negative integer, got " + text
+                   : std::string();
+      },
+      "UINT");
+  command.add_option("--seed", seed, "Overrides study.seed")->check(non_negative);
   command.add_option("--subjects", subjects, "Overrides study.subjects");
   command.add_option("--set", sets, "Overrides any scenario value: key.path=value (repeatable)");
 }

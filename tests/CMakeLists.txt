@@ -1,1 +1,13 @@
+include(GoogleTest)
 
+function(hrcsim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE hrcsim_cli GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+hrcsim_test(sim_tests
+  sim/simulation_test.cpp sim/scenario_test.cpp sim/policies_test.cpp sim/work_cell_test.cpp
+  sim/study_test.cpp)
+hrcsim_test(app_tests app/run_command_test.cpp)

@@ -1,0 +1,151 @@
+#include "sim/error.hpp"
+#include "sim/scenario.hpp"
+#include "sim/suggest.hpp"
+
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace hrcsim::sim;
+using hrcsim::testing::deterministic;
+using hrcsim::testing::deterministic_document;
+using hrcsim::testing::source_path;
+
+namespace {
+std::string error_of(const nlohmann::json& doc, const std::vector<std::string>& overrides = {}) {
+  try {
+    scenario_from_json(doc, "s.json", overrides);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+} // namespace
+
+TEST(Scenario, PaperScenarioLoadsWithThePaperNumbers) {
+  const Scenario s = load_scenario(source_path("scenarios/paper.json"));
+  EXPECT_EQ(s.study.subjects, 80);
+  EXPECT_EQ(s.task.cycles, 5);
+  EXPECT_EQ(s.task.cubes_per_cycle, 20);
+  EXPECT_EQ(s.timing.interval_s, 70.0);
+  EXPECT_EQ(s.sensor.trigger_pick, 13);
+  EXPECT_EQ(s.study.models.size(), 3u);
+  EXPECT_GT(s.population.cube_median_s, 0.0) << "came from the included data file";
+  EXPECT_EQ(s.resolved["timing"]["interval"], 70.0);
+}
+
+TEST(Scenario, EveryKeyIsDocumentedInTheScenarioReadme) {
+  std::ifstream in(source_path("scenarios/README.md"));
+  ASSERT_TRUE(in) << "scenarios/README.md is missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const auto& path : scenario_key_paths())
+    EXPECT_NE(text.str().find("`" + path + "`"), std::string::npos) << path << " undocumented";
+}
+
+TEST(Scenario, OverridesReachAnyValue) {
+  const Scenario s = deterministic({"timing.interval=55.5", "timing.anchor=handover",
+                                    "study.models=[\"adaptive\"]"});
+  EXPECT_EQ(s.timing.interval_s, 55.5);
+  EXPECT_EQ(s.timing.anchor, TimingAnchor::handover);
+  ASSERT_EQ(s.study.models.size(), 1u);
+  EXPECT_EQ(s.study.models[0], Model::adaptive);
+}
+
+TEST(Scenario, WeightGroupsAreNormalisedAndDtDerived) {
+  const Scenario s = deterministic({"adaptive.weights.alpha=2", "adaptive.weights.beta=1",
+                                    "adaptive.weights.gamma=1"});
+  EXPECT_DOUBLE_EQ(s.adaptive.weights.alpha, 0.5);
+  EXPECT_DOUBLE_EQ(s.adaptive.population_mean_s, 2.0); // median 2, both CVs 0
+}
+
+TEST(Scenario, UnknownKeySuggestsTheNearestOne) {
+  auto doc = deterministic_document();
+  doc["task"]["cubes_per_cylce"] = 20;
+  EXPECT_EQ(error_of(doc),
+            "s.json: task.cubes_per_cylce: unknown key (did you mean 'task.cubes_per_cycle'?)");
+}
+
+TEST(Scenario, BadValuesNameTheFileThePathAndWhatWasExpected) {
+  struct Case {
+    std::string override_;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"robot.deliver_s=0", "--set: robot.deliver_s: expected a number > 0, got 0"},
+      {"human.take_s=-1", "--set: human.take_s: expected a number > 0, got -1"},
+      {"population.cube_cv=-0.1", "--set: population.cube_cv: expected a number in [0, 5], got -0.1"},
+      {"timing.interval=0", "--set: timing.interval: expected a number > 0, got 0"},
+      {"study.subjects=0", "--set: study.subjects: expected an integer in [1, 1e+06], got 0"},
+      {"task.cycles=2.5", "--set: task.cycles: expected an integer in [1, 1000], got 2.5"},
+      {"timing.interval=\"70\"", "--set: timing.interval: expected a number > 0, got \"70\""},
+      {"timing.anchor=handovr",
+       "--set: timing.anchor: expected one of \"task_start\" \"handover\", got \"handovr\" (did you "
+       "mean \"handover\"?)"},
+      {"study.models=[\"timing\",\"sensr\"]",
+       "--set: study.models: unknown model \"sensr\", expected a non-empty list of distinct models "
+       "from \"timing\", \"sensor\", \"adaptive\", got [\"timing\",\"sensr\"] (did you mean "
+       "\"sensor\"?)"},
+      {"sensor.trigger_pick=0", "--set: sensor.trigger_pick: expected an integer in [1, 10000], got 0"},
+      {"sensor.trigger_pick=5",
+       "s.json: sensor.trigger_pick: expected an integer in [1, task.cubes_per_cycle = 4], got 5"},
+      {"timing.intervall=3", "--set timing.intervall: unknown key (did you mean 'timing.interval'?)"},
+      {"timing=3", "--set timing: is a group of keys, not a value"},
+      {"novalue", "--set novalue: expected key.path=value"},
+  };
+  for (const auto& c : cases)
+    EXPECT_EQ(error_of(deterministic_document(), {c.override_}), c.message) << c.override_;
+}
+
+TEST(Scenario, WeightsSummingToZeroAreRejected) {
+  EXPECT_EQ(error_of(deterministic_document(),
+                     {"adaptive.weights.alpha=0", "adaptive.weights.beta=0",
+                      "adaptive.weights.gamma=0"}),
+            "s.json: adaptive.weights (alpha, beta, gamma): weights sum to zero; at least one must "
+            "be positive");
+}
+
+TEST(Scenario, WrongTypeInTheFileNamesTheFile) {
+  auto doc = deterministic_document();
+  doc["task"] = 5;
+  EXPECT_EQ(error_of(doc), "s.json: task: expected an object, got 5");
+  doc = deterministic_document();
+  doc["robot"]["return_s"] = true;
+  EXPECT_EQ(error_of(doc), "s.json: robot.return_s: expected a number > 0, got true");
+}
+
+TEST(Scenario, MalformedJsonGivesLineAndColumn) {
+  const std::string path = ::testing::TempDir() + "/broken.json";
+  std::ofstream(path) << "{\n  \"task\": {\"cycles\": 5,}\n}\n";
+  try {
+    load_scenario(path);
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind(path + ": malformed JSON: parse error at line 2, column 24", 0), 0u)
+        << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << "one line";
+  }
+}
+
+TEST(Scenario, MissingFileIsAClearError) {
+  EXPECT_THROW(
+      {
+        try {
+          load_scenario("/nonexistent/x.json");
+        } catch (const ScenarioError& e) {
+          EXPECT_STREQ(e.what(), "/nonexistent/x.json: cannot open scenario file");
+          throw;
+        }
+      },
+      ScenarioError);
+}
+
+TEST(Suggest, NearestOnlyForPlausibleTypos) {
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(nearest("intervl", {"interval", "anchor"}), "interval");
+  EXPECT_EQ(nearest("zzz", {"interval", "anchor"}), std::nullopt);
+}

@@ -1,0 +1,43 @@
+// Runs the hrcsim command line in-process and captures what it prints.
+#pragma once
+
+#include "app/cli.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace hrcsim::testing {
+
+struct CliResult {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+inline CliResult cli(const std::vector<std::string>& args) {
+  std::ostringstream out, err;
+  const int code = app::run_cli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A fresh, empty directory under the test temp dir.
+inline std::string fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / ("hrcsim_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+} // namespace hrcsim::testing
