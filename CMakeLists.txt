@@ -18,6 +18,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(stats)
 add_subdirectory(sim)
 add_subdirectory(app)

@@ -1,7 +1,7 @@
 #include "sim/scenario.hpp"
 
 #include "sim/error.hpp"
-#include "sim/suggest.hpp"
+#include "common/suggest.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -13,6 +13,7 @@
 namespace hrcsim::sim {
 
 using nlohmann::json;
+using hrcsim::nearest;
 
 std::string_view to_string(Model model) {
   switch (model) {

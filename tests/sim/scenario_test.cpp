@@ -1,6 +1,6 @@
 #include "sim/error.hpp"
 #include "sim/scenario.hpp"
-#include "sim/suggest.hpp"
+#include "common/suggest.hpp"
 
 #include "../support/scenarios.hpp"
 
@@ -10,6 +10,8 @@
 #include <sstream>
 
 using namespace hrcsim::sim;
+using hrcsim::edit_distance;
+using hrcsim::nearest;
 using hrcsim::testing::deterministic;
 using hrcsim::testing::deterministic_document;
 using hrcsim::testing::source_path;

@@ -1,9 +1,9 @@
-#include "sim/suggest.hpp"
+#include "common/suggest.hpp"
 
 #include <algorithm>
 #include <numeric>
 
-namespace hrcsim::sim {
+namespace hrcsim {
 
 std::size_t edit_distance(std::string_view a, std::string_view b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -35,4 +35,4 @@ std::optional<std::string> nearest(std::string_view word,
   return best;
 }
 
-} // namespace hrcsim::sim
+} // namespace hrcsim

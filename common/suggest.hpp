@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hrcsim::sim {
+namespace hrcsim {
 
 /// Levenshtein distance (insertions, deletions, substitutions each cost 1).
 std::size_t edit_distance(std::string_view a, std::string_view b);
@@ -15,4 +15,4 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// max(2, |word| / 3) edits away. Ties go to the earlier candidate.
 std::optional<std::string> nearest(std::string_view word, const std::vector<std::string>& candidates);
 
-} // namespace hrcsim::sim
+} // namespace hrcsim

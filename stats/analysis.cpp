@@ -1,0 +1,108 @@
+#include "stats/analysis.hpp"
+
+#include "stats/error.hpp"
+
+#include <cstdio>
+
+namespace hrcsim::stats {
+
+namespace {
+
+std::string number(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
+
+// "F(79,158)=3.21, p=0.000", the way SPSS and the paper report a test.
+std::string test_text(const AnovaRow& effect, const AnovaRow& residual) {
+  return "F(" + number("%g", effect.df) + "," + number("%g", residual.df) +
+         ")=" + number("%.2f", effect.F) + ", p=" + number("%.3f", effect.p);
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < 10; ++i)
+    s += (i ? ", " : "") + names[i];
+  if (names.size() > 10)
+    s += ", ... (" + std::to_string(names.size()) + " in all)";
+  return s;
+}
+
+} // namespace
+
+MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& options) {
+  MeasureAnalysis a;
+  a.measure = input.measure;
+  LongTable table = input;
+  BlockStructure structure = block_structure(table);
+
+  // Subjects with some but not all treatments: blocks are ambiguous. Fail, or drop them.
+  const bool wants_blocks = options.design != DesignChoice::oneway;
+  if (structure.repeated && !structure.complete && wants_blocks) {
+    if (!options.drop_incomplete)
+      throw DataError(table.source + ": " + table.measure +
+                      ": subjects missing a treatment: " + join(structure.incomplete) +
+                      " (--drop-incomplete drops them, --design oneway ignores blocks)");
+    a.notes.push_back("dropped " + std::to_string(structure.incomplete.size()) +
+                      " subject(s) missing a treatment: " + join(structure.incomplete));
+    table = without_subjects(table, structure.incomplete);
+    structure = block_structure(table);
+  }
+
+  a.groups = summarize_groups(table);
+  a.oneway_anova = one_way_anova(table);
+  const bool has_blocks = structure.repeated && structure.complete && table.subjects.size() >= 2;
+  if (has_blocks)
+    a.block_anova = randomized_block_anova(table);
+
+  switch (options.design) {
+  case DesignChoice::oneway:
+    a.design = "oneway";
+    a.design_reason = "one-way ANOVA forced (--design oneway)";
+    break;
+  case DesignChoice::block:
+    if (!has_blocks)
+      throw DataError(table.source + ": " + table.measure +
+                      ": --design block needs every subject to have every treatment, but each "
+                      "subject has one observation");
+    a.design = "block";
+    a.design_reason = "randomized block design forced (--design block); block term " +
+                      test_text(*a.block_anova->block(), a.block_anova->residual());
+    break;
+  case DesignChoice::automatic:
+    if (!has_blocks) {
+      a.design = "oneway";
+      a.design_reason = "no complete block structure (each subject has one observation): "
+                        "one-way ANOVA";
+      break;
+    }
+    const AnovaRow& block = *a.block_anova->block();
+    const std::string test = test_text(block, a.block_anova->residual());
+    if (block.p < options.alpha) {
+      a.design = "block";
+      a.design_reason = "block term kept: " + test + " < " + number("%g", options.alpha);
+    } else {
+      a.design = "oneway";
+      a.design_reason = "block term dropped: " + test + " >= " + number("%g", options.alpha) +
+                        "; one-way ANOVA used";
+    }
+  }
+
+  const AnovaRow& residual =
+      a.design == "block" ? a.block_anova->residual() : a.oneway_anova.residual();
+  a.tukey = tukey_hsd(a.groups, residual.ms, residual.df, options.conf_level, a.design);
+  for (const TukeyPair& p : a.tukey.pairs) {
+    double mean_a = 0, mean_b = 0;
+    for (const auto& g : a.groups) {
+      if (g.level == p.a)
+        mean_a = g.mean;
+      if (g.level == p.b)
+        mean_b = g.mean;
+    }
+    a.percent_differences.push_back({p.a, p.b, (mean_a - mean_b) / mean_b * 100});
+  }
+  return a;
+}
+
+} // namespace hrcsim::stats

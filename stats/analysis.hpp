@@ -1,0 +1,49 @@
+// The paper's procedure for one measure: fit the randomized block model, keep the block term if
+// it is significant at alpha and drop it otherwise, then Tukey HSD on the chosen model. The
+// result carries the decision and its reason, so a report can say which test ran and why.
+#pragma once
+
+#include "stats/anova.hpp"
+#include "stats/descriptive.hpp"
+#include "stats/long_table.hpp"
+#include "stats/tukey_hsd.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hrcsim::stats {
+
+enum class DesignChoice { automatic, block, oneway };
+
+struct AnalysisOptions {
+  DesignChoice design = DesignChoice::automatic;
+  double alpha = 0.05;
+  double conf_level = 0.95;
+  bool drop_incomplete = false; ///< drop subjects missing a treatment instead of failing
+};
+
+/// (mean_a - mean_b) / mean_b x 100, for each Tukey pair.
+struct PercentDifference {
+  std::string a, b;
+  double percent = 0;
+};
+
+struct MeasureAnalysis {
+  std::string measure;
+  std::string design;        ///< "block" or "oneway": the model Tukey used
+  std::string design_reason; ///< e.g. "block term kept: F(79,158)=3.21, p=0.000 < 0.05"
+  std::vector<std::string> notes; ///< e.g. subjects dropped
+  std::vector<GroupSummary> groups;
+  std::optional<AnovaTable> block_anova; ///< absent when there is no complete block structure
+  AnovaTable oneway_anova;
+  TukeyResult tukey;
+  std::vector<PercentDifference> percent_differences;
+};
+
+/// Runs the procedure. DataError for data the chosen design cannot use (see long_table.hpp and
+/// anova.hpp), and for subjects missing a treatment when blocks are needed, unless
+/// drop_incomplete (then they are dropped and named in `notes`).
+MeasureAnalysis analyze_measure(const LongTable& table, const AnalysisOptions& options);
+
+} // namespace hrcsim::stats

@@ -1,0 +1,110 @@
+#include "stats/anova.hpp"
+
+#include "stats/descriptive.hpp"
+#include "stats/error.hpp"
+
+#include <Eigen/Dense>
+#include <boost/math/distributions/fisher_f.hpp>
+
+#include <cmath>
+#include <limits>
+
+namespace hrcsim::stats {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+// F and its upper-tail p-value; a zero residual mean square gives F = +inf (p = 0) when the
+// effect is positive and NaN when there is no variation at all.
+AnovaRow effect_row(std::string source, double df, double ss, double residual_ms,
+                    double residual_df) {
+  AnovaRow row{std::move(source), df, ss, ss / df, nan, nan};
+  if (residual_ms > 0) {
+    row.F = row.ms / residual_ms;
+    row.p = boost::math::cdf(
+        boost::math::complement(boost::math::fisher_f(df, residual_df), row.F));
+  } else if (row.ms > 0) {
+    row.F = std::numeric_limits<double>::infinity();
+    row.p = 0;
+  }
+  return row;
+}
+
+AnovaRow residual_row(double df, double ss) { return AnovaRow{"Residual", df, ss, ss / df, nan, nan}; }
+
+std::string list(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < 10; ++i)
+    s += (i ? ", " : "") + names[i];
+  if (names.size() > 10)
+    s += ", ... (" + std::to_string(names.size()) + " in all)";
+  return s;
+}
+
+} // namespace
+
+AnovaTable one_way_anova(const LongTable& t) {
+  const auto groups = summarize_groups(t);
+  for (const auto& g : groups)
+    if (g.n < 2)
+      throw DataError(t.source + ": " + t.measure + ": level '" + g.level +
+                      "' has 1 observation; a one-way ANOVA needs at least 2 per level to "
+                      "estimate its variance");
+  double grand = 0;
+  for (double v : t.values)
+    grand += v;
+  grand /= static_cast<double>(t.size());
+  double ss_between = 0, ss_within = 0;
+  for (const auto& g : groups)
+    ss_between += static_cast<double>(g.n) * (g.mean - grand) * (g.mean - grand);
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double e = t.values[i] - groups[t.level_of[i]].mean;
+    ss_within += e * e;
+  }
+  const double df_between = static_cast<double>(groups.size() - 1);
+  const double df_within = static_cast<double>(t.size() - groups.size());
+  AnovaTable table;
+  table.rows.push_back(effect_row("treatment", df_between, ss_between,
+                                  ss_within / df_within, df_within));
+  table.rows.push_back(residual_row(df_within, ss_within));
+  return table;
+}
+
+AnovaTable randomized_block_anova(const LongTable& t) {
+  const BlockStructure structure = block_structure(t);
+  if (!structure.complete)
+    throw DataError(t.source + ": " + t.measure +
+                    ": a randomized block design needs every subject to have every treatment; "
+                    "incomplete: " + list(structure.incomplete) + " (--drop-incomplete drops them)");
+  const auto blocks = static_cast<Eigen::Index>(t.subjects.size());
+  const auto treatments = static_cast<Eigen::Index>(t.levels.size());
+  if (blocks < 2)
+    throw DataError(t.source + ": " + t.measure + ": a randomized block design needs at least 2 subjects");
+  Eigen::MatrixXd y(blocks, treatments);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    y(static_cast<Eigen::Index>(t.subject_of[i]), static_cast<Eigen::Index>(t.level_of[i])) =
+        t.values[i];
+  // Centre first: sums of squares of deviations, never of raw values.
+  const double grand = y.mean();
+  const Eigen::VectorXd block_means = y.rowwise().mean();
+  const Eigen::RowVectorXd treatment_means = y.colwise().mean();
+  const Eigen::MatrixXd residual =
+      (y.colwise() - block_means).rowwise() - (treatment_means.array() - grand).matrix();
+  const double ss_treatment =
+      static_cast<double>(blocks) * (treatment_means.array() - grand).square().sum();
+  const double ss_block =
+      static_cast<double>(treatments) * (block_means.array() - grand).square().sum();
+  const double ss_residual = residual.squaredNorm();
+  const double df_treatment = static_cast<double>(treatments - 1);
+  const double df_block = static_cast<double>(blocks - 1);
+  const double df_residual = df_treatment * df_block;
+  const double ms_residual = ss_residual / df_residual;
+  AnovaTable table;
+  table.rows.push_back(effect_row("treatment", df_treatment, ss_treatment, ms_residual, df_residual));
+  table.rows.push_back(effect_row("block", df_block, ss_block, ms_residual, df_residual));
+  table.rows.push_back(residual_row(df_residual, ss_residual));
+  return table;
+}
+
+} // namespace hrcsim::stats

@@ -1,0 +1,24 @@
+// Per-group descriptive statistics, computed with centred (two-pass) sums for stability.
+#pragma once
+
+#include "stats/long_table.hpp"
+
+#include <string>
+#include <vector>
+
+namespace hrcsim::stats {
+
+struct GroupSummary {
+  std::string level;
+  std::size_t n = 0;
+  double mean = 0;
+  double sd = 0; ///< sample standard deviation (n - 1); NaN when n = 1
+};
+
+/// One summary per treatment level, in the table's level order.
+std::vector<GroupSummary> summarize_groups(const LongTable& table);
+
+/// Mean and sample sd of a sequence (two-pass).
+GroupSummary summarize(const std::string& level, const std::vector<double>& values);
+
+} // namespace hrcsim::stats

@@ -1,0 +1,178 @@
+// ANOVA and Tukey HSD against R's aov() and TukeyHSD() (data/reference/anova, made by
+// scripts/make_reference.R; R version and calls in its README).
+#include "stats/analysis.hpp"
+#include "stats/error.hpp"
+#include "stats/anova.hpp"
+#include "stats/long_table.hpp"
+#include "stats/studentized_range.hpp"
+#include "stats/tukey_hsd.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+
+using namespace hrcsim::stats;
+using nlohmann::json;
+
+namespace {
+
+std::string reference(const std::string& name) {
+  return std::string(HRCSIM_SOURCE_DIR) + "/data/reference/anova/" + name;
+}
+
+json expected(const std::string& name) {
+  std::ifstream in(reference(name));
+  EXPECT_TRUE(in) << name;
+  return json::parse(in);
+}
+
+void expect_rel(double actual, double want, double tol, const std::string& what) {
+  if (want == 0)
+    EXPECT_NEAR(actual, 0.0, tol) << what;
+  else
+    EXPECT_NEAR(actual / want, 1.0, tol) << what << ": " << actual << " vs R " << want;
+}
+
+void expect_row(const AnovaRow& row, const json& r, bool effect, const std::string& what) {
+  EXPECT_EQ(row.df, r["df"].get<double>()) << what;
+  expect_rel(row.ss, r["ss"], 1e-9, what + " SS");
+  expect_rel(row.ms, r["ms"], 1e-9, what + " MS");
+  if (effect) {
+    expect_rel(row.F, r["F"], 1e-9, what + " F");
+    // R's pf is exact to ~1e-14 relative; tiny p-values compared relatively as well.
+    expect_rel(row.p, r["p"], 1e-8, what + " p");
+  }
+}
+
+void expect_tukey(const TukeyResult& t, const json& r, std::size_t k, const std::string& what) {
+  EXPECT_EQ(t.df, r["df"].get<double>());
+  expect_rel(t.mse, r["mse"], 1e-9, what + " mse");
+  // The exact critical value, checked through its defining property.
+  EXPECT_NEAR(cdf(StudentizedRange(static_cast<double>(k), t.df), t.q_crit), 0.95, 1e-12);
+  ASSERT_EQ(t.pairs.size(), r["pairs"].size());
+  for (std::size_t i = 0; i < t.pairs.size(); ++i) {
+    const TukeyPair& p = t.pairs[i];
+    const json& e = r["pairs"][i];
+    const std::string at = what + " " + p.a + "-" + p.b;
+    EXPECT_EQ(p.a, e["a"].get<std::string>());
+    EXPECT_EQ(p.b, e["b"].get<std::string>());
+    expect_rel(p.diff, e["diff"], 1e-9, at + " diff");
+    expect_rel(p.q, e["q"], 1e-9, at + " q");
+    // R's ptukey(lower.tail = FALSE) is 1 - cdf: good to ~1e-9 absolute, so compare
+    // relatively only where that leaves 6 digits, and absolutely below.
+    const double rp = e["p_adj"];
+    if (rp > 1e-3)
+      expect_rel(p.p_adj, rp, 1e-6, at + " p");
+    else
+      EXPECT_NEAR(p.p_adj, rp, 1e-9) << at << " p";
+    // R's intervals use qtukey, accurate to ~1e-4 (its eps); ours use the exact quantile.
+    const double half = e["upr"].get<double>() - e["diff"].get<double>();
+    EXPECT_NEAR((p.upr - p.diff) / half, 1.0, 2e-4) << at << " interval";
+    EXPECT_NEAR(p.upr - p.diff, t.q_crit * p.se, 1e-12 * std::abs(p.upr - p.diff));
+    EXPECT_NEAR(p.diff - p.lwr, p.upr - p.diff, 1e-12 * std::abs(p.upr - p.diff));
+  }
+}
+
+LongTable load(const std::string& file, const std::string& measure) {
+  return long_table(read_csv(reference(file)), "subject", "model", measure);
+}
+
+void check_case(const std::string& file, const std::string& measure, bool block) {
+  const json r = expected(file.substr(0, file.size() - 4) + "_" + measure + ".expected.json");
+  const LongTable t = load(file, measure);
+  const auto groups = summarize_groups(t);
+  ASSERT_EQ(groups.size(), r["groups"].size());
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    EXPECT_EQ(groups[i].level, r["groups"][i]["level"].get<std::string>());
+    EXPECT_EQ(groups[i].n, r["groups"][i]["n"].get<std::size_t>());
+    expect_rel(groups[i].mean, r["groups"][i]["mean"], 1e-12, "mean");
+    expect_rel(groups[i].sd, r["groups"][i]["sd"], 1e-10, "sd");
+  }
+  const AnovaTable one = one_way_anova(t);
+  expect_row(one.treatment(), r["oneway_anova"]["model"], true, file + " oneway model");
+  expect_row(one.residual(), r["oneway_anova"]["residual"], false, file + " oneway residual");
+  expect_tukey(tukey_hsd(groups, one.residual().ms, one.residual().df, 0.95, "oneway"),
+               r["oneway_tukey"], groups.size(), file + " oneway tukey");
+  if (!block)
+    return;
+  const AnovaTable two = randomized_block_anova(t);
+  expect_row(two.treatment(), r["block_anova"]["model"], true, file + " block model");
+  expect_row(*two.block(), r["block_anova"]["subject"], true, file + " block subject");
+  expect_row(two.residual(), r["block_anova"]["residual"], false, file + " block residual");
+  expect_tukey(tukey_hsd(groups, two.residual().ms, two.residual().df, 0.95, "block"),
+               r["block_tukey"], groups.size(), file + " block tukey");
+}
+
+} // namespace
+
+TEST(AnovaVsR, TextbookRandomizedBlock) { check_case("textbook_block.csv", "value", true); }
+TEST(AnovaVsR, EightySubjectsByThreeModelsAssembly) {
+  check_case("study_80x3.csv", "assembly_time", true);
+}
+TEST(AnovaVsR, EightySubjectsByThreeModelsIdle) { check_case("study_80x3.csv", "total_idle", true); }
+TEST(AnovaVsR, UnbalancedOneWay) { check_case("chickwts_oneway.csv", "value", false); }
+TEST(AnovaVsR, TwoGroupsOnly) { check_case("two_groups.csv", "value", false); }
+TEST(AnovaVsR, ZeroWithinGroupVariance) { check_case("zero_variance.csv", "value", false); }
+
+TEST(Procedure, KeepsASignificantBlockAndDropsAnInsignificantOne) {
+  const AnalysisOptions options;
+  const MeasureAnalysis kept = analyze_measure(load("study_80x3.csv", "assembly_time"), options);
+  EXPECT_EQ(kept.design, "block");
+  EXPECT_EQ(kept.design_reason.rfind("block term kept: F(79,158)=", 0), 0u) << kept.design_reason;
+  EXPECT_EQ(kept.tukey.df, 158.0);
+  const MeasureAnalysis dropped = analyze_measure(load("study_80x3.csv", "total_idle"), options);
+  EXPECT_EQ(dropped.design, "oneway");
+  EXPECT_EQ(dropped.design_reason,
+            "block term dropped: F(79,158)=0.81, p=0.845 >= 0.05; one-way ANOVA used");
+  EXPECT_EQ(dropped.tukey.df, 237.0);
+  ASSERT_TRUE(dropped.block_anova.has_value());
+}
+
+TEST(Procedure, ForcedDesignsAndPercentDifferences) {
+  AnalysisOptions options;
+  options.design = DesignChoice::oneway;
+  const MeasureAnalysis a = analyze_measure(load("study_80x3.csv", "assembly_time"), options);
+  EXPECT_EQ(a.design, "oneway");
+  EXPECT_EQ(a.design_reason, "one-way ANOVA forced (--design oneway)");
+  ASSERT_EQ(a.percent_differences.size(), 3u);
+  const auto& g = a.groups;
+  EXPECT_DOUBLE_EQ(a.percent_differences[0].percent, (g[1].mean - g[0].mean) / g[0].mean * 100);
+  options.design = DesignChoice::block;
+  EXPECT_THROW(analyze_measure(load("chickwts_oneway.csv", "value"), options), DataError);
+}
+
+TEST(Procedure, BetweenSubjectsDataFallsBackToOneWayWithTheReason) {
+  const MeasureAnalysis a = analyze_measure(load("chickwts_oneway.csv", "value"), {});
+  EXPECT_EQ(a.design, "oneway");
+  EXPECT_FALSE(a.block_anova.has_value());
+  EXPECT_EQ(a.design_reason,
+            "no complete block structure (each subject has one observation): one-way ANOVA");
+}
+
+TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
+  CsvFile csv = read_csv(reference("textbook_block.csv"));
+  // Remove batch3's p8900 row: batch3 now lacks a treatment.
+  for (std::size_t r = 0; r < csv.rows.size(); ++r)
+    if (csv.rows[r][0] == "batch3" && csv.rows[r][1] == "p8900") {
+      csv.rows.erase(csv.rows.begin() + static_cast<long>(r));
+      csv.lines.erase(csv.lines.begin() + static_cast<long>(r));
+      break;
+    }
+  const LongTable t = long_table(csv, "subject", "model", "value");
+  try {
+    analyze_measure(t, {});
+    FAIL() << "no error";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("subjects missing a treatment: batch3"), std::string::npos)
+        << e.what();
+  }
+  AnalysisOptions drop;
+  drop.drop_incomplete = true;
+  const MeasureAnalysis a = analyze_measure(t, drop);
+  ASSERT_EQ(a.notes.size(), 1u);
+  EXPECT_EQ(a.notes[0], "dropped 1 subject(s) missing a treatment: batch3");
+  ASSERT_TRUE(a.block_anova.has_value());
+  EXPECT_EQ(a.block_anova->residual().df, 3.0 * 4.0);
+}
