@@ -1,5 +1,6 @@
 # Everything but main() is a library, so tests drive the CLI in-process.
 add_library(hrcsim_cli STATIC cli.cpp output.cpp tables.cpp scenario_options.cpp run_command.cpp
+  analysis_report.cpp
   analyze_command.cpp srange_command.cpp)
 target_include_directories(hrcsim_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hrcsim_cli PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

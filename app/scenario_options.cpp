@@ -1,6 +1,7 @@
 #include "app/scenario_options.hpp"
 
 #include "app/cli.hpp"
+#include "app/validators.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -17,15 +18,7 @@ std::string default_scenario_path() {
 
 void ScenarioOptions::add_to(CLI::App& command) {
   command.add_option("--scenario", path, "Scenario JSON (default: scenarios/paper.json)");
-  // CLI11 would wrap "-3" into 2^64 - 3 for an unsigned option; say what is expected instead.
-  const CLI::Validator non_negative(
-      [](std::string& text) {
-        return !text.empty() && text[0] == '-'
-                   ? "expected a non-negative integer, got " + text
-                   : std::string();
-      },
-      "UINT");
-  command.add_option("--seed", seed, "Overrides study.seed")->check(non_negative);
+  command.add_option("--seed", seed, "Overrides study.seed")->check(non_negative_integer());
   command.add_option("--subjects", subjects, "Overrides study.subjects");
   command.add_option("--set", sets, "Overrides any scenario value: key.path=value (repeatable)");
 }

@@ -1,0 +1,36 @@
+// Option validators shared by the subcommands, with messages that say what was expected.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+namespace hrcsim::app {
+
+/// A number strictly between 0 and 1 (a significance or confidence level).
+inline CLI::Validator open_unit_interval() {
+  return CLI::Validator(
+      [](std::string& text) {
+        try {
+          std::size_t used = 0;
+          const double x = std::stod(text, &used);
+          if (used == text.size() && x > 0 && x < 1)
+            return std::string();
+        } catch (const std::exception&) {
+        }
+        return "expected a number strictly between 0 and 1, got " + text;
+      },
+      "(0,1)");
+}
+
+/// A whole number >= 0 (CLI11 would wrap "-3" into 2^64 - 3 for an unsigned option).
+inline CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& text) {
+        return !text.empty() && text[0] == '-' ? "expected a non-negative integer, got " + text
+                                               : std::string();
+      },
+      "UINT");
+}
+
+} // namespace hrcsim::app
