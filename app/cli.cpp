@@ -21,6 +21,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_run_command(app, ctx);
   add_analyze_command(app, ctx);
   add_srange_command(app, ctx);
+  add_replicate_command(app, ctx);
+  add_calibrate_command(app, ctx);
 
   // CLI11 wants argv order reversed when given a vector.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

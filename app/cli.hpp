@@ -15,7 +15,8 @@ enum ExitCode : int { ok = 0, internal_error = 1, bad_input = 2, interrupted = 1
 /// throws; returns the exit code. The whole CLI is testable in-process through this function.
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
 
-/// Where the default scenario is looked up when it is not in the working directory.
-std::string default_scenario_path();
+/// A file shipped with hrcsim (e.g. "scenarios/paper.json"): relative to the working directory
+/// if it exists there, else in the source tree hrcsim was built from.
+std::string shipped_file(const std::string& relative);
 
 } // namespace hrcsim::app

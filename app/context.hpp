@@ -17,5 +17,7 @@ struct Context {
 void add_run_command(CLI::App& app, Context& context);
 void add_analyze_command(CLI::App& app, Context& context);
 void add_srange_command(CLI::App& app, Context& context);
+void add_replicate_command(CLI::App& app, Context& context);
+void add_calibrate_command(CLI::App& app, Context& context);
 
 } // namespace hrcsim::app

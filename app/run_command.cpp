@@ -46,7 +46,7 @@ void run(const RunOptions& o, Context& ctx) {
   }
   std::array<ModelTotals, 3> totals{};
   runner.run(0, [&](const sim::SubjectRound& r) {
-    write_round_row(rounds, r);
+    write_round_row(rounds, sim::to_row(r));
     if (!o.cycles_out.empty())
       write_cycle_rows(cycles, r);
     auto& t = totals[static_cast<std::size_t>(r.model)];

@@ -9,11 +9,10 @@
 
 namespace hrcsim::app {
 
-std::string default_scenario_path() {
-  const std::string local = "scenarios/paper.json";
-  if (std::filesystem::exists(local))
-    return local;
-  return std::string(HRCSIM_SOURCE_DIR) + "/" + local;
+std::string shipped_file(const std::string& relative) {
+  if (std::filesystem::exists(relative))
+    return relative;
+  return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
 }
 
 void ScenarioOptions::add_to(CLI::App& command) {
@@ -30,7 +29,7 @@ sim::Scenario ScenarioOptions::load() const {
   if (subjects)
     overrides.push_back("study.subjects=" + std::to_string(*subjects));
   overrides.insert(overrides.end(), sets.begin(), sets.end());
-  return sim::load_scenario(path.empty() ? default_scenario_path() : path, overrides);
+  return sim::load_scenario(path.empty() ? shipped_file("scenarios/paper.json") : path, overrides);
 }
 
 } // namespace hrcsim::app

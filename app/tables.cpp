@@ -9,12 +9,11 @@ void write_round_header(std::ostream& out) {
          "robot_hold,robot_wait,secondary_chunks\n";
 }
 
-void write_round_row(std::ostream& out, const sim::SubjectRound& r) {
-  const sim::RoundResult& x = r.result;
-  out << r.profile.subject << ',' << r.round << ',' << sim::to_string(r.model) << ','
-      << format_number(r.profile.speed_factor) << ',' << format_number(x.assembly_time) << ','
+void write_round_row(std::ostream& out, const sim::RoundRow& x) {
+  out << x.subject << ',' << x.round << ',' << sim::to_string(x.model) << ','
+      << format_number(x.speed_factor) << ',' << format_number(x.assembly_time) << ','
       << format_number(x.human_idle) << ',' << format_number(x.robot_idle) << ','
-      << format_number(x.total_idle()) << ',' << format_number(x.robot_hold) << ','
+      << format_number(x.total_idle) << ',' << format_number(x.robot_hold) << ','
       << format_number(x.robot_wait) << ',' << x.secondary_chunks << '\n';
 }
 

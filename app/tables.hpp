@@ -2,6 +2,7 @@
 // Column names are the public interface that pandas and R scripts address.
 #pragma once
 
+#include "sim/experiment.hpp"
 #include "sim/study.hpp"
 
 #include <ostream>
@@ -10,7 +11,7 @@
 namespace hrcsim::app {
 
 void write_round_header(std::ostream& out);
-void write_round_row(std::ostream& out, const sim::SubjectRound& round);
+void write_round_row(std::ostream& out, const sim::RoundRow& round);
 
 void write_cycle_header(std::ostream& out);
 void write_cycle_rows(std::ostream& out, const sim::SubjectRound& round);

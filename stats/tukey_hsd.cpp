@@ -3,8 +3,30 @@
 #include "stats/studentized_range.hpp"
 
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <tuple>
 
 namespace hrcsim::stats {
+
+namespace {
+// A quantile costs ~60 ms and depends only on (k, df, level); repeated analyses (replications,
+// sweeps) ask for the same few, so they are computed once per process.
+double critical_value(double k, double df, double conf_level) {
+  static std::mutex mutex;
+  static std::map<std::tuple<double, double, double>, double> cache;
+  const auto key = std::make_tuple(k, df, conf_level);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(key); it != cache.end())
+      return it->second;
+  }
+  const double q = quantile(StudentizedRange(k, df), conf_level);
+  std::lock_guard<std::mutex> lock(mutex);
+  cache.emplace(key, q);
+  return q;
+}
+} // namespace
 
 TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, double df,
                       double conf_level, const std::string& design) {
@@ -14,7 +36,7 @@ TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, doubl
   r.mse = mse;
   r.conf_level = conf_level;
   const StudentizedRange dist(static_cast<double>(groups.size()), df);
-  r.q_crit = quantile(dist, conf_level);
+  r.q_crit = critical_value(static_cast<double>(groups.size()), df, conf_level);
   for (std::size_t i = 0; i < groups.size(); ++i)
     for (std::size_t j = i + 1; j < groups.size(); ++j) {
       TukeyPair p;

@@ -1,0 +1,278 @@
+// `hrcsim replicate`: the whole study as the paper ran it, its analysis, and the paper-vs-
+// simulation table with the consistency audit; `--seeds N` for how often each claim reproduces.
+#include "app/analysis_report.hpp"
+#include "app/cli.hpp"
+#include "app/context.hpp"
+#include "app/output.hpp"
+#include "app/scenario_options.hpp"
+#include "app/tables.hpp"
+
+#include "sim/replication.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+namespace hrcsim::app {
+
+namespace {
+
+using nlohmann::json;
+using sim::ClaimRow;
+
+struct ReplicateOptions {
+  ScenarioOptions scenario;
+  std::string targets;
+  std::string out_dir;
+  bool json = false;
+  int seeds = 0;
+  int threads = 0;
+};
+
+std::string fmt(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
+
+std::string p_text(double p) { return p < 1e-4 ? "p<0.0001" : "p=" + fmt("%.4f", p); }
+
+std::string paper_text(const ClaimRow& row) {
+  switch (row.kind) {
+  case ClaimRow::Kind::percent:
+    return fmt("%+.0f%%", row.paper);
+  case ClaimRow::Kind::significance:
+  case ClaimRow::Kind::block:
+    return std::string(row.paper_significant ? "sig" : "n.s.") +
+           (std::isnan(row.paper) ? "" : " (" + fmt("%g", row.paper) + ")");
+  case ClaimRow::Kind::mean_time:
+    return fmt("%.0f s", row.paper);
+  }
+  return "";
+}
+
+std::string simulated_text(const ClaimRow& row, double value) {
+  switch (row.kind) {
+  case ClaimRow::Kind::percent:
+    return fmt("%+.1f%%", value);
+  case ClaimRow::Kind::significance:
+  case ClaimRow::Kind::block:
+    return std::isnan(value) ? "no blocks" : p_text(value);
+  case ClaimRow::Kind::mean_time:
+    return fmt("%.1f s", value);
+  }
+  return "";
+}
+
+json scenario_json(const sim::Scenario& s) { return s.resolved; }
+
+int thread_count(int requested) {
+  if (requested > 0)
+    return requested;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void print_descriptives(std::ostream& out, const sim::ReplicationOutcome& o) {
+  const auto& a = o.analyses.at("assembly_time");
+  const auto& i = o.analyses.at("total_idle");
+  char line[160];
+  out << "Descriptives (seconds)\n";
+  std::snprintf(line, sizeof line, "  %-10s %5s %26s %26s\n", "model", "n", "assembly_time mean (sd)",
+                "total_idle mean (sd)");
+  out << line;
+  for (std::size_t g = 0; g < a.groups.size(); ++g) {
+    std::snprintf(line, sizeof line, "  %-10s %5zu %17.2f (%6.2f) %17.2f (%6.2f)\n",
+                  a.groups[g].level.c_str(), a.groups[g].n, a.groups[g].mean, a.groups[g].sd,
+                  i.groups[g].mean, i.groups[g].sd);
+    out << line;
+  }
+}
+
+void print_audit(std::ostream& out, const sim::Audit& audit) {
+  out << "\nConsistency audit of the paper's own claims\n";
+  for (const auto& f : audit.findings)
+    out << "  - " << f << '\n';
+}
+
+void single(const ReplicateOptions& o, const sim::Scenario& scenario,
+            const sim::PaperTargets& targets, const std::vector<ClaimRow>& rows,
+            const sim::Audit& audit, Context& ctx) {
+  sim::StudyRunner runner(scenario);
+  std::ostringstream cycles;
+  write_cycle_header(cycles);
+  const sim::StudyRunner::Sink write_cycles = [&](const sim::SubjectRound& r) {
+    write_cycle_rows(cycles, r);
+  };
+  const sim::ReplicationOutcome outcome = sim::replicate_once(
+      runner, scenario, targets, rows, 0, o.out_dir.empty() ? nullptr : &write_cycles);
+
+  json claims = json::array();
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& c = outcome.checks[r];
+    claims.push_back({{"claim", rows[r].claim},
+                      {"kind", rows[r].kind == ClaimRow::Kind::percent        ? "percent"
+                               : rows[r].kind == ClaimRow::Kind::significance ? "significance"
+                               : rows[r].kind == ClaimRow::Kind::block        ? "block"
+                                                                              : "mean_time"},
+                      {"paper", std::isnan(rows[r].paper) ? json(nullptr) : json(rows[r].paper)},
+                      {"paper_significant", rows[r].paper_significant},
+                      {"simulated", std::isnan(c.simulated) ? json(nullptr) : json(c.simulated)},
+                      {"simulated_p", std::isnan(c.simulated_p) ? json(nullptr) : json(c.simulated_p)},
+                      {"reproduced", c.reproduced},
+                      {"satisfiable", static_cast<bool>(audit.satisfiable[r])}});
+  }
+  const json replication = {{"scenario_file", scenario.source},
+                            {"seed", scenario.study.seed},
+                            {"replication", 0},
+                            {"targets_file", targets.source},
+                            {"alpha", targets.alpha},
+                            {"claims", claims},
+                            {"audit", audit.findings},
+                            {"scenario", scenario_json(scenario)}};
+  if (!o.out_dir.empty()) {
+    std::ostringstream results;
+    write_round_header(results);
+    for (const auto& r : outcome.rows)
+      write_round_row(results, r);
+    json analysis;
+    for (const auto& [measure, a] : outcome.analyses)
+      analysis["measures"][measure] = to_json(a);
+    write_file_atomically(o.out_dir + "/results.csv", results.str());
+    write_file_atomically(o.out_dir + "/cycles.csv", cycles.str());
+    write_file_atomically(o.out_dir + "/analysis.json", analysis.dump(2) + "\n");
+    write_file_atomically(o.out_dir + "/replication.json", replication.dump(2) + "\n");
+  }
+  if (o.json) {
+    ctx.out << replication.dump(2) << '\n';
+    return;
+  }
+  auto& out = ctx.out;
+  out << "hrcsim replicate: " << scenario.source << ", seed " << scenario.study.seed << ", "
+      << scenario.study.subjects << " subjects x " << scenario.study.models.size()
+      << " rounds (model order randomized per subject)\n\n";
+  print_descriptives(out, outcome);
+  for (const auto& measure : sim::paper_measures()) {
+    out << '\n';
+    print_report(out, outcome.analyses.at(measure), "model");
+  }
+  out << "\nPaper vs simulation (alpha = " << targets.alpha
+      << "; percent = (mean_a - mean_b) / mean_b; percent rows reproduce within +-"
+      << targets.percent_tolerance_pp << " pp)\n";
+  char line[220];
+  std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s\n", "claim", "paper", "simulated",
+                "reproduced", "satisfiable");
+  out << line;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s\n", rows[r].claim.c_str(),
+                  paper_text(rows[r]).c_str(),
+                  simulated_text(rows[r], outcome.checks[r].simulated).c_str(),
+                  outcome.checks[r].reproduced ? "yes" : "NO", audit.satisfiable[r] ? "yes" : "no");
+    out << line;
+  }
+  print_audit(out, audit);
+  out << "\nFigures: hrcsim replicate --out-dir DIR, then scripts/plot_replication.sh DIR\n";
+  if (!o.out_dir.empty())
+    out << "Wrote " << o.out_dir << "/{results.csv,cycles.csv,analysis.json,replication.json}\n";
+}
+
+void many(const ReplicateOptions& o, const sim::Scenario& scenario,
+          const sim::PaperTargets& targets, const std::vector<ClaimRow>& rows,
+          const sim::Audit& audit, Context& ctx) {
+  const int threads = thread_count(o.threads);
+  const auto summary = sim::replicate_seeds(scenario, targets, rows, o.seeds, threads);
+  json claims = json::array();
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& s = summary[r];
+    claims.push_back({{"claim", rows[r].claim},
+                      {"paper", std::isnan(rows[r].paper) ? json(nullptr) : json(rows[r].paper)},
+                      {"satisfiable", static_cast<bool>(audit.satisfiable[r])},
+                      {"mean_simulated", s.mean_simulated},
+                      {"simulated_95", {s.simulated_lo, s.simulated_hi}},
+                      {"fraction_reproduced", s.fraction_reproduced},
+                      {"fraction_reproduced_95", {s.fraction_lo, s.fraction_hi}}});
+  }
+  const json report = {{"scenario_file", scenario.source}, {"seed", scenario.study.seed},
+                       {"seeds", o.seeds},                  {"claims", claims},
+                       {"audit", audit.findings},           {"scenario", scenario_json(scenario)}};
+  if (!o.out_dir.empty())
+    write_file_atomically(o.out_dir + "/seeds.json", report.dump(2) + "\n");
+  if (o.json) {
+    ctx.out << report.dump(2) << '\n';
+    return;
+  }
+  auto& out = ctx.out;
+  out << "hrcsim replicate --seeds " << o.seeds << ": " << scenario.source << ", seed "
+      << scenario.study.seed << ", replications 0.." << o.seeds - 1 << " on " << threads
+      << " thread(s)\n";
+  out << "How often each claim reproduces: the power of the paper's design (" << scenario.study.subjects
+      << " subjects) for each finding\n";
+  char line[240];
+  std::snprintf(line, sizeof line, "  %-62s %9s %10s %21s %10s %15s %11s\n", "claim", "paper",
+                "mean sim", "central 95%", "reproduced", "95% interval", "satisfiable");
+  out << line;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto& s = summary[r];
+    const bool pvalue = rows[r].kind == ClaimRow::Kind::significance ||
+                        rows[r].kind == ClaimRow::Kind::block;
+    const char* f = pvalue ? "%.3g" : "%.2f";
+    std::snprintf(line, sizeof line, "  %-62s %9s %10s %21s %9.1f%% %15s %11s\n",
+                  rows[r].claim.c_str(), paper_text(rows[r]).c_str(),
+                  fmt(f, s.mean_simulated).c_str(),
+                  ("[" + fmt(f, s.simulated_lo) + ", " + fmt(f, s.simulated_hi) + "]").c_str(),
+                  100 * s.fraction_reproduced,
+                  ("[" + fmt("%.1f", 100 * s.fraction_lo) + ", " + fmt("%.1f", 100 * s.fraction_hi) + "]").c_str(),
+                  audit.satisfiable[r] ? "yes" : "no");
+    out << line;
+  }
+  out << "  (for significance and block rows the simulated value is the p-value)\n";
+  print_audit(out, audit);
+}
+
+void replicate(const ReplicateOptions& o, Context& ctx) {
+  const sim::Scenario scenario = o.scenario.load();
+  const sim::PaperTargets targets =
+      sim::load_targets(o.targets.empty() ? shipped_file("data/paper_targets.json") : o.targets);
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(o.out_dir, ec))
+      std::filesystem::create_directories(o.out_dir, ec);
+    check_writable(o.out_dir + "/results.csv");
+  }
+  const std::vector<ClaimRow> rows = sim::claim_rows(targets);
+  const sim::Audit audit = sim::audit_claims(
+      targets, rows,
+      sim::paper_design_df(targets, scenario.study.subjects,
+                           static_cast<int>(scenario.study.models.size())),
+      static_cast<double>(scenario.study.models.size()));
+  if (o.seeds > 0)
+    many(o, scenario, targets, rows, audit, ctx);
+  else
+    single(o, scenario, targets, rows, audit, ctx);
+}
+
+} // namespace
+
+void add_replicate_command(CLI::App& app, Context& ctx) {
+  auto o = std::make_shared<ReplicateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "replicate", "Run the paper's study and analysis; compare every claim with the paper");
+  o->scenario.add_to(*cmd);
+  cmd->add_option("--targets", o->targets, "The paper's claims (default: data/paper_targets.json)");
+  cmd->add_option("--out-dir", o->out_dir,
+                  "Write results.csv, cycles.csv, analysis.json, replication.json (or seeds.json)");
+  cmd->add_flag("--json", o->json, "Print replication.json (or the seeds summary) on stdout");
+  cmd->add_option("--seeds", o->seeds, "Run N independent replications and report how often each "
+                                       "claim reproduces")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--threads", o->threads, "Threads for --seeds (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->callback([o, &ctx] { replicate(*o, ctx); });
+}
+
+} // namespace hrcsim::app

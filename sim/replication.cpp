@@ -1,0 +1,120 @@
+#include "sim/replication.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+namespace hrcsim::sim {
+
+const std::vector<std::string>& paper_measures() {
+  static const std::vector<std::string> names = {"assembly_time", "total_idle"};
+  return names;
+}
+
+ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
+                                  const PaperTargets& targets, const std::vector<ClaimRow>& rows,
+                                  std::uint64_t replication, const StudyRunner::Sink* also) {
+  ReplicationOutcome out;
+  out.rows = run_replication(runner, scenario, replication, also);
+  stats::AnalysisOptions options;
+  options.alpha = targets.alpha;
+  for (const auto& measure : paper_measures())
+    out.analyses.emplace(measure, stats::analyze_measure(
+                                      to_long_table(out.rows, measure, scenario.study.models,
+                                                    scenario.source),
+                                      options));
+  double sum = 0;
+  for (const auto& r : out.rows)
+    sum += r.assembly_time;
+  out.mean_total_time_s = sum / static_cast<double>(out.rows.size());
+  out.checks = check_claims(targets, rows, out.analyses, out.mean_total_time_s);
+  return out;
+}
+
+namespace {
+
+// Wilson score interval for a binomial fraction (better than the normal one near 0 and 1).
+std::pair<double, double> wilson(double successes, double n) {
+  const double z = 1.959963984540054, p = successes / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+// Type-7 quantile (R's default) of sorted values.
+double sorted_quantile(const std::vector<double>& v, double p) {
+  const double h = (static_cast<double>(v.size()) - 1) * p;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+} // namespace
+
+std::vector<ClaimSummary> replicate_seeds(const Scenario& scenario, const PaperTargets& targets,
+                                          const std::vector<ClaimRow>& rows, int seeds,
+                                          int threads) {
+  std::vector<std::vector<ClaimCheck>> checks(static_cast<std::size_t>(seeds));
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  // Each worker takes the next replication index; results land at their index, so the order
+  // of completion never matters.
+  auto work = [&] {
+    StudyRunner runner(scenario);
+    for (int r = next++; r < seeds; r = next++) {
+      try {
+        checks[static_cast<std::size_t>(r)] =
+            replicate_once(runner, scenario, targets, rows, static_cast<std::uint64_t>(r)).checks;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure)
+          failure = std::current_exception();
+        next = seeds;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::max(1, threads); ++t)
+    pool.emplace_back(work);
+  work();
+  for (auto& t : pool)
+    t.join();
+  if (failure)
+    std::rethrow_exception(failure);
+
+  std::vector<ClaimSummary> summary(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    std::vector<double> values;
+    double reproduced = 0, sum = 0;
+    for (const auto& c : checks) {
+      values.push_back(c[i].simulated);
+      sum += c[i].simulated;
+      reproduced += c[i].reproduced ? 1 : 0;
+    }
+    std::sort(values.begin(), values.end());
+    ClaimSummary& s = summary[i];
+    s.mean_simulated = sum / seeds;
+    s.simulated_lo = sorted_quantile(values, 0.025);
+    s.simulated_hi = sorted_quantile(values, 0.975);
+    s.fraction_reproduced = reproduced / seeds;
+    std::tie(s.fraction_lo, s.fraction_hi) = wilson(reproduced, seeds);
+  }
+  return summary;
+}
+
+std::map<std::string, double> paper_design_df(const PaperTargets& targets, int subjects,
+                                              int models) {
+  std::map<std::string, double> df;
+  for (const auto& d : targets.differences)
+    df[d.measure] = static_cast<double>(subjects * models - models); // one-way
+  for (const auto& b : targets.blocks)
+    if (b.significant)
+      df[b.measure] = static_cast<double>((models - 1) * (subjects - 1));
+  return df;
+}
+
+} // namespace hrcsim::sim

@@ -1,0 +1,47 @@
+// Replication of the paper's study: simulate it, run the paper's analysis on both measures, and
+// check every claim; over many seeds, how often each claim reproduces (the design's power).
+#pragma once
+
+#include "sim/experiment.hpp"
+#include "sim/paper_claims.hpp"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace hrcsim::sim {
+
+/// The measures the paper analysed.
+const std::vector<std::string>& paper_measures();
+
+struct ReplicationOutcome {
+  std::vector<RoundRow> rows;
+  std::map<std::string, stats::MeasureAnalysis> analyses;
+  double mean_total_time_s = 0; ///< mean assembly time over every round
+  std::vector<ClaimCheck> checks;
+};
+
+/// One replication (index `replication` of the scenario's seed). alpha comes from the targets.
+ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
+                                  const PaperTargets& targets, const std::vector<ClaimRow>& rows,
+                                  std::uint64_t replication,
+                                  const StudyRunner::Sink* also = nullptr);
+
+/// Per claim row, across seeds.
+struct ClaimSummary {
+  double mean_simulated = 0;
+  double simulated_lo = 0, simulated_hi = 0; ///< central 95 % range over seeds
+  double fraction_reproduced = 0;
+  double fraction_lo = 0, fraction_hi = 0;   ///< Wilson 95 % interval of the fraction
+};
+
+/// Replications 0..seeds-1 on `threads` threads; identical for every thread count.
+std::vector<ClaimSummary> replicate_seeds(const Scenario& scenario, const PaperTargets& targets,
+                                          const std::vector<ClaimRow>& rows, int seeds,
+                                          int threads);
+
+/// The residual df of the design the paper used for each measure (block if it reported the block
+/// as significant), for a balanced study of `subjects` x `models`.
+std::map<std::string, double> paper_design_df(const PaperTargets& targets, int subjects, int models);
+
+} // namespace hrcsim::sim
