@@ -17,6 +17,8 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(NLopt 2.6 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(stats)

@@ -4,4 +4,5 @@ add_library(hrcsim_sim STATIC
   calibration.cpp)
 add_library(hrcsim::sim ALIAS hrcsim_sim)
 target_include_directories(hrcsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hrcsim_sim PUBLIC hrcsim_common hrcsim_stats nlohmann_json::nlohmann_json Boost::headers)
+target_link_libraries(hrcsim_sim PUBLIC hrcsim_common hrcsim_stats nlohmann_json::nlohmann_json Boost::headers
+  PRIVATE NLopt::nlopt Threads::Threads)
