@@ -41,7 +41,10 @@ std::pair<double, double> wilson(double successes, double n) {
   const double z = 1.959963984540054, p = successes / n;
   const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
   const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+  // At 0 or n successes the bound on that side is exactly 0 or 1; the formula would leave
+  // rounding residue there.
+  return {successes == 0 ? 0.0 : std::max(0.0, centre - half),
+          successes == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
 // Type-7 quantile (R's default) of sorted values.

@@ -1,0 +1,57 @@
+#include "../support/cli.hpp"
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+using hrcsim::testing::cli;
+using hrcsim::testing::fresh_dir;
+using hrcsim::testing::slurp;
+using hrcsim::testing::source_path;
+
+TEST(ReplicateCommand, OutDirWritesEveryFileTheyParseAndSameSeedIsIdentical) {
+  const std::string a = fresh_dir("replicate_a"), b = fresh_dir("replicate_b");
+  const std::string paper = source_path("scenarios/paper.json");
+  ASSERT_EQ(cli({"replicate", "--scenario", paper, "--out-dir", a}).code, 0);
+  const auto second = cli({"replicate", "--scenario", paper, "--out-dir", b, "--json"});
+  ASSERT_EQ(second.code, 0) << second.err;
+  for (const char* file : {"results.csv", "cycles.csv", "analysis.json", "replication.json"}) {
+    const std::string text = slurp(a + "/" + file);
+    EXPECT_FALSE(text.empty()) << file;
+    EXPECT_EQ(text, slurp(b + "/" + file)) << file << " differs between identical runs";
+  }
+  const std::string results = slurp(a + "/results.csv");
+  EXPECT_EQ(std::count(results.begin(), results.end(), '\n'), 241);
+  const auto analysis = nlohmann::json::parse(slurp(a + "/analysis.json"));
+  EXPECT_TRUE(analysis["measures"].contains("assembly_time"));
+  EXPECT_TRUE(analysis["measures"].contains("total_idle"));
+  const auto replication = nlohmann::json::parse(slurp(a + "/replication.json"));
+  EXPECT_EQ(replication, nlohmann::json::parse(second.out)) << "--json prints replication.json";
+  ASSERT_EQ(replication["claims"].size(), 14u);
+  for (const auto& c : replication["claims"])
+    for (const char* key : {"claim", "paper", "simulated", "reproduced", "satisfiable"})
+      EXPECT_TRUE(c.contains(key)) << key;
+  EXPECT_EQ(replication["seed"], 20161);
+  EXPECT_TRUE(replication["scenario"].contains("timing"));
+}
+
+TEST(ReplicateCommand, HumanReportHasTheSideBySideTableAndAudit) {
+  const auto r = cli({"replicate", "--scenario", source_path("scenarios/paper.json")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* part : {"Paper vs simulation", "assembly_time: adaptive vs sensor = -7%",
+                           "Consistency audit of the paper's own claims", "cannot hold together",
+                           "Design: block term kept"})
+    EXPECT_NE(r.out.find(part), std::string::npos) << part;
+}
+
+TEST(ReplicateCommand, SeedsJsonHasOneObjectPerClaim) {
+  const auto r = cli({"replicate", "--scenario", source_path("scenarios/paper.json"), "--seeds", "3",
+                      "--subjects", "20", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["claims"].size(), 14u);
+  for (const auto& c : j["claims"])
+    for (const char* key : {"claim", "paper", "satisfiable", "mean_simulated", "simulated_95",
+                            "fraction_reproduced"})
+      EXPECT_TRUE(c.contains(key)) << key;
+}
