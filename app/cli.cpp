@@ -23,12 +23,16 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_srange_command(app, ctx);
   add_replicate_command(app, ctx);
   add_calibrate_command(app, ctx);
+  add_sweep_command(app, ctx);
 
   // CLI11 wants argv order reversed when given a vector.
   std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {
     app.parse(reversed);
     return ok;
+  } catch (const Interrupted& e) {
+    err << "hrcsim: " << e.what() << '\n';
+    return interrupted;
   } catch (const CLI::CallForHelp&) {
     out << app.help();
     return ok;

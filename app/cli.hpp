@@ -3,10 +3,17 @@
 #pragma once
 
 #include <iosfwd>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace hrcsim::app {
+
+/// A command stopped by Ctrl-C (exit code 130) after saving what was finished.
+class Interrupted : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Exit codes (documented in README.md).
 enum ExitCode : int { ok = 0, internal_error = 1, bad_input = 2, interrupted = 130 };

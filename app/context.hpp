@@ -19,5 +19,6 @@ void add_analyze_command(CLI::App& app, Context& context);
 void add_srange_command(CLI::App& app, Context& context);
 void add_replicate_command(CLI::App& app, Context& context);
 void add_calibrate_command(CLI::App& app, Context& context);
+void add_sweep_command(CLI::App& app, Context& context);
 
 } // namespace hrcsim::app

@@ -9,16 +9,6 @@
 
 namespace hrcsim::app {
 
-std::string format_number(double x) {
-  if (std::isnan(x))
-    return "NA";
-  if (std::isinf(x))
-    return x > 0 ? "Inf" : "-Inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
-
 namespace {
 std::filesystem::path directory_of(const std::string& path) {
   std::filesystem::path dir = std::filesystem::path(path).parent_path();

@@ -2,21 +2,21 @@
 // appear complete or not at all (written to a temporary file in the same directory, renamed).
 #pragma once
 
+#include "common/format.hpp"
+
 #include <fstream>
 #include <stdexcept>
 #include <string>
 
 namespace hrcsim::app {
 
+using hrcsim::format_number;
+
 /// An output that cannot be written (missing or read-only directory, full disk).
 class OutputError : public std::runtime_error {
 public:
   using std::runtime_error::runtime_error;
 };
-
-/// Shortest text that reads back as the same double ("317.5", "0.1", "1e-300"); "NA" for NaN,
-/// as R and pandas read it. Identical on every platform (std::to_chars).
-std::string format_number(double x);
 
 /// Throws OutputError unless a file can be created at `path` (its directory exists and is
 /// writable). Called before any simulation so a bad path fails in milliseconds.

@@ -91,7 +91,8 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
 
   const AnovaRow& residual =
       a.design == "block" ? a.block_anova->residual() : a.oneway_anova.residual();
-  a.tukey = tukey_hsd(a.groups, residual.ms, residual.df, options.conf_level, a.design);
+  a.tukey = tukey_hsd(a.groups, residual.ms, residual.df, options.conf_level, a.design,
+                      options.tukey_p_values);
   for (const TukeyPair& p : a.tukey.pairs) {
     double mean_a = 0, mean_b = 0;
     for (const auto& g : a.groups) {

@@ -21,6 +21,9 @@ struct AnalysisOptions {
   double alpha = 0.05;
   double conf_level = 0.95;
   bool drop_incomplete = false; ///< drop subjects missing a treatment instead of failing
+  /// false: skip the per-pair upper tails (p_adj NaN). With conf_level = 1 - alpha a pair is
+  /// significant exactly when q > q_crit, which sweeps use instead (the quantile is cached).
+  bool tukey_p_values = true;
 };
 
 /// (mean_a - mean_b) / mean_b x 100, for each Tukey pair.

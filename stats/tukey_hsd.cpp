@@ -3,6 +3,7 @@
 #include "stats/studentized_range.hpp"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <tuple>
@@ -29,7 +30,7 @@ double critical_value(double k, double df, double conf_level) {
 } // namespace
 
 TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, double df,
-                      double conf_level, const std::string& design) {
+                      double conf_level, const std::string& design, bool p_values) {
   TukeyResult r;
   r.design = design;
   r.df = df;
@@ -49,7 +50,10 @@ TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, doubl
       p.lwr = p.diff - r.q_crit * p.se;
       p.upr = p.diff + r.q_crit * p.se;
       p.q = std::abs(p.diff) / p.se;
-      p.p_adj = p.se > 0 ? sf(dist, p.q) : (p.diff == 0 ? 1.0 : 0.0);
+      if (!p_values)
+        p.p_adj = std::numeric_limits<double>::quiet_NaN();
+      else
+        p.p_adj = p.se > 0 ? sf(dist, p.q) : (p.diff == 0 ? 1.0 : 0.0);
       r.pairs.push_back(p);
     }
   return r;

@@ -31,6 +31,6 @@ struct TukeyResult {
 /// q_crit and p_adj are exact to ~1e-12, unlike R's TukeyHSD, whose intervals carry qtukey's
 /// ~1e-4 error; the differences, q and (where R's ptukey is accurate) p agree with R.
 TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, double df,
-                      double conf_level, const std::string& design);
+                      double conf_level, const std::string& design, bool p_values = true);
 
 } // namespace hrcsim::stats

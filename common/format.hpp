@@ -1,0 +1,12 @@
+// Numbers as text, the same on every platform: what CSV cells and canonical labels use.
+#pragma once
+
+#include <string>
+
+namespace hrcsim {
+
+/// Shortest text that reads back as the same double ("317.5", "0.1", "1e-300"); "NA" for NaN
+/// (as R and pandas read it), "Inf" / "-Inf" for infinities. Uses std::to_chars.
+std::string format_number(double x);
+
+} // namespace hrcsim
