@@ -39,6 +39,7 @@ set terminal $term $opts
 set output "$dir/$1.$term"
 set title "$2 (mean, 95% CI)"
 set ylabel "$3"
+set termoption noenhanced
 set style fill solid 0.6 border -1
 set boxwidth 0.6
 set yrange [0:*]

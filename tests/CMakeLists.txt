@@ -14,3 +14,8 @@ hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp
   app/replicate_command_test.cpp app/sweep_command_test.cpp)
 hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.cpp
   stats/long_table_test.cpp)
+
+# The plotting scripts, end to end on real hrcsim output.
+add_test(NAME plot_scripts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plots_test.sh $<TARGET_FILE:hrcsim>
+                 ${PROJECT_SOURCE_DIR})

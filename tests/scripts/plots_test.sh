@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The plot scripts on real output: replicate --out-dir and two sweeps (one and two parameters);
+# every figure must exist and be a non-trivial PNG.
+set -euo pipefail
+hrcsim=$1
+root=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$root"
+"$hrcsim" replicate --subjects 20 --out-dir "$work/rep" >/dev/null
+scripts/plot_replication.sh "$work/rep" >/dev/null
+"$hrcsim" sweep --vary timing.interval=50:90:10 --reps 2 --subjects 10 --quiet --out "$work/one.csv"
+scripts/plot_sweep.sh "$work/one.csv" >/dev/null
+"$hrcsim" sweep --vary timing.interval=50,70 --vary sensor.trigger_pick=10,13 --reps 2 --subjects 10 \
+  --quiet --out "$work/two.csv"
+scripts/plot_sweep.sh "$work/two.csv" >/dev/null
+for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_total_idle.png \
+           two_winner_assembly_time.png two_winner_total_idle.png; do
+  file="$work/$png"
+  [ -s "$file" ] || { echo "missing $png"; exit 1; }
+  head -c 8 "$file" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "$png is not a PNG"; exit 1; }
+  [ "$(stat -c %s "$file")" -gt 2000 ] || { echo "$png is suspiciously small"; exit 1; }
+done
+echo "6 figures drawn"
