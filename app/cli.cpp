@@ -24,6 +24,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_replicate_command(app, ctx);
   add_calibrate_command(app, ctx);
   add_sweep_command(app, ctx);
+  add_bench_command(app, ctx);
 
   // CLI11 wants argv order reversed when given a vector.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

@@ -8,24 +8,40 @@
 
 namespace hrcsim::sim {
 
+namespace {
+// Error paths out of line, so the scheduling fast path stays small.
+[[noreturn, gnu::cold, gnu::noinline]] void bad_delay(double delay) {
+  throw std::invalid_argument("Simulation::schedule: negative or NaN delay " +
+                              std::to_string(delay));
+}
+[[noreturn, gnu::cold, gnu::noinline]] void bad_time(double time, double now) {
+  throw std::invalid_argument("Simulation::schedule_at: time " + std::to_string(time) +
+                              " is before now " + std::to_string(now) + " or NaN");
+}
+[[noreturn, gnu::cold, gnu::noinline]] void bad_priority(int priority) {
+  throw std::invalid_argument("Simulation::schedule: priority " + std::to_string(priority) +
+                              " outside 0.." + std::to_string(Simulation::max_priority));
+}
+[[noreturn, gnu::cold, gnu::noinline]] void sequence_exhausted() {
+  throw std::overflow_error("Simulation: event sequence exhausted; call reset()");
+}
+} // namespace
+
 EventId Simulation::schedule(double delay, Callback fn, void* context, std::uint64_t arg,
                              int priority) {
-  if (!(delay >= 0.0)) // also rejects NaN
-    throw std::invalid_argument("Simulation::schedule: negative or NaN delay " +
-                                std::to_string(delay));
+  if (!(delay >= 0.0)) [[unlikely]] // also rejects NaN
+    bad_delay(delay);
   return schedule_at(now_ + delay, fn, context, arg, priority);
 }
 
 EventId Simulation::schedule_at(double time, Callback fn, void* context, std::uint64_t arg,
                                 int priority) {
-  if (!(time >= now_))
-    throw std::invalid_argument("Simulation::schedule_at: time " + std::to_string(time) +
-                                " is before now " + std::to_string(now_) + " or NaN");
-  if (priority < 0 || priority > max_priority)
-    throw std::invalid_argument("Simulation::schedule: priority " + std::to_string(priority) +
-                                " outside 0.." + std::to_string(max_priority));
-  if (next_seq_ > max_seq)
-    throw std::overflow_error("Simulation: event sequence exhausted; call reset()");
+  if (!(time >= now_)) [[unlikely]]
+    bad_time(time, now_);
+  if (static_cast<unsigned>(priority) > static_cast<unsigned>(max_priority)) [[unlikely]]
+    bad_priority(priority);
+  if (next_seq_ > max_seq) [[unlikely]]
+    sequence_exhausted();
   const std::uint32_t slot = acquire_slot();
   const std::uint64_t key = (std::uint64_t(priority) << (seq_bits + slot_bits)) |
                             (next_seq_++ << slot_bits) | slot;

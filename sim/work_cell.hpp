@@ -63,9 +63,13 @@ public:
   virtual void on_event(const TraceEvent& event) = 0;
 };
 
-class WorkCell {
+/// The work cell on an event engine. `Engine` is Simulation in hrcsim; the benchmark also runs
+/// the same model on a minimal reference heap to measure the engine alone. An Engine offers
+/// now, schedule / schedule_at of member functions, cancel, run, stop, reset, reserve,
+/// set_event_limit and events_run, as Simulation does.
+template <class Engine> class BasicWorkCell {
 public:
-  explicit WorkCell(const Scenario& scenario);
+  explicit BasicWorkCell(const Scenario& scenario);
 
   /// Simulates one round. `cube_times` holds the B cube durations, cycle by cycle
   /// (cycles x cubes_per_cycle values, all > 0). The policy is reset first. The result is valid
@@ -109,7 +113,7 @@ private:
   void on_wake(std::uint64_t);
 
   const Scenario& scenario_;
-  Simulation sim_;
+  Engine sim_;
   PacingPolicy* policy_ = nullptr;
   TraceSink* trace_ = nullptr;
   std::span<const double> cube_times_;
@@ -127,5 +131,9 @@ private:
   EventId wake_ = 0;
   RoundResult result_;
 };
+
+/// The work cell on hrcsim's engine.
+using WorkCell = BasicWorkCell<Simulation>;
+extern template class BasicWorkCell<Simulation>;
 
 } // namespace hrcsim::sim

@@ -1,0 +1,129 @@
+// `hrcsim bench`: engine speed figures, hrcsim against a minimal reference heap and SimPy, run
+// side by side on this machine. Figures to read, never assertions.
+#include "app/cli.hpp"
+#include "app/context.hpp"
+
+#include "sim/benchmark.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+namespace hrcsim::app {
+
+namespace {
+
+struct BenchOptions {
+  bool quick = false;
+  bool json = false;
+  int threads = 0;
+};
+
+// Runs scripts/simpy_workcell.py with the machine's python3 and reads its JSON line.
+nlohmann::json simpy_figure(int subjects, int replications) {
+  const std::string script = shipped_file("scripts/simpy_workcell.py");
+  const std::string command = "/usr/bin/python3 '" + script + "' --subjects " +
+                              std::to_string(subjects) + " --replications " +
+                              std::to_string(replications) + " 2>&1";
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe)
+    return {{"skipped", "cannot start /usr/bin/python3"}};
+  std::string text;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe))
+    text += buf.data();
+  const int status = ::pclose(pipe);
+  try {
+    auto j = nlohmann::json::parse(text.substr(text.rfind('{')));
+    if (status == 0 || j.contains("skipped"))
+      return j;
+  } catch (const std::exception&) {
+  }
+  return {{"skipped", "the SimPy model failed: " + text.substr(0, 200)}};
+}
+
+void bench(const BenchOptions& o, Context& ctx) {
+  const sim::Scenario scenario = sim::load_scenario(shipped_file("scenarios/paper.json"));
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::size_t events = o.quick ? 300'000 : 3'000'000;
+  const int repeats = o.quick ? 1 : 3;
+  const int replications = o.quick ? 4 : 40;
+  const auto hold = sim::bench_hold({1, 100, 10'000, 1'000'000}, events, repeats);
+  const auto study = sim::bench_study(scenario, replications, threads, repeats);
+  const int simpy_reps = o.quick ? 1 : 4;
+  nlohmann::json simpy = simpy_figure(scenario.study.subjects, simpy_reps);
+  if (!simpy.contains("skipped"))
+    simpy["ratio"] = study.events_per_s / simpy["events_per_s"].get<double>();
+
+  if (o.json) {
+    nlohmann::json j;
+    for (const auto& h : hold)
+      j["hold"].push_back({{"pending", h.pending},
+                           {"events_per_s", h.events_per_s},
+                           {"reference_events_per_s", h.reference_events_per_s}});
+    j["study"] = {{"events_per_s", study.events_per_s},
+                  {"subject_rounds_per_s", study.subject_rounds_per_s},
+                  {"threads", study.threads},
+                  {"threaded_events_per_s", study.threaded_events_per_s},
+                  {"threaded_subject_rounds_per_s", study.threaded_subject_rounds_per_s},
+                  {"reference_events_per_s", study.reference_events_per_s},
+                  {"events_per_round", study.events_per_round},
+                  {"replications", study.replications}};
+    j["simpy"] = simpy;
+    ctx.out << j.dump(2) << '\n';
+    return;
+  }
+  char line[200];
+  for (const auto& h : hold) {
+    std::snprintf(line, sizeof line,
+                  "hold model, %7zu pending: hrcsim %6.1f M events/s, reference binary heap %6.1f M "
+                  "events/s, ratio %.2f\n",
+                  h.pending, h.events_per_s / 1e6, h.reference_events_per_s / 1e6,
+                  h.events_per_s / h.reference_events_per_s);
+    ctx.out << line;
+  }
+  std::snprintf(line, sizeof line,
+                "study workload (%d x %d subjects x %zu models, %.0f events/round), 1 thread: %.1f M "
+                "events/s, %.0f subject-rounds/s\n",
+                study.replications, scenario.study.subjects, scenario.study.models.size(),
+                study.events_per_round, study.events_per_s / 1e6, study.subject_rounds_per_s);
+  ctx.out << line;
+  std::snprintf(line, sizeof line,
+                "study workload, %d threads: %.1f M events/s, %.0f subject-rounds/s (speed-up %.2f)\n",
+                study.threads, study.threaded_events_per_s / 1e6,
+                study.threaded_subject_rounds_per_s,
+                study.threaded_events_per_s / study.events_per_s);
+  ctx.out << line;
+  std::snprintf(line, sizeof line,
+                "study workload on the reference heap, 1 thread: %.1f M events/s; engine / "
+                "reference %.2f\n",
+                study.reference_events_per_s / 1e6, study.events_per_s / study.reference_events_per_s);
+  ctx.out << line;
+  if (simpy.contains("skipped"))
+    ctx.out << "simpy: skipped (" << simpy["skipped"].get<std::string>() << ")\n";
+  else {
+    std::snprintf(line, sizeof line,
+                  "same model in SimPy %s: %.3f M events/s; hrcsim / SimPy %.0fx\n",
+                  simpy.value("version", "?").c_str(), simpy["events_per_s"].get<double>() / 1e6,
+                  simpy["ratio"].get<double>());
+    ctx.out << line;
+  }
+}
+
+} // namespace
+
+void add_bench_command(CLI::App& app, Context& ctx) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand("bench", "Engine speed: hold model, study workload, reference heap, SimPy");
+  cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
+  cmd->add_flag("--json", o->json, "Print the figures as JSON");
+  cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->callback([o, &ctx] { bench(*o, ctx); });
+}
+
+} // namespace hrcsim::app

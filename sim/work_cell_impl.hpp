@@ -1,0 +1,247 @@
+// The work cell's implementation, a template over its event engine. Included by work_cell.cpp
+// (which instantiates it for Simulation) and by the benchmark (for its reference heap).
+#pragma once
+
+#include "sim/work_cell.hpp"
+
+#include "sim/error.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace hrcsim::sim {
+
+namespace work_cell_detail {
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+}
+
+template <class Engine>
+BasicWorkCell<Engine>::BasicWorkCell(const Scenario& scenario) : scenario_(scenario) {
+  sim_.reserve(16);
+  result_.cycles.reserve(static_cast<std::size_t>(scenario.task.cycles));
+}
+
+template <class Engine>
+const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::span<const double> cube_times,
+                                       TraceSink* trace) {
+  const auto& task = scenario_.task;
+  if (cube_times.size() != static_cast<std::size_t>(task.cycles * task.cubes_per_cycle))
+    throw std::invalid_argument("WorkCell::run_round: expected " +
+                                std::to_string(task.cycles * task.cubes_per_cycle) +
+                                " cube times, got " + std::to_string(cube_times.size()));
+  policy_ = &policy;
+  trace_ = trace;
+  cube_times_ = cube_times;
+  policy.reset();
+  sim_.reset();
+  sim_.set_event_limit(scenario_.limits.max_events_per_round);
+  human_ = {};
+  robot_ = {};
+  human_.state = h_waiting;
+  robot_.state = r_waiting;
+  cycle_ = picks_ = placed_ = deliveries_ = 0;
+  cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
+  wake_ = 0;
+  result_.secondary_chunks = 0;
+  result_.cycles.clear();
+
+  // Every model has the first cube brought at task start: there is nothing to pace against yet.
+  start_delivery();
+  sim_.run();
+  if (human_.state != h_done)
+    throw std::logic_error("WorkCell: round ended with the human in state " +
+                           std::to_string(human_.state) + " (a policy never delivered)");
+  return result_;
+}
+
+template <class Engine> void BasicWorkCell<Engine>::trace(std::string_view actor, std::string_view kind, int cube) {
+  if (trace_)
+    trace_->on_event(TraceEvent{sim_.now(), actor, kind, cycle_, cube});
+}
+
+template <class Engine> void BasicWorkCell<Engine>::start_delivery() {
+  if (deliveries_ >= scenario_.task.cycles)
+    throw std::logic_error("WorkCell: a policy asked for a delivery with no cube left");
+  if (!result_.cycles.empty())
+    result_.cycles.back().predicted_end = policy_->predicted_ready();
+  ++deliveries_;
+  robot_.enter(r_delivering, sim_.now());
+  trace("robot", "deliver_start");
+  sim_.template schedule<&BasicWorkCell::on_robot_arrived>(scenario_.robot.deliver_s, this);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_robot_arrived(std::uint64_t) {
+  robot_.enter(r_holding, sim_.now());
+  arrival_time_ = sim_.now();
+  trace("robot", "arrive");
+  if (human_.state == h_waiting)
+    begin_handover();
+}
+
+template <class Engine> void BasicWorkCell<Engine>::begin_handover() {
+  const double now = sim_.now();
+  human_.enter(h_taking, now);
+  robot_.enter(r_handover, now);
+  ++cycle_;
+  picks_ = placed_ = 0;
+  cycle_start_ = now;
+  CycleRecord record;
+  record.cycle = cycle_;
+  record.ready_time = ready_time_;
+  record.arrival_time = arrival_time_;
+  record.handover_time = now;
+  record.human_wait_s = now - ready_time_;
+  record.robot_hold_s = now - arrival_time_;
+  record.predicted_end = work_cell_detail::nan;
+  result_.cycles.push_back(record);
+  trace("human", "handover_start");
+  ask(Trigger::cycle_start);
+  sim_.template schedule<&BasicWorkCell::on_handover_done>(scenario_.human.take_s, this);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_handover_done(std::uint64_t) {
+  const double now = sim_.now();
+  human_.enter(h_attaching, now);
+  robot_.enter(r_returning, now);
+  trace("human", "attach_start");
+  sim_.template schedule<&BasicWorkCell::on_attach_done>(scenario_.human.attach_s, this);
+  sim_.template schedule<&BasicWorkCell::on_robot_returned>(scenario_.robot.return_s, this);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_attach_done(std::uint64_t) {
+  human_.enter(h_cubes, sim_.now());
+  trace("human", "picking_start");
+  ask(Trigger::picking_start);
+  start_cube(1);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
+  const double d = cube_times_[static_cast<std::size_t>((cycle_ - 1) * scenario_.task.cubes_per_cycle +
+                                                        (cube - 1))];
+  const double now = sim_.now();
+  sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(now + scenario_.human.pick_fraction * d, this,
+                                              static_cast<std::uint64_t>(cube));
+  sim_.template schedule_at<&BasicWorkCell::on_cube_placed>(now + d, this, static_cast<std::uint64_t>(cube));
+  last_cube_s_ = d;
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_cube_picked(std::uint64_t cube) {
+  ++picks_;
+  trace("human", "pick", static_cast<int>(cube));
+  ask(Trigger::cube_picked);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t cube) {
+  const double now = sim_.now();
+  if (now > scenario_.limits.horizon_s)
+    throw HorizonError(scenario_.source + ": limits.horizon_s: round still running at t = " +
+                       std::to_string(now) + " s; raise the horizon or check the durations");
+  ++placed_;
+  trace("human", "place", static_cast<int>(cube));
+  if (placed_ < scenario_.task.cubes_per_cycle) {
+    ask(Trigger::cube_placed);
+    start_cube(placed_ + 1);
+    return;
+  }
+  CycleRecord& record = result_.cycles.back();
+  record.end_time = now;
+  if (cycle_ == scenario_.task.cycles) {
+    ask(Trigger::cycle_end); // lets the policy score its last cycle
+    if (const AdaptiveWeights* w = policy_->weights())
+      record.weights = *w;
+    finish();
+    return;
+  }
+  human_.enter(h_waiting, now);
+  ready_time_ = now;
+  ask(Trigger::cycle_end);
+  if (const AdaptiveWeights* w = policy_->weights())
+    result_.cycles.back().weights = *w;
+  if (robot_.state == r_holding)
+    begin_handover();
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_robot_returned(std::uint64_t) {
+  trace("robot", "returned");
+  robot_becomes_free(Trigger::robot_free);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t) {
+  ++result_.secondary_chunks;
+  trace("robot", "chunk_done");
+  robot_becomes_free(Trigger::robot_free);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::on_wake(std::uint64_t) {
+  wake_ = 0;
+  ask(Trigger::wake);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::robot_becomes_free(Trigger trigger) {
+  robot_.enter(r_waiting, sim_.now());
+  ask(trigger);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::ask(Trigger trigger) {
+  Observation o;
+  o.trigger = trigger;
+  o.now = sim_.now();
+  o.cycle = cycle_;
+  o.picks_in_cycle = picks_;
+  o.placed_in_cycle = placed_;
+  o.deliveries_started = deliveries_;
+  o.cycle_start_time = cycle_start_;
+  o.last_cube_s = last_cube_s_;
+  o.robot_free = robot_.state == r_waiting;
+  const Decision decision = policy_->decide(o);
+  if (o.robot_free && human_.state != h_done)
+    act(decision);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision) {
+  if (wake_ != 0) {
+    sim_.cancel(wake_);
+    wake_ = 0;
+  }
+  switch (decision.action) {
+  case Decision::Action::deliver:
+    start_delivery();
+    return;
+  case Decision::Action::secondary:
+    robot_.enter(r_secondary, sim_.now());
+    trace("robot", "chunk_start");
+    sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
+    return;
+  case Decision::Action::wait:
+    if (std::isfinite(decision.wake_at))
+      wake_ = sim_.template schedule_at<&BasicWorkCell::on_wake>(std::max(decision.wake_at, sim_.now()), this);
+    return;
+  }
+}
+
+template <class Engine> void BasicWorkCell<Engine>::finish() {
+  const double end = sim_.now();
+  human_.enter(h_done, end);
+  robot_.enter(robot_.state, end);
+  trace("human", "done");
+  RoundResult& r = result_;
+  r.assembly_time = end;
+  r.human_idle = human_.total[h_waiting];
+  r.human_busy = human_.total[h_taking] + human_.total[h_attaching] + human_.total[h_cubes];
+  r.robot_hold = robot_.total[r_holding];
+  r.robot_wait = robot_.total[r_waiting];
+  r.robot_idle = r.robot_hold + r.robot_wait;
+  r.robot_busy = robot_.total[r_delivering] + robot_.total[r_handover] +
+                 robot_.total[r_returning] + robot_.total[r_secondary];
+  r.events = sim_.events_run();
+  // busy + idle = elapsed for each agent: the state clocks telescope, so only rounding differs.
+  const double tolerance = 1e-9 * std::max(1.0, end);
+  if (std::abs(r.human_busy + r.human_idle - end) > tolerance ||
+      std::abs(r.robot_busy + r.robot_idle - end) > tolerance)
+    throw std::logic_error("WorkCell: busy + idle != elapsed");
+  sim_.stop();
+}
+
+} // namespace hrcsim::sim
