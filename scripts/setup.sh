@@ -6,7 +6,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$here/build}
 
 packages=(g++ cmake make libboost-dev libboost-math-dev libeigen3-dev libcli11-dev
-          nlohmann-json3-dev libgtest-dev libnlopt-cxx-dev gnuplot-nox)
+          nlohmann-json3-dev libgtest-dev libnlopt-cxx-dev gnuplot-nox python3-simpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

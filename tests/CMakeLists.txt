@@ -19,3 +19,8 @@ hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.
 add_test(NAME plot_scripts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plots_test.sh $<TARGET_FILE:hrcsim>
                  ${PROJECT_SOURCE_DIR})
+
+# The same model written independently in SimPy must give the same mean assembly times.
+add_test(NAME simpy_crosscheck
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/simpy_crosscheck.py
+                 $<TARGET_FILE:hrcsim> ${PROJECT_SOURCE_DIR})

@@ -55,3 +55,20 @@ TEST(ReplicateCommand, SeedsJsonHasOneObjectPerClaim) {
                             "fraction_reproduced"})
       EXPECT_TRUE(c.contains(key)) << key;
 }
+
+TEST(BenchCommand, QuickJsonHasEveryFigure) {
+  const auto r = cli({"bench", "--quick", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["hold"].size(), 4u);
+  for (const auto& h : j["hold"]) {
+    EXPECT_GT(h["events_per_s"].get<double>(), 0);
+    EXPECT_GT(h["reference_events_per_s"].get<double>(), 0);
+  }
+  for (const char* key : {"events_per_s", "subject_rounds_per_s", "threads", "reference_events_per_s"})
+    EXPECT_TRUE(j["study"].contains(key)) << key;
+  EXPECT_TRUE(j["simpy"].contains("events_per_s") || j["simpy"].contains("skipped"));
+  if (j["simpy"].contains("events_per_s")) {
+    EXPECT_TRUE(j["simpy"].contains("ratio"));
+  }
+}
