@@ -15,4 +15,13 @@ std::string format_number(double x) {
   return std::string(buf, r.ptr);
 }
 
+std::string join_names(const std::vector<std::string>& names, std::size_t shown) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < shown; ++i)
+    s += (i ? ", " : "") + names[i];
+  if (names.size() > shown)
+    s += ", ... (" + std::to_string(names.size()) + " in all)";
+  return s;
+}
+
 } // namespace hrcsim

@@ -2,11 +2,15 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace hrcsim {
 
 /// Shortest text that reads back as the same double ("317.5", "0.1", "1e-300"); "NA" for NaN
 /// (as R and pandas read it), "Inf" / "-Inf" for infinities. Uses std::to_chars.
 std::string format_number(double x);
+
+/// "a, b, c", or the first `shown` and "... (N in all)" for longer lists: names in messages.
+std::string join_names(const std::vector<std::string>& names, std::size_t shown = 10);
 
 } // namespace hrcsim

@@ -1,17 +1,14 @@
 #include "sim/calibration.hpp"
 
+#include "common/parallel.hpp"
 #include "sim/error.hpp"
 #include "sim/experiment.hpp"
 
 #include <nlopt.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <mutex>
-#include <thread>
 
 namespace hrcsim::sim {
 
@@ -106,35 +103,15 @@ std::vector<double> simulate_targets(const CalibrationProblem& p, const std::vec
   if (values.size() != p.parameters.size())
     throw std::invalid_argument("simulate_targets: one value per free parameter expected");
   const Scenario s = scenario_at(p, values);
-  Pooled total;
-  std::mutex merge_mutex;
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
   // Deterministic at any thread count: each replication pools into its own slot, and the slots
   // are merged in replication order.
   std::vector<Pooled> per_replication(static_cast<std::size_t>(p.replications));
-  auto run_slots = [&] {
+  parallel_for(per_replication.size(), p.threads, [&](std::size_t r) {
     StudyRunner runner(s);
-    for (int r = next++; r < p.replications; r = next++) {
-      try {
-        runner.run(static_cast<std::uint64_t>(r), [&](const SubjectRound& round) {
-          per_replication[static_cast<std::size_t>(r)].add(to_row(round));
-        });
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(merge_mutex);
-        if (!failure)
-          failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, p.threads); ++t)
-    pool.emplace_back(run_slots);
-  run_slots();
-  for (auto& t : pool)
-    t.join();
-  if (failure)
-    std::rethrow_exception(failure);
+    runner.run(r, [&](const SubjectRound& round) { per_replication[r].add(to_row(round)); });
+    return true;
+  });
+  Pooled total;
   for (const auto& slot : per_replication)
     total.merge(slot);
 

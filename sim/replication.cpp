@@ -1,11 +1,9 @@
 #include "sim/replication.hpp"
 
+#include "common/parallel.hpp"
+
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
-#include <thread>
 
 namespace hrcsim::sim {
 
@@ -61,33 +59,12 @@ std::vector<ClaimSummary> replicate_seeds(const Scenario& scenario, const PaperT
                                           const std::vector<ClaimRow>& rows, int seeds,
                                           int threads) {
   std::vector<std::vector<ClaimCheck>> checks(static_cast<std::size_t>(seeds));
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  // Each worker takes the next replication index; results land at their index, so the order
-  // of completion never matters.
-  auto work = [&] {
+  // Results land at their replication's index, so completion order never matters.
+  parallel_for(static_cast<std::size_t>(seeds), threads, [&](std::size_t r) {
     StudyRunner runner(scenario);
-    for (int r = next++; r < seeds; r = next++) {
-      try {
-        checks[static_cast<std::size_t>(r)] =
-            replicate_once(runner, scenario, targets, rows, static_cast<std::uint64_t>(r)).checks;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure)
-          failure = std::current_exception();
-        next = seeds;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t)
-    pool.emplace_back(work);
-  work();
-  for (auto& t : pool)
-    t.join();
-  if (failure)
-    std::rethrow_exception(failure);
+    checks[r] = replicate_once(runner, scenario, targets, rows, r).checks;
+    return true;
+  });
 
   std::vector<ClaimSummary> summary(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {

@@ -1,6 +1,7 @@
 #include "sim/sweep.hpp"
 
 #include "common/format.hpp"
+#include "common/parallel.hpp"
 #include "common/suggest.hpp"
 #include "sim/error.hpp"
 #include "sim/replication.hpp"
@@ -13,7 +14,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 namespace hrcsim::sim {
 
@@ -240,8 +240,6 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   std::mutex mutex;
   std::map<std::size_t, UnitResult> pending; // finished but not yet folded in, by unit
   std::size_t next_to_fold = 0, done = 0;
-  std::atomic<std::size_t> next_unit{0};
-  std::exception_ptr failure;
   std::vector<Running> model_acc(models.size() * measures.size()), comparison_acc(comparisons.size());
   std::vector<int> significant(comparisons.size(), 0);
 
@@ -290,40 +288,18 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
     }
   };
 
-  auto work = [&] {
-    for (;;) {
-      if (hooks.stop && hooks.stop->load())
-        return;
-      const std::size_t unit = next_unit++;
-      if (unit >= units)
-        return;
-      try {
-        UnitResult u = run_unit(unit);
-        std::lock_guard<std::mutex> lock(mutex);
-        if (failure)
-          return;
-        pending.emplace(unit, std::move(u));
-        ++done;
-        fold();
-        if (hooks.progress)
-          hooks.progress(done, units);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure)
-          failure = std::current_exception();
-        next_unit = units;
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, p.threads); ++t)
-    pool.emplace_back(work);
-  work();
-  for (auto& t : pool)
-    t.join();
-  if (failure)
-    std::rethrow_exception(failure);
+  parallel_for(units, p.threads, [&](std::size_t unit) {
+    if (hooks.stop && hooks.stop->load())
+      return false;
+    UnitResult u = run_unit(unit);
+    std::lock_guard<std::mutex> lock(mutex);
+    pending.emplace(unit, std::move(u));
+    ++done;
+    fold();
+    if (hooks.progress)
+      hooks.progress(done, units);
+    return true;
+  });
   outcome.interrupted = outcome.points_done < outcome.points_total;
   return outcome;
 }

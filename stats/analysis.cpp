@@ -1,5 +1,6 @@
 #include "stats/analysis.hpp"
 
+#include "common/format.hpp"
 #include "stats/error.hpp"
 
 #include <cstdio>
@@ -20,15 +21,6 @@ std::string test_text(const AnovaRow& effect, const AnovaRow& residual) {
          ")=" + number("%.2f", effect.F) + ", p=" + number("%.3f", effect.p);
 }
 
-std::string join(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size() && i < 10; ++i)
-    s += (i ? ", " : "") + names[i];
-  if (names.size() > 10)
-    s += ", ... (" + std::to_string(names.size()) + " in all)";
-  return s;
-}
-
 } // namespace
 
 MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& options) {
@@ -42,10 +34,10 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
   if (structure.repeated && !structure.complete && wants_blocks) {
     if (!options.drop_incomplete)
       throw DataError(table.source + ": " + table.measure +
-                      ": subjects missing a treatment: " + join(structure.incomplete) +
+                      ": subjects missing a treatment: " + join_names(structure.incomplete) +
                       " (--drop-incomplete drops them, --design oneway ignores blocks)");
     a.notes.push_back("dropped " + std::to_string(structure.incomplete.size()) +
-                      " subject(s) missing a treatment: " + join(structure.incomplete));
+                      " subject(s) missing a treatment: " + join_names(structure.incomplete));
     table = without_subjects(table, structure.incomplete);
     structure = block_structure(table);
   }

@@ -1,5 +1,6 @@
 #include "stats/anova.hpp"
 
+#include "common/format.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/error.hpp"
 
@@ -32,15 +33,6 @@ AnovaRow effect_row(std::string source, double df, double ss, double residual_ms
 }
 
 AnovaRow residual_row(double df, double ss) { return AnovaRow{"Residual", df, ss, ss / df, nan, nan}; }
-
-std::string list(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size() && i < 10; ++i)
-    s += (i ? ", " : "") + names[i];
-  if (names.size() > 10)
-    s += ", ... (" + std::to_string(names.size()) + " in all)";
-  return s;
-}
 
 } // namespace
 
@@ -76,7 +68,7 @@ AnovaTable randomized_block_anova(const LongTable& t) {
   if (!structure.complete)
     throw DataError(t.source + ": " + t.measure +
                     ": a randomized block design needs every subject to have every treatment; "
-                    "incomplete: " + list(structure.incomplete) + " (--drop-incomplete drops them)");
+                    "incomplete: " + join_names(structure.incomplete) + " (--drop-incomplete drops them)");
   const auto blocks = static_cast<Eigen::Index>(t.subjects.size());
   const auto treatments = static_cast<Eigen::Index>(t.levels.size());
   if (blocks < 2)

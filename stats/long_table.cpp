@@ -48,6 +48,15 @@ NumberKind parse_number(const std::string& text, double& value) {
   return std::isfinite(value) ? NumberKind::finite : NumberKind::non_finite;
 }
 
+// The index of `name` in `names`, appending it if new (levels and subjects in first-seen order).
+std::size_t intern(std::unordered_map<std::string, std::size_t>& index,
+                   std::vector<std::string>& names, const std::string& name) {
+  const auto [it, added] = index.try_emplace(name, names.size());
+  if (added)
+    names.push_back(name);
+  return it->second;
+}
+
 } // namespace
 
 CsvFile parse_csv(const std::string& input, const std::string& source) {
@@ -201,19 +210,15 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
       fail_at(csv.source, line, "column " + quoted(measure) + ": expected a number, got " +
                                     quoted(trim(row[m_col])));
     }
-    auto [li, new_level] = level_index.try_emplace(g, t.levels.size());
-    if (new_level)
-      t.levels.push_back(g);
-    auto [si, new_subject] = subject_index.try_emplace(s, t.subjects.size());
-    if (new_subject)
-      t.subjects.push_back(s);
-    auto [cell, fresh] = cell_line.try_emplace({si->second, li->second}, line);
+    const std::size_t level = intern(level_index, t.levels, g);
+    const std::size_t subject_id = intern(subject_index, t.subjects, s);
+    auto [cell, fresh] = cell_line.try_emplace({subject_id, level}, line);
     if (!fresh)
       fail_at(csv.source, line,
               "duplicate cell: subject " + quoted(s) + " already has a row for " + treatment + " " +
                   quoted(g) + " (line " + std::to_string(cell->second) + ")");
-    t.level_of.push_back(li->second);
-    t.subject_of.push_back(si->second);
+    t.level_of.push_back(level);
+    t.subject_of.push_back(subject_id);
     t.values.push_back(value);
     t.lines.push_back(line);
   }
@@ -251,14 +256,8 @@ LongTable without_subjects(const LongTable& t, const std::vector<std::string>& d
     if (std::find(drop.begin(), drop.end(), s) != drop.end())
       continue;
     const std::string& g = t.levels[t.level_of[i]];
-    auto [li, new_level] = level_index.try_emplace(g, out.levels.size());
-    if (new_level)
-      out.levels.push_back(g);
-    auto [si, new_subject] = subject_index.try_emplace(s, out.subjects.size());
-    if (new_subject)
-      out.subjects.push_back(s);
-    out.level_of.push_back(li->second);
-    out.subject_of.push_back(si->second);
+    out.level_of.push_back(intern(level_index, out.levels, g));
+    out.subject_of.push_back(intern(subject_index, out.subjects, s));
     out.values.push_back(t.values[i]);
     out.lines.push_back(t.lines[i]);
   }
