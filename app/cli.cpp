@@ -3,6 +3,8 @@
 #include "app/context.hpp"
 #include "app/output.hpp"
 
+#include "common/format.hpp"
+#include "common/suggest.hpp"
 #include "sim/error.hpp"
 #include "stats/error.hpp"
 
@@ -25,6 +27,20 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_calibrate_command(app, ctx);
   add_sweep_command(app, ctx);
   add_bench_command(app, ctx);
+
+  // A misspelt subcommand gets the nearest real one, not CLI11's "A subcommand is required".
+  if (!args.empty() && !args[0].empty() && args[0][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({}))
+      names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), args[0]) == names.end()) {
+      err << "hrcsim: unknown command '" << args[0] << "'";
+      if (auto best = nearest(args[0], names))
+        err << " (did you mean '" << *best << "'?)";
+      err << "; commands: " << join_names(names) << '\n';
+      return bad_input;
+    }
+  }
 
   // CLI11 wants argv order reversed when given a vector.
   std::vector<std::string> reversed(args.rbegin(), args.rend());

@@ -109,3 +109,11 @@ TEST(RunCommand, AFailedRunLeavesThePreviousOutputIntact) {
   EXPECT_EQ(slurp(out), "previous\n");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1) << "no temp file left";
 }
+
+TEST(Cli, MisspeltCommandSuggestsTheNearest) {
+  const auto r = cli({"replcate"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "hrcsim: unknown command 'replcate' (did you mean 'replicate'?); commands: run, "
+                   "analyze, srange, replicate, calibrate, sweep, bench\n");
+  EXPECT_EQ(cli({"--help"}).code, 0);
+}
