@@ -53,15 +53,7 @@ sim::FreeParameter parse_free(const std::string& text) {
 
 void calibrate(const CalibrateOptions& o, Context& ctx) {
   const std::string scenario_path = o.scenario.empty() ? shipped_file("scenarios/paper.json") : o.scenario;
-  std::ifstream in(scenario_path);
-  if (!in)
-    throw sim::ScenarioError(scenario_path + ": cannot open scenario file");
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw sim::ScenarioError(scenario_path + ": malformed JSON: " + e.what());
-  }
+  const nlohmann::json document = sim::read_scenario_document(scenario_path);
   for (const std::string* path : {&o.out, &o.report})
     if (!path->empty())
       check_writable(*path);

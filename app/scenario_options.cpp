@@ -22,14 +22,20 @@ void ScenarioOptions::add_to(CLI::App& command) {
   command.add_option("--set", sets, "Overrides any scenario value: key.path=value (repeatable)");
 }
 
-sim::Scenario ScenarioOptions::load() const {
-  std::vector<std::string> overrides;
-  if (seed)
-    overrides.push_back("study.seed=" + std::to_string(*seed));
-  if (subjects)
-    overrides.push_back("study.subjects=" + std::to_string(*subjects));
-  overrides.insert(overrides.end(), sets.begin(), sets.end());
-  return sim::load_scenario(path.empty() ? shipped_file("scenarios/paper.json") : path, overrides);
+std::string ScenarioOptions::file() const {
+  return path.empty() ? shipped_file("scenarios/paper.json") : path;
 }
+
+std::vector<std::string> ScenarioOptions::overrides() const {
+  std::vector<std::string> all;
+  if (seed)
+    all.push_back("study.seed=" + std::to_string(*seed));
+  if (subjects)
+    all.push_back("study.subjects=" + std::to_string(*subjects));
+  all.insert(all.end(), sets.begin(), sets.end());
+  return all;
+}
+
+sim::Scenario ScenarioOptions::load() const { return sim::load_scenario(file(), overrides()); }
 
 } // namespace hrcsim::app

@@ -20,7 +20,11 @@ struct ScenarioOptions {
   std::vector<std::string> sets;
 
   void add_to(CLI::App& command);
-  /// Loads the scenario with --seed, --subjects and every --set applied, in that order.
+  /// The scenario file: --scenario, or the shipped scenarios/paper.json.
+  std::string file() const;
+  /// --seed, --subjects and every --set, in that order, as "key.path=value" overrides.
+  std::vector<std::string> overrides() const;
+  /// Loads the scenario with overrides() applied.
   sim::Scenario load() const;
 };
 

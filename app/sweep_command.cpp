@@ -79,21 +79,11 @@ void sweep(const SweepOptions& o, Context& ctx) {
       check_writable(*path);
 
   sim::SweepProblem problem;
-  const std::string path = o.scenario.path.empty() ? shipped_file("scenarios/paper.json") : o.scenario.path;
-  std::ifstream in(path);
-  if (!in)
-    throw sim::ScenarioError(path + ": cannot open scenario file");
-  try {
-    problem.scenario = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw sim::ScenarioError(path + ": malformed JSON: " + e.what());
-  }
+  const std::string path = o.scenario.file();
+  problem.scenario = sim::read_scenario_document(path);
   problem.source = path;
   problem.base_dir = std::filesystem::path(path).parent_path().string();
-  if (o.scenario.seed)
-    problem.overrides.push_back("study.seed=" + std::to_string(*o.scenario.seed));
-  if (o.scenario.subjects)
-    problem.overrides.push_back("study.subjects=" + std::to_string(*o.scenario.subjects));
+  problem.overrides = o.scenario.overrides();
   if (!o.models.empty()) {
     nlohmann::json list = nlohmann::json::array();
     std::stringstream names(o.models);
@@ -101,7 +91,6 @@ void sweep(const SweepOptions& o, Context& ctx) {
       list.push_back(m);
     problem.overrides.push_back("study.models=" + list.dump());
   }
-  problem.overrides.insert(problem.overrides.end(), o.scenario.sets.begin(), o.scenario.sets.end());
   problem.axes = axes;
   problem.reps = o.reps;
   problem.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

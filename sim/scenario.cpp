@@ -343,7 +343,9 @@ void check_value(const Field& f, const json& v, const std::string& source) {
   }
 }
 
-json read_json_file(const std::string& path) {
+} // namespace
+
+json read_scenario_document(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw ScenarioError(path + ": cannot open scenario file");
@@ -359,6 +361,8 @@ json read_json_file(const std::string& path) {
     throw ScenarioError(path + ": malformed JSON: " + what);
   }
 }
+
+namespace {
 
 // Deep merge: values of `top` win, objects merge key by key.
 void merge_under(json& top, const json& base) {
@@ -389,7 +393,7 @@ void resolve_includes(json& doc, const std::string& source, const std::filesyste
     if (!it->is_string())
       fail(source, "include", "expected a file name, got " + short_value(*it));
     const std::filesystem::path file = base_dir / it->get<std::string>();
-    json included = read_json_file(file.string());
+    json included = read_scenario_document(file.string());
     resolve_includes(included, file.string(), file.parent_path(), depth + 1);
     check_keys(included, "", file.string());
     merge_under(doc, included);
@@ -475,7 +479,7 @@ Scenario scenario_from_json(json doc, const std::string& source,
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  json doc = read_json_file(path);
+  json doc = read_scenario_document(path);
   return scenario_from_json(std::move(doc), path, overrides,
                             std::filesystem::path(path).parent_path().string());
 }

@@ -123,6 +123,11 @@ Scenario scenario_from_json(nlohmann::json document, const std::string& source,
                             const std::vector<std::string>& overrides = {},
                             const std::string& base_dir = ".");
 
+/// The scenario file as a JSON document, unvalidated and with includes unresolved (for callers
+/// that apply overrides per run, such as sweeps and calibration). ScenarioError naming the file
+/// for a missing file or malformed JSON (with line and column).
+nlohmann::json read_scenario_document(const std::string& path);
+
 /// Every valid dotted key path, in documentation order (for suggestions and docs).
 std::vector<std::string> scenario_key_paths();
 
