@@ -11,7 +11,6 @@
 #include <array>
 #include <cstdio>
 #include <memory>
-#include <thread>
 
 namespace hrcsim::app {
 
@@ -48,7 +47,7 @@ nlohmann::json simpy_figure(int subjects, int replications) {
 
 void bench(const BenchOptions& o, Context& ctx) {
   const sim::Scenario scenario = sim::load_scenario(shipped_file("scenarios/paper.json"));
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = thread_count(o.threads);
   const std::size_t events = o.quick ? 300'000 : 3'000'000;
   const int repeats = o.quick ? 1 : 3;
   const int replications = o.quick ? 4 : 40;

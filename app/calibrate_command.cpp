@@ -12,9 +12,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <thread>
 
 namespace hrcsim::app {
 
@@ -71,7 +69,7 @@ void calibrate(const CalibrateOptions& o, Context& ctx) {
   problem.replications = o.replications;
   problem.max_evaluations = o.max_evaluations;
   problem.starts = o.starts;
-  problem.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  problem.threads = thread_count(o.threads);
 
   const sim::CalibrationFit fit = sim::calibrate(problem);
   const nlohmann::json fitted = sim::calibrated_document(problem, fit);

@@ -12,8 +12,15 @@
 
 #include <algorithm>
 #include <ostream>
+#include <thread>
 
 namespace hrcsim::app {
+
+int thread_count(int requested) {
+  if (requested > 0)
+    return requested;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   Context ctx{out, err};

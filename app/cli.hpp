@@ -26,4 +26,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
 /// if it exists there, else in the source tree hrcsim was built from.
 std::string shipped_file(const std::string& relative);
 
+/// The thread count a --threads option asks for: `requested` if positive, else all cores.
+int thread_count(int requested);
+
 } // namespace hrcsim::app

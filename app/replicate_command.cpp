@@ -17,7 +17,6 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 namespace hrcsim::app {
 
@@ -68,14 +67,6 @@ std::string simulated_text(const ClaimRow& row, double value) {
     return fmt("%.1f s", value);
   }
   return "";
-}
-
-json scenario_json(const sim::Scenario& s) { return s.resolved; }
-
-int thread_count(int requested) {
-  if (requested > 0)
-    return requested;
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 void print_descriptives(std::ostream& out, const sim::ReplicationOutcome& o) {
@@ -134,7 +125,7 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
                             {"alpha", targets.alpha},
                             {"claims", claims},
                             {"audit", audit.findings},
-                            {"scenario", scenario_json(scenario)}};
+                            {"scenario", scenario.resolved}};
   if (!o.out_dir.empty()) {
     std::ostringstream results;
     write_round_header(results);
@@ -199,7 +190,7 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
   }
   const json report = {{"scenario_file", scenario.source}, {"seed", scenario.study.seed},
                        {"seeds", o.seeds},                  {"claims", claims},
-                       {"audit", audit.findings},           {"scenario", scenario_json(scenario)}};
+                       {"audit", audit.findings},           {"scenario", scenario.resolved}};
   if (!o.out_dir.empty())
     write_file_atomically(o.out_dir + "/seeds.json", report.dump(2) + "\n");
   if (o.json) {

@@ -16,10 +16,8 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <sstream>
-#include <thread>
 #include <unistd.h>
 
 namespace hrcsim::app {
@@ -93,7 +91,7 @@ void sweep(const SweepOptions& o, Context& ctx) {
   }
   problem.axes = axes;
   problem.reps = o.reps;
-  problem.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  problem.threads = thread_count(o.threads);
   problem.alpha = o.alpha;
 
   std::unique_ptr<AtomicFile> out_file, raw_file;

@@ -77,6 +77,14 @@ double halton(unsigned index, std::size_t coordinate) {
   return r;
 }
 
+// (simulated - value) / scale per target: what the fit minimises the squares of.
+std::vector<double> scaled_residuals(const CalibrationProblem& p, const std::vector<double>& simulated) {
+  std::vector<double> r;
+  for (std::size_t i = 0; i < simulated.size(); ++i)
+    r.push_back((simulated[i] - p.targets[i].value) / p.targets[i].scale);
+  return r;
+}
+
 } // namespace
 
 std::vector<CalibrationTarget> paper_calibration_targets(const PaperTargets& t) {
@@ -153,12 +161,9 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   auto objective = [](const std::vector<double>& v, std::vector<double>&, void* data) {
     auto* c = static_cast<Context*>(data);
     ++c->evaluations;
-    const auto sim = simulate_targets(*c->problem, v);
     double sum = 0;
-    for (std::size_t i = 0; i < sim.size(); ++i) {
-      const double r = (sim[i] - c->problem->targets[i].value) / c->problem->targets[i].scale;
+    for (double r : scaled_residuals(*c->problem, simulate_targets(*c->problem, v)))
       sum += r * r;
-    }
     return sum;
   };
   // A first step of a tenth of each range: big enough to leave a flat spot of the objective.
@@ -197,11 +202,10 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   fit.values = x;
   fit.evaluations = ctx.evaluations;
   fit.simulated = simulate_targets(p, x);
+  fit.residuals = scaled_residuals(p, fit.simulated);
   fit.objective = 0;
-  for (std::size_t i = 0; i < fit.simulated.size(); ++i) {
-    fit.residuals.push_back((fit.simulated[i] - p.targets[i].value) / p.targets[i].scale);
-    fit.objective += fit.residuals.back() * fit.residuals.back();
-  }
+  for (double r : fit.residuals)
+    fit.objective += r * r;
   return fit;
 }
 
