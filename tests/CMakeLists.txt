@@ -38,3 +38,7 @@ add_test(NAME slurm_array
 add_test(NAME simpy_crosscheck
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/simpy_crosscheck.py
                  $<TARGET_FILE:hrcsim> ${PROJECT_SOURCE_DIR})
+
+# Every README command's output bytes on the default seed, against the committed golden files.
+add_test(NAME golden_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
