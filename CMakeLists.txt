@@ -12,6 +12,7 @@ endif()
 option(HRCSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HRCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HRCSIM_MPI "Build with Boost.MPI (Open MPI): sweep runs its points across mpirun's ranks" OFF)
+option(HRCSIM_PYTHON "Build the Python module (pybind11), when pybind11 and the Python headers are found" ON)
 option(HRCSIM_FUZZ "Also build the libFuzzer targets (clang; implies the sanitizers)" OFF)
 
 if(HRCSIM_FUZZ)
@@ -27,6 +28,11 @@ if(HRCSIM_SANITIZE)
   # Any report is a failure: UBSan aborts instead of printing and continuing.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(HRCSIM_PYTHON)
+  # The static libraries are linked into the Python extension, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -50,7 +56,23 @@ endif()
 add_subdirectory(common)
 add_subdirectory(stats)
 add_subdirectory(sim)
+add_subdirectory(lab)
 add_subdirectory(app)
+
+if(HRCSIM_PYTHON)
+  # Debian's interpreter, which has pybind11, NumPy and pandas, unless one is named: a python3
+  # earlier on PATH (pyenv, a venv without them) would build a module for the wrong interpreter.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "hrcsim: Python module not built (needs pybind11-dev and python3-dev)")
+  endif()
+endif()
 
 if(HRCSIM_BUILD_TESTS)
   enable_testing()

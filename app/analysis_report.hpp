@@ -1,18 +1,12 @@
-// The analysis of a measure as the JSON shape `hrcsim analyze --json` documents, and as a compact
-// SPSS/R-style text report. Shared by `analyze` and `replicate`.
+// The analysis of a measure as a compact SPSS/R-style text report, shared by `analyze` and
+// `replicate` (its JSON shape is lab/analysis_json.hpp).
 #pragma once
 
 #include "stats/analysis.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <ostream>
 
 namespace hrcsim::app {
-
-/// {"design", "design_reason", "notes", "groups", "block_anova"?, "oneway_anova", "tukey",
-///  "percent_differences"}; NaN values become null.
-nlohmann::json to_json(const stats::MeasureAnalysis& analysis);
 
 /// Descriptives, the ANOVA table(s), the design decision, the Tukey table and the percent
 /// differences between group means.

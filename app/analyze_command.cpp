@@ -3,7 +3,7 @@
 #include "app/context.hpp"
 #include "app/validators.hpp"
 
-#include "stats/error.hpp"
+#include "lab/analyze_job.hpp"
 #include "stats/long_table.hpp"
 
 #include <CLI/CLI.hpp>
@@ -16,48 +16,23 @@ namespace {
 
 struct AnalyzeOptions {
   std::string file;
-  std::string subject = "subject";
-  std::string treatment = "model";
-  std::vector<std::string> measures;
-  stats::AnalysisOptions analysis;
-  std::string design = "auto";
+  lab::AnalyzeRequest request;
   bool json = false;
 };
 
-void analyze(AnalyzeOptions& o, Context& ctx) {
-  o.analysis.design = o.design == "block"    ? stats::DesignChoice::block
-                      : o.design == "oneway" ? stats::DesignChoice::oneway
-                                             : stats::DesignChoice::automatic;
-  const stats::CsvFile csv = stats::read_csv(o.file);
-  stats::column_index(csv, o.subject);
-  stats::column_index(csv, o.treatment);
-  const std::vector<std::string> measures =
-      o.measures.empty() ? stats::numeric_columns(csv, {o.subject, o.treatment}) : o.measures;
-  if (measures.empty())
-    throw stats::DataError(o.file + ": no numeric column besides '" + o.subject + "' and '" +
-                           o.treatment + "' to analyse (name one with --measure)");
-  // Everything is computed before anything is printed: an error leaves stdout empty.
-  std::vector<stats::MeasureAnalysis> results;
-  for (const auto& m : measures)
-    results.push_back(
-        stats::analyze_measure(stats::long_table(csv, o.subject, o.treatment, m), o.analysis));
+void analyze(const AnalyzeOptions& o, Context& ctx) {
+  const lab::AnalyzeReport report = lab::analyze_table(stats::read_csv(o.file), o.request);
   if (o.json) {
-    nlohmann::json j;
-    j["file"] = o.file;
-    j["subject"] = o.subject;
-    j["treatment"] = o.treatment;
-    j["alpha"] = o.analysis.alpha;
-    for (const auto& r : results)
-      j["measures"][r.measure] = to_json(r);
-    ctx.out << j.dump(2) << '\n';
+    ctx.out << report.to_json().dump(2) << '\n';
     return;
   }
-  ctx.out << "hrcsim analyze: " << o.file << " (" << csv.rows.size() << " rows; subject = "
-          << o.subject << ", treatment = " << o.treatment << ", alpha = " << o.analysis.alpha
+  const auto& r = report.request;
+  ctx.out << "hrcsim analyze: " << o.file << " (" << report.rows << " rows; subject = "
+          << r.subject << ", treatment = " << r.treatment << ", alpha = " << r.analysis.alpha
           << ")\n";
-  for (const auto& r : results) {
+  for (const auto& a : report.results) {
     ctx.out << '\n';
-    print_report(ctx.out, r, o.treatment);
+    print_report(ctx.out, a, r.treatment);
   }
 }
 
@@ -68,20 +43,20 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Block ANOVA, one-way ANOVA and Tukey HSD on your own tidy long CSV");
   cmd->add_option("file", o->file, "CSV with one row per subject x treatment")->required();
-  cmd->add_option("--subject", o->subject, "Subject (block) column")->capture_default_str();
-  cmd->add_option("--treatment", o->treatment, "Treatment column")->capture_default_str();
-  cmd->add_option("--measure", o->measures,
+  cmd->add_option("--subject", o->request.subject, "Subject (block) column")->capture_default_str();
+  cmd->add_option("--treatment", o->request.treatment, "Treatment column")->capture_default_str();
+  cmd->add_option("--measure", o->request.measures,
                   "Measure column (repeatable; default: every other numeric column)");
-  cmd->add_option("--alpha", o->analysis.alpha, "Significance level for the block decision")
+  cmd->add_option("--alpha", o->request.analysis.alpha, "Significance level for the block decision")
       ->check(open_unit_interval())
       ->capture_default_str();
-  cmd->add_option("--conf", o->analysis.conf_level, "Confidence level of the Tukey intervals")
+  cmd->add_option("--conf", o->request.analysis.conf_level, "Confidence level of the Tukey intervals")
       ->check(open_unit_interval())
       ->capture_default_str();
-  cmd->add_option("--design", o->design, "auto (the paper's procedure), block or oneway")
+  cmd->add_option("--design", o->request.design, "auto (the paper's procedure), block or oneway")
       ->check(CLI::IsMember({"auto", "block", "oneway"}))
       ->capture_default_str();
-  cmd->add_flag("--drop-incomplete", o->analysis.drop_incomplete,
+  cmd->add_flag("--drop-incomplete", o->request.analysis.drop_incomplete,
                 "Drop subjects missing a treatment instead of failing");
   cmd->add_flag("--json", o->json, "Print JSON instead of the report");
   cmd->callback([o, &ctx] { analyze(*o, ctx); });

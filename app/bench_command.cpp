@@ -1,6 +1,6 @@
 // `hrcsim bench`: engine speed figures, hrcsim against a minimal reference heap and SimPy, run
 // side by side on this machine. Figures to read, never assertions.
-#include "app/cli.hpp"
+#include "lab/job.hpp"
 #include "app/context.hpp"
 
 #include "sim/benchmark.hpp"
@@ -24,7 +24,7 @@ struct BenchOptions {
 
 // Runs scripts/simpy_workcell.py with the machine's python3 and reads its JSON line.
 nlohmann::json simpy_figure(int subjects, int replications) {
-  const std::string script = shipped_file("scripts/simpy_workcell.py");
+  const std::string script = lab::shipped_file("scripts/simpy_workcell.py");
   const std::string command = "/usr/bin/python3 '" + script + "' --subjects " +
                               std::to_string(subjects) + " --replications " +
                               std::to_string(replications) + " 2>&1";
@@ -46,8 +46,8 @@ nlohmann::json simpy_figure(int subjects, int replications) {
 }
 
 void bench(const BenchOptions& o, Context& ctx) {
-  const sim::Scenario scenario = sim::load_scenario(shipped_file("scenarios/paper.json"));
-  const int threads = thread_count(o.threads);
+  const sim::Scenario scenario = sim::load_scenario(lab::shipped_file("scenarios/paper.json"));
+  const int threads = lab::thread_count(o.threads);
   const std::size_t events = o.quick ? 300'000 : 3'000'000;
   const int repeats = o.quick ? 1 : 3;
   const int replications = o.quick ? 4 : 40;

@@ -1,29 +1,18 @@
 #include "app/cli.hpp"
 
 #include "app/context.hpp"
-#include "app/output.hpp"
-#include "app/cluster.hpp"
-#include "app/parts.hpp"
 
 #include "common/format.hpp"
 #include "common/suggest.hpp"
-#include "sim/error.hpp"
-#include "stats/error.hpp"
+#include "lab/job.hpp"
 
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <optional>
 #include <ostream>
-#include <thread>
 
 namespace hrcsim::app {
-
-int thread_count(int requested) {
-  if (requested > 0)
-    return requested;
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
 
 namespace {
 
@@ -57,18 +46,6 @@ std::optional<std::string> unknown_option_message(const CLI::App& app,
 
 } // namespace
 
-int exit_code_of(const std::exception& e) {
-  if (dynamic_cast<const Interrupted*>(&e))
-    return interrupted;
-  if (const auto* remote = dynamic_cast<const RemoteError*>(&e))
-    return remote->code();
-  if (dynamic_cast<const sim::ScenarioError*>(&e) || dynamic_cast<const sim::HorizonError*>(&e) ||
-      dynamic_cast<const stats::DataError*>(&e) || dynamic_cast<const PartError*>(&e) ||
-      dynamic_cast<const OutputError*>(&e) || dynamic_cast<const CLI::ParseError*>(&e))
-    return bad_input;
-  return internal_error;
-}
-
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   Context ctx{out, err};
   CLI::App app{"hrcsim: discrete-event simulation and statistics for human-robot collaboration"};
@@ -93,7 +70,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       if (auto best = nearest(args[0], names))
         err << " (did you mean '" << *best << "'?)";
       err << "; commands: " << join_names(names) << '\n';
-      return bad_input;
+      return lab::bad_input;
     }
   }
 
@@ -101,19 +78,19 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::vector<std::string> reversed(args.rbegin(), args.rend());
   try {
     app.parse(reversed);
-    return ok;
+    return lab::ok;
   } catch (const CLI::CallForHelp&) {
     out << app.help();
-    return ok;
+    return lab::ok;
   } catch (const CLI::ExtrasError& e) {
     err << "hrcsim: " << unknown_option_message(app, args).value_or(e.what()) << '\n';
-    return bad_input;
+    return lab::bad_input;
   } catch (const CLI::ParseError& e) {
     err << "hrcsim: " << e.what() << '\n';
-    return bad_input;
+    return lab::bad_input;
   } catch (const std::exception& e) {
-    const int code = exit_code_of(e);
-    err << "hrcsim: " << (code == internal_error ? "internal error: " : "") << e.what() << '\n';
+    const int code = lab::exit_code_of(e);
+    err << "hrcsim: " << (code == lab::internal_error ? "internal error: " : "") << e.what() << '\n';
     return code;
   }
 }

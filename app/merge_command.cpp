@@ -2,9 +2,8 @@
 // for byte, after checking that the parts belong together: a sweep's CSV (`sweep --shard K/N`) or
 // the seeds.json report (`replicate --seeds N --shard K/N`).
 #include "app/context.hpp"
-#include "app/output.hpp"
-#include "app/parts.hpp"
-#include "app/seeds_report.hpp"
+#include "common/atomic_file.hpp"
+#include "lab/parts.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -24,18 +23,7 @@ struct MergeOptions {
 void merge(const MergeOptions& o, Context& ctx) {
   if (!o.out.empty())
     check_writable(o.out);
-  std::vector<Part> parts;
-  for (const auto& path : o.parts)
-    parts.push_back(read_part(path));
-  // A sweep's parts give its CSV; replicate --seeds parts give its seeds.json report.
-  std::string text;
-  if (parts.front().header.identity.value("command", "") == "replicate --seeds") {
-    text = seeds_report(parts.front().header.identity.at("report"),
-                        summarize_check_texts(join_parts(parts)))
-               .dump(2) + "\n";
-  } else {
-    text = merge_sweep_parts(parts);
-  }
+  const std::string text = lab::merge_part_files(o.parts);
   if (o.out.empty())
     ctx.out << text;
   else

@@ -1,34 +1,24 @@
 // `hrcsim replicate`: the whole study as the paper ran it, its analysis, and the paper-vs-
 // simulation table with the consistency audit; `--seeds N` for how often each claim reproduces.
 #include "app/analysis_report.hpp"
-#include "app/cluster.hpp"
-#include "app/cli.hpp"
 #include "app/context.hpp"
-#include "app/output.hpp"
-#include "app/parts.hpp"
 #include "app/scenario_options.hpp"
-#include "app/seeds_report.hpp"
-#include "app/tables.hpp"
 
 #include "common/format.hpp"
-#include "sim/replication.hpp"
+#include "lab/replicate_job.hpp"
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <map>
 #include <memory>
-#include <sstream>
+#include <string>
 
 namespace hrcsim::app {
 
 namespace {
 
-using nlohmann::json;
-using sim::ClaimRow;
+using lab::ClaimRow;
 
 struct ReplicateOptions {
   ScenarioOptions scenario;
@@ -70,7 +60,7 @@ std::string simulated_text(const ClaimRow& row, double value) {
   return "";
 }
 
-void print_descriptives(std::ostream& out, const sim::ReplicationOutcome& o) {
+void print_descriptives(std::ostream& out, const lab::ReplicationOutcome& o) {
   const auto& a = o.analyses.at("assembly_time");
   const auto& i = o.analyses.at("total_idle");
   char line[160];
@@ -88,16 +78,16 @@ void print_descriptives(std::ostream& out, const sim::ReplicationOutcome& o) {
 
 // Hoffman's metrics: means per model, the design the analysis chose, and Tukey's adjusted p per
 // pair (the full tables are in analysis.json).
-void print_fluency(std::ostream& out, const sim::ReplicationOutcome& o) {
+void print_fluency(std::ostream& out, const lab::ReplicationOutcome& o) {
   out << "\nFluency (Hoffman 2019; shares of assembly time; docs/fluency.md)\n";
   char cell[96];
   out << "  metric ";
-  for (const auto& g : o.analyses.at(sim::fluency_measures().front()).groups) {
+  for (const auto& g : o.analyses.at(lab::fluency_measures().front()).groups) {
     std::snprintf(cell, sizeof cell, " %19s", (g.level + " mean (sd)").c_str());
     out << cell;
   }
   out << "  design  Tukey p_adj\n";
-  for (const auto& measure : sim::fluency_measures()) {
+  for (const auto& measure : lab::fluency_measures()) {
     const auto& a = o.analyses.at(measure);
     std::snprintf(cell, sizeof cell, "  %-7s", measure.c_str());
     out << cell;
@@ -113,73 +103,20 @@ void print_fluency(std::ostream& out, const sim::ReplicationOutcome& o) {
   }
 }
 
-void print_audit(std::ostream& out, const sim::Audit& audit) {
+void print_audit(std::ostream& out, const lab::Audit& audit) {
   out << "\nConsistency audit of the paper's own claims\n";
   for (const auto& f : audit.findings)
     out << "  - " << f << '\n';
 }
 
-// {"h_idle": {"timing": mean, ...}, ...}: the fluency metrics' means per model.
-json fluency_json(const sim::ReplicationOutcome& o) {
-  json j = json::object();
-  for (const auto& measure : sim::fluency_measures())
-    for (const auto& g : o.analyses.at(measure).groups)
-      j[measure][g.level] = g.mean;
-  return j;
-}
-
 void single(const ReplicateOptions& o, const sim::Scenario& scenario,
-            const sim::PaperTargets& targets, const std::vector<ClaimRow>& rows,
-            const sim::Audit& audit, Context& ctx) {
-  sim::StudyRunner runner(scenario);
-  std::ostringstream cycles;
-  write_cycle_header(cycles);
-  const sim::StudyRunner::Sink write_cycles = [&](const sim::SubjectRound& r) {
-    write_cycle_rows(cycles, r);
-  };
-  const sim::ReplicationOutcome outcome = sim::replicate_once(
-      runner, scenario, targets, rows, 0, o.out_dir.empty() ? nullptr : &write_cycles,
-      /*with_fluency=*/true);
-
-  json claims = json::array();
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const auto& c = outcome.checks[r];
-    claims.push_back({{"claim", rows[r].claim},
-                      {"kind", rows[r].kind == ClaimRow::Kind::percent        ? "percent"
-                               : rows[r].kind == ClaimRow::Kind::significance ? "significance"
-                               : rows[r].kind == ClaimRow::Kind::block        ? "block"
-                                                                              : "mean_time"},
-                      {"paper", std::isnan(rows[r].paper) ? json(nullptr) : json(rows[r].paper)},
-                      {"paper_significant", rows[r].paper_significant},
-                      {"simulated", std::isnan(c.simulated) ? json(nullptr) : json(c.simulated)},
-                      {"simulated_p", std::isnan(c.simulated_p) ? json(nullptr) : json(c.simulated_p)},
-                      {"reproduced", c.reproduced},
-                      {"satisfiable", static_cast<bool>(audit.satisfiable[r])}});
-  }
-  const json replication = {{"scenario_file", scenario.source},
-                            {"seed", scenario.study.seed},
-                            {"replication", 0},
-                            {"targets_file", targets.source},
-                            {"alpha", targets.alpha},
-                            {"claims", claims},
-                            {"fluency", fluency_json(outcome)},
-                            {"audit", audit.findings},
-                            {"scenario", scenario.resolved}};
-  if (!o.out_dir.empty()) {
-    std::ostringstream results;
-    write_round_header(results);
-    for (const auto& r : outcome.rows)
-      write_round_row(results, r);
-    json analysis;
-    for (const auto& [measure, a] : outcome.analyses)
-      analysis["measures"][measure] = to_json(a);
-    write_file_atomically(o.out_dir + "/results.csv", results.str());
-    write_file_atomically(o.out_dir + "/cycles.csv", cycles.str());
-    write_file_atomically(o.out_dir + "/analysis.json", analysis.dump(2) + "\n");
-    write_file_atomically(o.out_dir + "/replication.json", replication.dump(2) + "\n");
-  }
+            const lab::ReplicationSetup& setup, Context& ctx) {
+  const lab::StudyReplication rep = lab::replicate_study(scenario, setup, o.out_dir);
+  const auto& rows = setup.rows;
+  const auto& outcome = rep.outcome;
+  const auto& targets = setup.targets;
   if (o.json) {
-    ctx.out << replication.dump(2) << '\n';
+    ctx.out << rep.replication.dump(2) << '\n';
     return;
   }
   auto& out = ctx.out;
@@ -187,7 +124,7 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
       << scenario.study.subjects << " subjects x " << scenario.study.models.size()
       << " rounds (model order randomized per subject)\n\n";
   print_descriptives(out, outcome);
-  for (const auto& measure : sim::paper_measures()) {
+  for (const auto& measure : lab::paper_measures()) {
     out << '\n';
     print_report(out, outcome.analyses.at(measure), "model");
   }
@@ -203,71 +140,32 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
     std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s\n", rows[r].claim.c_str(),
                   paper_text(rows[r]).c_str(),
                   simulated_text(rows[r], outcome.checks[r].simulated).c_str(),
-                  outcome.checks[r].reproduced ? "yes" : "NO", audit.satisfiable[r] ? "yes" : "no");
+                  outcome.checks[r].reproduced ? "yes" : "NO", setup.audit.satisfiable[r] ? "yes" : "no");
     out << line;
   }
-  print_audit(out, audit);
+  print_audit(out, setup.audit);
   out << "\nFigures: hrcsim replicate --out-dir DIR, then scripts/plot_replication.sh DIR\n";
   if (!o.out_dir.empty())
     out << "Wrote " << o.out_dir << "/{results.csv,cycles.csv,analysis.json,replication.json}\n";
 }
 
 void many(const ReplicateOptions& o, const sim::Scenario& scenario,
-          const sim::PaperTargets& targets, const std::vector<ClaimRow>& rows,
-          const sim::Audit& audit, Context& ctx) {
-  const int threads = thread_count(o.threads);
-  const bool sharded = !o.shard.empty();
-  const Shard shard = shard_option(o.shard, o.out);
-  if (!o.out.empty() && !sharded)
-    throw PartError("--out names the part file of --shard; without --shard use --out-dir or --json");
-  if (sharded)
-    check_writable(o.out);
-  const json report_template = seeds_report_template(scenario, o.seeds, rows, audit);
-  const PartHeader header{{{"command", "replicate --seeds"},
-                           {"seeds", o.seeds},
-                           {"report", report_template},
-                           {"targets", targets.document}}, // they decide every check
-                          shard,
-                          static_cast<std::size_t>(o.seeds)};
-  const std::vector<std::size_t> wanted = shard.points(header.points_total);
-
-  // One replication's checks as text: what a shard stores and an MPI worker sends back.
-  const auto compute = [&](std::size_t r) {
-    return checks_to_text(sim::seed_checks(scenario, targets, rows, {r}, 1).front());
-  };
-  Cluster& cluster = Cluster::world();
-  if (cluster.distributed() && cluster.rank() != 0) {
-    cluster.farm({}, compute, {});
+          const lab::ReplicationSetup& setup, Context& ctx) {
+  const lab::SeedStudy study = lab::replicate_seed_study(
+      scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads});
+  if (study.worker || study.part)
     return;
-  }
-  std::map<std::size_t, std::string> texts;
-  if (cluster.distributed()) {
-    cluster.farm(wanted, compute, [&](std::size_t r, const std::string& t) { texts.emplace(r, t); });
-  } else {
-    const auto checks = sim::seed_checks(scenario, targets, rows, wanted, threads);
-    for (std::size_t i = 0; i < wanted.size(); ++i)
-      texts.emplace(wanted[i], checks_to_text(checks[i]));
-  }
-  if (sharded) {
-    write_part_file(o.out, header, texts);
-    return;
-  }
-  std::vector<std::string> in_order; // every replication 0..seeds-1, by the map's order
-  for (const auto& [r, text] : texts)
-    in_order.push_back(text);
-  const auto summary = summarize_check_texts(in_order);
-  const json report = seeds_report(report_template, summary);
-  if (!o.out_dir.empty())
-    write_file_atomically(o.out_dir + "/seeds.json", report.dump(2) + "\n");
   if (o.json) {
-    ctx.out << report.dump(2) << '\n';
+    ctx.out << study.report.dump(2) << '\n';
     return;
   }
+  const auto& rows = setup.rows;
+  const auto& summary = study.summary;
   auto& out = ctx.out;
   out << "hrcsim replicate --seeds " << o.seeds << ": " << scenario.source << ", seed "
       << scenario.study.seed << ", replications 0.." << o.seeds - 1 << " on "
-      << (cluster.distributed() ? std::to_string(cluster.size() - 1) + " MPI worker rank(s)"
-                                : std::to_string(threads) + " thread(s)")
+      << (study.mpi_workers > 0 ? std::to_string(study.mpi_workers) + " MPI worker rank(s)"
+                                : std::to_string(study.threads) + " thread(s)")
       << "\n";
   out << "How often each claim reproduces: the power of the paper's design (" << scenario.study.subjects
       << " subjects) for each finding\n";
@@ -286,34 +184,20 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
                   ("[" + format_printf(f, s.simulated_lo) + ", " + format_printf(f, s.simulated_hi) + "]").c_str(),
                   100 * s.fraction_reproduced,
                   ("[" + format_printf("%.1f", 100 * s.fraction_lo) + ", " + format_printf("%.1f", 100 * s.fraction_hi) + "]").c_str(),
-                  audit.satisfiable[r] ? "yes" : "no");
+                  setup.audit.satisfiable[r] ? "yes" : "no");
     out << line;
   }
   out << "  (for significance and block rows the simulated value is the p-value)\n";
-  print_audit(out, audit);
+  print_audit(out, setup.audit);
 }
 
 void replicate(const ReplicateOptions& o, Context& ctx) {
   const sim::Scenario scenario = o.scenario.load(ctx.err);
-  sim::check_replicable(scenario);
-  const sim::PaperTargets targets =
-      sim::load_targets(o.targets.empty() ? shipped_file("data/paper_targets.json") : o.targets);
-  if (!o.out_dir.empty()) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(o.out_dir, ec))
-      std::filesystem::create_directories(o.out_dir, ec);
-    check_writable(o.out_dir + "/results.csv");
-  }
-  const std::vector<ClaimRow> rows = sim::claim_rows(targets);
-  const sim::Audit audit = sim::audit_claims(
-      targets, rows,
-      sim::paper_design_df(targets, scenario.study.subjects,
-                           static_cast<int>(scenario.study.models.size())),
-      static_cast<double>(scenario.study.models.size()));
+  const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
   if (o.seeds > 0)
-    many(o, scenario, targets, rows, audit, ctx);
+    many(o, scenario, setup, ctx);
   else
-    single(o, scenario, targets, rows, audit, ctx);
+    single(o, scenario, setup, ctx);
 }
 
 } // namespace

@@ -1,14 +1,14 @@
 // `hrcsim run`: simulate the study of a scenario and write the tidy tables.
 #include "app/context.hpp"
-#include "app/output.hpp"
 #include "app/scenario_options.hpp"
-#include "app/tables.hpp"
 
-#include "sim/study.hpp"
+#include "common/atomic_file.hpp"
+#include "lab/tables.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <array>
+#include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <sstream>
 
@@ -22,73 +22,68 @@ struct RunOptions {
   std::string cycles_out;
   std::string trace_out;
   std::string timeline_out;
+  int threads = 0;
 };
 
-// Per-model means for the summary printed when the table goes to a file.
-struct ModelTotals {
-  int n = 0;
-  double assembly = 0, idle = 0;
-};
+// Per-model means of the rounds table, printed when the table goes to a file.
+void print_summary(std::ostream& out, const sim::Scenario& scenario, const lab::Table& rounds) {
+  const auto& columns = rounds.columns();
+  const auto column = [&](const std::string& name) -> const lab::Table::Column& {
+    return *std::find_if(columns.begin(), columns.end(),
+                         [&](const lab::Table::Column& c) { return c.name == name; });
+  };
+  const auto& model = column("model");
+  const auto& assembly = column("assembly_time");
+  const auto& idle = column("total_idle");
+  out << "model      rounds  mean assembly_time  mean total_idle\n";
+  for (sim::Model m : scenario.study.models) {
+    int n = 0;
+    double sum_assembly = 0, sum_idle = 0;
+    for (std::size_t r = 0; r < rounds.rows(); ++r)
+      if (model.categories[model.codes[r]] == sim::to_string(m)) {
+        ++n;
+        sum_assembly += assembly.reals[r];
+        sum_idle += idle.reals[r];
+      }
+    char line[128];
+    std::snprintf(line, sizeof line, "%-9s  %6d  %18.2f  %15.2f\n",
+                  std::string(sim::to_string(m)).c_str(), n, sum_assembly / n, sum_idle / n);
+    out << line;
+  }
+}
+
+std::string csv_text(const lab::Table& table) {
+  std::ostringstream s;
+  table.write_csv(s);
+  return s.str();
+}
 
 void run(const RunOptions& o, Context& ctx) {
   const sim::Scenario scenario = o.scenario.load(ctx.err);
   for (const std::string* path : {&o.out, &o.cycles_out, &o.trace_out, &o.timeline_out})
     if (!path->empty())
       check_writable(*path);
-
-  std::ostringstream rounds, cycles, events, intervals;
-  write_round_header(rounds);
-  write_cycle_header(cycles);
-  write_timeline_header(intervals);
-  std::unique_ptr<TraceTable> trace;
-  std::unique_ptr<sim::TimelineRecorder> timeline;
-  TraceTee tee;
-  sim::StudyRunner runner(scenario);
-  if (!o.trace_out.empty()) {
-    trace = std::make_unique<TraceTable>(events);
-    tee.add(trace.get());
-  }
-  if (!o.timeline_out.empty()) {
-    timeline = std::make_unique<sim::TimelineRecorder>(
-        [&intervals](int subject, int round, sim::Model model, const std::vector<sim::Interval>& t) {
-          write_timeline_rows(intervals, subject, round, model, t);
-        });
-    tee.add(timeline.get());
-  }
-  if (!tee.empty())
-    runner.set_trace(&tee);
-  std::array<ModelTotals, 3> totals{};
-  runner.run(0, [&](const sim::SubjectRound& r) {
-    write_round_row(rounds, sim::to_row(r));
-    if (!o.cycles_out.empty())
-      write_cycle_rows(cycles, r);
-    auto& t = totals[static_cast<std::size_t>(r.model)];
-    ++t.n;
-    t.assembly += r.result.assembly_time;
-    t.idle += r.result.total_idle();
-  });
+  lab::StudyTablesRequest request;
+  request.cycles = !o.cycles_out.empty();
+  request.trace = !o.trace_out.empty();
+  request.timeline = !o.timeline_out.empty();
+  request.threads = o.threads;
+  const lab::StudyTables tables = lab::simulate_study_tables(scenario, request);
 
   if (o.out.empty()) {
-    ctx.out << rounds.str();
+    tables.rounds.write_csv(ctx.out);
   } else {
-    write_file_atomically(o.out, rounds.str());
+    write_file_atomically(o.out, csv_text(tables.rounds));
     ctx.out << "scenario " << scenario.source << ", seed " << scenario.study.seed << ", "
             << scenario.study.subjects << " subjects: wrote " << o.out << '\n';
-    ctx.out << "model      rounds  mean assembly_time  mean total_idle\n";
-    for (sim::Model m : scenario.study.models) {
-      const auto& t = totals[static_cast<std::size_t>(m)];
-      char line[128];
-      std::snprintf(line, sizeof line, "%-9s  %6d  %18.2f  %15.2f\n",
-                    std::string(sim::to_string(m)).c_str(), t.n, t.assembly / t.n, t.idle / t.n);
-      ctx.out << line;
-    }
+    print_summary(ctx.out, scenario, tables.rounds);
   }
-  if (!o.cycles_out.empty())
-    write_file_atomically(o.cycles_out, cycles.str());
-  if (!o.trace_out.empty())
-    write_file_atomically(o.trace_out, events.str());
-  if (!o.timeline_out.empty())
-    write_file_atomically(o.timeline_out, intervals.str());
+  if (request.cycles)
+    write_file_atomically(o.cycles_out, csv_text(tables.cycles));
+  if (request.trace)
+    write_file_atomically(o.trace_out, csv_text(tables.trace));
+  if (request.timeline)
+    write_file_atomically(o.timeline_out, csv_text(tables.timeline));
 }
 
 } // namespace
@@ -102,6 +97,9 @@ void add_run_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--trace-out", options->trace_out, "Every event: time, actor, kind");
   cmd->add_option("--timeline-out", options->timeline_out,
                   "One row per agent state interval (for Gantt charts; scripts/plot_gantt.sh)");
+  cmd->add_option("--threads", options->threads,
+                  "Threads (default: all cores; subjects split over them, the same tables for any count)")
+      ->check(CLI::Range(1, 1024));
   cmd->callback([options, &ctx] { run(*options, ctx); });
 }
 

@@ -1,19 +1,11 @@
 #include "app/scenario_options.hpp"
 
-#include "app/cli.hpp"
+#include "lab/job.hpp"
 #include "app/validators.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <filesystem>
-
 namespace hrcsim::app {
-
-std::string shipped_file(const std::string& relative) {
-  if (std::filesystem::exists(relative))
-    return relative;
-  return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
-}
 
 void ScenarioOptions::add_to(CLI::App& command) {
   command.add_option("--scenario", path, "Scenario JSON (default: scenarios/paper.json)");
@@ -23,7 +15,7 @@ void ScenarioOptions::add_to(CLI::App& command) {
 }
 
 std::string ScenarioOptions::file() const {
-  return path.empty() ? shipped_file("scenarios/paper.json") : path;
+  return path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
 }
 
 std::vector<std::string> ScenarioOptions::overrides() const {

@@ -1,7 +1,7 @@
 // `hrcsim srange`: the studentized range distribution as a calculator (cdf and upper tail,
 // quantile, or a table of critical values), replacing printed Tukey tables and ptukey/qtukey.
 #include "app/context.hpp"
-#include "app/output.hpp"
+#include "common/format.hpp"
 #include "app/validators.hpp"
 
 #include "stats/error.hpp"
@@ -12,11 +12,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
-#include <thread>
 
 namespace hrcsim::app {
 
@@ -49,24 +47,9 @@ double parse_df(const std::string& text) {
 
 // Critical values q(1 - alpha; k, df) for k = 2..20 and the df rows of the classic tables.
 void print_table(const SrangeOptions& o, Context& ctx) {
-  const std::vector<double> dfs = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14,
-                                   15, 16, 17, 18, 19, 20, 24, 30, 40, 60, 120,
-                                   std::numeric_limits<double>::infinity()};
+  const std::vector<double> dfs = stats::classic_table_dfs();
   const int k_min = 2, k_max = 20;
-  // Every cell is independent; columns run in parallel and are joined in order, so the output
-  // does not depend on the thread count.
-  std::vector<std::future<std::vector<double>>> columns;
-  for (int k = k_min; k <= k_max; ++k)
-    columns.push_back(std::async(std::launch::async, [k, &dfs, &o] {
-      std::vector<double> column;
-      for (double df : dfs)
-        column.push_back(stats::quantile(
-            boost::math::complement(stats::StudentizedRange(k, df), o.alpha)));
-      return column;
-    }));
-  std::vector<std::vector<double>> values;
-  for (auto& c : columns)
-    values.push_back(c.get());
+  const auto values = stats::critical_values(o.alpha, k_min, k_max, dfs);
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
     for (std::size_t r = 0; r < dfs.size(); ++r)

@@ -144,9 +144,9 @@ template <class Engine> std::uint64_t study_events(const Scenario& s, int first,
   std::uint64_t events = 0;
   for (int rep = first; rep < first + count; ++rep)
     for (int subject = 1; subject <= s.study.subjects; ++subject) {
-      const SubjectProfile profile = draw_subject(s, static_cast<std::uint64_t>(rep), subject);
+      const SubjectProfile profile = sim::draw_subject(s, static_cast<std::uint64_t>(rep), subject);
       for (std::size_t r = 0; r < profile.order.size(); ++r) {
-        draw_cube_times(s, profile, static_cast<std::uint64_t>(rep), static_cast<int>(r) + 1, cubes);
+        sim::draw_cube_times(s, profile, static_cast<std::uint64_t>(rep), static_cast<int>(r) + 1, cubes);
         events += cell.run_round(*policies[static_cast<std::size_t>(profile.order[r])], cubes).events;
       }
     }

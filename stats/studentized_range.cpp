@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -256,6 +257,28 @@ double quantile(const boost::math::complemented2_type<StudentizedRange, double>&
   if (alpha == 0)
     return inf;
   return alpha < 0.5 ? solve(c.dist, alpha, true) : solve(c.dist, 1 - alpha, false);
+}
+
+std::vector<std::vector<double>> critical_values(double alpha, int k_min, int k_max,
+                                                 const std::vector<double>& dfs) {
+  // Every cell is independent; columns run in parallel and are joined in order.
+  std::vector<std::future<std::vector<double>>> columns;
+  for (int k = k_min; k <= k_max; ++k)
+    columns.push_back(std::async(std::launch::async, [k, &dfs, alpha] {
+      std::vector<double> column;
+      for (double df : dfs)
+        column.push_back(quantile(boost::math::complement(StudentizedRange(k, df), alpha)));
+      return column;
+    }));
+  std::vector<std::vector<double>> values;
+  for (auto& c : columns)
+    values.push_back(c.get());
+  return values;
+}
+
+std::vector<double> classic_table_dfs() {
+  return {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12,  13, 14,
+          15, 16, 17, 18, 19, 20, 24, 30, 40, 60, 120, std::numeric_limits<double>::infinity()};
 }
 
 } // namespace hrcsim::stats

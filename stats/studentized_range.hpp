@@ -7,6 +7,7 @@
 #include <boost/math/distributions/complement.hpp>
 
 #include <limits>
+#include <vector>
 
 namespace hrcsim::stats {
 
@@ -39,5 +40,13 @@ double quantile(const StudentizedRange& dist, double p);
 
 /// The q with P(Q > q) = alpha: quantile(complement(dist, alpha)), accurate for tiny alpha.
 double quantile(const boost::math::complemented2_type<StudentizedRange, double>& c);
+
+/// The critical values of a printed Tukey table: q(1 - alpha; k, df) for every k in [k_min, k_max]
+/// (outer index) and every df (inner), computed in parallel, the same whatever the core count.
+std::vector<std::vector<double>> critical_values(double alpha, int k_min, int k_max,
+                                                 const std::vector<double>& dfs);
+
+/// The df rows of the classic tables: 1..20, 24, 30, 40, 60, 120 and infinity.
+std::vector<double> classic_table_dfs();
 
 } // namespace hrcsim::stats

@@ -9,12 +9,11 @@ endfunction()
 
 hrcsim_test(sim_tests
   sim/simulation_test.cpp sim/scenario_test.cpp sim/policies_test.cpp sim/work_cell_test.cpp
-  sim/study_test.cpp sim/replication_test.cpp sim/sweep_test.cpp sim/fluency_test.cpp
-  sim/random_test.cpp)
+  sim/study_test.cpp sim/fluency_test.cpp sim/random_test.cpp)
+hrcsim_test(lab_tests lab/replication_test.cpp lab/sweep_test.cpp lab/tables_test.cpp)
 hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp
-  app/replicate_command_test.cpp app/sweep_command_test.cpp app/bad_input_test.cpp
-  app/output_test.cpp)
-hrcsim_test(common_tests common/utf8_test.cpp)
+  app/replicate_command_test.cpp app/sweep_command_test.cpp app/bad_input_test.cpp)
+hrcsim_test(common_tests common/utf8_test.cpp common/atomic_file_test.cpp)
 hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.cpp
   stats/long_table_test.cpp)
 

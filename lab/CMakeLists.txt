@@ -1,0 +1,15 @@
+# The experiment layer: studies as rows and long tables, the paper's claims, replication, sweeps,
+# calibration and benchmarks, and the jobs that run them (shards, journals, MPI) for the CLI and
+# the Python module alike.
+add_library(hrcsim_lab STATIC
+  experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp
+  tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp
+  sweep_job.cpp replicate_job.cpp calibrate_job.cpp)
+target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_library(hrcsim::lab ALIAS hrcsim_lab)
+target_include_directories(hrcsim_lab PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hrcsim_lab PUBLIC hrcsim::sim hrcsim::stats PRIVATE NLopt::nlopt Threads::Threads)
+if(HRCSIM_MPI)
+  target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_MPI)
+  target_link_libraries(hrcsim_lab PUBLIC Boost::mpi Boost::serialization MPI::MPI_CXX)
+endif()

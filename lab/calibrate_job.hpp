@@ -1,0 +1,41 @@
+// `calibrate` as a library call: read the starting scenario and targets, fit, and write the
+// fitted partial scenario and the fit's report (parameters, residuals), each atomically.
+#pragma once
+
+#include "lab/calibration.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+struct CalibrateJobOptions {
+  std::string scenario_file;          ///< empty: the shipped scenarios/paper.json
+  std::vector<std::string> overrides; ///< applied before fitting
+  std::string targets_file;           ///< empty: the shipped data/paper_targets.json
+  std::vector<std::string> free;      ///< "key.path=lower:upper"; empty: the default eight
+  int replications = 8;
+  int max_evaluations = 300;
+  int starts = 8;
+  int global_evaluations = 0;
+  int threads = 0;    ///< 0: all cores
+  std::string out;    ///< the fitted partial scenario (e.g. data/calibrated.json)
+  std::string report; ///< the fit's report (e.g. data/calibration_report.json)
+};
+
+struct CalibrationRun {
+  CalibrationProblem problem;
+  CalibrationFit fit;
+  nlohmann::json fitted; ///< what `out` holds
+  nlohmann::json report; ///< what `report` holds
+};
+
+/// "key.path=lower:upper" with lower < upper; ScenarioError naming the option otherwise.
+FreeParameter parse_free_parameter(const std::string& text);
+
+/// Fits and writes `out` and `report` (when given; checked writable before the fit).
+CalibrationRun run_calibration(const CalibrateJobOptions& options);
+
+} // namespace hrcsim::lab

@@ -1,0 +1,83 @@
+// Calibration: fit free scenario parameters to target figures (the paper's percentages and mean
+// time) with a derivative-free optimizer (NLopt's Subplex), using common random numbers: every
+// evaluation simulates the same replications 0..R-1, so the objective is a deterministic
+// function of the parameters and differences between evaluations are the parameters' doing.
+#pragma once
+
+#include "lab/model_names.hpp"
+#include "lab/paper_claims.hpp"
+#include "sim/scenario.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+/// A scenario value the fit may move, within bounds.
+struct FreeParameter {
+  std::string path;
+  double lower = 0, upper = 0;
+};
+
+/// A figure to match: the percent difference (mean_a - mean_b) / mean_b x 100 of a measure, or
+/// (b empty) the mean of a measure over the rounds of model a (every round if a is empty too).
+struct CalibrationTarget {
+  std::string name;
+  std::string measure, a, b;
+  double value = 0;
+  double scale = 1; ///< residual = (simulated - value) / scale
+};
+
+/// Targets from the paper: each stated percentage (scale 1 pp) and the mean total time (5 s).
+std::vector<CalibrationTarget> paper_calibration_targets(const PaperTargets& targets);
+
+/// The parameters calibrate fits by default, with their bounds.
+std::vector<FreeParameter> default_free_parameters();
+
+struct CalibrationProblem {
+  nlohmann::json scenario; ///< the scenario document (includes are resolved from base_dir)
+  std::string source;
+  std::string base_dir;
+  std::vector<std::string> overrides; ///< applied before the free parameters
+  std::vector<FreeParameter> parameters;
+  std::vector<CalibrationTarget> targets;
+  int replications = 8;
+  int max_evaluations = 300; ///< per local search
+  int starts = 1;            ///< local searches: the scenario's values, then Halton points
+  /// Evaluations of a global search (NLopt's CRS2 with local mutation) run first; its best point
+  /// is one more start. 0 = none.
+  int global_evaluations = 0;
+  int threads = 1;
+};
+
+struct CalibrationFit {
+  std::vector<double> start;
+  std::vector<double> values;
+  std::vector<double> simulated; ///< per target, at the fitted values
+  std::vector<double> residuals; ///< (simulated - value) / scale
+  double objective = 0;          ///< sum of squared residuals
+  int evaluations = 0; ///< over all starts
+  int best_start = 0;   ///< which start gave the fit (0 = the scenario's values, -1 = the global
+                        ///< search's best point)
+  std::string algorithm;
+};
+
+/// The simulated figure of every target at `values` (one per free parameter).
+std::vector<double> simulate_targets(const CalibrationProblem& problem,
+                                     const std::vector<double>& values);
+
+/// Minimises the sum of squared residuals. The objective has many local minima and steps (discrete
+/// robot decisions: how many secondary chunks fit a gap), so Subplex runs from `starts` points:
+/// the scenario's current values (clamped into the bounds), then points of the Halton sequence
+/// scaled to the bounds, and, with global_evaluations, the best point of a CRS2 search over the
+/// whole box; the best fit wins. Deterministic (CRS2's random numbers come from a fixed seed).
+/// Throws ScenarioError for a free path the scenario does not have.
+CalibrationFit calibrate(const CalibrationProblem& problem);
+
+/// The scenario with the fitted values, as the partial scenario calibrate writes to
+/// data/calibrated.json: population, human, robot, adaptive.weights and adaptive.lead_s.
+nlohmann::json calibrated_document(const CalibrationProblem& problem, const CalibrationFit& fit);
+
+} // namespace hrcsim::lab

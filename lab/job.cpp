@@ -1,0 +1,46 @@
+#include "lab/job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "lab/cluster.hpp"
+#include "lab/parts.hpp"
+#include "sim/error.hpp"
+#include "stats/error.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <thread>
+
+namespace hrcsim::lab {
+
+int exit_code_of(const std::exception& e) {
+  if (dynamic_cast<const Interrupted*>(&e))
+    return interrupted;
+  if (const auto* remote = dynamic_cast<const RemoteError*>(&e))
+    return remote->code();
+  if (dynamic_cast<const sim::ScenarioError*>(&e) || dynamic_cast<const sim::HorizonError*>(&e) ||
+      dynamic_cast<const stats::DataError*>(&e) || dynamic_cast<const PartError*>(&e) ||
+      dynamic_cast<const OutputError*>(&e) || dynamic_cast<const OptionError*>(&e))
+    return bad_input;
+  return internal_error;
+}
+
+void check_option_range(const std::string& name, long long value, long long lo, long long hi) {
+  if (value < lo || value > hi)
+    throw OptionError("--" + name + ": expected an integer in [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "], got " + std::to_string(value));
+}
+
+int thread_count(int requested) {
+  check_option_range("threads", requested, 0, 1024);
+  if (requested > 0)
+    return requested;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+std::string shipped_file(const std::string& relative) {
+  if (std::filesystem::exists(relative))
+    return relative;
+  return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
+}
+
+} // namespace hrcsim::lab

@@ -1,0 +1,167 @@
+#include "lab/replicate_job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "lab/analysis_json.hpp"
+#include "lab/cluster.hpp"
+#include "lab/parts.hpp"
+#include "lab/seeds_report.hpp"
+#include "lab/tables.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+namespace hrcsim::lab {
+
+using nlohmann::json;
+
+namespace {
+json number(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
+
+// {"h_idle": {"timing": mean, ...}, ...}: the fluency metrics' means per model.
+json fluency_json(const ReplicationOutcome& o) {
+  json j = json::object();
+  for (const auto& measure : fluency_measures())
+    for (const auto& g : o.analyses.at(measure).groups)
+      j[measure][g.level] = g.mean;
+  return j;
+}
+} // namespace
+
+ReplicationSetup prepare_replication(const Scenario& scenario, const std::string& targets_file,
+                                     const std::string& out_dir) {
+  check_replicable(scenario);
+  ReplicationSetup setup;
+  setup.targets =
+      load_targets(targets_file.empty() ? shipped_file("data/paper_targets.json") : targets_file);
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(out_dir, ec))
+      std::filesystem::create_directories(out_dir, ec);
+    check_writable(out_dir + "/results.csv");
+  }
+  setup.rows = claim_rows(setup.targets);
+  const int models = static_cast<int>(scenario.study.models.size());
+  setup.audit = audit_claims(setup.targets, setup.rows,
+                             paper_design_df(setup.targets, scenario.study.subjects, models),
+                             static_cast<double>(models));
+  return setup;
+}
+
+std::string claim_kind_name(ClaimRow::Kind kind) {
+  switch (kind) {
+  case ClaimRow::Kind::percent:
+    return "percent";
+  case ClaimRow::Kind::significance:
+    return "significance";
+  case ClaimRow::Kind::block:
+    return "block";
+  case ClaimRow::Kind::mean_time:
+    return "mean_time";
+  }
+  return "";
+}
+
+StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetup& setup,
+                                 const std::string& out_dir) {
+  StudyRunner runner(scenario);
+  Table cycles = cycles_table();
+  const StudyRunner::Sink add_cycle_rows = [&](const SubjectRound& r) { add_cycles(cycles, r); };
+  StudyReplication rep;
+  rep.outcome = replicate_once(runner, scenario, setup.targets, setup.rows, 0,
+                               out_dir.empty() ? nullptr : &add_cycle_rows, /*with_fluency=*/true);
+  json claims = json::array();
+  for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+    const ClaimRow& row = setup.rows[r];
+    const ClaimCheck& c = rep.outcome.checks[r];
+    claims.push_back({{"claim", row.claim},
+                      {"kind", claim_kind_name(row.kind)},
+                      {"paper", number(row.paper)},
+                      {"paper_significant", row.paper_significant},
+                      {"simulated", number(c.simulated)},
+                      {"simulated_p", number(c.simulated_p)},
+                      {"reproduced", c.reproduced},
+                      {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])}});
+  }
+  rep.replication = {{"scenario_file", scenario.source},
+                     {"seed", scenario.study.seed},
+                     {"replication", 0},
+                     {"targets_file", setup.targets.source},
+                     {"alpha", setup.targets.alpha},
+                     {"claims", claims},
+                     {"fluency", fluency_json(rep.outcome)},
+                     {"audit", setup.audit.findings},
+                     {"scenario", scenario.resolved}};
+  for (const auto& [measure, a] : rep.outcome.analyses)
+    rep.analysis["measures"][measure] = to_json(a);
+  if (!out_dir.empty()) {
+    Table results = rounds_table();
+    for (const auto& r : rep.outcome.rows)
+      add_round(results, r);
+    std::ostringstream results_csv, cycles_csv;
+    results.write_csv(results_csv);
+    cycles.write_csv(cycles_csv);
+    write_file_atomically(out_dir + "/results.csv", results_csv.str());
+    write_file_atomically(out_dir + "/cycles.csv", cycles_csv.str());
+    write_file_atomically(out_dir + "/analysis.json", rep.analysis.dump(2) + "\n");
+    write_file_atomically(out_dir + "/replication.json", rep.replication.dump(2) + "\n");
+  }
+  return rep;
+}
+
+SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,
+                               const SeedStudyOptions& o) {
+  check_option_range("seeds", o.seeds, 1, 100000);
+  SeedStudy study;
+  study.threads = thread_count(o.threads);
+  const bool sharded = !o.shard.empty();
+  const Shard shard = shard_option(o.shard, o.out);
+  if (!o.out.empty() && !sharded)
+    throw PartError("--out names the part file of --shard; without --shard use --out-dir or --json");
+  if (sharded)
+    check_writable(o.out);
+  const json report_template = seeds_report_template(scenario, o.seeds, setup.rows, setup.audit);
+  const PartHeader header{{{"command", "replicate --seeds"},
+                           {"seeds", o.seeds},
+                           {"report", report_template},
+                           {"targets", setup.targets.document}}, // they decide every check
+                          shard,
+                          static_cast<std::size_t>(o.seeds)};
+  const std::vector<std::size_t> wanted = shard.points(header.points_total);
+
+  // One replication's checks as text: what a shard stores and an MPI worker sends back.
+  const auto compute = [&](std::size_t r) {
+    return checks_to_text(seed_checks(scenario, setup.targets, setup.rows, {r}, 1).front());
+  };
+  Cluster& cluster = Cluster::world();
+  if (cluster.distributed() && cluster.rank() != 0) {
+    cluster.farm({}, compute, {});
+    study.worker = true;
+    return study;
+  }
+  std::map<std::size_t, std::string> texts;
+  if (cluster.distributed()) {
+    study.mpi_workers = cluster.size() - 1;
+    cluster.farm(wanted, compute, [&](std::size_t r, const std::string& t) { texts.emplace(r, t); });
+  } else {
+    const auto checks = seed_checks(scenario, setup.targets, setup.rows, wanted, study.threads);
+    for (std::size_t i = 0; i < wanted.size(); ++i)
+      texts.emplace(wanted[i], checks_to_text(checks[i]));
+  }
+  if (sharded) {
+    write_part_file(o.out, header, texts);
+    study.part = true;
+    return study;
+  }
+  std::vector<std::string> in_order; // every replication 0..seeds-1, by the map's order
+  for (const auto& [r, text] : texts)
+    in_order.push_back(text);
+  study.summary = summarize_check_texts(in_order);
+  study.report = seeds_report(report_template, study.summary);
+  if (!o.out_dir.empty())
+    write_file_atomically(o.out_dir + "/seeds.json", study.report.dump(2) + "\n");
+  return study;
+}
+
+} // namespace hrcsim::lab

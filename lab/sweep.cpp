@@ -1,0 +1,331 @@
+#include "lab/sweep.hpp"
+
+#include "common/format.hpp"
+#include "common/hash.hpp"
+#include "common/parallel.hpp"
+#include "common/suggest.hpp"
+#include "common/utf8.hpp"
+#include "sim/error.hpp"
+#include "sim/json_text.hpp"
+#include "lab/replication.hpp"
+
+#include <boost/math/distributions/students_t.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace hrcsim::lab {
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+// Values from a range are rounded to 12 significant digits, so 40 + 3 x 0.1 is labelled 40.3
+// (and hashes like a 40.3 typed in a list), not 40.300000000000004.
+double tidy(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.12g", x);
+  return std::stod(buf);
+}
+
+std::string label_of(const nlohmann::json& v) {
+  if (v.is_number())
+    return format_number(v.get<double>());
+  if (v.is_string())
+    return v.get<std::string>();
+  return v.dump();
+}
+
+// Welford's running mean and variance, fed in replication order (so results are identical at
+// any thread count).
+struct Running {
+  int n = 0;
+  double mean = 0, m2 = 0;
+  void add(double x) {
+    ++n;
+    const double d = x - mean;
+    mean += d / n;
+    m2 += d * (x - mean);
+  }
+  double sd() const { return n > 1 ? std::sqrt(m2 / (n - 1)) : nan; }
+  std::pair<double, double> ci() const {
+    if (n < 2)
+      return {nan, nan};
+    const double t = boost::math::quantile(
+        boost::math::complement(boost::math::students_t(n - 1), 0.025));
+    const double half = t * sd() / std::sqrt(static_cast<double>(n));
+    return {mean - half, mean + half};
+  }
+};
+
+// What one replication of one point contributes.
+struct UnitResult {
+  std::vector<double> model_means;  // [model slot][measure]
+  std::vector<double> percent;      // per comparison
+  std::vector<char> significant;    // per comparison
+  std::vector<RoundRow> rows;       // kept only for the raw hook
+};
+
+struct Comparison {
+  std::string measure, a, b;
+};
+
+} // namespace
+
+SweepAxis parse_axis(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ScenarioError("--vary " + spec + ": expected key.path=from:to:step or key.path=a,b,c");
+  SweepAxis axis;
+  axis.path = spec.substr(0, eq);
+  const std::string values = spec.substr(eq + 1);
+  if (const auto bad = first_invalid_utf8(values))
+    throw ScenarioError("--vary " + axis.path + ": byte " + std::to_string(*bad + 1) +
+                        " of the values is not UTF-8; expected UTF-8 text");
+  const auto paths = sim::scenario_key_paths();
+  if (std::find(paths.begin(), paths.end(), axis.path) == paths.end()) {
+    std::string msg = "--vary " + axis.path + ": unknown scenario path";
+    if (auto best = nearest(axis.path, paths))
+      msg += " (did you mean '" + *best + "'?)";
+    throw ScenarioError(msg);
+  }
+  const bool range = values.find(':') != std::string::npos;
+  if (range) {
+    double from = 0, to = 0, step = 0;
+    char extra = 0;
+    if (std::sscanf(values.c_str(), "%lf:%lf:%lf%c", &from, &to, &step, &extra) != 3)
+      throw ScenarioError("--vary " + spec + ": expected numbers from:to:step");
+    if (step == 0)
+      throw ScenarioError("--vary " + spec + ": step must not be 0");
+    if ((to - from) / step < 0)
+      throw ScenarioError("--vary " + spec + ": the range from " + format_number(from) + " to " +
+                          format_number(to) + " is reversed for step " + format_number(step));
+    // Inclusive of `to` up to rounding: 40:120:1 has 81 values, 0:1:0.1 has 11.
+    const auto count = static_cast<std::size_t>(std::floor((to - from) / step + 1e-9)) + 1;
+    if (count > 1'000'000)
+      throw ScenarioError("--vary " + spec + ": more than a million values");
+    for (std::size_t i = 0; i < count; ++i) {
+      const double v = tidy(from + static_cast<double>(i) * step);
+      axis.values.emplace_back(v == std::floor(v) && std::abs(v) < 1e15
+                                   ? nlohmann::json(static_cast<std::int64_t>(v))
+                                   : nlohmann::json(v));
+    }
+  } else {
+    std::size_t start = 0;
+    while (start <= values.size()) {
+      const auto comma = values.find(',', start);
+      const std::string item = values.substr(start, comma == std::string::npos ? comma : comma - start);
+      if (item.empty())
+        throw ScenarioError("--vary " + spec + ": empty value in the list");
+      nlohmann::json v;
+      try {
+        v = sim::parse_json_value_or_word(item);
+      } catch (const sim::JsonTextError& e) {
+        throw ScenarioError("--vary " + spec + ": " + e.what());
+      }
+      if (v.is_number_float())
+        v = tidy(v.get<double>());
+      axis.values.push_back(v);
+      if (comma == std::string::npos)
+        break;
+      start = comma + 1;
+    }
+  }
+  if (axis.values.empty())
+    throw ScenarioError("--vary " + spec + ": no values");
+  for (const auto& v : axis.values)
+    axis.labels.push_back(label_of(v));
+  return axis;
+}
+
+std::vector<std::vector<std::size_t>> expand_grid(const std::vector<SweepAxis>& axes) {
+  std::vector<std::vector<std::size_t>> grid{{}};
+  for (const auto& axis : axes) {
+    std::vector<std::vector<std::size_t>> next;
+    for (const auto& partial : grid)
+      for (std::size_t i = 0; i < axis.values.size(); ++i) {
+        auto point = partial;
+        point.push_back(i);
+        next.push_back(std::move(point));
+      }
+    grid = std::move(next);
+  }
+  return grid;
+}
+
+SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
+  const auto grid = expand_grid(p.axes);
+  std::vector<std::size_t> selected = p.points;
+  if (selected.empty())
+    for (std::size_t i = 0; i < grid.size(); ++i)
+      selected.push_back(i);
+  for (std::size_t i = 0; i < selected.size(); ++i)
+    if (selected[i] >= grid.size() || (i > 0 && selected[i] <= selected[i - 1]))
+      throw std::invalid_argument("run_sweep: points must be increasing grid indices");
+  std::vector<char> runs(grid.size(), 0);
+  for (std::size_t i : selected)
+    runs[i] = 1;
+  // Every point's scenario, validated before anything runs (or only the points to run).
+  std::vector<std::unique_ptr<Scenario>> scenarios;
+  std::vector<std::string> keys;
+  std::vector<std::vector<std::string>> labels;
+  for (const auto& point : grid) {
+    std::vector<std::string> overrides = p.overrides;
+    std::string key;
+    std::vector<std::string> point_labels;
+    for (std::size_t a = 0; a < p.axes.size(); ++a) {
+      const auto& axis = p.axes[a];
+      overrides.push_back(axis.path + "=" + axis.values[point[a]].dump());
+      key += axis.path + "=" + axis.labels[point[a]] + ";";
+      point_labels.push_back(axis.labels[point[a]]);
+    }
+    const std::size_t index = scenarios.size();
+    scenarios.push_back(p.validate_all || runs[index]
+                            ? std::make_unique<Scenario>(sim::scenario_from_json(
+                                  p.scenario, p.source, overrides, p.base_dir))
+                            : nullptr);
+    keys.push_back(key);
+    labels.push_back(point_labels);
+  }
+  if (hooks.warning) {
+    // One line per key: the first point's message and how many points share the problem.
+    std::map<std::string, std::pair<std::string, std::size_t>> warned;
+    for (const auto& s : scenarios)
+      for (const auto& w : s ? s->warnings : std::vector<sim::ScenarioWarning>{}) {
+        auto& [first, points] = warned.try_emplace(w.path, w.message, 0).first->second;
+        ++points;
+      }
+    for (const auto& [path, warning] : warned) {
+      const auto& [message, points] = warning;
+      hooks.warning(points == 1 ? message
+                                : message + " (and " + std::to_string(points - 1) + " more of " +
+                                      std::to_string(scenarios.size()) + " points)");
+    }
+  }
+  const std::vector<Model> models = scenarios[selected.front()]->study.models;
+  for (const auto& s : scenarios)
+    if (s && s->study.models != models)
+      throw ScenarioError("--vary study.models: every point must use the same models");
+  std::vector<Comparison> comparisons;
+  for (const auto& measure : paper_measures())
+    for (std::size_t i = 0; i < models.size(); ++i)
+      for (std::size_t j = i + 1; j < models.size(); ++j)
+        comparisons.push_back({measure, std::string(to_string(models[j])),
+                               std::string(to_string(models[i]))});
+  const auto& measures = measure_names();
+
+  const std::size_t units = selected.size() * static_cast<std::size_t>(p.reps);
+  auto run_unit = [&](std::size_t unit) {
+    const std::size_t point = selected[unit / static_cast<std::size_t>(p.reps)];
+    const int rep = static_cast<int>(unit % static_cast<std::size_t>(p.reps));
+    const Scenario& s = *scenarios[point];
+    StudyRunner runner(s);
+    UnitResult u;
+    const std::uint64_t replication = fnv1a(keys[point]) ^ (static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull);
+    u.rows = run_replication(runner, s, replication);
+    std::vector<double> sums(models.size() * measures.size(), 0.0), counts(models.size(), 0.0);
+    for (const auto& r : u.rows) {
+      const auto slot = static_cast<std::size_t>(std::find(models.begin(), models.end(), r.model) - models.begin());
+      counts[slot] += 1;
+      for (std::size_t m = 0; m < measures.size(); ++m)
+        sums[slot * measures.size() + m] += measure_value(r, measures[m]);
+    }
+    u.model_means.resize(sums.size());
+    for (std::size_t i = 0; i < sums.size(); ++i)
+      u.model_means[i] = sums[i] / counts[i / measures.size()];
+    stats::AnalysisOptions options;
+    options.alpha = p.alpha;
+    options.conf_level = 1 - p.alpha; // then q > q_crit is exactly p_adj < alpha
+    options.tukey_p_values = false;
+    // A single model has nothing to compare (and no ANOVA to fit).
+    for (const auto& measure : comparisons.empty() ? std::vector<std::string>{} : paper_measures()) {
+      const auto a = stats::analyze_measure(to_long_table(u.rows, measure, models, s.source), options);
+      for (const auto& c : comparisons) {
+        if (c.measure != measure)
+          continue;
+        for (const auto& pair : a.tukey.pairs)
+          if (pair.a == c.a && pair.b == c.b) {
+            u.percent.push_back(percent_difference(a, c.a, c.b));
+            u.significant.push_back(pair.q > a.tukey.q_crit ? 1 : 0);
+          }
+      }
+    }
+    if (!hooks.raw)
+      u.rows.clear();
+    return u;
+  };
+
+  SweepOutcome outcome;
+  outcome.points_total = selected.size();
+  std::mutex mutex;
+  std::map<std::size_t, UnitResult> pending; // finished but not yet folded in, by unit
+  std::size_t next_to_fold = 0, done = 0;
+  std::vector<Running> model_acc(models.size() * measures.size()), comparison_acc(comparisons.size());
+  std::vector<int> significant(comparisons.size(), 0);
+
+  // Folds finished units in unit order (caller holds the mutex); emits each completed point.
+  auto fold = [&] {
+    while (true) {
+      auto it = pending.find(next_to_fold);
+      if (it == pending.end())
+        return;
+      UnitResult u = std::move(it->second);
+      pending.erase(it);
+      const std::size_t point = selected[next_to_fold / static_cast<std::size_t>(p.reps)];
+      const int rep = static_cast<int>(next_to_fold % static_cast<std::size_t>(p.reps));
+      PointResult result;
+      result.index = point;
+      result.labels = labels[point];
+      if (hooks.raw)
+        hooks.raw(result, rep, u.rows);
+      for (std::size_t i = 0; i < u.model_means.size(); ++i)
+        model_acc[i].add(u.model_means[i]);
+      for (std::size_t c = 0; c < comparisons.size(); ++c) {
+        comparison_acc[c].add(u.percent[c]);
+        significant[c] += u.significant[c];
+      }
+      ++next_to_fold;
+      if (rep + 1 == p.reps) {
+        for (std::size_t slot = 0; slot < models.size(); ++slot)
+          for (std::size_t m = 0; m < measures.size(); ++m) {
+            const Running& r = model_acc[slot * measures.size() + m];
+            const auto [lo, hi] = r.ci();
+            result.models.push_back({models[slot], measures[m], r.n, r.mean, r.sd(), lo, hi});
+          }
+        for (std::size_t c = 0; c < comparisons.size(); ++c) {
+          const Running& r = comparison_acc[c];
+          const auto [lo, hi] = r.ci();
+          result.comparisons.push_back({comparisons[c].measure, comparisons[c].a, comparisons[c].b,
+                                        r.n, r.mean, r.sd(), lo, hi,
+                                        static_cast<double>(significant[c]) / p.reps});
+        }
+        hooks.point(result);
+        ++outcome.points_done;
+        std::fill(model_acc.begin(), model_acc.end(), Running{});
+        std::fill(comparison_acc.begin(), comparison_acc.end(), Running{});
+        std::fill(significant.begin(), significant.end(), 0);
+      }
+    }
+  };
+
+  parallel_for(units, p.threads, [&](std::size_t unit) {
+    if (hooks.stop && hooks.stop->load())
+      return false;
+    UnitResult u = run_unit(unit);
+    std::lock_guard<std::mutex> lock(mutex);
+    pending.emplace(unit, std::move(u));
+    ++done;
+    fold();
+    if (hooks.progress)
+      hooks.progress(done, units);
+    return true;
+  });
+  outcome.interrupted = outcome.points_done < outcome.points_total;
+  return outcome;
+}
+
+} // namespace hrcsim::lab

@@ -1,0 +1,253 @@
+#include "lab/sweep_job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/format.hpp"
+#include "common/hash.hpp"
+#include "lab/cluster.hpp"
+#include "lab/parts.hpp"
+#include "lab/tables.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace hrcsim::lab {
+
+std::string sweep_csv_header(const std::vector<SweepAxis>& axes) {
+  std::string s;
+  for (const auto& a : axes)
+    s += a.path + ',';
+  return s + "kind,level,measure,n,mean,sd,ci_low,ci_high,significant_share\n";
+}
+
+std::string sweep_csv_rows(const PointResult& p) {
+  std::ostringstream out;
+  std::string prefix;
+  for (const auto& label : p.labels)
+    prefix += label + ",";
+  for (const auto& m : p.models)
+    out << prefix << "model," << to_string(m.model) << ',' << m.measure << ',' << m.n << ','
+        << format_number(m.mean) << ',' << format_number(m.sd) << ','
+        << format_number(m.ci_low) << ',' << format_number(m.ci_high) << ",NA\n";
+  for (const auto& c : p.comparisons)
+    out << prefix << "comparison," << c.a << '-' << c.b << ',' << c.measure << ',' << c.n << ','
+        << format_number(c.mean) << ',' << format_number(c.sd) << ','
+        << format_number(c.ci_low) << ',' << format_number(c.ci_high) << ','
+        << format_number(c.significant_share) << '\n';
+  return out.str();
+}
+
+namespace {
+
+// Everything the output bytes depend on: parts and journals carry it so they are never mixed up.
+nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_header) {
+  const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx",
+                static_cast<unsigned long long>(fnv1a(base.resolved.dump())));
+  nlohmann::json grid = nlohmann::json::array();
+  for (const auto& a : p.axes)
+    grid.push_back({{"path", a.path}, {"labels", a.labels}});
+  return {{"command", "sweep"},     {"scenario_hash", hash}, {"seed", base.study.seed}, {"grid", grid},
+          {"reps", p.reps},        {"alpha", p.alpha},        {"csv_header", csv_header}};
+}
+
+std::size_t grid_size(const std::vector<SweepAxis>& axes) {
+  std::size_t n = 1;
+  for (const auto& a : axes)
+    n *= a.values.size();
+  return n;
+}
+
+SweepProblem make_problem(const SweepJobOptions& o) {
+  check_option_range("reps", o.reps, 1, 1000000);
+  if (!(o.alpha >= 1e-12 && o.alpha <= 0.5))
+    throw OptionError("--alpha: expected a number in [1e-12, 0.5], got " + format_number(o.alpha));
+  if (o.vary.empty())
+    throw OptionError("--vary: at least one axis is required (path=from:to:step or path=a,b,c)");
+  SweepProblem problem;
+  for (const auto& v : o.vary)
+    problem.axes.push_back(parse_axis(v));
+  problem.scenario = sim::read_scenario_document(o.scenario_file);
+  problem.source = o.scenario_file;
+  problem.base_dir = std::filesystem::path(o.scenario_file).parent_path().string();
+  problem.overrides = o.overrides;
+  if (!o.models.empty())
+    problem.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
+  problem.reps = o.reps;
+  problem.threads = thread_count(o.threads);
+  problem.alpha = o.alpha;
+  return problem;
+}
+
+// The points an earlier run of the same sweep and shard journalled (--resume), or none.
+std::map<std::size_t, std::string> resumed_points(const SweepJobOptions& o,
+                                                  const std::string& journal_path,
+                                                  const PartHeader& header,
+                                                  const JobControl& control) {
+  if (journal_path.empty() || !std::filesystem::exists(journal_path))
+    return {};
+  if (!o.resume) {
+    if (control.warning)
+      control.warning(journal_path + ": discarding the journal of an earlier run (--resume would continue it)");
+    return {};
+  }
+  const Part earlier = read_part(journal_path, /*allow_truncated=*/true);
+  if (earlier.header.identity != header.identity || earlier.header.shard != header.shard)
+    throw PartError(journal_path + ": the journal belongs to a different sweep or shard; "
+                    "delete it or run without --resume");
+  return earlier.rows;
+}
+
+} // namespace
+
+SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control,
+                             const std::function<void(const std::string&)>& csv) {
+  SweepProblem problem = make_problem(o);
+  const bool sharded = !o.shard.empty();
+  const Shard shard = shard_option(o.shard, o.out);
+  if (sharded && !o.raw.empty())
+    throw PartError("--raw cannot be combined with --shard (run the shard's points unsharded for raw rows)");
+  if (o.resume && o.out.empty())
+    throw PartError("--resume needs --out: the journal of finished points lives beside it");
+  for (const std::string* path : {&o.out, &o.raw})
+    if (!path->empty())
+      check_writable(*path);
+
+  const std::string csv_header = sweep_csv_header(problem.axes);
+  const PartHeader header{sweep_identity(problem, csv_header), shard, grid_size(problem.axes)};
+  const std::vector<std::size_t> wanted = header.shard.points(header.points_total);
+  SweepJobResult result;
+  result.points_wanted = wanted.size();
+
+  // Under mpirun every rank gets here with the same validated problem; the workers compute the
+  // points rank 0 hands them and write nothing.
+  Cluster& cluster = Cluster::world();
+  if (cluster.distributed() && !o.raw.empty())
+    throw PartError("--raw is not available under mpirun (run the points you need on one rank)");
+  const auto compute_point = [&problem](std::size_t point) {
+    SweepProblem one = problem;
+    one.points = {point};
+    one.validate_all = false;
+    std::string rows;
+    SweepHooks h;
+    h.point = [&rows](const PointResult& p) { rows = sweep_csv_rows(p); };
+    run_sweep(one, h);
+    return rows;
+  };
+  if (cluster.distributed() && cluster.rank() != 0) {
+    cluster.farm({}, compute_point, {});
+    result.worker = true;
+    return result;
+  }
+
+  // With an output file, finished points go to a journal as they complete, so a killed or
+  // interrupted sweep can be resumed.
+  const std::string journal_path = o.out.empty() ? "" : o.out + ".journal";
+  std::map<std::size_t, std::string> finished = resumed_points(o, journal_path, header, control);
+  // Started with the first newly finished point, so input that fails validation leaves none:
+  // rewritten whole (dropping a line cut by a kill), then appended to point by point.
+  std::ofstream journal;
+  const auto journal_point = [&](std::size_t point, const std::string& rows) {
+    if (journal_path.empty())
+      return;
+    if (!journal.is_open()) {
+      std::ostringstream s;
+      write_part_header(s, header);
+      for (const auto& [done, done_rows] : finished)
+        write_part_point(s, done, done_rows);
+      write_file_atomically(journal_path, s.str());
+      journal.open(journal_path, std::ios::binary | std::ios::app);
+    }
+    write_part_point(journal, point, rows);
+  };
+  for (std::size_t point : wanted)
+    if (!finished.count(point))
+      problem.points.push_back(point);
+  const std::size_t already = wanted.size() - problem.points.size();
+
+  std::unique_ptr<AtomicFile> raw_file;
+  if (!o.raw.empty()) {
+    raw_file = std::make_unique<AtomicFile>(o.raw);
+    for (const auto& a : problem.axes)
+      raw_file->stream() << a.path << ',';
+    raw_file->stream() << "rep,";
+    rounds_table().write_header(raw_file->stream());
+  }
+  // Without an output file the rows stream out as points finish (in grid order; under mpirun,
+  // at the end, as results arrive out of order). The header goes out with the first point, so
+  // a grid point that fails validation leaves the output empty rather than a header alone.
+  const bool streaming = o.out.empty() && !cluster.distributed();
+  bool header_sent = false;
+  const auto stream_out = [&](const std::string& rows) {
+    if (!header_sent)
+      csv(csv_header);
+    header_sent = true;
+    csv(rows);
+  };
+
+  SweepHooks hooks;
+  hooks.stop = control.cancel;
+  hooks.warning = control.warning;
+  hooks.progress = control.progress;
+  const auto keep = [&](std::size_t point, const std::string& rows) {
+    if (streaming)
+      stream_out(rows);
+    journal_point(point, rows);
+    finished.emplace(point, rows);
+  };
+  hooks.point = [&](const PointResult& p) { keep(p.index, sweep_csv_rows(p)); };
+  if (raw_file)
+    hooks.raw = [&](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
+      std::string prefix;
+      for (const auto& label : p.labels)
+        prefix += label + ",";
+      prefix += std::to_string(rep) + ",";
+      Table table = rounds_table();
+      for (const auto& r : rows)
+        add_round(table, r);
+      table.write_rows(raw_file->stream(), 0, prefix);
+    };
+  SweepOutcome outcome;
+  if (cluster.distributed()) {
+    cluster.farm(problem.points, compute_point, keep);
+  } else if (!problem.points.empty()) { // empty: a resumed sweep with nothing left to run
+    outcome = run_sweep(problem, hooks);
+  }
+  journal.close();
+  if (raw_file)
+    raw_file->commit();
+  const bool complete = !outcome.interrupted;
+  // Finished points in grid order: the whole sweep, or a valid CSV of what an interrupt left.
+  const auto whole_csv = [&] {
+    std::string text = csv_header;
+    for (const auto& [point, rows] : finished)
+      text += rows;
+    return text;
+  };
+  if (sharded) {
+    if (complete)
+      write_part_file(o.out, header, finished);
+  } else if (!o.out.empty()) {
+    write_file_atomically(o.out, whole_csv());
+  } else if (!streaming) {
+    csv(whole_csv()); // under mpirun, all at the end
+  } else if (!header_sent) {
+    csv(csv_header); // interrupted before any point finished: still a valid (empty) CSV
+  }
+  if (complete && !journal_path.empty())
+    std::filesystem::remove(journal_path);
+  result.points_kept = already + outcome.points_done;
+  if (!complete)
+    throw Interrupted("interrupted: kept the " + std::to_string(result.points_kept) + " of " +
+                      std::to_string(wanted.size()) + " points finished" +
+                      (sharded ? " in " + journal_path
+                               : (o.out.empty() ? "" : " in " + o.out + " (a valid CSV)")) +
+                      (journal_path.empty() ? "" : "; --resume continues"));
+  return result;
+}
+
+} // namespace hrcsim::lab

@@ -1,0 +1,49 @@
+// A whole `sweep` job: the grid over a scenario file, its output CSV, shards (`K/N` into a part
+// file), a journal beside the output so an interrupted or killed run resumes, MPI farming of
+// points, and a raw table of every subject-round. The CLI and the Python module both run this.
+#pragma once
+
+#include "lab/job.hpp"
+#include "lab/sweep.hpp"
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+struct SweepJobOptions {
+  std::string scenario_file;          ///< the scenario the grid varies
+  std::vector<std::string> overrides; ///< "key.path=value", applied to every point first
+  std::vector<std::string> vary;      ///< "path=from:to:step" or "path=a,b,c" (one axis each)
+  int reps = 20;
+  std::vector<std::string> models; ///< empty: the scenario's
+  int threads = 0;                 ///< 0: all cores
+  double alpha = 0.05;
+  std::string out;   ///< the summary CSV (or, with `shard`, the part file); empty: `csv` sink
+  std::string raw;   ///< every subject-round, streamed to this file
+  std::string shard; ///< "K/N", or empty for the whole grid
+  bool resume = false; ///< keep the points the journal `out`.journal holds
+};
+
+struct SweepJobResult {
+  std::size_t points_wanted = 0; ///< in this shard
+  std::size_t points_kept = 0;   ///< finished (earlier runs' included)
+  bool worker = false;           ///< an MPI worker rank: computed points, wrote nothing
+};
+
+/// The CSV header of a sweep over `axes`.
+std::string sweep_csv_header(const std::vector<SweepAxis>& axes);
+/// A finished point's CSV rows (kind = model, then kind = comparison).
+std::string sweep_csv_rows(const PointResult& point);
+
+/// Runs the job. Without `out`, the CSV goes to `csv` in pieces as points finish, in grid order
+/// (under MPI, whole at the end); with it, to the file, written atomically. Throws Interrupted
+/// when `control.cancel` is set, after keeping the finished points (a valid CSV, or the journal
+/// that `resume` continues); ScenarioError / PartError / OutputError for bad input, before any
+/// simulation where it can be known then.
+SweepJobResult run_sweep_job(const SweepJobOptions& options, const JobControl& control,
+                             const std::function<void(const std::string&)>& csv);
+
+} // namespace hrcsim::lab

@@ -1,0 +1,336 @@
+// hrcsim._hrcsim: the library core (lab/, sim/, stats/) for Python. Thin: each function
+// translates its arguments into the options struct the CLI fills too, runs one library call
+// with the GIL released, and returns plain values, JSON text or columns as NumPy arrays; the
+// pandas-facing API is hrcsim/__init__.py. Errors map through lab::exit_code_of, so bad input
+// raises hrcsim.InputError with the CLI's one-line message.
+#include "lab/analyze_job.hpp"
+#include "lab/job.hpp"
+#include "lab/replicate_job.hpp"
+#include "lab/sweep_job.hpp"
+#include "lab/tables.hpp"
+#include "sim/scenario.hpp"
+#include "stats/error.hpp"
+#include "stats/long_table.hpp"
+#include "stats/studentized_range.hpp"
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+namespace py = pybind11;
+using namespace hrcsim;
+
+namespace {
+
+// Set by the module init: hrcsim.InputError (a ValueError subclass defined in Python).
+py::object input_error;
+
+sim::Scenario load(const std::string& path, const std::vector<std::string>& overrides) {
+  return sim::load_scenario(path.empty() ? lab::shipped_file("scenarios/paper.json") : path,
+                            overrides);
+}
+
+// {"source", "resolved" (JSON text), "warnings" [...]}.
+py::dict scenario_info(const std::string& path, const std::vector<std::string>& overrides) {
+  std::string source, resolved;
+  std::vector<std::string> warnings;
+  {
+    py::gil_scoped_release release;
+    const sim::Scenario s = load(path, overrides);
+    source = s.source;
+    resolved = s.resolved.dump();
+    for (const auto& w : s.warnings)
+      warnings.push_back(w.message);
+  }
+  py::dict d;
+  d["source"] = source;
+  d["resolved"] = resolved;
+  d["warnings"] = warnings;
+  return d;
+}
+
+template <class T> py::array_t<T> to_array(const std::vector<T>& values) {
+  py::array_t<T> a(static_cast<py::ssize_t>(values.size()));
+  if (!values.empty())
+    std::memcpy(a.mutable_data(), values.data(), values.size() * sizeof(T));
+  return a;
+}
+
+// A table as [(name, kind, values, categories)], kind "int", "float" or "category"; categorical
+// values are the codes (int32), as pandas.Categorical.from_codes takes them.
+py::list table_columns(const lab::Table& table) {
+  py::list columns;
+  for (const auto& c : table.columns()) {
+    switch (c.type) {
+    case lab::Table::Type::integer:
+      columns.append(py::make_tuple(c.name, "int", to_array(c.integers), py::none()));
+      break;
+    case lab::Table::Type::real:
+      columns.append(py::make_tuple(c.name, "float", to_array(c.reals), py::none()));
+      break;
+    case lab::Table::Type::text: {
+      std::vector<std::int32_t> codes(c.codes.begin(), c.codes.end());
+      columns.append(py::make_tuple(c.name, "category", to_array(codes), c.categories));
+      break;
+    }
+    }
+  }
+  return columns;
+}
+
+py::dict run_tables(const std::string& path, const std::vector<std::string>& overrides,
+                    const std::vector<std::string>& tables, int threads) {
+  lab::StudyTablesRequest request;
+  for (const auto& t : tables) {
+    if (t == "cycles")
+      request.cycles = true;
+    else if (t == "trace")
+      request.trace = true;
+    else if (t == "timeline")
+      request.timeline = true;
+    else if (t != "rounds")
+      throw lab::OptionError("tables: expected rounds, cycles, trace or timeline, got '" + t + "'");
+  }
+  request.threads = threads;
+  lab::StudyTables result;
+  {
+    py::gil_scoped_release release;
+    const sim::Scenario scenario = load(path, overrides);
+    result = lab::simulate_study_tables(scenario, request);
+  }
+  py::dict out;
+  out["rounds"] = table_columns(result.rounds);
+  if (request.cycles)
+    out["cycles"] = table_columns(result.cycles);
+  if (request.trace)
+    out["trace"] = table_columns(result.trace);
+  if (request.timeline)
+    out["timeline"] = table_columns(result.timeline);
+  return out;
+}
+
+// analyze on columns of text cells (the Python side formats each value so that it reads back
+// as the same double), as if read from a CSV.
+std::string analyze_cells(const std::vector<std::string>& header,
+                          const std::vector<std::vector<std::string>>& columns,
+                          const std::string& source, const lab::AnalyzeRequest& request) {
+  py::gil_scoped_release release;
+  stats::CsvFile csv;
+  csv.source = source;
+  csv.header = header;
+  const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+  csv.rows.assign(rows, std::vector<std::string>(header.size()));
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c].size() != rows)
+      throw stats::DataError(source + ": column '" + header[c] + "' has a different length");
+    for (std::size_t r = 0; r < rows; ++r)
+      csv.rows[r][c] = columns[c][r];
+  }
+  for (std::size_t r = 0; r < rows; ++r)
+    csv.lines.push_back(r + 2); // as in a CSV file: the header is line 1
+  return lab::analyze_table(csv, request).to_json().dump();
+}
+
+std::string replicate_json(const std::string& path, const std::vector<std::string>& overrides,
+                           int seeds, int threads, const std::string& targets) {
+  py::gil_scoped_release release;
+  const sim::Scenario scenario = load(path, overrides);
+  const lab::ReplicationSetup setup = lab::prepare_replication(scenario, targets);
+  if (seeds > 0) {
+    lab::SeedStudyOptions o;
+    o.seeds = seeds;
+    o.threads = threads;
+    return lab::replicate_seed_study(scenario, setup, o).report.dump();
+  }
+  return lab::replicate_study(scenario, setup).replication.dump();
+}
+
+// Runs a sweep job on a thread of its own while this (the interpreter's main) thread waits,
+// calling `progress(done, total)` and checking for Ctrl-C (PyErr_CheckSignals works only here)
+// every 50 ms. Ctrl-C cancels the job, which keeps nothing, and re-raises KeyboardInterrupt.
+std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& progress) {
+  std::atomic<bool> cancel{false};
+  std::atomic<std::size_t> done{0}, total{0};
+  std::mutex mutex;
+  std::condition_variable finished_cv;
+  bool finished = false;
+  std::exception_ptr failure;
+  std::string csv;
+  lab::JobControl control;
+  control.cancel = &cancel;
+  control.progress = [&](std::size_t d, std::size_t t) {
+    done = d;
+    total = t;
+  };
+  std::thread worker([&] {
+    try {
+      lab::run_sweep_job(options, control, [&csv](const std::string& text) { csv += text; });
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    finished = true;
+    finished_cv.notify_all();
+  });
+  std::size_t reported = std::numeric_limits<std::size_t>::max();
+  const auto report_progress = [&] {
+    if (!progress.is_none() && total > 0 && done != reported) {
+      reported = done;
+      progress(reported, total.load());
+    }
+  };
+  try {
+    while (true) {
+      {
+        py::gil_scoped_release release;
+        std::unique_lock<std::mutex> lock(mutex);
+        finished_cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return finished; });
+        if (finished)
+          break;
+      }
+      if (PyErr_CheckSignals() != 0)
+        throw py::error_already_set();
+      report_progress();
+    }
+  } catch (...) {
+    cancel = true;
+    {
+      py::gil_scoped_release release;
+      worker.join();
+    }
+    throw; // KeyboardInterrupt (or whatever the progress callback raised)
+  }
+  worker.join();
+  report_progress();
+  if (failure)
+    std::rethrow_exception(failure);
+  return csv;
+}
+
+// P(Q <= q), P(Q > q) or the quantile, element by element over equal-length arrays; NaN where
+// the parameters are outside the distribution's domain (as scipy.stats does).
+enum class SrangeFunction { cdf, sf, ppf };
+using Values = py::array_t<double, py::array::c_style | py::array::forcecast>;
+py::array_t<double> srange_apply(SrangeFunction f, const Values& x, const Values& k, const Values& df) {
+  const py::ssize_t n = x.size();
+  if (k.size() != n || df.size() != n)
+    throw lab::OptionError("srange: x, k and df must have the same size after broadcasting");
+  py::array_t<double> out(n);
+  const double *xs = x.data(), *ks = k.data(), *dfs = df.data();
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      if (!(ks[i] >= 2) || !(dfs[i] > 0) || std::isnan(xs[i])) {
+        o[i] = nan;
+        continue;
+      }
+      const stats::StudentizedRange d(ks[i], dfs[i]);
+      switch (f) {
+      case SrangeFunction::cdf:
+        o[i] = stats::cdf(d, xs[i]);
+        break;
+      case SrangeFunction::sf:
+        o[i] = stats::sf(d, xs[i]);
+        break;
+      case SrangeFunction::ppf:
+        o[i] = xs[i] >= 0 && xs[i] <= 1 ? stats::quantile(d, xs[i]) : nan;
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+} // namespace
+
+PYBIND11_MODULE(_hrcsim, m) {
+  m.doc() = "hrcsim's C++ core; use the hrcsim package, not this module";
+
+  // One translator for every function: bad input (exit code 2 in the CLI) is InputError with the
+  // CLI's message, Interrupted is KeyboardInterrupt, anything else a RuntimeError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p)
+        std::rethrow_exception(p);
+    } catch (const py::error_already_set&) {
+      throw;
+    } catch (const py::builtin_exception&) {
+      throw;
+    } catch (const std::exception& e) {
+      const int code = lab::exit_code_of(e);
+      if (code == lab::bad_input && input_error) {
+        PyErr_SetString(input_error.ptr(), e.what());
+      } else if (code == lab::interrupted) {
+        PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+      } else {
+        PyErr_SetString(PyExc_RuntimeError, (std::string("internal error: ") + e.what()).c_str());
+      }
+    }
+  });
+  m.def("_set_input_error", [](py::object cls) { input_error = std::move(cls); });
+  // Released at interpreter exit, while Python objects can still be released.
+  py::module_::import("atexit").attr("register")(py::cpp_function([] { input_error = py::object(); }));
+
+  m.def("shipped_file", &lab::shipped_file);
+  m.def("scenario_info", &scenario_info, py::arg("path"), py::arg("overrides"));
+  m.def("run_tables", &run_tables, py::arg("path"), py::arg("overrides"), py::arg("tables"),
+        py::arg("threads"));
+  m.def(
+      "analyze_cells",
+      [](const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& columns,
+         const std::string& source, const std::string& subject, const std::string& treatment,
+         const std::vector<std::string>& measures, const std::string& design, double alpha,
+         double conf, bool drop_incomplete) {
+        lab::AnalyzeRequest r;
+        r.subject = subject;
+        r.treatment = treatment;
+        r.measures = measures;
+        r.design = design;
+        if (!(alpha > 0 && alpha < 1))
+          throw lab::OptionError("--alpha: expected a number strictly between 0 and 1");
+        if (!(conf > 0 && conf < 1))
+          throw lab::OptionError("--conf: expected a number strictly between 0 and 1");
+        r.analysis.alpha = alpha;
+        r.analysis.conf_level = conf;
+        r.analysis.drop_incomplete = drop_incomplete;
+        return analyze_cells(header, columns, source, r);
+      },
+      py::arg("header"), py::arg("columns"), py::arg("source"), py::arg("subject"),
+      py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
+      py::arg("conf"), py::arg("drop_incomplete"));
+  m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
+        py::arg("threads"), py::arg("targets"));
+  m.def(
+      "sweep_csv",
+      [](const std::string& path, const std::vector<std::string>& overrides,
+         const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
+         double alpha, int threads, const py::object& progress) {
+        lab::SweepJobOptions o;
+        o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+        o.overrides = overrides;
+        o.vary = vary;
+        o.reps = reps;
+        o.models = models;
+        o.alpha = alpha;
+        o.threads = threads;
+        return sweep_csv(o, progress);
+      },
+      py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
+      py::arg("alpha"), py::arg("threads"), py::arg("progress"));
+  for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
+                                std::pair{"srange_sf", SrangeFunction::sf},
+                                std::pair{"srange_ppf", SrangeFunction::ppf}})
+    m.def(name, [f = f](Values x, Values k, Values df) { return srange_apply(f, x, k, df); });
+}

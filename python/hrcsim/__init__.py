@@ -1,0 +1,493 @@
+"""hrcsim: discrete-event simulation and statistics for human-robot collaboration studies.
+
+The same library core as the ``hrcsim`` command line, with pandas DataFrames as results.
+
+Examples
+--------
+>>> import hrcsim
+>>> rounds = hrcsim.run(subjects=10)                      # one row per subject-round
+>>> rounds.groupby("model", observed=True)["assembly_time"].mean()
+>>> result = hrcsim.analyze(rounds, subject="subject", treatment="model")
+>>> result.tukey_frame("total_idle")
+>>> hrcsim.replicate()["claims"]                          # the paper-vs-simulation table
+>>> hrcsim.sweep(vary={"timing.interval": range(40, 121, 10)}, reps=5)
+>>> hrcsim.srange.ppf(0.95, 3, [10, 20, 1e6])             # Tukey critical values
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import numbers
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import _hrcsim
+
+__all__ = [
+    "InputError",
+    "Scenario",
+    "AnalysisResult",
+    "Replication",
+    "load_scenario",
+    "run",
+    "analyze",
+    "replicate",
+    "sweep",
+    "srange",
+]
+
+__version__ = "0.1.0"
+
+
+class InputError(ValueError):
+    """Bad input: a malformed or misspelt scenario, option or table, or a value out of range.
+
+    The message is the one-line message the CLI prints for the same input (without its
+    ``hrcsim:`` prefix): it names the file, field, line or option, and what was expected.
+    """
+
+
+_hrcsim._set_input_error(InputError)
+
+
+def _override_text(path: str, value: Any) -> str:
+    """One ``key.path=value`` override, the value as JSON (as ``--set`` takes it)."""
+    if not isinstance(path, str) or not path:
+        raise InputError(f"overrides: expected a dotted key path, got {path!r}")
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, str):
+        return f"{path}={json.dumps(value)}"
+    try:
+        text = json.dumps(value, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"--set {path}: expected a JSON value (number, text, list, object), got {value!r}") from e
+    return f"{path}={text}"
+
+
+def _override_list(overrides: Mapping[str, Any] | Iterable[str] | None) -> list[str]:
+    if overrides is None:
+        return []
+    if isinstance(overrides, Mapping):
+        return [_override_text(k, v) for k, v in overrides.items()]
+    if isinstance(overrides, str):
+        raise InputError("overrides: expected a mapping {'key.path': value} or a list of 'key.path=value'")
+    items = list(overrides)
+    for item in items:
+        if not isinstance(item, str) or "=" not in item:
+            raise InputError(f"overrides: expected 'key.path=value', got {item!r}")
+    return items
+
+
+def _count(name: str, value: Any, lo: int, hi: int, allow_none: bool = True) -> int:
+    """A whole-number option, checked like the CLI's (InputError naming the option)."""
+    if value is None and allow_none:
+        return 0
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InputError(f"--{name}: expected an integer in [{lo}, {hi}], got {value!r}")
+    value = int(value)
+    if not lo <= value <= hi:
+        raise InputError(f"--{name}: expected an integer in [{lo}, {hi}], got {value}")
+    return value
+
+
+class Scenario(Mapping[str, Any]):
+    """A scenario: a file plus overrides, validated and resolved (includes merged, defaults filled).
+
+    Read access is by dotted path (``scenario["timing.interval"]``) or by top-level section
+    (``scenario["robot"]`` is a dict). Scenarios are immutable: ``with_overrides`` returns a new one.
+
+    Parameters
+    ----------
+    path : str, optional
+        The scenario file; the shipped ``scenarios/paper.json`` when omitted.
+    overrides : mapping or list of str, optional
+        ``{"timing.interval": 60}`` or ``["timing.interval=60"]``, applied in order.
+    """
+
+    def __init__(self, path: str | None = None, overrides: Mapping[str, Any] | Iterable[str] | None = None):
+        if path is not None and not isinstance(path, str):
+            raise InputError(f"scenario: expected a file path, got {path!r}")
+        self._path = path or ""
+        self._overrides = _override_list(overrides)
+        info = _hrcsim.scenario_info(self._path, self._overrides)
+        self.source: str = info["source"]
+        self.warnings: list[str] = list(info["warnings"])
+        self._resolved: dict[str, Any] = json.loads(info["resolved"])
+
+    @property
+    def path(self) -> str:
+        """The scenario file as given ("" for the shipped paper scenario)."""
+        return self._path
+
+    @property
+    def overrides(self) -> list[str]:
+        """The overrides as ``key.path=value`` texts, in the order they apply."""
+        return list(self._overrides)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved scenario document (a deep copy)."""
+        return json.loads(json.dumps(self._resolved))
+
+    def with_overrides(self, overrides: Mapping[str, Any] | Iterable[str]) -> "Scenario":
+        """A new scenario: these overrides applied after the current ones."""
+        return Scenario(self._path or None, self._overrides + _override_list(overrides))
+
+    def __getitem__(self, key: str) -> Any:
+        node: Any = self._resolved
+        for part in key.split("."):
+            if not isinstance(node, dict) or part not in node:
+                raise KeyError(key)
+            node = node[part]
+        return json.loads(json.dumps(node))
+
+    def __iter__(self):
+        return iter(self._resolved)
+
+    def __len__(self) -> int:
+        return len(self._resolved)
+
+    def __repr__(self) -> str:
+        extra = f", overrides={self._overrides!r}" if self._overrides else ""
+        return f"Scenario({self.source!r}{extra})"
+
+
+def load_scenario(path: str | None = None, overrides: Mapping[str, Any] | Iterable[str] | None = None) -> Scenario:
+    """Load and validate a scenario file (the shipped paper scenario by default).
+
+    Raises
+    ------
+    InputError
+        For a malformed file, an unknown or misspelt key, or a value out of range.
+    """
+    return Scenario(path, overrides)
+
+
+def _scenario_args(scenario: Scenario | str | None, seed: Any, subjects: Any) -> tuple[str, list[str]]:
+    if scenario is None:
+        path, overrides = "", []
+    elif isinstance(scenario, Scenario):
+        path, overrides = scenario.path, scenario.overrides
+    elif isinstance(scenario, str):
+        path, overrides = scenario, []
+    else:
+        raise InputError(f"scenario: expected a Scenario or a file path, got {type(scenario).__name__}")
+    if seed is not None:
+        overrides.append(f"study.seed={_count('seed', seed, 0, 2**63 - 1)}")
+    if subjects is not None:
+        overrides.append(f"study.subjects={_count('subjects', subjects, 1, 1_000_000)}")
+    return path, overrides
+
+
+def _frame(columns: list[tuple[str, str, np.ndarray, list[str] | None]]) -> pd.DataFrame:
+    """A DataFrame from the core's columns, without touching a row in Python."""
+    data: dict[str, Any] = {}
+    for name, kind, values, categories in columns:
+        if kind == "category":
+            categorical = pd.Categorical.from_codes(values, categories=categories)
+            if name == "model":  # the models in the paper's order, whichever came first
+                known = [m for m in ("timing", "sensor", "adaptive") if m in categories]
+                categorical = categorical.reorder_categories(known + [c for c in categories if c not in known])
+            # model and actor are categoricals (a fixed, small set); other text columns are the
+            # plain strings pandas.read_csv gives.
+            data[name] = categorical if name in ("model", "actor") else np.asarray(categorical, dtype=object)
+        else:
+            data[name] = values
+    return pd.DataFrame(data)
+
+
+_TABLES = ("rounds", "cycles", "trace", "timeline")
+
+
+def run(
+    scenario: Scenario | str | None = None,
+    seed: int | None = 20161,
+    subjects: int | None = None,
+    tables: Sequence[str] | str = ("rounds",),
+    threads: int | None = None,
+) -> pd.DataFrame | dict[str, pd.DataFrame]:
+    """Simulate the study of a scenario (``hrcsim run``).
+
+    Parameters
+    ----------
+    scenario : Scenario or str, optional
+        The scenario (the shipped paper scenario by default).
+    seed : int, optional
+        Overrides ``study.seed`` (the default 20161 is the shipped scenario's; ``None`` keeps the
+        scenario's own).
+    subjects : int, optional
+        Overrides ``study.subjects``.
+    tables : str or sequence of str
+        Any of ``"rounds"``, ``"cycles"``, ``"trace"``, ``"timeline"``: the CSVs of ``run --out``,
+        ``--cycles-out``, ``--trace-out`` and ``--timeline-out``.
+    threads : int, optional
+        Threads (all cores by default); the same tables for any count.
+
+    Returns
+    -------
+    pandas.DataFrame or dict of str to pandas.DataFrame
+        One DataFrame when a single table is asked for, else a dict by table name. Columns are
+        those of the CSV; ``model`` and ``actor`` are categoricals; ``NA`` cells are NaN.
+    """
+    single = isinstance(tables, str)
+    names = [tables] if single else list(tables)
+    for name in names:
+        if name not in _TABLES:
+            raise InputError(f"tables: expected some of rounds, cycles, trace, timeline, got {name!r}")
+    path, overrides = _scenario_args(scenario, seed, subjects)
+    result = _hrcsim.run_tables(path, overrides, names, _count("threads", threads, 1, 1024))
+    frames = {name: _frame(result[name]) for name in names}
+    return frames[names[0]] if single or len(names) == 1 else frames
+
+
+def _cell_text(series: pd.Series) -> list[str]:
+    """A column as the text cells of a CSV, each number in a form that reads back exactly."""
+    if pd.api.types.is_bool_dtype(series):
+        return series.astype(int).astype(str).tolist()
+    if pd.api.types.is_integer_dtype(series) and not series.isna().any():
+        return [str(v) for v in series.tolist()]
+    if pd.api.types.is_numeric_dtype(series):
+        values = series.to_numpy(dtype=float, na_value=np.nan)
+        # repr() of a float is the shortest text that reads back as the same double.
+        return ["NA" if math.isnan(v) else repr(float(v)) for v in values]
+    return ["NA" if pd.isna(v) else str(v) for v in series.tolist()]
+
+
+class AnalysisResult(dict):
+    """The structure ``hrcsim analyze --json`` prints, with DataFrame views of its tables."""
+
+    def _measure(self, measure: str) -> dict[str, Any]:
+        try:
+            return self["measures"][measure]
+        except KeyError:
+            raise KeyError(f"{measure!r}: analysed measures are {list(self['measures'])}") from None
+
+    def tukey_frame(self, measure: str) -> pd.DataFrame:
+        """Tukey HSD pairs of a measure: a, b, diff, lwr, upr, q, p_adj, se, percent."""
+        m = self._measure(measure)
+        frame = pd.DataFrame(m["tukey"]["pairs"])
+        frame["percent"] = [d["percent"] for d in m["percent_differences"]]
+        return frame.astype({c: float for c in ("diff", "lwr", "upr", "q", "p_adj", "se", "percent")})
+
+    def anova_frame(self, measure: str) -> pd.DataFrame:
+        """The ANOVA table of the design used (block or one-way): source, df, ss, ms, F, p."""
+        m = self._measure(measure)
+        table = m["block_anova"] if m["design"] == "block" else m["oneway_anova"]
+        order = [s for s in ("treatment", "block", "residual") if s in table]  # as R prints it
+        rows = [{"source": s, **{k: table[s].get(k) for k in ("df", "ss", "ms", "F", "p")}} for s in order]
+        return pd.DataFrame(rows).astype({c: float for c in ("df", "ss", "ms", "F", "p")})
+
+
+def analyze(
+    df: pd.DataFrame,
+    subject: str = "subject",
+    treatment: str = "model",
+    measures: Sequence[str] | None = None,
+    design: str = "auto",
+    alpha: float = 0.05,
+    conf: float = 0.95,
+    drop_incomplete: bool = False,
+) -> AnalysisResult:
+    """The paper's analysis of a tidy long table (``hrcsim analyze``): block ANOVA, the
+    block-or-not decision, one-way ANOVA and Tukey HSD, per measure.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        One row per subject x treatment.
+    subject, treatment : str
+        The subject (block) and treatment columns.
+    measures : sequence of str, optional
+        Measure columns (default: every other numeric column).
+    design : {"auto", "block", "oneway"}
+    alpha : float
+        Significance level of the block decision.
+    conf : float
+        Confidence level of the Tukey intervals.
+    drop_incomplete : bool
+        Drop subjects missing a treatment instead of failing.
+
+    Returns
+    -------
+    AnalysisResult
+        A dict shaped like ``analyze --json`` (``file`` is ``"<DataFrame>"``).
+    """
+    if not isinstance(df, pd.DataFrame):
+        raise InputError(f"analyze: expected a pandas DataFrame, got {type(df).__name__}")
+    if design not in ("auto", "block", "oneway"):
+        raise InputError(f"--design: expected auto, block or oneway, got {design!r}")
+    for name, level in (("alpha", alpha), ("conf", conf)):
+        if not isinstance(level, numbers.Real) or not 0 < float(level) < 1:
+            raise InputError(f"--{name}: expected a number strictly between 0 and 1, got {level!r}")
+    header = [str(c) for c in df.columns]
+    columns = [_cell_text(df.iloc[:, i]) for i in range(df.shape[1])]
+    measures = [] if measures is None else [str(m) for m in measures]
+    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject, treatment, measures, design,
+                                 float(alpha), float(conf), bool(drop_incomplete))
+    return AnalysisResult(json.loads(text))
+
+
+class Replication(dict):
+    """``replication.json`` (one study) or the ``--seeds`` report, with ``claims`` as a DataFrame."""
+
+    @property
+    def claims_frame(self) -> pd.DataFrame:
+        """One row per claim of the paper-vs-simulation table."""
+        return pd.DataFrame(self["claims"])
+
+
+def replicate(
+    scenario: Scenario | str | None = None,
+    seed: int | None = 20161,
+    seeds: int | None = None,
+    threads: int | None = None,
+    targets: str | None = None,
+) -> Replication:
+    """Replicate the paper's study (``hrcsim replicate``, or ``--seeds N``).
+
+    Parameters
+    ----------
+    scenario : Scenario or str, optional
+    seed : int, optional
+        Overrides ``study.seed``.
+    seeds : int, optional
+        Run this many independent replications and report how often each claim reproduces.
+    threads : int, optional
+        Threads for ``seeds`` (all cores by default); the same report for any count.
+    targets : str, optional
+        The paper's claims (default: the shipped ``data/paper_targets.json``).
+
+    Returns
+    -------
+    Replication
+        The ``replication.json`` (or seeds report) dict; ``.claims_frame`` is its claim table.
+    """
+    path, overrides = _scenario_args(scenario, seed, None)
+    n = 0 if seeds is None else _count("seeds", seeds, 1, 100_000)
+    if targets is not None and not isinstance(targets, str):
+        raise InputError(f"--targets: expected a file path, got {targets!r}")
+    text = _hrcsim.replicate_json(path, overrides, n, _count("threads", threads, 1, 1024), targets or "")
+    return Replication(json.loads(text))
+
+
+def _axis_text(path: str, values: Any) -> str:
+    """One ``--vary`` axis, ``path=a,b,c``, each value as the JSON the CLI would parse."""
+    if not isinstance(path, str) or not path:
+        raise InputError(f"--vary: expected a dotted key path, got {path!r}")
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        values = [values]
+    items = []
+    for v in np.asarray(list(values), dtype=object).ravel().tolist():
+        if isinstance(v, np.generic):
+            v = v.item()
+        if isinstance(v, bool) or v is None:
+            raise InputError(f"--vary {path}: expected numbers or words, got {v!r}")
+        if isinstance(v, numbers.Real):
+            if not math.isfinite(float(v)):
+                raise InputError(f"--vary {path}: expected finite numbers, got {v!r}")
+            items.append(repr(int(v)) if isinstance(v, numbers.Integral) else repr(float(v)))
+        elif isinstance(v, str) and v and "," not in v:
+            items.append(v)
+        else:
+            raise InputError(f"--vary {path}: expected numbers or words without commas, got {v!r}")
+    if not items:
+        raise InputError(f"--vary {path}: expected at least one value")
+    return f"{path}={','.join(items)}"
+
+
+def sweep(
+    vary: Mapping[str, Any],
+    reps: int = 20,
+    scenario: Scenario | str | None = None,
+    seed: int | None = 20161,
+    subjects: int | None = None,
+    models: Sequence[str] | None = None,
+    alpha: float = 0.05,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> pd.DataFrame:
+    """Replicate the study at every point of a parameter grid (``hrcsim sweep``).
+
+    Parameters
+    ----------
+    vary : mapping of str to values
+        ``{"timing.interval": numpy.arange(40, 121, 5)}``; several keys make a full grid, the
+        last varying fastest.
+    reps : int
+        Replications of the study per point.
+    scenario, seed, subjects
+        As for :func:`run`.
+    models : sequence of str, optional
+        A subset of ``timing``, ``sensor``, ``adaptive``.
+    alpha : float
+        Significance level of the Tukey comparisons.
+    threads : int, optional
+        Threads (all cores by default); the same result for any count.
+    progress : callable, optional
+        ``progress(done, total)`` in replications, called from this thread as they finish.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The sweep CSV: one row per (point, model, measure) with ``kind == "model"`` and per
+        (point, Tukey comparison, measure) with ``kind == "comparison"``.
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C: the sweep stops within about 50 ms and returns nothing.
+    """
+    if not isinstance(vary, Mapping) or not vary:
+        raise InputError("--vary: expected a mapping {'key.path': values} with at least one axis")
+    axes = [_axis_text(k, v) for k, v in vary.items()]
+    path, overrides = _scenario_args(scenario, seed, subjects)
+    if models is not None:
+        if isinstance(models, str):
+            models = models.split(",")
+        models = [str(m) for m in models]
+    if not isinstance(alpha, numbers.Real) or not 1e-12 <= float(alpha) <= 0.5:
+        raise InputError(f"--alpha: expected a number in [1e-12, 0.5], got {alpha!r}")
+    if progress is not None and not callable(progress):
+        raise InputError("progress: expected a callable progress(done, total)")
+    text = _hrcsim.sweep_csv(path, overrides, axes, _count("reps", reps, 1, 1_000_000, allow_none=False),
+                             models or [], float(alpha), _count("threads", threads, 1, 1024), progress)
+    # round_trip: pandas' default float parser is off by an ulp on some values.
+    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+
+
+class _StudentizedRange:
+    """The studentized range distribution, vectorised like ``scipy.stats.studentized_range``.
+
+    Every function broadcasts its arguments with NumPy's rules and returns a float for scalar
+    input, else an array. Parameters outside the domain (k < 2, df <= 0, NaN) give NaN.
+    Accuracy: about 1e-12 absolute for the cdf and 1e-12 relative for the quantile.
+    """
+
+    @staticmethod
+    def _apply(function: Callable[..., np.ndarray], x: Any, k: Any, df: Any) -> Any:
+        try:
+            xb, kb, dfb = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (x, k, df)))
+        except (TypeError, ValueError) as e:
+            raise InputError(f"srange: expected numbers or arrays that broadcast together ({e})") from None
+        out = function(np.ascontiguousarray(xb).ravel(), np.ascontiguousarray(kb).ravel(),
+                       np.ascontiguousarray(dfb).ravel()).reshape(xb.shape)
+        return float(out) if out.ndim == 0 else out
+
+    def cdf(self, q: Any, k: Any, df: Any) -> Any:
+        """P(Q <= q) for k means and df error degrees of freedom (df may be inf)."""
+        return self._apply(_hrcsim.srange_cdf, q, k, df)
+
+    def sf(self, q: Any, k: Any, df: Any) -> Any:
+        """P(Q > q), computed directly, so small p-values keep their digits."""
+        return self._apply(_hrcsim.srange_sf, q, k, df)
+
+    def ppf(self, p: Any, k: Any, df: Any) -> Any:
+        """The q with P(Q <= q) = p (NaN for p outside [0, 1])."""
+        return self._apply(_hrcsim.srange_ppf, p, k, df)
+
+
+srange = _StudentizedRange()

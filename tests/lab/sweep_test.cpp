@@ -1,0 +1,125 @@
+#include "sim/error.hpp"
+#include "lab/sweep.hpp"
+
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace hrcsim::sim;
+using namespace hrcsim::lab;
+
+namespace {
+std::string error_of(const std::string& spec) {
+  try {
+    parse_axis(spec);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+} // namespace
+
+TEST(SweepAxis, RangesAreInclusiveAndLabelledCanonically) {
+  const SweepAxis a = parse_axis("timing.interval=40:120:1");
+  ASSERT_EQ(a.values.size(), 81u);
+  EXPECT_EQ(a.labels.front(), "40");
+  EXPECT_EQ(a.labels.back(), "120");
+  const SweepAxis b = parse_axis("population.cube_cv=0:1:0.1");
+  ASSERT_EQ(b.values.size(), 11u);
+  EXPECT_EQ(b.labels[3], "0.3") << "not 0.30000000000000004";
+  const SweepAxis c = parse_axis("timing.anchor=task_start,handover");
+  EXPECT_EQ(c.labels, (std::vector<std::string>{"task_start", "handover"}));
+  const SweepAxis d = parse_axis("sensor.trigger_pick=8,10,13,16");
+  EXPECT_EQ(d.values[2], 13);
+  EXPECT_EQ(parse_axis("timing.interval=120:40:-40").labels,
+            (std::vector<std::string>{"120", "80", "40"}));
+}
+
+TEST(SweepAxis, BadSpecsAreOneLineErrors) {
+  EXPECT_EQ(error_of("timing.intervall=40:120:1"),
+            "--vary timing.intervall: unknown scenario path (did you mean 'timing.interval'?)");
+  EXPECT_EQ(error_of("timing.interval=120:40:1"),
+            "--vary timing.interval=120:40:1: the range from 120 to 40 is reversed for step 1");
+  EXPECT_EQ(error_of("timing.interval=40:120:0"), "--vary timing.interval=40:120:0: step must not be 0");
+  EXPECT_EQ(error_of("timing.interval=40,,50"), "--vary timing.interval=40,,50: empty value in the list");
+  EXPECT_EQ(error_of("timing.interval"), "--vary timing.interval: expected key.path=from:to:step or key.path=a,b,c");
+  EXPECT_EQ(error_of("timing.interval=a:b:c"), "--vary timing.interval=a:b:c: expected numbers from:to:step");
+}
+
+TEST(SweepGrid, FullGridLastAxisFastest) {
+  const std::vector<SweepAxis> axes = {parse_axis("timing.interval=60,70"),
+                                       parse_axis("sensor.trigger_pick=8:16:4")};
+  const auto grid = expand_grid(axes);
+  ASSERT_EQ(grid.size(), 6u);
+  EXPECT_EQ(grid[0], (std::vector<std::size_t>{0, 0}));
+  EXPECT_EQ(grid[1], (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(grid[5], (std::vector<std::size_t>{1, 2}));
+}
+
+TEST(Sweep, DeterministicTimingSweepMatchesHandComputedIdleAtEveryPoint) {
+  // The deterministic cell (human cycle 10 s, deliver 3, return 2, chunk 4), Timing only.
+  // Cube 2 arrives at I + 3; the human is ready at 13. Human idle = 3 + max(0, I - 10);
+  // robot hold = max(0, 10 - I); from 6 the robot fits 4 s chunks before I, waiting the rest:
+  // I - 6 for I < 10, I - 10 for 10 <= I < 14, 0 at 14; assembly = max(13, I + 3) + 10.
+  SweepProblem p;
+  p.scenario = hrcsim::testing::deterministic_document();
+  p.source = "test.json";
+  p.overrides = {"study.models=[\"timing\"]"};
+  p.axes = {parse_axis("timing.interval=9:14:1")};
+  p.reps = 2;
+  p.threads = 2;
+  struct Expected {
+    double human, robot, assembly;
+  };
+  const std::vector<Expected> expected = {{3, 3 + 1, 23}, {3, 0, 23}, {4, 1, 24},
+                                          {5, 2, 25},     {6, 3, 26}, {7, 0, 27}};
+  std::size_t seen = 0;
+  SweepHooks hooks;
+  hooks.point = [&](const PointResult& r) {
+    ASSERT_LT(r.index, expected.size());
+    const Expected& e = expected[r.index];
+    const double hold = r.index == 0 ? 1 : 0; // max(0, 10 - I)
+    for (const ModelStats& m : r.models) {
+      if (m.measure == "c_act")
+        continue; // worked by hand in fluency_test.cpp
+      const double want = m.measure == "human_idle"   ? e.human
+                          : m.measure == "robot_idle" ? e.robot
+                          : m.measure == "total_idle" ? e.human + e.robot
+                          : m.measure == "h_idle"     ? e.human / e.assembly
+                          : m.measure == "r_idle"     ? e.robot / e.assembly
+                          : m.measure == "f_del"      ? (e.human - hold) / e.assembly
+                                                      : e.assembly;
+      EXPECT_DOUBLE_EQ(m.mean, want) << "interval " << r.labels[0] << " " << m.measure;
+      EXPECT_EQ(m.sd, 0.0);
+      EXPECT_EQ(m.n, 2);
+    }
+    EXPECT_TRUE(r.comparisons.empty());
+    ++seen;
+  };
+  const SweepOutcome o = run_sweep(p, hooks);
+  EXPECT_EQ(seen, 6u);
+  EXPECT_FALSE(o.interrupted);
+}
+
+TEST(Sweep, StopKeepsOnlyFinishedPointsInOrder) {
+  SweepProblem p;
+  p.scenario = hrcsim::testing::deterministic_document();
+  p.source = "test.json";
+  p.overrides = {"population.cube_cv=0.2", "study.subjects=4"};
+  p.axes = {parse_axis("timing.interval=10:20:2")};
+  p.reps = 3;
+  p.threads = 1;
+  std::atomic<bool> stop{false};
+  std::vector<std::size_t> points;
+  SweepHooks hooks;
+  hooks.stop = &stop;
+  hooks.point = [&](const PointResult& r) { points.push_back(r.index); };
+  hooks.progress = [&](std::size_t done, std::size_t) {
+    if (done == 7)
+      stop = true; // mid-way through point 2 (units 6, 7, 8)
+  };
+  const SweepOutcome o = run_sweep(p, hooks);
+  EXPECT_TRUE(o.interrupted);
+  EXPECT_EQ(o.points_done, 2u);
+  EXPECT_EQ(points, (std::vector<std::size_t>{0, 1}));
+}

@@ -1,0 +1,162 @@
+"""Bad input raises hrcsim.InputError with the CLI's message; nothing crashes the interpreter; the
+GIL is released while the core works; a sweep equals the CLI's and stops cleanly on Ctrl-C."""
+import io
+import json
+import math
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import hrcsim
+
+
+def test_input_error_is_a_value_error():
+    assert issubclass(hrcsim.InputError, ValueError)
+
+
+@pytest.mark.parametrize("override, option", [
+    ({"timing.intervall": 60}, "timing.intervall=60"),
+    ({"timing.interval": -5}, "timing.interval=-5"),
+    ({"study.models": ["timing", "sensr"]}, 'study.models=["timing","sensr"]'),
+])
+def test_scenario_errors_carry_the_cli_message(cli, override, option):
+    expected = cli.error("run", "--set", option)
+    with pytest.raises(hrcsim.InputError) as e:
+        hrcsim.run(hrcsim.Scenario(overrides=override))
+    assert str(e.value) == expected
+
+
+def test_a_missing_scenario_file_has_the_cli_message(cli):
+    expected = cli.error("run", "--scenario", "no/such.json")
+    with pytest.raises(hrcsim.InputError) as e:
+        hrcsim.load_scenario("no/such.json")
+    assert str(e.value) == expected
+
+
+def test_analysis_errors_carry_the_cli_message(cli, tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("subject,model,t\n1,a,1\n1,b,2\n2,a,3\n")
+    expected = cli.error("analyze", path)
+    with pytest.raises(hrcsim.InputError) as e:
+        hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"))
+    assert str(e.value) == expected.replace(str(path), "<DataFrame>")
+    expected = cli.error("analyze", path, "--subject", "participant")
+    with pytest.raises(hrcsim.InputError) as e:
+        hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"), subject="participant")
+    assert str(e.value) == expected.replace(str(path), "<DataFrame>")
+
+
+def test_sweep_errors_carry_the_cli_message(cli):
+    expected = cli.error("sweep", "--vary", "timing.intervall=40,50", "--reps", 1)
+    with pytest.raises(hrcsim.InputError) as e:
+        hrcsim.sweep({"timing.intervall": [40, 50]}, reps=1)
+    assert str(e.value) == expected
+
+
+@pytest.mark.parametrize("call", [
+    lambda: hrcsim.run(subjects="ten"),
+    lambda: hrcsim.run(subjects=10**9),
+    lambda: hrcsim.run(subjects=0),
+    lambda: hrcsim.run(subjects=2.5),
+    lambda: hrcsim.run(threads=10**6),
+    lambda: hrcsim.run(threads=-1),
+    lambda: hrcsim.run(seed=-3),
+    lambda: hrcsim.run(tables=["rounds", "gantt"]),
+    lambda: hrcsim.run(scenario=42),
+    lambda: hrcsim.Scenario(overrides={"timing.interval": math.nan}),
+    lambda: hrcsim.Scenario(overrides={"timing.interval": 1e400}),
+    lambda: hrcsim.Scenario(overrides="timing.interval=60"),
+    lambda: hrcsim.Scenario(overrides=[60]),
+    lambda: hrcsim.analyze([1, 2, 3]),
+    lambda: hrcsim.analyze(pd.DataFrame({"subject": [1], "model": ["a"], "t": [1.0]}), design="anova"),
+    lambda: hrcsim.analyze(pd.DataFrame({"subject": [1], "model": ["a"], "t": [1.0]}), alpha=1.5),
+    lambda: hrcsim.analyze(pd.DataFrame({"subject": [1, 1, 2, 2], "model": ["a", "b"] * 2,
+                                         "t": [1.0, math.nan, 2.0, 3.0]})),
+    lambda: hrcsim.replicate(seeds=0),
+    lambda: hrcsim.replicate(seeds=10**7),
+    lambda: hrcsim.replicate(targets=3),
+    lambda: hrcsim.sweep({}, reps=1),
+    lambda: hrcsim.sweep({"timing.interval": []}, reps=1),
+    lambda: hrcsim.sweep({"timing.interval": [math.inf]}, reps=1),
+    lambda: hrcsim.sweep({"timing.interval": [60]}, reps=0),
+    lambda: hrcsim.sweep({"timing.interval": [60]}, reps=10**12),
+    lambda: hrcsim.sweep({"timing.interval": [60]}, reps=1, alpha=0.9),
+    lambda: hrcsim.sweep({"timing.interval": [60]}, reps=1, models=["timing", "robot"]),
+    lambda: hrcsim.sweep({"timing.interval": [60]}, reps=1, progress="yes"),
+    lambda: hrcsim.srange.cdf("three", 3, 10),
+    lambda: hrcsim.srange.cdf([1, 2], [3, 4, 5], 10),
+])
+def test_bad_input_raises_input_error(call):
+    with pytest.raises(hrcsim.InputError):
+        call()
+
+
+def test_gil_is_released_while_the_core_works():
+    ticks = 0
+    running = True
+
+    def count():
+        nonlocal ticks
+        while running:
+            ticks += 1
+            time.sleep(0.001)
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    try:
+        start_ticks, start = ticks, time.perf_counter()
+        hrcsim.run(subjects=3000, threads=1)
+        elapsed = time.perf_counter() - start
+        during = ticks - start_ticks
+    finally:
+        running = False
+        counter.join()
+    assert elapsed > 0.05, "the study should take long enough to measure"
+    # With the GIL held the counter would not advance at all during the call.
+    assert during > 0.2 * elapsed / 0.001 * 0.1, (during, elapsed)
+
+
+def test_sweep_equals_the_cli_csv(cli):
+    expected = pd.read_csv(io.StringIO(cli("sweep", "--vary", "timing.interval=60:80:10", "--vary",
+                                           "population.cube_cv=0.5,0.7", "--reps", 3, "--quiet").stdout),
+                           float_precision="round_trip")
+    calls = []
+    ours = hrcsim.sweep({"timing.interval": np.arange(60, 81, 10), "population.cube_cv": [0.5, 0.7]},
+                        reps=3, progress=lambda done, total: calls.append((done, total)))
+    pd.testing.assert_frame_equal(ours, expected)
+    assert calls and calls[-1] == (18, 18)
+    assert all(a[0] <= b[0] for a, b in zip(calls, calls[1:]))
+
+
+def test_sweep_of_words_and_a_model_subset_equals_the_cli(cli):
+    expected = pd.read_csv(io.StringIO(cli("sweep", "--vary", "timing.anchor=task_start,handover", "--reps", 2,
+                                           "--models", "timing,adaptive", "--threads", 1, "--quiet").stdout),
+                           float_precision="round_trip")
+    ours = hrcsim.sweep({"timing.anchor": ["task_start", "handover"]}, reps=2, models=["timing", "adaptive"],
+                        threads=2)
+    pd.testing.assert_frame_equal(ours, expected)
+
+
+def test_sweep_stops_cleanly_on_keyboard_interrupt():
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        hrcsim.sweep({"timing.interval": np.arange(40, 121, 1)}, reps=200, threads=1)
+    timer.cancel()
+    assert time.perf_counter() - start < 5
+    # The interpreter and the module still work.
+    assert len(hrcsim.run(subjects=1)) == 3
+
+
+def test_an_exception_in_progress_stops_the_sweep():
+    def progress(done, total):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        hrcsim.sweep({"timing.interval": np.arange(40, 121, 1)}, reps=50, threads=1, progress=progress)

@@ -1,0 +1,89 @@
+"""analyze(), replicate() and srange against the CLI and an independent implementation (SciPy)."""
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import hrcsim
+
+
+def test_analyze_equals_analyze_json(cli, tmp_path):
+    path = tmp_path / "own.csv"
+    cli("run", "--subjects", 12, "--out", path)
+    expected = json.loads(cli("analyze", path, "--json").stdout)
+    ours = hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"))
+    assert ours["file"] == "<DataFrame>"
+    expected["file"] = ours["file"]
+    assert ours == expected
+
+
+def test_analyze_options_match_the_cli(cli, tmp_path):
+    path = tmp_path / "own.csv"
+    cli("run", "--subjects", 9, "--out", path)
+    expected = json.loads(cli("analyze", path, "--json", "--design", "oneway", "--measure", "total_idle",
+                              "--alpha", "0.01", "--conf", "0.9").stdout)
+    ours = hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"), measures=["total_idle"], design="oneway", alpha=0.01, conf=0.9)
+    expected["file"] = ours["file"]
+    assert ours == expected
+
+
+def test_analysis_frames():
+    result = hrcsim.analyze(hrcsim.run(subjects=10), measures=["assembly_time"])
+    tukey = result.tukey_frame("assembly_time")
+    pairs = result["measures"]["assembly_time"]["tukey"]["pairs"]
+    assert list(tukey[["a", "b"]].itertuples(index=False, name=None)) == [(p["a"], p["b"]) for p in pairs]
+    assert {frozenset(p) for p in tukey[["a", "b"]].itertuples(index=False, name=None)} == {
+        frozenset(("timing", "sensor")), frozenset(("timing", "adaptive")), frozenset(("sensor", "adaptive"))}
+    assert tukey["p_adj"].tolist() == [p["p_adj"] for p in pairs]
+    assert tukey["p_adj"].between(0, 1).all()
+    anova = result.anova_frame("assembly_time")
+    assert anova["source"].tolist() in (["treatment", "block", "residual"], ["treatment", "residual"])
+    assert np.isnan(anova["F"].iloc[-1])
+    with pytest.raises(KeyError, match="analysed measures"):
+        result.tukey_frame("nope")
+
+
+def test_replicate_equals_replicate_json(cli):
+    assert hrcsim.replicate() == json.loads(cli("replicate", "--json").stdout)
+
+
+def test_seed_study_equals_the_cli_and_any_thread_count(cli):
+    expected = json.loads(cli("replicate", "--seeds", 6, "--json").stdout)
+    one = hrcsim.replicate(seeds=6, threads=1)
+    assert one == expected
+    assert hrcsim.replicate(seeds=6, threads=2) == one
+    frame = one.claims_frame
+    assert {"claim", "fraction_reproduced"} <= set(frame.columns) and len(frame) == len(one["claims"])
+
+
+def test_srange_vectorised_equals_scalar_calls():
+    q = np.array([[0.5, 2.0, 3.5], [4.0, 6.0, 10.0]])
+    k = np.array([3, 10, 50])
+    df = np.array([[5.0], [math.inf]])
+    vector = hrcsim.srange.cdf(q, k, df)
+    assert vector.shape == (2, 3)
+    for i in range(2):
+        for j in range(3):
+            assert vector[i, j] == hrcsim.srange.cdf(float(q[i, j]), int(k[j]), float(df[i, 0]))
+            assert hrcsim.srange.sf(q, k, df)[i, j] == hrcsim.srange.sf(float(q[i, j]), int(k[j]), float(df[i, 0]))
+    p = hrcsim.srange.ppf([0.05, 0.5, 0.95], 4, 20)
+    assert np.allclose(hrcsim.srange.cdf(p, 4, 20), [0.05, 0.5, 0.95], rtol=0, atol=1e-12)
+    assert isinstance(hrcsim.srange.ppf(0.95, 3, 10), float)
+
+
+def test_srange_outside_the_domain_is_nan_like_scipy():
+    out = hrcsim.srange.cdf([1.0, 1.0, math.nan, 1.0], [1, 3, 3, 3], [10, -1, 10, 10])
+    assert np.isnan(out[:3]).all() and 0 < out[3] < 1
+    assert math.isnan(hrcsim.srange.ppf(1.5, 3, 10))
+
+
+def test_srange_agrees_with_scipy_where_scipy_is_reliable():
+    scipy_stats = pytest.importorskip("scipy.stats")
+    for k in (2, 3, 5, 10):
+        for df in (5, 10, 30, 120):
+            for q in (1.0, 2.5, 4.0):
+                ours = hrcsim.srange.cdf(q, k, df)
+                theirs = scipy_stats.studentized_range.cdf(q, k, df)
+                assert abs(ours - theirs) < 1e-7, (q, k, df, ours, theirs)
