@@ -3,13 +3,15 @@
 # builds again with clang, AddressSanitizer + UndefinedBehaviorSanitizer (any report fails the
 # run), runs the suite once more there, and runs each libFuzzer target of that same build for
 # HRCSIM_FUZZ_SECONDS (default 60).
-# In between, scripts/test_mpi.sh builds the MPI variant and checks it against the plain build.
+# In between, scripts/test_python.sh runs the Python module's pytest suite, executes the notebook
+# and installs the package into a virtual environment; scripts/test_mpi.sh builds the MPI variant and checks it against the plain build.
 # HRCSIM_SKIP_SANITIZE=1 skips the sanitizer and fuzzing passes (a quick local check).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$here/build}
 "$here/scripts/setup.sh" "$build"
 ctest --test-dir "$build" --output-on-failure -j2
+"$here/scripts/test_python.sh" "$build"
 "$here/scripts/test_mpi.sh" "$build"
 if [ "${HRCSIM_SKIP_SANITIZE:-0}" != 1 ]; then
   # One clang build with ASan + UBSan (and the fuzzers' coverage hooks, which cost the tests

@@ -7,7 +7,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 plain=${1:-$here/build}
 mpi=${MPI_BUILD_DIR:-$here/build-mpi}
 "$here/scripts/install_packages.sh" libboost-mpi-dev libopenmpi-dev openmpi-bin
-cmake -S "$here" -B "$mpi" -DCMAKE_BUILD_TYPE=Release -DHRCSIM_MPI=ON -DHRCSIM_BUILD_TESTS=OFF >/dev/null
+cmake -S "$here" -B "$mpi" -DCMAKE_BUILD_TYPE=Release -DHRCSIM_MPI=ON -DHRCSIM_BUILD_TESTS=OFF -DHRCSIM_PYTHON=OFF >/dev/null
 cmake --build "$mpi" -j2 --target hrcsim
 # mpirun's own notices about the deliberately failing job are noise here; failures still show.
 "$here/tests/scripts/mpi_test.sh" "$mpi/app/hrcsim" "$plain/app/hrcsim" 2>&1 |
