@@ -287,6 +287,20 @@ PYBIND11_MODULE(_hrcsim, m) {
   m.def("scenario_info", &scenario_info, py::arg("path"), py::arg("overrides"));
   m.def("run_tables", &run_tables, py::arg("path"), py::arg("overrides"), py::arg("tables"),
         py::arg("threads"));
+  // For scripts/bench_python.py: the same study as run_tables, timed inside the core alone (no
+  // NumPy arrays, no DataFrame), so the Python face's overhead can be measured side by side.
+  m.def(
+      "time_core_run",
+      [](const std::string& path, const std::vector<std::string>& overrides, int threads) {
+        py::gil_scoped_release release;
+        const auto start = std::chrono::steady_clock::now();
+        const sim::Scenario scenario = load(path, overrides);
+        lab::StudyTablesRequest request;
+        request.threads = threads;
+        const lab::StudyTables tables = lab::simulate_study_tables(scenario, request);
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      },
+      py::arg("path"), py::arg("overrides"), py::arg("threads"));
   m.def(
       "analyze_cells",
       [](const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& columns,
