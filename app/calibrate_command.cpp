@@ -2,10 +2,12 @@
 // figures and write them as the shipped defaults, with the fit's residuals.
 #include "app/context.hpp"
 
+#include "common/format.hpp"
 #include "lab/calibrate_job.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 
@@ -36,6 +38,34 @@ void calibrate(const lab::CalibrateJobOptions& o, Context& ctx) {
     std::snprintf(line, sizeof line, "  %-42s %10.4g %10.4g %9.3f\n", problem.targets[i].name.c_str(),
                   problem.targets[i].value, fit.simulated[i], fit.residuals[i]);
     ctx.out << line;
+  }
+  if (!run.holdout.targets.empty()) {
+    ctx.out << "held out: replications 0.." << run.holdout.replications - 1 << " of seed "
+            << run.holdout.seed << " (the fit used 0.." << o.replications - 1
+            << " of the scenario's seed)\n";
+    std::snprintf(line, sizeof line, "  %-42s %10s %10s %8s %9s\n", "target", "paper", "mean", "se",
+                  "residual");
+    ctx.out << line;
+    for (const auto& t : run.holdout.targets) {
+      std::snprintf(line, sizeof line, "  %-42s %10.4g %10.4g %8.3f %9.3f\n", t.name.c_str(),
+                    t.target, t.mean, t.se, t.residual);
+      ctx.out << line;
+    }
+  }
+  if (run.identifiability) {
+    ctx.out << "profile intervals (objective within " << run.identifiability->profile_margin
+            << " of the optimum, the others re-fitted)\n";
+    for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
+      const auto& pr = run.identifiability->profiles[i];
+      std::snprintf(line, sizeof line, "  %-32s %10.4g [%.4g, %.4g]%s\n",
+                    problem.parameters[i].path.c_str(), fit.values[i], pr.lower, pr.upper,
+                    pr.identified ? "" : "  not identified (spans its bounds)");
+      ctx.out << line;
+    }
+    ctx.out << "singular values of the range-scaled Jacobian:";
+    for (double v : run.identifiability->singular_values)
+      ctx.out << ' ' << format_printf("%.3g", v);
+    ctx.out << '\n';
   }
   if (!o.out.empty())
     ctx.out << "wrote " << o.out << '\n';
@@ -69,6 +99,22 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--holdout", o->holdout,
+                  "Held-out replications that judge the fit out of sample (0: none)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--holdout-seed", o->holdout_seed,
+                  "Seed of the held-out replications (not the scenario's, which the fit uses)")
+      ->capture_default_str();
+  cmd->add_flag("--no-identifiability", [o](std::int64_t) { o->identifiability = false; },
+                "Leave the Jacobian, singular values and profile intervals out of --report");
+  cmd->add_option("--profile-points", o->profile_points, "Grid points of each profile interval")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
+  cmd->add_option("--profile-evals", o->profile_evaluations,
+                  "Evaluations re-fitting the other parameters at each profile point")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Write the fitted partial scenario here (e.g. data/calibrated.json)");
   cmd->add_option("--report", o->report, "Write the fit's parameters and residuals here");
   cmd->callback([o, &ctx] { calibrate(*o, ctx); });

@@ -4,6 +4,7 @@
 #include "lab/job.hpp"
 #include "sim/error.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 namespace hrcsim::lab {
@@ -50,6 +51,14 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   problem.starts = o.starts;
   problem.global_evaluations = o.global_evaluations;
   problem.threads = thread_count(o.threads);
+  check_option_range("holdout", o.holdout, 0, 1000000);
+  check_option_range("profile-points", o.profile_points, 2, 1000);
+  check_option_range("profile-evals", o.profile_evaluations, 1, 1000000);
+  const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
+                                                problem.base_dir);
+  if (o.holdout > 0 && o.holdout_seed == base.study.seed)
+    throw OptionError("--holdout-seed: " + std::to_string(o.holdout_seed) +
+                      " is the scenario's seed, whose replications the fit uses; choose another");
 
   run.fit = calibrate(problem);
   const CalibrationFit& fit = run.fit;
@@ -76,6 +85,58 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
                                  {"simulated", fit.simulated[i]},
                                  {"scale", problem.targets[i].scale},
                                  {"residual", fit.residuals[i]}});
+  if (o.holdout > 0) {
+    run.holdout = holdout_check(problem, fit.values, o.holdout_seed, o.holdout);
+    nlohmann::json targets = nlohmann::json::array();
+    for (const auto& t : run.holdout.targets)
+      targets.push_back({{"name", t.name}, {"target", t.target}, {"mean", t.mean}, {"se", t.se},
+                         {"residual", t.residual}});
+    report["holdout"] = {{"seed", o.holdout_seed},
+                         {"replications", o.holdout},
+                         {"fit_seed", base.study.seed},
+                         {"fit_replications", o.replications},
+                         {"targets", targets}};
+  }
+  if (o.identifiability && !o.report.empty()) {
+    run.identifiability =
+        identifiability(problem, fit, o.profile_points, o.profile_evaluations);
+    const Identifiability& id = *run.identifiability;
+    nlohmann::json j;
+    j["step_fraction"] = id.step_fraction;
+    j["jacobian"] = id.jacobian;
+    j["parameters"] = nlohmann::json::array();
+    for (const auto& fp : problem.parameters)
+      j["parameters"].push_back(fp.path);
+    j["targets"] = nlohmann::json::array();
+    for (const auto& t : problem.targets)
+      j["targets"].push_back(t.name);
+    j["singular_values"] = id.singular_values;
+    j["directions"] = id.directions;
+    const double largest = id.singular_values.empty() ? 0 : id.singular_values.front();
+    j["weakly_identified"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < id.singular_values.size(); ++k)
+      if (id.singular_values[k] < 0.1 * largest) {
+        nlohmann::json direction;
+        for (std::size_t p = 0; p < problem.parameters.size(); ++p)
+          if (std::abs(id.directions[k][p]) >= 0.05 * (problem.parameters[p].upper - problem.parameters[p].lower))
+            direction[problem.parameters[p].path] = id.directions[k][p];
+        j["weakly_identified"].push_back({{"singular_value", id.singular_values[k]}, {"per_unit", direction}});
+      }
+    j["profile_margin"] = id.profile_margin;
+    j["profile_points"] = id.profile_points;
+    j["profile_evaluations"] = id.profile_evaluations;
+    for (std::size_t k = 0; k < id.profiles.size(); ++k) {
+      const auto& pr = id.profiles[k];
+      j["profiles"].push_back({{"path", problem.parameters[k].path},
+                               {"fitted", fit.values[k]},
+                               {"lower", pr.lower},
+                               {"upper", pr.upper},
+                               {"identified", pr.identified},
+                               {"grid", pr.grid},
+                               {"objective", pr.objective}});
+    }
+    report["identifiability"] = j;
+  }
   if (!o.out.empty())
     write_file_atomically(o.out, run.fitted.dump(2) + "\n");
   if (!o.report.empty())

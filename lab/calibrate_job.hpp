@@ -6,6 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <optional>
+
 #include <string>
 #include <vector>
 
@@ -21,6 +24,11 @@ struct CalibrateJobOptions {
   int starts = 8;
   int global_evaluations = 0;
   int threads = 0;    ///< 0: all cores
+  int holdout = 400;                  ///< held-out replications judging the fit (0: none)
+  std::uint64_t holdout_seed = 900001; ///< their seed: never the scenario's, which the fit uses
+  bool identifiability = true;        ///< with `report`: the Jacobian, SVD and profile intervals
+  int profile_points = 7;
+  int profile_evaluations = 40;
   std::string out;    ///< the fitted partial scenario (e.g. data/calibrated.json)
   std::string report; ///< the fit's report (e.g. data/calibration_report.json)
 };
@@ -30,6 +38,8 @@ struct CalibrationRun {
   CalibrationFit fit;
   nlohmann::json fitted; ///< what `out` holds
   nlohmann::json report; ///< what `report` holds
+  Holdout holdout;       ///< empty targets when options.holdout is 0
+  std::optional<Identifiability> identifiability;
 };
 
 /// "key.path=lower:upper" with lower < upper; ScenarioError naming the option otherwise.

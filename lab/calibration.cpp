@@ -4,6 +4,7 @@
 #include "sim/error.hpp"
 #include "lab/experiment.hpp"
 
+#include <Eigen/SVD>
 #include <nlopt.hpp>
 
 #include <algorithm>
@@ -108,22 +109,10 @@ std::vector<FreeParameter> default_free_parameters() {
           {"human.proximity_slowdown", 0.0, 1.0}, {"adaptive.lead_s", 0.0, 10.0}};
 }
 
-std::vector<double> simulate_targets(const CalibrationProblem& p, const std::vector<double>& values) {
-  if (values.size() != p.parameters.size())
-    throw std::invalid_argument("simulate_targets: one value per free parameter expected");
-  const Scenario s = scenario_at(p, values);
-  // Deterministic at any thread count: each replication pools into its own slot, and the slots
-  // are merged in replication order.
-  std::vector<Pooled> per_replication(static_cast<std::size_t>(p.replications));
-  parallel_for(per_replication.size(), p.threads, [&](std::size_t r) {
-    StudyRunner runner(s);
-    runner.run(r, [&](const SubjectRound& round) { per_replication[r].add(to_row(round)); });
-    return true;
-  });
-  Pooled total;
-  for (const auto& slot : per_replication)
-    total.merge(slot);
+namespace {
 
+// Every target's figure from pooled rounds.
+std::vector<double> figures(const CalibrationProblem& p, const Pooled& total) {
   std::vector<double> simulated;
   for (const auto& t : p.targets) {
     if (t.b.empty()) {
@@ -134,6 +123,62 @@ std::vector<double> simulate_targets(const CalibrationProblem& p, const std::vec
     }
   }
   return simulated;
+}
+
+// The rounds of replications first..first+count-1 of `s`, pooled per replication. Deterministic
+// at any thread count: each replication pools into its own slot.
+std::vector<Pooled> pooled_replications(const Scenario& s, std::uint64_t first, int count, int threads) {
+  std::vector<Pooled> per_replication(static_cast<std::size_t>(count));
+  parallel_for(per_replication.size(), threads, [&](std::size_t r) {
+    StudyRunner runner(s);
+    runner.run(first + r, [&](const SubjectRound& round) { per_replication[r].add(to_row(round)); });
+    return true;
+  });
+  return per_replication;
+}
+
+} // namespace
+
+std::vector<double> simulate_targets(const CalibrationProblem& p, const std::vector<double>& values) {
+  if (values.size() != p.parameters.size())
+    throw std::invalid_argument("simulate_targets: one value per free parameter expected");
+  Pooled total;
+  for (const auto& slot : pooled_replications(scenario_at(p, values), 0, p.replications, p.threads))
+    total.merge(slot); // in replication order
+  return figures(p, total);
+}
+
+std::vector<std::vector<double>> targets_per_replication(const CalibrationProblem& p,
+                                                         const std::vector<double>& values,
+                                                         std::uint64_t seed, int replications,
+                                                         std::uint64_t first_replication) {
+  CalibrationProblem at_seed = p;
+  at_seed.overrides.push_back("study.seed=" + std::to_string(seed));
+  std::vector<std::vector<double>> out;
+  for (const auto& slot : pooled_replications(scenario_at(at_seed, values), first_replication,
+                                              replications, p.threads))
+    out.push_back(figures(p, slot));
+  return out;
+}
+
+Holdout holdout_check(const CalibrationProblem& p, const std::vector<double>& values,
+                      std::uint64_t seed, int replications) {
+  Holdout h;
+  h.seed = seed;
+  h.replications = replications;
+  const auto per = targets_per_replication(p, values, seed, replications);
+  for (std::size_t t = 0; t < p.targets.size(); ++t) {
+    double sum = 0, sum2 = 0;
+    for (const auto& r : per)
+      sum += r[t];
+    const double n = static_cast<double>(per.size()), mean = sum / n;
+    for (const auto& r : per)
+      sum2 += (r[t] - mean) * (r[t] - mean);
+    const double se = per.size() > 1 ? std::sqrt(sum2 / (n - 1) / n) : 0.0;
+    h.targets.push_back({p.targets[t].name, p.targets[t].value, mean, se,
+                         (mean - p.targets[t].value) / p.targets[t].scale});
+  }
+  return h;
 }
 
 CalibrationFit calibrate(const CalibrationProblem& p) {
@@ -227,6 +272,137 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   for (double r : fit.residuals)
     fit.objective += r * r;
   return fit;
+}
+
+namespace {
+double objective_at(const CalibrationProblem& p, const std::vector<double>& values) {
+  double sum = 0;
+  for (double r : scaled_residuals(p, simulate_targets(p, values)))
+    sum += r * r;
+  return sum;
+}
+} // namespace
+
+Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
+                                int profile_points, int profile_evaluations, double margin) {
+  const std::size_t n = p.parameters.size(), m = p.targets.size();
+  Identifiability id;
+  id.profile_margin = margin;
+  id.profile_points = profile_points;
+  id.profile_evaluations = profile_evaluations;
+  // Central differences on common random numbers (the same replications at every point), one
+  // sided where a step would leave the bounds.
+  id.jacobian.assign(m, std::vector<double>(n, 0.0));
+  Eigen::MatrixXd scaled(m, n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& fp = p.parameters[j];
+    const double range = fp.upper - fp.lower, h = id.step_fraction * range;
+    std::vector<double> up = fit.values, down = fit.values;
+    up[j] = std::min(fp.upper, fit.values[j] + h);
+    down[j] = std::max(fp.lower, fit.values[j] - h);
+    const auto r_up = scaled_residuals(p, simulate_targets(p, up));
+    const auto r_down = scaled_residuals(p, simulate_targets(p, down));
+    for (std::size_t i = 0; i < m; ++i) {
+      id.jacobian[i][j] = (r_up[i] - r_down[i]) / (up[j] - down[j]);
+      scaled(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = id.jacobian[i][j] * range;
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  for (std::size_t k = 0; k < n; ++k) {
+    id.singular_values.push_back(k < static_cast<std::size_t>(sv.size()) ? sv(static_cast<Eigen::Index>(k)) : 0.0);
+    std::vector<double> direction;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double range = p.parameters[j].upper - p.parameters[j].lower;
+      direction.push_back(svd.matrixV()(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) * range);
+    }
+    // Sign convention: the largest component positive, so the report does not flip between runs.
+    const auto big = std::max_element(direction.begin(), direction.end(),
+                                      [](double a, double b) { return std::abs(a) < std::abs(b); });
+    if (*big < 0)
+      for (double& d : direction)
+        d = -d;
+    id.directions.push_back(direction);
+  }
+  // Profiles: each parameter on a grid over its bounds, the others re-fitted by a short Subplex
+  // search from the optimum.
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& fp = p.parameters[j];
+    Identifiability::Profile profile;
+    for (int g = 0; g < profile_points; ++g) {
+      const double value = fp.lower + (fp.upper - fp.lower) * g / std::max(1, profile_points - 1);
+      std::vector<double> others, lower, upper, step;
+      for (std::size_t k = 0; k < n; ++k)
+        if (k != j) {
+          others.push_back(fit.values[k]);
+          lower.push_back(p.parameters[k].lower);
+          upper.push_back(p.parameters[k].upper);
+          step.push_back(0.05 * (p.parameters[k].upper - p.parameters[k].lower));
+        }
+      struct Fixed {
+        const CalibrationProblem* problem;
+        std::size_t index;
+        double value;
+      } fixed{&p, j, value};
+      const auto full = [](const Fixed& f, const std::vector<double>& rest) {
+        std::vector<double> v(rest.begin(), rest.end());
+        v.insert(v.begin() + static_cast<std::ptrdiff_t>(f.index), f.value);
+        return v;
+      };
+      double best = 0;
+      if (others.empty()) {
+        best = objective_at(p, {value});
+      } else {
+        nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
+        opt.set_lower_bounds(lower);
+        opt.set_upper_bounds(upper);
+        opt.set_initial_step(step);
+        opt.set_maxeval(profile_evaluations);
+        auto f = [](const std::vector<double>& rest, std::vector<double>&, void* data) {
+          const auto* fx = static_cast<const Fixed*>(data);
+          std::vector<double> v(rest.begin(), rest.end());
+          v.insert(v.begin() + static_cast<std::ptrdiff_t>(fx->index), fx->value);
+          return objective_at(*fx->problem, v);
+        };
+        opt.set_min_objective(f, &fixed);
+        try {
+          opt.optimize(others, best);
+        } catch (const nlopt::roundoff_limited&) {
+          best = opt.last_optimum_value();
+        }
+        best = std::min(best, objective_at(p, full(fixed, others)));
+      }
+      profile.grid.push_back(value);
+      profile.objective.push_back(best);
+    }
+    // The interval: the in-margin grid points, widened to where the objective crosses the
+    // margin by linear interpolation to the neighbouring point outside it.
+    const double threshold = fit.objective + margin;
+    const auto& g = profile.grid;
+    const auto& o = profile.objective;
+    std::ptrdiff_t first = -1, last = -1;
+    for (std::size_t k = 0; k < g.size(); ++k)
+      if (o[k] <= threshold) {
+        if (first < 0)
+          first = static_cast<std::ptrdiff_t>(k);
+        last = static_cast<std::ptrdiff_t>(k);
+      }
+    const auto cross = [&](std::size_t in, std::size_t out) {
+      return g[in] + (g[out] - g[in]) * (threshold - o[in]) / (o[out] - o[in]);
+    };
+    if (first < 0) { // no grid point within the margin: the fit's own value
+      profile.lower = profile.upper = fit.values[j];
+    } else {
+      const auto f = static_cast<std::size_t>(first), l = static_cast<std::size_t>(last);
+      profile.lower = f > 0 ? cross(f, f - 1) : g[f];
+      profile.upper = l + 1 < g.size() ? cross(l, l + 1) : g[l];
+      profile.lower = std::min(profile.lower, fit.values[j]);
+      profile.upper = std::max(profile.upper, fit.values[j]);
+    }
+    profile.identified = !(profile.lower <= fp.lower && profile.upper >= fp.upper);
+    id.profiles.push_back(profile);
+  }
+  return id;
 }
 
 nlohmann::json calibrated_document(const CalibrationProblem& p, const CalibrationFit& fit) {

@@ -64,9 +64,57 @@ struct CalibrationFit {
   std::string algorithm;
 };
 
-/// The simulated figure of every target at `values` (one per free parameter).
+/// The simulated figure of every target at `values` (one per free parameter), pooled over the
+/// problem's replications 0..R-1 (common random numbers).
 std::vector<double> simulate_targets(const CalibrationProblem& problem,
                                      const std::vector<double>& values);
+
+/// Every target's figure in each of replications 0..replications-1 of `seed` separately (one
+/// study each): what a held-out check averages, and what one ABC simulation compares.
+std::vector<std::vector<double>> targets_per_replication(const CalibrationProblem& problem,
+                                                         const std::vector<double>& values,
+                                                         std::uint64_t seed, int replications,
+                                                         std::uint64_t first_replication = 0);
+
+/// Each target's mean over held-out replications, its standard error and (mean - value) / scale.
+struct HoldoutTarget {
+  std::string name;
+  double target = 0, mean = 0, se = 0, residual = 0;
+};
+struct Holdout {
+  std::uint64_t seed = 0;
+  int replications = 0;
+  std::vector<HoldoutTarget> targets;
+};
+/// The fit judged out of sample: replications 0..replications-1 of `seed`, a seed the fit's
+/// common random numbers (the scenario's seed) never used.
+Holdout holdout_check(const CalibrationProblem& problem, const std::vector<double>& values,
+                      std::uint64_t seed, int replications);
+
+/// What the targets pin down at the fit (Jacobian, its singular values, the weakly identified
+/// directions, and a profile interval per parameter).
+struct Identifiability {
+  double step_fraction = 0.01; ///< central-difference step, as a fraction of each range
+  std::vector<std::vector<double>> jacobian; ///< [target][parameter]: d residual / d value
+  /// Singular values of the Jacobian with each column scaled by its parameter's range (so each
+  /// says how many scale units the targets move over a whole range), largest first; one per
+  /// parameter, zeros where there are fewer targets than parameters.
+  std::vector<double> singular_values;
+  /// The right singular vectors in the same order, in each parameter's own units per range.
+  std::vector<std::vector<double>> directions;
+  double profile_margin = 1;     ///< objective rise that bounds a profile interval
+  int profile_points = 0;        ///< grid points per parameter
+  int profile_evaluations = 0;   ///< per grid point (the re-fit of the others)
+  struct Profile {
+    std::vector<double> grid, objective;
+    double lower = 0, upper = 0; ///< the grid range whose objective is within the margin
+    bool identified = true;      ///< false: the interval spans the whole bound
+  };
+  std::vector<Profile> profiles; ///< one per parameter
+};
+Identifiability identifiability(const CalibrationProblem& problem, const CalibrationFit& fit,
+                                int profile_points = 7, int profile_evaluations = 40,
+                                double profile_margin = 1.0);
 
 /// Minimises the sum of squared residuals. The objective has many local minima and steps (discrete
 /// robot decisions: how many secondary chunks fit a gap), so Subplex runs from `starts` points:

@@ -57,7 +57,8 @@ capture srange_cdf srange --q 3.5 --k 3 --df 20
 capture srange_quantile srange --p 0.95 --k 3 --df 20 --json
 capture srange_inf srange --q 2.9 --k 5 --df inf
 
-capture calibrate calibrate --starts 1 --max-evals 12 --replications 2 --threads 2 \
+capture calibrate calibrate --starts 1 --max-evals 12 --replications 2 --threads 2 --holdout 0 \
+  --no-identifiability \
   --out "$work/cal.json" --report "$work/cal_report.json"
 keep cal.json calibrate.fitted.json
 keep cal_report.json calibrate.report.json
