@@ -1,6 +1,7 @@
 // `hrcsim sweep`: vary scenario parameters over a full grid, replicate the study at each point,
 // and write one tidy row per (point, model, measure) plus per-point Tukey significance shares.
 #include "app/context.hpp"
+#include "app/interrupt.hpp"
 #include "app/progress.hpp"
 #include "app/scenario_options.hpp"
 
@@ -10,7 +11,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -20,22 +20,12 @@ namespace hrcsim::app {
 
 namespace {
 
-std::atomic<bool> interrupt_requested{false};
-extern "C" void on_sigint(int) { interrupt_requested = true; }
-
 struct SweepOptions {
   ScenarioOptions scenario;
   lab::SweepJobOptions job;
   std::string models;
   bool quiet = false;
   std::size_t stop_after_units = 0; // hidden: simulates Ctrl-C after this many units (tests)
-};
-
-// Restores the previous SIGINT handler when the sweep ends, however it ends.
-struct SigintGuard {
-  void (*previous)(int);
-  SigintGuard() : previous(std::signal(SIGINT, on_sigint)) { interrupt_requested = false; }
-  ~SigintGuard() { std::signal(SIGINT, previous); }
 };
 
 void sweep(SweepOptions& o, Context& ctx) {
@@ -47,7 +37,8 @@ void sweep(SweepOptions& o, Context& ctx) {
   for (std::string m; std::getline(names, m, ',');)
     job.models.push_back(m);
 
-  SigintGuard guard;
+  SigintScope sigint;
+  std::atomic<bool>& interrupt_requested = SigintScope::flag();
   const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
   lab::JobControl control;
   control.cancel = &interrupt_requested;

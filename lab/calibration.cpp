@@ -24,7 +24,9 @@ std::string number_text(double x) {
 Scenario scenario_at(const CalibrationProblem& p, const std::vector<double>& values) {
   std::vector<std::string> overrides = p.overrides;
   for (std::size_t i = 0; i < values.size(); ++i)
-    overrides.push_back(p.parameters[i].path + "=" + number_text(values[i]));
+    overrides.push_back(p.parameters[i].path + "=" +
+                        (p.parameters[i].integer ? std::to_string(std::llround(values[i]))
+                                                 : number_text(values[i])));
   return sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir);
 }
 

@@ -19,6 +19,7 @@ namespace hrcsim::lab {
 struct FreeParameter {
   std::string path;
   double lower = 0, upper = 0;
+  bool integer = false; ///< an integer key: its values are written as integers
 };
 
 /// A figure to match: the percent difference (mean_a - mean_b) / mean_b x 100 of a measure, or

@@ -140,6 +140,18 @@ std::vector<BadInput> cases() {
       {"sweep_resume_without_out", {"sweep", s, p, "--vary", "timing.interval=60", "--resume"}, 2, "--resume needs --out", true},
       {"sweep_shard_with_raw", {"sweep", s, p, "--vary", "timing.interval=60", "--shard", "1/2", "--raw", "{in}/raw.csv"}, 2, "--raw cannot be combined with --shard"},
       {"sweep_no_vary", {"sweep", s, p}, 2, "--vary is required"},
+      // posterior
+      {"posterior_free_not_numeric", {"posterior", s, p, "--free", "timing.anchor=0:1"}, 2, "--free timing.anchor: not a numeric scenario value"},
+      {"posterior_free_unknown", {"posterior", s, p, "--free", "timing.intervall=40:80"}, 2, "--free timing.intervall: not a numeric scenario value"},
+      {"posterior_free_reversed", {"posterior", s, p, "--free", "timing.interval=80:40"}, 2, "--free timing.interval=80:40: expected lower < upper"},
+      {"posterior_free_empty", {"posterior", s, p, "--free", "timing.interval=60:60"}, 2, "expected lower < upper"},
+      {"posterior_free_malformed", {"posterior", s, p, "--free", "timing.interval"}, 2, "expected key.path=lower:upper"},
+      {"posterior_few_particles", {"posterior", s, p, "--particles", "5"}, 2, "--particles: expected an integer in [10, 10000000], got 5"},
+      {"posterior_min_acceptance", {"posterior", s, p, "--min-acceptance", "1.5"}, 2, "--min-acceptance: expected a number in [0, 1)"},
+      {"posterior_budget_below_particles", {"posterior", s, p, "--particles", "50", "--max-simulations", "20"}, 2, "--max-simulations: expected at least --particles (50)"},
+      {"posterior_kernel", {"posterior", s, p, "--kernel", "gauss"}, 2, "--kernel"},
+      {"posterior_no_out", {"posterior", s, p}, 2, "--out DIR is required", true},
+      {"posterior_out_under_file", {"posterior", s, p, "--out", "{in}/a_file/post"}, 2, "a_file"},
       {"sweep_raw_in_missing_dir", {"sweep", s, p, "--vary", "timing.interval=60", "--raw", "{in}/nowhere/raw.csv"}, 2, "nowhere/raw.csv: cannot write"},
       // the command line itself
       {"misspelt_command", {"replcate"}, 2, "unknown command 'replcate' (did you mean 'replicate'?)"},
@@ -175,6 +187,8 @@ TEST_P(BadInputTable, OneLineExitCodeNoOutput) {
     args.insert(args.end(), {"--out", out + "/s.csv", "--quiet", "--reps", "2", "--subjects", "4"});
   else if (args[0] == "analyze")
     args.push_back("--json");
+  else if (args[0] == "posterior" && !names_output && !c.to_stdout)
+    args.insert(args.end(), {"--out", out + "/post", "--quiet"});
   const auto r = cli(args);
   EXPECT_EQ(r.code, c.code);
   EXPECT_NE(r.err.find(c.fragment), std::string::npos) << r.err;

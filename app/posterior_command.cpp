@@ -1,0 +1,123 @@
+// `hrcsim posterior`: ABC-SMC over the scenario's unknowns given the paper's figures, into
+// DIR/particles.csv, DIR/generations.csv and DIR/posterior.json.
+#include "app/context.hpp"
+#include "app/interrupt.hpp"
+#include "app/scenario_options.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/format.hpp"
+#include "lab/posterior_job.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <unistd.h>
+
+namespace hrcsim::app {
+
+namespace {
+
+struct PosteriorCommandOptions {
+  ScenarioOptions scenario;
+  lab::PosteriorOptions job;
+  std::string make_targets;
+  bool quiet = false;
+};
+
+void posterior(PosteriorCommandOptions& o, Context& ctx) {
+  o.job.scenario_file = o.scenario.file();
+  o.job.overrides = o.scenario.overrides();
+  if (!o.make_targets.empty()) {
+    check_writable(o.make_targets);
+    write_file_atomically(o.make_targets, lab::simulated_targets_document(o.job).dump(2) + "\n");
+    ctx.out << "wrote " << o.make_targets << ": the figures of one simulated study of the scenario\n";
+    return;
+  }
+  if (o.job.out_dir.empty())
+    throw lab::OptionError("posterior: --out DIR is required (or --make-targets FILE)");
+  SigintScope sigint;
+  const bool line = !o.quiet && ::isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  lab::JobControl control;
+  control.cancel = &SigintScope::flag();
+  lab::AbcGeneration last{};
+  control.progress = [&](std::size_t done, std::size_t budget) {
+    if (!line)
+      return;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = static_cast<double>(done) / std::max(seconds, 1e-9);
+    std::fprintf(stderr, "\rgeneration %d done (tolerance %.3g, acceptance %.3g); %zu simulations, %.0f/s, budget ETA %.0f s   ",
+                 last.index, last.tolerance, last.acceptance_rate, done, rate,
+                 static_cast<double>(budget - done) / std::max(rate, 1e-9));
+  };
+  const auto on_generation = [&](const lab::AbcGeneration& g) { last = g; };
+  lab::PosteriorRun run;
+  try {
+    run = lab::run_posterior(o.job, control, on_generation);
+  } catch (const lab::Interrupted&) {
+    if (line)
+      std::fprintf(stderr, "\n");
+    throw;
+  }
+  if (line)
+    std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  auto& out = ctx.out;
+  const auto& r = run.result;
+  out << "hrcsim posterior: ABC-SMC, " << r.particles.size() << " particles, " << r.generations.size()
+      << " generations, " << r.simulations << " simulated studies in " << format_printf("%.1f", seconds)
+      << " s\n";
+  out << "stopped: " << r.stopped << "\n";
+  char text[220];
+  std::snprintf(text, sizeof text, "  %-32s %10s %10s %10s %10s %10s\n", "parameter", "prior lo",
+                "prior hi", "median", "q05", "q95");
+  out << text;
+  for (const auto& f : run.summary["free"]) {
+    std::snprintf(text, sizeof text, "  %-32s %10.4g %10.4g %10.4g %10.4g %10.4g\n",
+                  f["path"].get<std::string>().c_str(), f["lo"].get<double>(), f["hi"].get<double>(),
+                  f["median"].get<double>(), f["q05"].get<double>(), f["q95"].get<double>());
+    out << text;
+  }
+  out << "final tolerance " << format_rounded(r.generations.back().tolerance, 4) << ", ESS "
+      << format_rounded(r.generations.back().ess, 4) << "\n";
+  if (!o.job.out_dir.empty())
+    out << "wrote " << o.job.out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
+}
+
+} // namespace
+
+void add_posterior_command(CLI::App& app, Context& ctx) {
+  auto o = std::make_shared<PosteriorCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "posterior", "Approximate Bayesian posterior (ABC-SMC) of the unknowns given the paper");
+  o->scenario.add_to(*cmd);
+  cmd->add_option("--targets", o->job.targets_file, "The paper's figures (default: data/paper_targets.json)");
+  cmd->add_option("--free", o->job.free,
+                  "An unknown with a uniform prior, key.path=lower:upper (repeatable; default: the "
+                  "calibration's eight)");
+  cmd->add_option("--particles", o->job.abc.particles, "Particles per generation (at least 10)")
+      ->capture_default_str();
+  cmd->add_option("--min-acceptance", o->job.abc.min_acceptance,
+                  "Stop after a generation whose acceptance rate is below this")
+      ->capture_default_str();
+  cmd->add_option("--max-simulations", o->job.abc.max_simulations, "Stop when this many studies are simulated")
+      ->capture_default_str();
+  cmd->add_option("--kernel", o->job.abc.kernel, "Perturbation kernel: silverman, beaumont or olcm")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, lab::AbcKernel>{
+          {"silverman", lab::AbcKernel::silverman}, {"beaumont", lab::AbcKernel::beaumont},
+          {"olcm", lab::AbcKernel::olcm}}))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
+  cmd->add_option("--make-targets", o->make_targets,
+                  "Instead: simulate one study of the scenario (the truth, e.g. set by --set) and "
+                  "write its figures as a targets file (for checks on known truths)");
+  cmd->add_flag("--quiet", o->quiet, "No progress line");
+  cmd->callback([o, &ctx] { posterior(*o, ctx); });
+}
+
+} // namespace hrcsim::app

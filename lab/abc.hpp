@@ -1,0 +1,93 @@
+// Approximate Bayesian computation by sequential Monte Carlo (ABC-SMC, or ABC population Monte
+// Carlo): Beaumont, Cornuet, Marin & Robert (2009), "Adaptive approximate Bayesian computation",
+// Biometrika 96:983-990, with the multivariate kernel of Filippi, Barnes, Cornebise & Stumpf (2013)
+// (Gaussian, twice the weighted covariance of the previous population) and a tolerance schedule
+// that adapts to the population (the previous generation's weighted distance quantile; Del Moral,
+// Doucet & Jasra 2012 and Drovandi & Pettitt 2011 adapt it likewise). Uniform priors on boxes.
+//
+// Deterministic at any thread count: proposal a of generation t draws from its own stream, and
+// proposals are accepted in index order until the population is full, so the result depends on
+// the seed and the simulator only, never on how many proposals ran at once.
+#pragma once
+
+#include "lab/job.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+/// One unknown with a uniform prior on [lower, upper] (on the integers in it when `integer`).
+struct AbcParameter {
+  std::string name;
+  double lower = 0, upper = 1;
+  bool integer = false;
+};
+
+/// The perturbation kernel: a normal around the chosen particle with
+enum class AbcKernel {
+  /// the optimal local covariance of the particles within the new tolerance (Filippi et al.
+  /// 2013): the default, the most efficient on the paper's eight unknowns (README);
+  olcm,
+  /// the population's weighted covariance times Silverman's factor squared,
+  /// (4 / (d + 2))^(2 / (d + 4)) ESS^(-2 / (d + 4)) (pyABC's default bandwidth);
+  silverman,
+  /// twice the weighted covariance (Beaumont et al. 2009).
+  beaumont
+};
+
+struct AbcOptions {
+  int particles = 1000;
+  AbcKernel kernel = AbcKernel::olcm;
+  /// Stop after a generation whose acceptance rate (accepted / simulated) falls below this.
+  double min_acceptance = 0.02;
+  /// Stop when this many simulations are spent (the last complete generation is the result).
+  std::uint64_t max_simulations = 400000;
+  int max_generations = 50;
+  /// The next tolerance is this weighted quantile of the current population's distances.
+  double quantile = 0.5;
+  std::uint64_t seed = 1;
+  int threads = 0; ///< 0: all cores
+};
+
+/// The distance between the data and one simulation at `theta`. `simulation` is unique to the
+/// proposal (use it to key the simulation's random streams).
+using AbcSimulator = std::function<double(const std::vector<double>& theta, std::uint64_t simulation)>;
+
+struct AbcGeneration {
+  int index = 0;
+  double tolerance = 0;      ///< +inf for generation 0 (the prior)
+  double acceptance_rate = 0;
+  std::uint64_t simulations = 0; ///< in this generation
+  double ess = 0;            ///< effective sample size 1 / sum(w^2)
+};
+
+struct AbcResult {
+  std::vector<std::vector<double>> particles; ///< the last complete generation
+  std::vector<double> weights;                ///< normalised to sum 1
+  std::vector<double> distances;
+  std::vector<AbcGeneration> generations;
+  std::uint64_t simulations = 0; ///< in all
+  std::string stopped;           ///< why the sampler stopped, in words
+};
+
+/// OptionError for fewer than 10 particles, an empty or reversed bound, no parameter, or options
+/// out of range (what abc_smc checks before any simulation).
+void check_abc_options(const std::vector<AbcParameter>& parameters, const AbcOptions& options);
+
+/// Runs ABC-SMC. Throws Interrupted if `control.cancel` is set; OptionError for fewer than 10
+/// particles, an empty or reversed bound, or options out of range. `on_generation` is called as
+/// each generation completes (for a progress line).
+AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const AbcSimulator& simulator,
+                  const AbcOptions& options, const JobControl& control = {},
+                  const std::function<void(const AbcGeneration&)>& on_generation = {});
+
+/// 1 / sum(w^2) of weights that sum to 1.
+double effective_sample_size(const std::vector<double>& weights);
+
+/// The weighted q-quantile of `values` (the smallest value whose cumulative weight reaches q).
+double weighted_quantile(std::vector<double> values, std::vector<double> weights, double q);
+
+} // namespace hrcsim::lab

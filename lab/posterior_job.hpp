@@ -1,0 +1,56 @@
+// `hrcsim posterior`: an approximate Bayesian posterior over the scenario's unknowns given the
+// paper's figures. Each ABC particle simulates one study of the paper's size on fresh random
+// streams (the paper ran one study) and is judged by its distance to the paper's six figures on
+// the calibration's scales (1 pp per percentage, 5 s for the mean time). Writes particles.csv,
+// generations.csv and posterior.json into one folder, each atomically, at the end.
+#pragma once
+
+#include "lab/abc.hpp"
+#include "lab/calibration.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+struct PosteriorOptions {
+  std::string scenario_file;          ///< empty: the shipped scenarios/paper.json
+  std::vector<std::string> overrides; ///< applied before the free parameters
+  std::string targets_file;           ///< empty: the shipped data/paper_targets.json
+  std::vector<std::string> free;      ///< "key.path=lower:upper"; empty: the calibration's eight
+  AbcOptions abc; ///< particles, stopping rules, threads (the seed is the scenario's study.seed)
+  std::string out_dir;                ///< empty: write nothing (library and Python callers)
+};
+
+struct PosteriorRun {
+  CalibrationProblem problem;   ///< the scenario, the targets and the free parameters
+  std::vector<AbcParameter> parameters;
+  AbcResult result;
+  nlohmann::json summary;       ///< posterior.json
+  std::string particles_csv;    ///< the free paths, weight, distance; one row per particle
+  std::string generations_csv;  ///< generation, tolerance, acceptance_rate, simulations, ess
+};
+
+/// The distance of one simulated study's figures to the targets: sqrt(sum(residual^2)) with
+/// residual = (simulated - target) / scale.
+double target_distance(const CalibrationProblem& problem, const std::vector<double>& simulated);
+
+/// The replication a synthetic study ("known truth") simulates: far from every replication the
+/// sampler uses (generation t, proposal a simulate t * 2^32 + a).
+constexpr std::uint64_t truth_replication = std::uint64_t{1} << 62;
+
+/// A targets document (the format of data/paper_targets.json) whose figures are those of one
+/// simulated study of the scenario with its overrides (the truth): the paper's document with
+/// each stated percentage and the mean total time replaced. For simulation-based calibration.
+nlohmann::json simulated_targets_document(const PosteriorOptions& options);
+
+/// Runs ABC-SMC over the free parameters (uniform priors on their bounds). ScenarioError for a
+/// free path that is not a number in the scenario; OptionError for bad bounds or options;
+/// Interrupted (nothing written) when control.cancel is set.
+PosteriorRun run_posterior(const PosteriorOptions& options, const JobControl& control = {},
+                           const std::function<void(const AbcGeneration&)>& on_generation = {});
+
+} // namespace hrcsim::lab

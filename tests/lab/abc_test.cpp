@@ -1,0 +1,137 @@
+#include "lab/abc.hpp"
+
+#include "sim/random.hpp"
+
+#include <gtest/gtest.h>
+
+#include <boost/random/normal_distribution.hpp>
+
+#include <cmath>
+#include <numeric>
+
+using namespace hrcsim::lab;
+
+namespace {
+
+// A normal mean mu with a uniform prior on [-10, 10]; the data are n = 20 draws of N(mu, 1)
+// summarised by their mean 1.3 (sufficient). The exact posterior is N(1.3, 1/sqrt(20)),
+// truncated to the prior (a negligible truncation). The ABC posterior at tolerance eps has the
+// likelihood convolved with a uniform on [-eps, eps]: its variance is 1/20 + eps^2 / 3.
+constexpr double observed = 1.3;
+const double sigma_mean = 1 / std::sqrt(20.0);
+
+double simulate_normal_mean(const std::vector<double>& theta, std::uint64_t simulation) {
+  hrcsim::sim::Rng rng = hrcsim::sim::make_stream(99, simulation, 0, 1);
+  boost::random::normal_distribution<double> normal(theta[0], sigma_mean);
+  return std::abs(normal(rng) - observed);
+}
+
+struct Moments {
+  double mean = 0, sd = 0;
+};
+Moments moments(const AbcResult& r, std::size_t k = 0) {
+  Moments m;
+  for (std::size_t i = 0; i < r.weights.size(); ++i)
+    m.mean += r.weights[i] * r.particles[i][k];
+  for (std::size_t i = 0; i < r.weights.size(); ++i)
+    m.sd += r.weights[i] * (r.particles[i][k] - m.mean) * (r.particles[i][k] - m.mean);
+  m.sd = std::sqrt(m.sd);
+  return m;
+}
+
+AbcOptions toy_options() {
+  AbcOptions o;
+  o.particles = 2000;
+  o.min_acceptance = 0.05;
+  o.max_simulations = 400000;
+  o.seed = 7;
+  o.threads = 2;
+  return o;
+}
+
+} // namespace
+
+TEST(AbcSmc, RecoversTheNormalMeanPosterior) {
+  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, toy_options());
+  ASSERT_EQ(r.particles.size(), 2000u);
+  const double eps = r.generations.back().tolerance;
+  const Moments m = moments(r);
+  const double abc_sd = std::sqrt(sigma_mean * sigma_mean + eps * eps / 3);
+  // Monte Carlo error of a weighted mean with ESS >= 500: sd / sqrt(500) = 0.01.
+  EXPECT_NEAR(m.mean, observed, 0.04) << "tolerance " << eps;
+  EXPECT_NEAR(m.sd, abc_sd, 0.03) << "exact sd " << sigma_mean << ", tolerance " << eps;
+  EXPECT_LT(eps, 0.1) << "the schedule should shrink the tolerance well below the posterior sd";
+  EXPECT_GT(r.generations.size(), 4u);
+  EXPECT_NE(r.stopped.find("acceptance rate"), std::string::npos) << r.stopped;
+}
+
+TEST(AbcSmc, WeightsSumToOneAndTheEssIsTheirInverseSquareSum) {
+  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, toy_options());
+  EXPECT_NEAR(std::accumulate(r.weights.begin(), r.weights.end(), 0.0), 1.0, 1e-12);
+  double sum_squares = 0;
+  for (double w : r.weights) {
+    EXPECT_GE(w, 0.0);
+    sum_squares += w * w;
+  }
+  EXPECT_DOUBLE_EQ(r.generations.back().ess, 1 / sum_squares);
+  EXPECT_DOUBLE_EQ(effective_sample_size({0.25, 0.25, 0.25, 0.25}), 4.0);
+  EXPECT_DOUBLE_EQ(effective_sample_size({1.0, 0.0}), 1.0);
+  // Generation 0 is the prior: every proposal accepted, equal weights.
+  EXPECT_TRUE(std::isinf(r.generations.front().tolerance));
+  EXPECT_EQ(r.generations.front().acceptance_rate, 1.0);
+  EXPECT_NEAR(r.generations.front().ess, 2000.0, 1e-9);
+  std::uint64_t total = 0;
+  for (const auto& g : r.generations) {
+    total += g.simulations;
+    if (g.index > 0)
+      EXPECT_LE(g.tolerance, r.generations[static_cast<std::size_t>(g.index - 1)].tolerance);
+  }
+  EXPECT_EQ(total, r.simulations);
+  for (double dist : r.distances)
+    EXPECT_LE(dist, r.generations.back().tolerance);
+}
+
+TEST(AbcSmc, IdenticalForAnyThreadCount) {
+  AbcOptions o = toy_options();
+  o.particles = 300;
+  o.threads = 1;
+  const AbcResult one = abc_smc({{"mu", -10, 10}, {"k", 0, 5, true}}, simulate_normal_mean, o);
+  o.threads = 3;
+  const AbcResult three = abc_smc({{"mu", -10, 10}, {"k", 0, 5, true}}, simulate_normal_mean, o);
+  EXPECT_EQ(one.particles, three.particles);
+  EXPECT_EQ(one.weights, three.weights);
+  EXPECT_EQ(one.simulations, three.simulations);
+  // The integer unknown stays on its lattice and inside its bounds.
+  for (const auto& p : one.particles) {
+    EXPECT_EQ(p[1], std::round(p[1]));
+    EXPECT_GE(p[1], 0.0);
+    EXPECT_LE(p[1], 5.0);
+  }
+}
+
+TEST(AbcSmc, StopsWhenTheBudgetIsSpentAndKeepsTheLastCompleteGeneration) {
+  AbcOptions o = toy_options();
+  o.particles = 100;
+  o.max_simulations = 450;
+  o.min_acceptance = 0;
+  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
+  EXPECT_NE(r.stopped.find("budget"), std::string::npos) << r.stopped;
+  EXPECT_LE(r.simulations, 450u);
+  EXPECT_EQ(r.particles.size(), 100u);
+}
+
+TEST(AbcSmc, RejectsBadOptions) {
+  AbcOptions o = toy_options();
+  o.particles = 9;
+  EXPECT_THROW(abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o), OptionError);
+  EXPECT_THROW(abc_smc({{"mu", 1, 1}}, simulate_normal_mean, toy_options()), OptionError);
+  EXPECT_THROW(abc_smc({{"mu", 2, 1}}, simulate_normal_mean, toy_options()), OptionError);
+  EXPECT_THROW(abc_smc({}, simulate_normal_mean, toy_options()), OptionError);
+}
+
+TEST(WeightedQuantile, IsTheSmallestValueReachingTheCumulativeWeight) {
+  EXPECT_EQ(weighted_quantile({3, 1, 2}, {1, 1, 1}, 0.5), 2);
+  EXPECT_EQ(weighted_quantile({3, 1, 2}, {0.1, 0.1, 0.8}, 0.5), 2);
+  EXPECT_EQ(weighted_quantile({3, 1, 2}, {0.6, 0.2, 0.2}, 0.5), 3);
+  EXPECT_EQ(weighted_quantile({5}, {1}, 0.01), 5);
+}

@@ -1,0 +1,113 @@
+#include "lab/posterior_job.hpp"
+
+#include "../support/cli.hpp"
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace hrcsim::lab;
+using hrcsim::testing::source_path;
+
+namespace {
+
+PosteriorOptions small(int threads) {
+  PosteriorOptions o;
+  o.scenario_file = source_path("scenarios/paper.json");
+  o.targets_file = source_path("data/paper_targets.json");
+  o.overrides = {"study.subjects=12"};
+  o.free = {"human.proximity_slowdown=0:1", "robot.secondary_chunk_s=2:20", "sensor.trigger_pick=8:16"};
+  o.abc.particles = 24;
+  o.abc.max_simulations = 400;
+  o.abc.threads = threads;
+  return o;
+}
+
+} // namespace
+
+TEST(Posterior, SameBytesForOneAndTwoThreads) {
+  const PosteriorRun one = run_posterior(small(1));
+  const PosteriorRun two = run_posterior(small(2));
+  EXPECT_EQ(one.particles_csv, two.particles_csv);
+  EXPECT_EQ(one.generations_csv, two.generations_csv);
+  EXPECT_EQ(one.summary.dump(), two.summary.dump());
+  EXPECT_EQ(one.particles_csv.substr(0, one.particles_csv.find('\n')),
+            "human.proximity_slowdown,robot.secondary_chunk_s,sensor.trigger_pick,weight,distance");
+  // sensor.trigger_pick is an integer key: its particles stay on the integers of its bounds.
+  EXPECT_TRUE(one.parameters[2].integer);
+  for (const auto& p : one.result.particles) {
+    EXPECT_EQ(p[2], std::round(p[2]));
+    EXPECT_GE(p[2], 8);
+    EXPECT_LE(p[2], 16);
+  }
+  EXPECT_GE(one.result.generations.size(), 2u);
+}
+
+TEST(Posterior, SeedChangesTheDraws) {
+  PosteriorOptions o = small(2);
+  o.overrides.push_back("study.seed=5");
+  EXPECT_NE(run_posterior(o).particles_csv, run_posterior(small(2)).particles_csv);
+}
+
+TEST(Posterior, WritesItsThreeFilesAndTheSummaryShape) {
+  PosteriorOptions o = small(2);
+  o.out_dir = hrcsim::testing::fresh_dir("posterior_files");
+  const PosteriorRun run = run_posterior(o);
+  for (const char* f : {"particles.csv", "generations.csv", "posterior.json"})
+    EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/" + f)) << f;
+  std::ifstream in(o.out_dir + "/posterior.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["free"].size(), 3u);
+  for (const auto& f : j["free"]) {
+    EXPECT_LE(f["q05"].get<double>(), f["median"].get<double>());
+    EXPECT_LE(f["median"].get<double>(), f["q95"].get<double>());
+    EXPECT_GE(f["q05"].get<double>(), f["lo"].get<double>());
+    EXPECT_LE(f["q95"].get<double>(), f["hi"].get<double>());
+  }
+  ASSERT_EQ(j["correlation"].size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(j["correlation"][k][k].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(j["simulations"].get<std::uint64_t>(), run.result.simulations);
+  EXPECT_FALSE(j["stopped"].get<std::string>().empty());
+}
+
+// Simulation-based calibration at small scale: targets from one study simulated at a known
+// truth; the posterior's 90 % interval must cover the truth of each unknown. The two are ones
+// the paper's figures identify (the identifiability report): the cube median sets the mean time,
+// and the proximity slowdown the Adaptive-vs-Sensor assembly gap.
+TEST(Posterior, NinetyPercentIntervalsCoverAKnownTruth) {
+  PosteriorOptions o;
+  o.scenario_file = source_path("scenarios/paper.json");
+  o.overrides = {"population.cube_median_s=2.3", "human.proximity_slowdown=0.4"};
+  const std::string targets = hrcsim::testing::fresh_dir("posterior_truth") + "/targets.json";
+  std::ofstream(targets) << simulated_targets_document(o).dump(2);
+  o.overrides.clear(); // the sampler starts from the shipped scenario, not from the truth
+  o.targets_file = targets;
+  o.free = {"population.cube_median_s=1.5:4", "human.proximity_slowdown=0:1"};
+  o.abc.particles = 150;
+  o.abc.max_simulations = 3000;
+  o.abc.threads = 2;
+  const PosteriorRun run = run_posterior(o);
+  const auto& free = run.summary["free"];
+  for (const auto& [k, truth] : {std::pair{0, 2.3}, std::pair{1, 0.4}}) {
+    EXPECT_LE(free[k]["q05"].get<double>(), truth) << free[k].dump();
+    EXPECT_GE(free[k]["q95"].get<double>(), truth) << free[k].dump();
+  }
+  // The interval says something: narrower than the prior for the cube median.
+  EXPECT_LT(free[0]["q95"].get<double>() - free[0]["q05"].get<double>(), 0.5 * (4 - 1.5)) << free[0].dump();
+}
+
+TEST(Posterior, SimulatedTargetsKeepThePapersShapeWithNewFigures) {
+  PosteriorOptions o;
+  o.scenario_file = source_path("scenarios/paper.json");
+  const auto doc = simulated_targets_document(o);
+  const PaperTargets paper = load_targets(source_path("data/paper_targets.json"));
+  EXPECT_EQ(doc["differences"].size(), paper.document["differences"].size());
+  EXPECT_NE(doc["mean_total_time_s"].get<double>(), 317.0);
+  EXPECT_NEAR(doc["mean_total_time_s"].get<double>(), 317.0, 20.0);
+  EXPECT_TRUE(doc["differences"][2]["percent"].is_null()) << "a claim the paper gives no figure for stays so";
+}
