@@ -98,6 +98,9 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
                   "Evaluations of a global search (CRS2) whose best point is one more start")
       ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
+  cmd->add_option("--global-replications", o->global_replications,
+                  "Replications per global-search evaluation (default: --replications)")
+      ->check(CLI::Range(0, 10000));
   cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--holdout", o->holdout,
                   "Held-out replications that judge the fit out of sample (0: none)")

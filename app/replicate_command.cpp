@@ -5,6 +5,7 @@
 #include "app/scenario_options.hpp"
 
 #include "common/format.hpp"
+#include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -29,6 +30,8 @@ struct ReplicateOptions {
   std::string shard;
   std::string out;
   int threads = 0;
+  std::string posterior;
+  int posterior_draws = 400;
 };
 
 std::string p_text(double p) { return p < 1e-4 ? "p<0.0001" : "p=" + format_printf("%.4f", p); }
@@ -111,7 +114,12 @@ void print_audit(std::ostream& out, const lab::Audit& audit) {
 
 void single(const ReplicateOptions& o, const sim::Scenario& scenario,
             const lab::ReplicationSetup& setup, Context& ctx) {
-  const lab::StudyReplication rep = lab::replicate_study(scenario, setup, o.out_dir);
+  std::vector<lab::ClaimSummary> posterior;
+  if (!o.posterior.empty())
+    posterior = lab::posterior_predictive(scenario, setup, lab::read_particles(o.posterior, scenario),
+                                          o.posterior_draws, o.threads);
+  const lab::StudyReplication rep =
+      lab::replicate_study(scenario, setup, o.out_dir, o.posterior.empty() ? nullptr : &posterior);
   const auto& rows = setup.rows;
   const auto& outcome = rep.outcome;
   const auto& targets = setup.targets;
@@ -133,16 +141,25 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
       << "; percent = (mean_a - mean_b) / mean_b; percent rows reproduce within +-"
       << targets.percent_tolerance_pp << " pp)\n";
   char line[220];
-  std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s\n", "claim", "paper", "simulated",
-                "reproduced", "satisfiable");
+  std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s%s\n", "claim", "paper", "simulated",
+                "reproduced", "satisfiable", posterior.empty() ? "" : "  posterior P(reproduced) [95%]");
   out << line;
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s\n", rows[r].claim.c_str(),
+    const std::string p = posterior.empty()
+                              ? ""
+                              : format_printf("  %5.1f%%", 100 * posterior[r].fraction_reproduced) +
+                                    format_printf(" [%.1f, ", 100 * posterior[r].fraction_lo) +
+                                    format_printf("%.1f]", 100 * posterior[r].fraction_hi);
+    std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s%s\n", rows[r].claim.c_str(),
                   paper_text(rows[r]).c_str(),
                   simulated_text(rows[r], outcome.checks[r].simulated).c_str(),
-                  outcome.checks[r].reproduced ? "yes" : "NO", setup.audit.satisfiable[r] ? "yes" : "no");
+                  outcome.checks[r].reproduced ? "yes" : "NO", setup.audit.satisfiable[r] ? "yes" : "no",
+                  p.c_str());
     out << line;
   }
+  if (!posterior.empty())
+    out << "  (posterior: " << o.posterior_draws << " studies with parameters drawn from " << o.posterior
+        << ")\n";
   print_audit(out, setup.audit);
   out << "\nFigures: hrcsim replicate --out-dir DIR, then scripts/plot_replication.sh DIR\n";
   if (!o.out_dir.empty())
@@ -194,6 +211,8 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
 void replicate(const ReplicateOptions& o, Context& ctx) {
   const sim::Scenario scenario = o.scenario.load(ctx.err);
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
+  if (o.seeds > 0 && !o.posterior.empty())
+    throw lab::OptionError("--posterior goes with one replication, not --seeds (it draws its own studies)");
   if (o.seeds > 0)
     many(o, scenario, setup, ctx);
   else
@@ -217,7 +236,12 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--shard", o->shard,
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
-  cmd->add_option("--threads", o->threads, "Threads for --seeds (default: all cores)")
+  cmd->add_option("--posterior", o->posterior,
+                  "particles.csv of hrcsim posterior: also each claim's posterior predictive probability");
+  cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads for --seeds and --posterior (default: all cores)")
       ->check(CLI::Range(1, 1024));
   cmd->callback([o, &ctx] { replicate(*o, ctx); });
 }

@@ -50,6 +50,8 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   problem.max_evaluations = o.max_evaluations;
   problem.starts = o.starts;
   problem.global_evaluations = o.global_evaluations;
+  check_option_range("global-replications", o.global_replications, 0, 10000);
+  problem.global_replications = o.global_replications;
   problem.threads = thread_count(o.threads);
   check_option_range("holdout", o.holdout, 0, 1000000);
   check_option_range("profile-points", o.profile_points, 2, 1000);
@@ -68,6 +70,8 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   report["evaluations"] = fit.evaluations;
   report["starts"] = o.starts;
   report["global_evaluations"] = o.global_evaluations;
+  if (o.global_replications > 0)
+    report["global_replications"] = o.global_replications;
   report["best_start"] = fit.best_start;
   report["objective"] = fit.objective;
   report["scenario"] = scenario_path;

@@ -19,16 +19,17 @@ struct CalibrateJobOptions {
   std::vector<std::string> overrides; ///< applied before fitting
   std::string targets_file;           ///< empty: the shipped data/paper_targets.json
   std::vector<std::string> free;      ///< "key.path=lower:upper"; empty: the default eight
-  int replications = 8;
+  int replications = 64; ///< per evaluation: 3.3 pp / sqrt(64) = 0.41 pp of noise on the noisiest target
   int max_evaluations = 300;
   int starts = 8;
   int global_evaluations = 0;
+  int global_replications = 0; ///< of the global search (0: `replications`)
   int threads = 0;    ///< 0: all cores
   int holdout = 400;                  ///< held-out replications judging the fit (0: none)
   std::uint64_t holdout_seed = 900001; ///< their seed: never the scenario's, which the fit uses
   bool identifiability = true;        ///< with `report`: the Jacobian, SVD and profile intervals
-  int profile_points = 7;
-  int profile_evaluations = 40;
+  int profile_points = 5;
+  int profile_evaluations = 24;
   std::string out;    ///< the fitted partial scenario (e.g. data/calibrated.json)
   std::string report; ///< the fit's report (e.g. data/calibration_report.json)
 };

@@ -188,8 +188,11 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   const std::size_t n = p.parameters.size();
   CalibrationFit fit;
   fit.algorithm = (p.global_evaluations > 0
-                       ? "NLopt GN_CRS2_LM (" + std::to_string(p.global_evaluations) +
-                             " evaluations), then LN_SBPLX (Subplex) from its best point and "
+                       ? "NLopt GN_CRS2_LM (" + std::to_string(p.global_evaluations) + " evaluations" +
+                             (p.global_replications > 0
+                                  ? " over " + std::to_string(p.global_replications) + " replications"
+                                  : std::string()) +
+                             "), then LN_SBPLX (Subplex) from its best point and "
                        : std::string("NLopt LN_SBPLX (Subplex) from ")) +
                   std::to_string(std::max(1, p.starts)) + " start(s), common random numbers over " +
                   std::to_string(p.replications) + " replications";
@@ -222,12 +225,16 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   for (std::size_t i = 0; i < n; ++i)
     step[i] = 0.1 * (upper[i] - lower[i]);
   std::vector<double> global_best;
+  CalibrationProblem coarse = p;
+  if (p.global_replications > 0)
+    coarse.replications = p.global_replications;
+  Context coarse_ctx{&coarse};
   if (p.global_evaluations > 0) {
     nlopt::srand(20161); // CRS2 draws its population: a fixed seed keeps the fit reproducible
     nlopt::opt global(nlopt::GN_CRS2_LM, static_cast<unsigned>(n));
     global.set_lower_bounds(lower);
     global.set_upper_bounds(upper);
-    global.set_min_objective(objective, &ctx);
+    global.set_min_objective(objective, &coarse_ctx);
     global.set_maxeval(p.global_evaluations);
     global_best = x;
     double value = 0;
@@ -267,7 +274,7 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   fit.start = x;
   x = best_x;
   fit.values = x;
-  fit.evaluations = ctx.evaluations;
+  fit.evaluations = ctx.evaluations + coarse_ctx.evaluations;
   fit.simulated = simulate_targets(p, x);
   fit.residuals = scaled_residuals(p, fit.simulated);
   fit.objective = 0;

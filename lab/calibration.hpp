@@ -50,6 +50,9 @@ struct CalibrationProblem {
   /// Evaluations of a global search (NLopt's CRS2 with local mutation) run first; its best point
   /// is one more start. 0 = none.
   int global_evaluations = 0;
+  /// Replications of the global search's evaluations (0: `replications`). It only has to find
+  /// the basin, so few do; the local searches, which set the fitted values, use `replications`.
+  int global_replications = 0;
   int threads = 1;
 };
 

@@ -3,7 +3,9 @@
 #include "common/atomic_file.hpp"
 #include "lab/analysis_json.hpp"
 #include "lab/cluster.hpp"
+#include "lab/particles.hpp"
 #include "lab/parts.hpp"
+#include "common/parallel.hpp"
 #include "lab/seeds_report.hpp"
 #include "lab/tables.hpp"
 
@@ -64,7 +66,8 @@ std::string claim_kind_name(ClaimRow::Kind kind) {
 }
 
 StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetup& setup,
-                                 const std::string& out_dir) {
+                                 const std::string& out_dir,
+                                 const std::vector<ClaimSummary>* posterior) {
   StudyRunner runner(scenario);
   Table cycles = cycles_table();
   const StudyRunner::Sink add_cycle_rows = [&](const SubjectRound& r) { add_cycles(cycles, r); };
@@ -83,6 +86,11 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
                       {"simulated_p", number(c.simulated_p)},
                       {"reproduced", c.reproduced},
                       {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])}});
+    if (posterior) {
+      const ClaimSummary& p = (*posterior)[r];
+      claims.back()["posterior_probability"] = p.fraction_reproduced;
+      claims.back()["posterior_probability_95"] = {p.fraction_lo, p.fraction_hi};
+    }
   }
   rep.replication = {{"scenario_file", scenario.source},
                      {"seed", scenario.study.seed},
@@ -108,6 +116,22 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
     write_file_atomically(out_dir + "/replication.json", rep.replication.dump(2) + "\n");
   }
   return rep;
+}
+
+std::vector<ClaimSummary> posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
+                                               const ParticleSet& particles, int draws, int threads) {
+  check_option_range("posterior-draws", draws, 1, 1000000);
+  // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths.
+  constexpr std::uint64_t first = std::uint64_t{1} << 61;
+  std::vector<std::vector<ClaimCheck>> checks(static_cast<std::size_t>(draws));
+  parallel_for(checks.size(), thread_count(threads), [&](std::size_t i) {
+    const Scenario drawn = sim::scenario_from_json(
+        scenario.resolved, scenario.source, draw_overrides(particles, scenario.study.seed, i), "");
+    StudyRunner runner(drawn);
+    checks[i] = replicate_once(runner, drawn, setup.targets, setup.rows, first + i).checks;
+    return true;
+  });
+  return summarize_seeds(checks);
 }
 
 SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,

@@ -38,9 +38,21 @@ struct StudyReplication {
 };
 
 /// Replication 0 of the scenario's seed. With `out_dir`, writes results.csv, cycles.csv,
-/// analysis.json and replication.json there (each atomically).
+/// analysis.json and replication.json there (each atomically). With `posterior` (from
+/// posterior_predictive, one per claim row), each claim of replication.json also carries its
+/// "posterior_probability" and "posterior_probability_95".
 StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetup& setup,
-                                 const std::string& out_dir = "");
+                                 const std::string& out_dir = "",
+                                 const std::vector<ClaimSummary>* posterior = nullptr);
+
+struct ParticleSet;
+
+/// The posterior predictive probability that one study of the paper's size reproduces each
+/// claim: `draws` parameter vectors drawn from the weighted particles, one study each (on
+/// streams apart from every seed study's), every claim checked. Per claim row, in the summary's
+/// fraction_reproduced and its Wilson 95 % interval (the Monte Carlo error).
+std::vector<ClaimSummary> posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
+                                               const ParticleSet& particles, int draws, int threads);
 
 struct SeedStudyOptions {
   int seeds = 0;       ///< replications 0..seeds-1

@@ -53,6 +53,11 @@ std::string write_inputs(const std::string& case_name) {
       {"latin1.csv", head + "s1,M\xFCller,1\n"},
       {"huge.csv", head + "s1,a,1\ns1,b,2\ns2,a,1e200\ns2,b,3\n"},
       {"a_file", "not a directory"},
+      {"particles_nocol.csv", "human.proximity_slowdown,weight\n0.5,1\n"},
+      {"particles_negative.csv", "human.proximity_slowdown,weight,distance\n0.5,0.5,3\n0.6,-1,3\n"},
+      {"particles_zero.csv", "human.proximity_slowdown,weight,distance\n0.5,0,3\n0.6,0,2\n"},
+      {"particles_foreign.csv", "robot.speed,weight,distance\n1,1,1\n"},
+      {"particles_text.csv", "human.proximity_slowdown,weight,distance\nhigh,1,3\n"},
   };
   for (const auto& [name, text] : files)
     std::ofstream(d + "/" + name, std::ios::binary) << text;
@@ -140,6 +145,13 @@ std::vector<BadInput> cases() {
       {"sweep_resume_without_out", {"sweep", s, p, "--vary", "timing.interval=60", "--resume"}, 2, "--resume needs --out", true},
       {"sweep_shard_with_raw", {"sweep", s, p, "--vary", "timing.interval=60", "--shard", "1/2", "--raw", "{in}/raw.csv"}, 2, "--raw cannot be combined with --shard"},
       {"sweep_no_vary", {"sweep", s, p}, 2, "--vary is required"},
+      // replicate --posterior: the particles file
+      {"replicate_posterior_missing_column", {"replicate", s, p, "--posterior", "{in}/particles_nocol.csv"}, 2, "particles_nocol.csv: expected the columns of hrcsim posterior's particles.csv (the free paths, then weight and distance); 'distance' is missing"},
+      {"replicate_posterior_negative_weight", {"replicate", s, p, "--posterior", "{in}/particles_negative.csv"}, 2, "particles_negative.csv:3: weight -1 is negative"},
+      {"replicate_posterior_zero_weights", {"replicate", s, p, "--posterior", "{in}/particles_zero.csv"}, 2, "particles_zero.csv: every weight is zero"},
+      {"replicate_posterior_foreign_column", {"replicate", s, p, "--posterior", "{in}/particles_foreign.csv"}, 2, "column 'robot.speed' is not a numeric value of the scenario"},
+      {"replicate_posterior_text_value", {"replicate", s, p, "--posterior", "{in}/particles_text.csv"}, 2, "particles_text.csv:2: column 'human.proximity_slowdown': expected a finite number, got 'high'"},
+      {"replicate_posterior_with_seeds", {"replicate", s, p, "--seeds", "3", "--posterior", "{in}/particles_text.csv"}, 2, "--posterior goes with one replication, not --seeds", true},
       // posterior
       {"posterior_free_not_numeric", {"posterior", s, p, "--free", "timing.anchor=0:1"}, 2, "--free timing.anchor: not a numeric scenario value"},
       {"posterior_free_unknown", {"posterior", s, p, "--free", "timing.intervall=40:80"}, 2, "--free timing.intervall: not a numeric scenario value"},

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <fstream>
+
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
 using hrcsim::testing::slurp;
@@ -127,4 +130,40 @@ TEST(ReplicateCommand, SeedShardsMergedEqualTheUnshardedReportByteForByte) {
   // --shard needs --out, and --out is only for --shard.
   EXPECT_EQ(cli(with({"--shard", "1/2"})).code, 2);
   EXPECT_EQ(cli(with({"--out", dir + "/x.jsonl"})).code, 2);
+}
+
+// replicate --posterior: each claim's posterior predictive probability, the same for any thread
+// count; a posterior concentrated on one point equals a seed study at that point (same claims,
+// fractions within Monte Carlo error), and the point answer beside it is unchanged.
+TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
+  const std::string d = fresh_dir("replicate_posterior");
+  const std::string paper = source_path("scenarios/paper.json");
+  {
+    std::ofstream p(d + "/particles.csv");
+    p << "human.proximity_slowdown,sensor.trigger_pick,weight,distance\n"
+      << "0.5,13,0.75,3\n0,13,0.25,9\n"; // the slowdown on, mostly
+  }
+  const auto one = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
+                        "--posterior-draws", "24", "--threads", "1", "--json"});
+  ASSERT_EQ(one.code, 0) << one.err;
+  const auto two = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
+                        "--posterior-draws", "24", "--threads", "2", "--json"});
+  EXPECT_EQ(one.out, two.out);
+  const auto with = nlohmann::json::parse(one.out);
+  const auto without = nlohmann::json::parse(cli({"replicate", "--scenario", paper, "--json"}).out);
+  ASSERT_EQ(with["claims"].size(), without["claims"].size());
+  for (std::size_t i = 0; i < with["claims"].size(); ++i) {
+    const auto& c = with["claims"][i];
+    EXPECT_EQ(c["reproduced"], without["claims"][i]["reproduced"]) << "the point answer stays";
+    const double p = c["posterior_probability"].get<double>();
+    EXPECT_GE(p, 0.0);
+    EXPECT_LE(p, 1.0);
+    // 24 draws: a multiple of 1/24, inside its Wilson interval.
+    EXPECT_NEAR(p * 24, std::round(p * 24), 1e-9);
+    EXPECT_LE(c["posterior_probability_95"][0].get<double>(), p);
+    EXPECT_GE(c["posterior_probability_95"][1].get<double>(), p);
+  }
+  // The significance of adaptive vs timing assembly time holds in every draw (power ~100 %).
+  EXPECT_EQ(with["claims"][3]["claim"], "assembly_time: adaptive vs timing significant");
+  EXPECT_EQ(with["claims"][3]["posterior_probability"].get<double>(), 1.0);
 }

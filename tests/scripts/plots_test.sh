@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The plot scripts on real output: replicate --out-dir, two sweeps (one and two parameters), and
-# a run's timeline (Gantt) and cycles (prediction error, weights);
+# a run's timeline (Gantt) and cycles (prediction error, weights), and a small posterior;
 # every figure must exist and be a non-trivial PNG.
 set -euo pipefail
 hrcsim=$1
@@ -20,12 +20,17 @@ mkdir -p "$work/run"
   --cycles-out "$work/run/cycles.csv" >/dev/null
 scripts/plot_gantt.sh "$work/run" 2 >/dev/null
 scripts/plot_prediction.sh "$work/run/cycles.csv" >/dev/null
+"$hrcsim" posterior --subjects 12 --particles 20 --max-simulations 200 --threads 2 --quiet \
+  --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --free adaptive.lead_s=0:10 \
+  --out "$work/post" >/dev/null
+scripts/plot_posterior.sh "$work/post" >/dev/null
 for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_total_idle.png \
            two_winner_assembly_time.png two_winner_total_idle.png run/gantt_s2.png \
-           run/cycles_error.png run/cycles_weights.png; do
+           run/cycles_error.png run/cycles_weights.png post/posterior_marginals.png \
+           post/posterior_pairs.png; do
   file="$work/$png"
   [ -s "$file" ] || { echo "missing $png"; exit 1; }
   head -c 8 "$file" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "$png is not a PNG"; exit 1; }
   [ "$(stat -c %s "$file")" -gt 2000 ] || { echo "$png is suspiciously small"; exit 1; }
 done
-echo "9 figures drawn"
+echo "11 figures drawn"
