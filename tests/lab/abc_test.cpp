@@ -2,6 +2,8 @@
 
 #include "sim/random.hpp"
 
+#include "../support/scenarios.hpp"
+
 #include <gtest/gtest.h>
 
 #include <boost/random/normal_distribution.hpp>
@@ -49,10 +51,18 @@ AbcOptions toy_options() {
   return o;
 }
 
+// One run of the toy model shared by the tests that read it.
+const AbcResult& toy_run() {
+  static const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, toy_options());
+  return r;
+}
+
 } // namespace
 
 TEST(AbcSmc, RecoversTheNormalMeanPosterior) {
-  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, toy_options());
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  const AbcResult& r = toy_run();
   ASSERT_EQ(r.particles.size(), 2000u);
   const double eps = r.generations.back().tolerance;
   const Moments m = moments(r);
@@ -66,7 +76,12 @@ TEST(AbcSmc, RecoversTheNormalMeanPosterior) {
 }
 
 TEST(AbcSmc, WeightsSumToOneAndTheEssIsTheirInverseSquareSum) {
-  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, toy_options());
+  AbcOptions o = toy_options();
+  if (hrcsim::testing::sanitized_build()) // the same invariants on a smaller run
+    o.particles = 200;
+  const AbcResult r = hrcsim::testing::sanitized_build()
+                          ? abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o)
+                          : toy_run();
   EXPECT_NEAR(std::accumulate(r.weights.begin(), r.weights.end(), 0.0), 1.0, 1e-12);
   double sum_squares = 0;
   for (double w : r.weights) {
@@ -79,7 +94,7 @@ TEST(AbcSmc, WeightsSumToOneAndTheEssIsTheirInverseSquareSum) {
   // Generation 0 is the prior: every proposal accepted, equal weights.
   EXPECT_TRUE(std::isinf(r.generations.front().tolerance));
   EXPECT_EQ(r.generations.front().acceptance_rate, 1.0);
-  EXPECT_NEAR(r.generations.front().ess, 2000.0, 1e-9);
+  EXPECT_NEAR(r.generations.front().ess, static_cast<double>(r.particles.size()), 1e-9);
   std::uint64_t total = 0;
   for (const auto& g : r.generations) {
     total += g.simulations;

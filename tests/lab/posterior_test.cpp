@@ -80,6 +80,8 @@ TEST(Posterior, WritesItsThreeFilesAndTheSummaryShape) {
 // the paper's figures identify (the identifiability report): the cube median sets the mean time,
 // and the proximity slowdown the Adaptive-vs-Sensor assembly gap.
 TEST(Posterior, NinetyPercentIntervalsCoverAKnownTruth) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
   PosteriorOptions o;
   o.scenario_file = source_path("scenarios/paper.json");
   o.overrides = {"population.cube_median_s=2.3", "human.proximity_slowdown=0.4"};

@@ -35,3 +35,24 @@ inline std::string source_path(const std::string& relative) {
 }
 
 } // namespace hrcsim::testing
+
+namespace hrcsim::testing {
+
+/// Whether this build runs under AddressSanitizer (the clang sanitizer and fuzz build), where the
+/// long statistical checks are skipped: they test numbers, which the plain build checks, and
+/// under ASan they cost minutes of CI while the short tests cover the same code for memory errors.
+constexpr bool sanitized_build() {
+#if defined(__SANITIZE_ADDRESS__)
+  return true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  return true;
+#else
+  return false;
+#endif
+#else
+  return false;
+#endif
+}
+
+} // namespace hrcsim::testing
