@@ -26,26 +26,42 @@ FreeParameter parse_free_parameter(const std::string& text) {
   return p;
 }
 
+CalibrationProblem calibration_problem(const std::string& scenario_file,
+                                       const std::vector<std::string>& overrides,
+                                       const std::string& targets_file,
+                                       const std::vector<std::string>& free,
+                                       std::string& targets_path) {
+  CalibrationProblem problem;
+  problem.source = scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
+  problem.scenario = sim::read_scenario_document(problem.source);
+  problem.base_dir = std::filesystem::path(problem.source).parent_path().string();
+  problem.overrides = overrides;
+  targets_path = targets_file.empty() ? shipped_file("data/paper_targets.json") : targets_file;
+  problem.targets = paper_calibration_targets(load_targets(targets_path));
+  if (free.empty())
+    problem.parameters = default_free_parameters();
+  for (const auto& f : free)
+    problem.parameters.push_back(parse_free_parameter(f));
+  const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
+                                                problem.base_dir);
+  for (auto& fp : problem.parameters) {
+    const nlohmann::json* value = sim::numeric_value(base, fp.path);
+    if (!value)
+      throw ScenarioError(problem.source + ": --free " + fp.path + ": not a numeric scenario value");
+    fp.integer = value->is_number_integer();
+  }
+  return problem;
+}
+
 CalibrationRun run_calibration(const CalibrateJobOptions& o) {
-  const std::string scenario_path =
-      o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
-  const nlohmann::json document = sim::read_scenario_document(scenario_path);
   for (const std::string* path : {&o.out, &o.report})
     if (!path->empty())
       check_writable(*path);
   CalibrationRun run;
+  std::string targets_path;
+  run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, targets_path);
   CalibrationProblem& problem = run.problem;
-  problem.scenario = document;
-  problem.source = scenario_path;
-  problem.base_dir = std::filesystem::path(scenario_path).parent_path().string();
-  problem.overrides = o.overrides;
-  const std::string targets_path =
-      o.targets_file.empty() ? shipped_file("data/paper_targets.json") : o.targets_file;
-  problem.targets = paper_calibration_targets(load_targets(targets_path));
-  if (o.free.empty())
-    problem.parameters = default_free_parameters();
-  for (const auto& f : o.free)
-    problem.parameters.push_back(parse_free_parameter(f));
+  const std::string& scenario_path = problem.source;
   problem.replications = o.replications;
   problem.max_evaluations = o.max_evaluations;
   problem.starts = o.starts;

@@ -46,6 +46,17 @@ struct CalibrationRun {
 /// "key.path=lower:upper" with lower < upper; ScenarioError naming the option otherwise.
 FreeParameter parse_free_parameter(const std::string& text);
 
+/// The problem both calibrate and posterior start from: the scenario file (empty: the shipped
+/// scenarios/paper.json) with its overrides, the targets of `targets_file` (empty: the shipped
+/// data/paper_targets.json; `targets_path` receives the path used), and the `free` parameters
+/// (empty: the default eight), each marked integer when the scenario's key is an integer.
+/// ScenarioError for a free path that is not a number in the scenario.
+CalibrationProblem calibration_problem(const std::string& scenario_file,
+                                       const std::vector<std::string>& overrides,
+                                       const std::string& targets_file,
+                                       const std::vector<std::string>& free,
+                                       std::string& targets_path);
+
 /// Fits and writes `out` and `report` (when given; checked writable before the fit).
 CalibrationRun run_calibration(const CalibrateJobOptions& options);
 

@@ -15,18 +15,14 @@ namespace hrcsim::lab {
 
 namespace {
 
-std::string number_text(double x) {
-  nlohmann::json j = x;
-  return j.dump();
-}
-
-// The problem's scenario with the free parameters at `values`; with no values, as given.
-Scenario scenario_at(const CalibrationProblem& p, const std::vector<double>& values) {
+// The problem's scenario with the free parameters at `values` (with no values, as given), after
+// `extra` overrides (a held-out or per-simulation seed).
+Scenario scenario_at(const CalibrationProblem& p, const std::vector<double>& values,
+                     const std::vector<std::string>& extra = {}) {
   std::vector<std::string> overrides = p.overrides;
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
   for (std::size_t i = 0; i < values.size(); ++i)
-    overrides.push_back(p.parameters[i].path + "=" +
-                        (p.parameters[i].integer ? std::to_string(std::llround(values[i]))
-                                                 : number_text(values[i])));
+    overrides.push_back(value_override(p.parameters[i].path, values[i], p.parameters[i].integer));
   return sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir);
 }
 
@@ -80,7 +76,12 @@ double halton(unsigned index, std::size_t coordinate) {
   return r;
 }
 
-// (simulated - value) / scale per target: what the fit minimises the squares of.
+} // namespace
+
+std::string value_override(const std::string& path, double value, bool integer) {
+  return path + "=" + (integer ? std::to_string(std::llround(value)) : nlohmann::json(value).dump());
+}
+
 std::vector<double> scaled_residuals(const CalibrationProblem& p, const std::vector<double>& simulated) {
   std::vector<double> r;
   for (std::size_t i = 0; i < simulated.size(); ++i)
@@ -88,7 +89,12 @@ std::vector<double> scaled_residuals(const CalibrationProblem& p, const std::vec
   return r;
 }
 
-} // namespace
+double objective_at(const CalibrationProblem& p, const std::vector<double>& values) {
+  double sum = 0;
+  for (double r : scaled_residuals(p, simulate_targets(p, values)))
+    sum += r * r;
+  return sum;
+}
 
 std::vector<CalibrationTarget> paper_calibration_targets(const PaperTargets& t) {
   std::vector<CalibrationTarget> out;
@@ -154,11 +160,9 @@ std::vector<std::vector<double>> targets_per_replication(const CalibrationProble
                                                          const std::vector<double>& values,
                                                          std::uint64_t seed, int replications,
                                                          std::uint64_t first_replication) {
-  CalibrationProblem at_seed = p;
-  at_seed.overrides.push_back("study.seed=" + std::to_string(seed));
   std::vector<std::vector<double>> out;
-  for (const auto& slot : pooled_replications(scenario_at(at_seed, values), first_replication,
-                                              replications, p.threads))
+  for (const auto& slot : pooled_replications(scenario_at(p, values, {"study.seed=" + std::to_string(seed)}),
+                                              first_replication, replications, p.threads))
     out.push_back(figures(p, slot));
   return out;
 }
@@ -169,6 +173,8 @@ Holdout holdout_check(const CalibrationProblem& p, const std::vector<double>& va
   h.seed = seed;
   h.replications = replications;
   const auto per = targets_per_replication(p, values, seed, replications);
+  // A plain sum, not stats::summarize's corrected two-pass mean: the shipped report's bytes
+  // (which calibrate reproduces) come from this rounding.
   for (std::size_t t = 0; t < p.targets.size(); ++t) {
     double sum = 0, sum2 = 0;
     for (const auto& r : per)
@@ -199,14 +205,12 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   std::vector<double> lower(n), upper(n), x(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& fp = p.parameters[i];
-    std::string pointer = "/" + fp.path;
-    std::replace(pointer.begin(), pointer.end(), '.', '/');
-    const nlohmann::json::json_pointer ptr(pointer);
-    if (!base.resolved.contains(ptr) || !base.resolved.at(ptr).is_number())
+    const nlohmann::json* value = sim::numeric_value(base, fp.path);
+    if (!value)
       throw ScenarioError(p.source + ": " + fp.path + ": not a numeric scenario value to calibrate");
     lower[i] = fp.lower;
     upper[i] = fp.upper;
-    x[i] = std::clamp(base.resolved.at(ptr).get<double>(), fp.lower, fp.upper);
+    x[i] = std::clamp(value->get<double>(), fp.lower, fp.upper);
   }
   struct Context {
     const CalibrationProblem* problem;
@@ -215,10 +219,7 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   auto objective = [](const std::vector<double>& v, std::vector<double>&, void* data) {
     auto* c = static_cast<Context*>(data);
     ++c->evaluations;
-    double sum = 0;
-    for (double r : scaled_residuals(*c->problem, simulate_targets(*c->problem, v)))
-      sum += r * r;
-    return sum;
+    return objective_at(*c->problem, v);
   };
   // A first step of a tenth of each range: big enough to leave a flat spot of the objective.
   std::vector<double> step(n);
@@ -282,15 +283,6 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     fit.objective += r * r;
   return fit;
 }
-
-namespace {
-double objective_at(const CalibrationProblem& p, const std::vector<double>& values) {
-  double sum = 0;
-  for (double r : scaled_residuals(p, simulate_targets(p, values)))
-    sum += r * r;
-  return sum;
-}
-} // namespace
 
 Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
                                 int profile_points, int profile_evaluations, double margin) {

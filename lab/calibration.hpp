@@ -68,6 +68,15 @@ struct CalibrationFit {
   std::string algorithm;
 };
 
+/// "path=value" as a scenario override: the value as an integer for an integer key.
+std::string value_override(const std::string& path, double value, bool integer);
+
+/// (simulated - value) / scale per target.
+std::vector<double> scaled_residuals(const CalibrationProblem& problem, const std::vector<double>& simulated);
+
+/// The sum of squared scaled residuals at `values`: what calibrate minimises.
+double objective_at(const CalibrationProblem& problem, const std::vector<double>& values);
+
 /// The simulated figure of every target at `values` (one per free parameter), pooled over the
 /// problem's replications 0..R-1 (common random numbers).
 std::vector<double> simulate_targets(const CalibrationProblem& problem,

@@ -1,6 +1,7 @@
 #include "lab/particles.hpp"
 
 #include "common/format.hpp"
+#include "lab/calibration.hpp"
 #include "sim/random.hpp"
 #include "stats/error.hpp"
 #include "stats/long_table.hpp"
@@ -35,14 +36,12 @@ ParticleSet read_particles(const std::string& path, const Scenario& scenario) {
   for (std::size_t c = 0; c < csv.header.size(); ++c)
     if (static_cast<std::ptrdiff_t>(c) != weight && static_cast<std::ptrdiff_t>(c) != distance) {
       const std::string& name = csv.header[c];
-      std::string pointer = "/" + name;
-      std::replace(pointer.begin(), pointer.end(), '.', '/');
-      const nlohmann::json::json_pointer ptr(pointer);
-      if (name.empty() || !scenario.resolved.contains(ptr) || !scenario.resolved.at(ptr).is_number())
+      const nlohmann::json* value = name.empty() ? nullptr : sim::numeric_value(scenario, name);
+      if (!value)
         throw ScenarioError(path + ": column '" + name + "' is not a numeric value of the scenario " +
                             scenario.source + " (particles of another scenario?)");
       set.paths.push_back(name);
-      set.integer.push_back(scenario.resolved.at(ptr).is_number_integer());
+      set.integer.push_back(value->is_number_integer());
       parameter_columns.push_back(c);
     }
   if (set.paths.empty())
@@ -97,9 +96,7 @@ std::vector<std::string> draw_overrides(const ParticleSet& set, std::uint64_t se
   }
   std::vector<std::string> overrides;
   for (std::size_t k = 0; k < set.paths.size(); ++k)
-    overrides.push_back(set.paths[k] + "=" +
-                        (set.integer[k] ? std::to_string(std::llround(set.values[chosen][k]))
-                                        : nlohmann::json(set.values[chosen][k]).dump()));
+    overrides.push_back(value_override(set.paths[k], set.values[chosen][k], set.integer[k]));
   return overrides;
 }
 

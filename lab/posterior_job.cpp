@@ -13,17 +13,6 @@ namespace hrcsim::lab {
 
 namespace {
 
-// The scenario value a free path names, which must be a number (integer keys are perturbed on
-// their integer lattice).
-const nlohmann::json& scenario_number(const Scenario& s, const std::string& path, const std::string& source) {
-  std::string pointer = "/" + path;
-  std::replace(pointer.begin(), pointer.end(), '.', '/');
-  const nlohmann::json::json_pointer ptr(pointer);
-  if (!s.resolved.contains(ptr) || !s.resolved.at(ptr).is_number())
-    throw ScenarioError(source + ": --free " + path + ": not a numeric scenario value");
-  return s.resolved.at(ptr);
-}
-
 nlohmann::json weighted_summary(const PosteriorRun& run) {
   const auto& r = run.result;
   const std::size_t d = run.parameters.size(), n = r.particles.size();
@@ -72,26 +61,15 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
 
 double target_distance(const CalibrationProblem& p, const std::vector<double>& simulated) {
   double sum = 0;
-  for (std::size_t i = 0; i < simulated.size(); ++i) {
-    const double r = (simulated[i] - p.targets[i].value) / p.targets[i].scale;
+  for (double r : scaled_residuals(p, simulated))
     sum += r * r;
-  }
   return std::sqrt(sum);
 }
 
 namespace {
 CalibrationProblem posterior_problem(const PosteriorOptions& o, std::string& targets_path) {
-  CalibrationProblem problem;
-  problem.source = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
-  problem.scenario = sim::read_scenario_document(problem.source);
-  problem.base_dir = std::filesystem::path(problem.source).parent_path().string();
-  problem.overrides = o.overrides;
-  targets_path = o.targets_file.empty() ? shipped_file("data/paper_targets.json") : o.targets_file;
-  problem.targets = paper_calibration_targets(load_targets(targets_path));
-  if (o.free.empty())
-    problem.parameters = default_free_parameters();
-  for (const auto& f : o.free)
-    problem.parameters.push_back(parse_free_parameter(f));
+  CalibrationProblem problem =
+      calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, targets_path);
   problem.replications = 1;
   problem.threads = 1; // ABC runs the particles in parallel, each study on one thread
   return problem;
@@ -126,10 +104,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   CalibrationProblem& problem = run.problem;
   const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
                                                 problem.base_dir);
-  for (auto& fp : problem.parameters) {
-    fp.integer = scenario_number(base, fp.path, problem.source).is_number_integer();
+  for (const auto& fp : problem.parameters) // integer keys perturbed on their integer lattice
     run.parameters.push_back({fp.path, fp.lower, fp.upper, fp.integer});
-  }
   check_abc_options(run.parameters, o.abc);
   if (!o.out_dir.empty()) {
     std::error_code ec;

@@ -483,6 +483,11 @@ double expected_round_s(const Scenario& s) {
   return std::max(human_paced, clock_paced);
 }
 
+const json* numeric_value(const Scenario& scenario, const std::string& dotted_path) {
+  const json* v = lookup(scenario.resolved, dotted_path);
+  return v && v->is_number() ? v : nullptr;
+}
+
 std::vector<std::string> scenario_key_paths() {
   std::vector<std::string> paths;
   for (const auto& f : schema())

@@ -148,6 +148,10 @@ Scenario scenario_from_json(nlohmann::json document, const std::string& source,
 /// for a missing file or malformed JSON (with line and column).
 nlohmann::json read_scenario_document(const std::string& path);
 
+/// The resolved value at a dotted key path ("robot.deliver_s") if it is a number, else nullptr.
+/// Integer keys (sensor.trigger_pick) resolve to JSON integers, every other number to a double.
+const nlohmann::json* numeric_value(const Scenario& scenario, const std::string& dotted_path);
+
 /// Every valid dotted key path, in documentation order (for suggestions and docs).
 std::vector<std::string> scenario_key_paths();
 

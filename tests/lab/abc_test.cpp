@@ -98,8 +98,9 @@ TEST(AbcSmc, WeightsSumToOneAndTheEssIsTheirInverseSquareSum) {
   std::uint64_t total = 0;
   for (const auto& g : r.generations) {
     total += g.simulations;
-    if (g.index > 0)
+    if (g.index > 0) {
       EXPECT_LE(g.tolerance, r.generations[static_cast<std::size_t>(g.index - 1)].tolerance);
+    }
   }
   EXPECT_EQ(total, r.simulations);
   for (double dist : r.distances)
