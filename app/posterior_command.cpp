@@ -25,6 +25,8 @@ struct PosteriorCommandOptions {
   ScenarioOptions scenario;
   lab::PosteriorOptions job;
   std::string make_targets;
+  bool compare_models = false;
+  std::string null_model = "human.proximity_slowdown=0";
   bool quiet = false;
 };
 
@@ -37,6 +39,8 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
     ctx.out << "wrote " << o.make_targets << ": the figures of one simulated study of the scenario\n";
     return;
   }
+  if (o.compare_models)
+    o.job.null_model = o.null_model;
   if (o.job.out_dir.empty())
     throw lab::OptionError("posterior: --out DIR is required (or --make-targets FILE)");
   SigintScope sigint;
@@ -82,6 +86,15 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
                   f["median"].get<double>(), f["q05"].get<double>(), f["q95"].get<double>());
     out << text;
   }
+  if (run.summary.contains("models")) {
+    out << "model choice (equal priors):\n";
+    for (const auto& m : run.summary["models"]) {
+      std::snprintf(text, sizeof text, "  %-50s P = %.4f (se %.4f), %d particles\n",
+                    m["name"].get<std::string>().c_str(), m["probability"].get<double>(),
+                    m["se"].get<double>(), m["particles"].get<int>());
+      out << text;
+    }
+  }
   out << "final tolerance " << format_rounded(r.generations.back().tolerance, 4) << ", ESS "
       << format_rounded(r.generations.back().ess, 4) << "\n";
   if (!o.job.out_dir.empty())
@@ -116,6 +129,11 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--make-targets", o->make_targets,
                   "Instead: simulate one study of the scenario (the truth, e.g. set by --set) and "
                   "write its figures as a targets file (for checks on known truths)");
+  cmd->add_flag("--compare-models", o->compare_models,
+                "ABC model choice: is the --null-model restriction enough to explain the paper?");
+  cmd->add_option("--null-model", o->null_model,
+                  "The restricted model of --compare-models: one free parameter held at a value")
+      ->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, &ctx] { posterior(*o, ctx); });
 }

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 
 namespace hrcsim::lab {
@@ -132,6 +133,7 @@ Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, d
 }
 
 struct Proposal {
+  std::size_t model = 0;
   std::vector<double> theta;
   double distance = 0;
 };
@@ -177,37 +179,156 @@ void check_abc_options(const std::vector<AbcParameter>& ps, const AbcOptions& o)
   thread_count(o.threads);
 }
 
+namespace {
+
+// One model's share of a population, on the model's free coordinates: what its kernel is built
+// from and what its proposals perturb.
+struct ModelShare {
+  std::vector<std::size_t> free;         ///< the model's free coordinates
+  std::vector<AbcParameter> parameters;  ///< their priors
+  std::vector<std::size_t> members;      ///< the population's particles of this model
+  double mass = 0;                       ///< their total weight: P(model) in the population
+  Population reduced;                    ///< members on the free coordinates, weights / mass
+  std::vector<double> cumulative;        ///< of the reduced weights
+  Kernel kernel;
+  bool from_prior = true;                ///< too few members: proposals come from the prior
+  double log_prior = 0;                  ///< log of the uniform prior density on the free box
+};
+
+ModelShare model_share(const std::vector<AbcParameter>& ps, const AbcModel& model) {
+  ModelShare share;
+  for (std::size_t k = 0; k < ps.size(); ++k)
+    if (std::isnan(model.fixed[k])) {
+      share.free.push_back(k);
+      share.parameters.push_back(ps[k]);
+      const auto& p = ps[k];
+      share.log_prior -= std::log(p.integer ? std::floor(p.upper) - std::ceil(p.lower) + 1 : p.upper - p.lower);
+    }
+  return share;
+}
+
+} // namespace
+
+double weighted_share_se(const std::vector<double>& w, const std::vector<bool>& member) {
+  double p = 0;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    p += member[i] ? w[i] : 0.0;
+  double v = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const double x = (member[i] ? 1.0 : 0.0) - p;
+    v += w[i] * w[i] * x * x;
+  }
+  return std::sqrt(v);
+}
+
 AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simulator,
                   const AbcOptions& o, const JobControl& control,
                   const std::function<void(const AbcGeneration&)>& on_generation) {
+  const AbcModel all_free{"", std::vector<double>(ps.size(), std::numeric_limits<double>::quiet_NaN()), 1};
+  return abc_smc(
+      ps, {all_free},
+      [&simulator](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
+        return simulator(theta, simulation);
+      },
+      o, control, on_generation);
+}
+
+AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcModel>& models,
+                  const AbcModelSimulator& simulator, const AbcOptions& o, const JobControl& control,
+                  const std::function<void(const AbcGeneration&)>& on_generation) {
   check_abc_options(ps, o);
+  if (models.empty())
+    throw OptionError("model choice: at least one model is needed");
+  double prior_total = 0;
+  for (const auto& m : models) {
+    if (m.fixed.size() != ps.size())
+      throw OptionError("model " + m.name + ": one fixed value (or NaN) per parameter expected");
+    if (!(m.prior > 0) || !std::isfinite(m.prior))
+      throw OptionError("model " + m.name + ": expected a positive prior probability");
+    prior_total += m.prior;
+  }
+  if (models.size() > 1 && !(o.model_stay > 0 && o.model_stay < 1))
+    throw OptionError("model_stay: expected a number in (0, 1)");
   const int threads = thread_count(o.threads);
   const auto n = static_cast<std::size_t>(o.particles);
   const auto d = ps.size();
+  const std::size_t model_count = models.size();
+  const bool choice = model_count > 1;
   const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
+  std::vector<double> model_cumulative;
+  for (const auto& m : models)
+    model_cumulative.push_back((model_cumulative.empty() ? 0.0 : model_cumulative.back()) + m.prior / prior_total);
+  const auto pick = [](const std::vector<double>& cumulative, double u) {
+    return static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(),
+                                 static_cast<std::ptrdiff_t>(cumulative.size() - 1)));
+  };
+  // The fixed values of model m written into theta.
+  const auto hold = [&](std::size_t m, std::vector<double>& theta) {
+    for (std::size_t k = 0; k < d; ++k)
+      if (!std::isnan(models[m].fixed[k]))
+        theta[k] = models[m].fixed[k];
+  };
 
   AbcResult result;
   Population current;
+  std::vector<std::size_t> current_models;
   double tolerance = std::numeric_limits<double>::infinity();
   for (int t = 0; t < o.max_generations; ++t) {
     if (t > 0)
       tolerance = std::min(tolerance, weighted_quantile(current.distances, current.weights, o.quantile));
-    Kernel kernel;
-    std::vector<double> cumulative;
+    std::vector<ModelShare> shares;
+    std::vector<double> cumulative; // of the whole population's weights
     if (t > 0) {
-      const double dims = static_cast<double>(d);
-      const double ess = effective_sample_size(current.weights);
-      switch (o.kernel) {
-      case AbcKernel::olcm:
-        kernel = olcm_kernel(current, ps, tolerance, threads);
-        break;
-      case AbcKernel::beaumont:
-        kernel = global_kernel(current, ps, 2.0);
-        break;
-      case AbcKernel::silverman:
-        kernel = global_kernel(current, ps,
-                               std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)));
-        break;
+      for (std::size_t m = 0; m < model_count; ++m) {
+        ModelShare share = model_share(ps, models[m]);
+        if (!choice) { // one model: its share is the population itself
+          share.reduced = current;
+          share.members.resize(n);
+          std::iota(share.members.begin(), share.members.end(), std::size_t{0});
+          share.mass = 1;
+        } else {
+          for (std::size_t i = 0; i < n; ++i)
+            if (current_models[i] == m) {
+              share.members.push_back(i);
+              share.mass += current.weights[i];
+            }
+          for (std::size_t i : share.members) {
+            std::vector<double> x;
+            for (std::size_t k : share.free)
+              x.push_back(current.particles[i][k]);
+            share.reduced.particles.push_back(std::move(x));
+            share.reduced.weights.push_back(current.weights[i] / share.mass);
+            share.reduced.distances.push_back(current.distances[i]);
+          }
+        }
+        share.from_prior = share.free.empty() || share.members.size() < share.free.size() + 1;
+        if (!share.from_prior) {
+          const double dims = static_cast<double>(share.free.size());
+          const double ess = effective_sample_size(share.reduced.weights);
+          // OLCM needs enough members within the new tolerance to span the model's free
+          // coordinates; a model with fewer falls back to all its members (twice their
+          // covariance, as Beaumont et al.): a covariance of one or two points would propose on
+          // a line, with densities (and so weights) out of all proportion to the rest.
+          const auto within = static_cast<std::size_t>(
+              std::count_if(share.reduced.distances.begin(), share.reduced.distances.end(),
+                            [&](double x) { return x <= tolerance; }));
+          switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
+          case AbcKernel::olcm:
+            share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, threads);
+            break;
+          case AbcKernel::beaumont:
+            share.kernel = global_kernel(share.reduced, share.parameters, 2.0);
+            break;
+          case AbcKernel::silverman:
+            share.kernel = global_kernel(share.reduced, share.parameters,
+                                         std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)));
+            break;
+          }
+          share.cumulative.resize(share.reduced.weights.size());
+          std::partial_sum(share.reduced.weights.begin(), share.reduced.weights.end(), share.cumulative.begin());
+        }
+        shares.push_back(std::move(share));
       }
       cumulative.resize(n);
       std::partial_sum(current.weights.begin(), current.weights.end(), cumulative.begin());
@@ -217,39 +338,56 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simul
       sim::Rng rng = sim::make_stream(o.seed, a, static_cast<std::uint64_t>(t), sampler_round);
       Proposal p;
       if (t == 0) {
+        p.model = choice ? pick(model_cumulative, uniform(rng)) : 0;
         p.theta = draw_prior(ps, rng);
+        hold(p.model, p.theta);
       } else {
-        const double u = uniform(rng) * cumulative.back();
-        const auto j = static_cast<std::size_t>(
-            std::min<std::ptrdiff_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(),
-                                     static_cast<std::ptrdiff_t>(n - 1)));
-        boost::random::normal_distribution<double> normal;
-        for (int attempt = 0;; ++attempt) {
-          Eigen::VectorXd z(static_cast<Eigen::Index>(d));
-          for (std::size_t k = 0; k < d; ++k)
-            z(static_cast<Eigen::Index>(k)) = normal(rng);
-          const Eigen::VectorXd step = kernel.factor[j] * z;
-          p.theta = current.particles[j];
-          for (std::size_t k = 0; k < d; ++k) {
-            p.theta[k] += step(static_cast<Eigen::Index>(k));
-            if (ps[k].integer)
-              p.theta[k] = std::round(p.theta[k]); // the integer lattice
-          }
-          if (inside(ps, p.theta))
-            break;
-          if (attempt == max_redraws) {
-            for (std::size_t k = 0; k < d; ++k)
-              p.theta[k] = std::clamp(p.theta[k], ps[k].lower, ps[k].upper);
-            break;
+        if (choice) { // the parent's model, moved by the model kernel
+          p.model = current_models[pick(cumulative, uniform(rng) * cumulative.back())];
+          if (uniform(rng) >= o.model_stay) {
+            // One of the other models, uniformly: index the models with the parent's left out.
+            const std::size_t other = std::min(
+                static_cast<std::size_t>(uniform(rng) * static_cast<double>(model_count - 1)), model_count - 2);
+            p.model = other >= p.model ? other + 1 : other;
           }
         }
+        const ModelShare& share = shares[p.model];
+        if (share.from_prior) {
+          p.theta = draw_prior(ps, rng);
+        } else {
+          const std::size_t j = pick(share.cumulative, uniform(rng) * share.cumulative.back());
+          boost::random::normal_distribution<double> normal;
+          const std::size_t dm = share.free.size();
+          for (int attempt = 0;; ++attempt) {
+            Eigen::VectorXd z(static_cast<Eigen::Index>(dm));
+            for (std::size_t k = 0; k < dm; ++k)
+              z(static_cast<Eigen::Index>(k)) = normal(rng);
+            const Eigen::VectorXd step = share.kernel.factor[j] * z;
+            p.theta = current.particles[share.members[j]];
+            for (std::size_t k = 0; k < dm; ++k) {
+              const std::size_t c = share.free[k];
+              p.theta[c] += step(static_cast<Eigen::Index>(k));
+              if (ps[c].integer)
+                p.theta[c] = std::round(p.theta[c]); // the integer lattice
+            }
+            if (inside(ps, p.theta))
+              break;
+            if (attempt == max_redraws) {
+              for (std::size_t k = 0; k < d; ++k)
+                p.theta[k] = std::clamp(p.theta[k], ps[k].lower, ps[k].upper);
+              break;
+            }
+          }
+        }
+        hold(p.model, p.theta);
       }
-      p.distance = simulator(p.theta, static_cast<std::uint64_t>(t) * generation_stride + a);
+      p.distance = simulator(p.model, p.theta, static_cast<std::uint64_t>(t) * generation_stride + a);
       return p;
     };
 
     // Proposals in batches run in parallel, scanned in index order until n are accepted.
     Population next;
+    std::vector<std::size_t> next_models;
     std::uint64_t simulated = 0;
     bool budget_spent = false;
     const std::size_t batch = std::max<std::size_t>(64, static_cast<std::size_t>(threads) * 16);
@@ -277,6 +415,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simul
         if (proposals[i].distance <= tolerance) {
           next.particles.push_back(std::move(proposals[i].theta));
           next.distances.push_back(proposals[i].distance);
+          next_models.push_back(proposals[i].model);
         }
       }
       if (control.progress)
@@ -291,20 +430,42 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simul
     }
     result.simulations += simulated;
 
-    // Importance weights: prior (uniform: constant on the box) over the kernel mixture.
+    // Importance weights: prior over proposal density. With one model the prior is constant on
+    // the box and the proposal is the kernel mixture; with several, the prior of (model, theta)
+    // over the model kernel's mass times the model's own kernel mixture (or its prior).
     next.weights.assign(n, 1.0 / static_cast<double>(n));
     if (t > 0) {
+      std::vector<double> model_mass(model_count, 0.0);
+      for (std::size_t m = 0; m < model_count; ++m)
+        model_mass[m] = shares[m].mass;
       std::vector<double> w(n);
       parallel_for(n, threads, [&](std::size_t i) {
-        double mixture = 0;
-        Eigen::VectorXd x(static_cast<Eigen::Index>(d));
-        for (std::size_t j = 0; j < n; ++j) {
-          for (std::size_t k = 0; k < d; ++k)
-            x(static_cast<Eigen::Index>(k)) = next.particles[i][k] - current.particles[j][k];
-          const double q = (kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
-          mixture += current.weights[j] * std::exp(kernel.log_norm[j] - 0.5 * q);
+        const std::size_t m = next_models[i];
+        const ModelShare& share = shares[m];
+        if (share.from_prior) {
+          w[i] = 1.0; // the proposal is the prior: the ratio is constant on the model's box
+        } else {
+          double mixture = 0;
+          const std::size_t dm = share.free.size();
+          Eigen::VectorXd x(static_cast<Eigen::Index>(dm));
+          for (std::size_t j = 0; j < share.members.size(); ++j) {
+            for (std::size_t k = 0; k < dm; ++k)
+              x(static_cast<Eigen::Index>(k)) = next.particles[i][share.free[k]] - share.reduced.particles[j][k];
+            const double q = (share.kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
+            mixture += share.reduced.weights[j] * std::exp(share.kernel.log_norm[j] - 0.5 * q);
+          }
+          // The prior density over the kernel density, both with their constants, so the ratio
+          // compares models of different dimension: exp(log prior) / ((2 pi)^(-d/2) mixture).
+          w[i] = choice ? std::exp(share.log_prior + 0.5 * static_cast<double>(dm) * std::log(2 * std::numbers::pi)) / mixture
+                        : 1.0 / mixture;
         }
-        w[i] = 1.0 / mixture;
+        if (choice) {
+          double kernel_mass = 0; // sum over models m' of P(m') K(m | m')
+          for (std::size_t from = 0; from < model_count; ++from)
+            kernel_mass += model_mass[from] *
+                           (from == m ? o.model_stay : (1 - o.model_stay) / static_cast<double>(model_count - 1));
+          w[i] *= (models[m].prior / prior_total) / kernel_mass;
+        }
         return true;
       });
       const double total = std::accumulate(w.begin(), w.end(), 0.0);
@@ -317,8 +478,12 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simul
     g.acceptance_rate = static_cast<double>(n) / static_cast<double>(simulated);
     g.simulations = simulated;
     g.ess = effective_sample_size(next.weights);
+    g.model_probabilities.assign(model_count, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      g.model_probabilities[next_models[i]] += next.weights[i];
     result.generations.push_back(g);
     current = std::move(next);
+    current_models = std::move(next_models);
     if (on_generation)
       on_generation(g);
     if (t > 0 && g.acceptance_rate < o.min_acceptance) {
@@ -335,6 +500,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simul
   result.particles = std::move(current.particles);
   result.weights = std::move(current.weights);
   result.distances = std::move(current.distances);
+  result.models = std::move(current_models);
   return result;
 }
 

@@ -48,13 +48,31 @@ struct AbcOptions {
   int max_generations = 50;
   /// The next tolerance is this weighted quantile of the current population's distances.
   double quantile = 0.5;
+  /// Model choice: a proposal keeps its parent's model with this probability, else it moves to
+  /// one of the others uniformly (Toni et al. 2009's model kernel).
+  double model_stay = 0.7;
   std::uint64_t seed = 1;
   int threads = 0; ///< 0: all cores
+};
+
+/// A model of ABC model choice (Toni, Welch, Strelkowa, Ipsen & Stumpf 2009, "Approximate
+/// Bayesian computation scheme for parameter inference and model selection in dynamical
+/// systems", J. R. Soc. Interface 6:187-202): the parameters it holds fixed and its prior
+/// probability. The models share one parameter vector; a model's free parameters keep their
+/// uniform priors.
+struct AbcModel {
+  std::string name;
+  /// One entry per parameter: NaN where the model leaves it free, else the value it holds it at.
+  std::vector<double> fixed;
+  double prior = 1; ///< relative prior probability (normalised over the models)
 };
 
 /// The distance between the data and one simulation at `theta`. `simulation` is unique to the
 /// proposal (use it to key the simulation's random streams).
 using AbcSimulator = std::function<double(const std::vector<double>& theta, std::uint64_t simulation)>;
+/// The same for model choice: `model` indexes the models (theta holds its fixed values).
+using AbcModelSimulator =
+    std::function<double(std::size_t model, const std::vector<double>& theta, std::uint64_t simulation)>;
 
 struct AbcGeneration {
   int index = 0;
@@ -62,12 +80,14 @@ struct AbcGeneration {
   double acceptance_rate = 0;
   std::uint64_t simulations = 0; ///< in this generation
   double ess = 0;            ///< effective sample size 1 / sum(w^2)
+  std::vector<double> model_probabilities; ///< per model: its particles' total weight
 };
 
 struct AbcResult {
   std::vector<std::vector<double>> particles; ///< the last complete generation
   std::vector<double> weights;                ///< normalised to sum 1
   std::vector<double> distances;
+  std::vector<std::size_t> models;            ///< per particle: its model (0 without model choice)
   std::vector<AbcGeneration> generations;
   std::uint64_t simulations = 0; ///< in all
   std::string stopped;           ///< why the sampler stopped, in words
@@ -83,6 +103,22 @@ void check_abc_options(const std::vector<AbcParameter>& parameters, const AbcOpt
 AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const AbcSimulator& simulator,
                   const AbcOptions& options, const JobControl& control = {},
                   const std::function<void(const AbcGeneration&)>& on_generation = {});
+
+/// ABC-SMC over models and their parameters jointly (Toni et al. 2009): a proposal draws a model
+/// from the previous population's model probabilities, moves it by the model kernel, then
+/// perturbs a particle of that model on the model's free parameters with that model's kernel (or
+/// draws from the prior when the model has fewer particles than free parameters + 1, so a model
+/// that died out can come back). Importance weights are prior(model, theta) over the proposal
+/// density, so each model's total weight estimates its posterior probability. OptionError also
+/// for no model, a model whose `fixed` has the wrong length, or a non-positive prior.
+AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const std::vector<AbcModel>& models,
+                  const AbcModelSimulator& simulator, const AbcOptions& options,
+                  const JobControl& control = {},
+                  const std::function<void(const AbcGeneration&)>& on_generation = {});
+
+/// The Monte Carlo standard error of a self-normalised importance-sampling estimate of the
+/// probability of the particles for which `member` is true: sqrt(sum w_i^2 (1{member_i} - p)^2).
+double weighted_share_se(const std::vector<double>& weights, const std::vector<bool>& member);
 
 /// 1 / sum(w^2) of weights that sum to 1.
 double effective_sample_size(const std::vector<double>& weights);

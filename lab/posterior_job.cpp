@@ -5,7 +5,10 @@
 #include "lab/calibrate_job.hpp"
 #include "sim/error.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <filesystem>
 #include <sstream>
 
@@ -13,48 +16,96 @@ namespace hrcsim::lab {
 
 namespace {
 
-nlohmann::json weighted_summary(const PosteriorRun& run) {
+// Weighted mean, sd, median and 90 % interval of each parameter, and their correlations, over
+// the particles `members` (weights renormalised over them).
+struct Marginals {
+  nlohmann::json free = nlohmann::json::array(), correlation = nlohmann::json::array();
+};
+Marginals weighted_marginals(const PosteriorRun& run, const std::vector<std::size_t>& members) {
   const auto& r = run.result;
-  const std::size_t d = run.parameters.size(), n = r.particles.size();
+  const std::size_t d = run.parameters.size();
+  double mass = 0;
+  for (std::size_t i : members)
+    mass += r.weights[i];
+  std::vector<double> weights;
+  for (std::size_t i : members)
+    weights.push_back(r.weights[i] / mass);
   std::vector<double> mean(d, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t m = 0; m < members.size(); ++m)
     for (std::size_t k = 0; k < d; ++k)
-      mean[k] += r.weights[i] * r.particles[i][k];
+      mean[k] += weights[m] * r.particles[members[m]][k];
   std::vector<std::vector<double>> cov(d, std::vector<double>(d, 0.0));
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const auto& x = r.particles[members[m]];
     for (std::size_t a = 0; a < d; ++a)
       for (std::size_t b = 0; b < d; ++b)
-        cov[a][b] += r.weights[i] * (r.particles[i][a] - mean[a]) * (r.particles[i][b] - mean[b]);
-  nlohmann::json free = nlohmann::json::array(), correlation = nlohmann::json::array();
+        cov[a][b] += weights[m] * (x[a] - mean[a]) * (x[b] - mean[b]);
+  }
+  Marginals out;
   for (std::size_t k = 0; k < d; ++k) {
     std::vector<double> values;
-    for (const auto& p : r.particles)
-      values.push_back(p[k]);
-    free.push_back({{"path", run.parameters[k].name},
-                    {"lo", run.parameters[k].lower},
-                    {"hi", run.parameters[k].upper},
-                    {"mean", mean[k]},
-                    {"sd", std::sqrt(cov[k][k])},
-                    {"median", weighted_quantile(values, r.weights, 0.5)},
-                    {"q05", weighted_quantile(values, r.weights, 0.05)},
-                    {"q95", weighted_quantile(values, r.weights, 0.95)}});
+    for (std::size_t i : members)
+      values.push_back(r.particles[i][k]);
+    out.free.push_back({{"path", run.parameters[k].name},
+                        {"lo", run.parameters[k].lower},
+                        {"hi", run.parameters[k].upper},
+                        {"mean", mean[k]},
+                        {"sd", std::sqrt(cov[k][k])},
+                        {"median", weighted_quantile(values, weights, 0.5)},
+                        {"q05", weighted_quantile(values, weights, 0.05)},
+                        {"q95", weighted_quantile(values, weights, 0.95)}});
     nlohmann::json row = nlohmann::json::array();
     for (std::size_t b = 0; b < d; ++b) {
       const double denom = std::sqrt(cov[k][k] * cov[b][b]);
       row.push_back(denom > 0 ? cov[k][b] / denom : (k == b ? 1.0 : 0.0));
     }
-    correlation.push_back(row);
+    out.correlation.push_back(row);
   }
+  return out;
+}
+
+nlohmann::json weighted_summary(const PosteriorRun& run) {
+  const auto& r = run.result;
+  std::vector<std::size_t> all(r.particles.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  Marginals marginals = weighted_marginals(run, all);
   const AbcGeneration& last = r.generations.back();
-  return {{"free", free},
-          {"correlation", correlation},
-          {"ess", last.ess},
-          {"tolerance", last.tolerance},
-          {"simulations", r.simulations},
-          {"acceptance_rate", last.acceptance_rate},
-          {"generations", r.generations.size()},
-          {"particles", n},
-          {"stopped", r.stopped}};
+  nlohmann::json summary = {{"free", std::move(marginals.free)},
+                            {"correlation", std::move(marginals.correlation)},
+                            {"ess", last.ess},
+                            {"tolerance", last.tolerance},
+                            {"simulations", r.simulations},
+                            {"acceptance_rate", last.acceptance_rate},
+                            {"generations", r.generations.size()},
+                            {"particles", r.particles.size()},
+                            {"stopped", r.stopped}};
+  if (run.models.size() > 1) {
+    nlohmann::json models = nlohmann::json::array();
+    for (std::size_t m = 0; m < run.models.size(); ++m) {
+      std::vector<std::size_t> members;
+      std::vector<bool> member(r.particles.size());
+      for (std::size_t i = 0; i < r.particles.size(); ++i)
+        if (r.models[i] == m) {
+          members.push_back(i);
+          member[i] = true;
+        }
+      nlohmann::json model = {{"name", run.models[m].name},
+                              {"prior", 1.0 / static_cast<double>(run.models.size())},
+                              {"probability", last.model_probabilities[m]},
+                              {"se", weighted_share_se(r.weights, member)},
+                              {"particles", members.size()}};
+      if (!members.empty())
+        model["free"] = weighted_marginals(run, members).free;
+      models.push_back(model);
+    }
+    summary["models"] = models;
+    summary["model_choice"] =
+        "ABC-SMC over (model, parameters) jointly, Toni et al. (2009): a proposal keeps its parent's "
+        "model with probability " + format_number(run.model_stay) +
+        "; a model's probability is its particles' total weight; se is the self-normalised "
+        "importance-sampling standard error sqrt(sum w^2 (1{model} - p)^2)";
+  }
+  return summary;
 }
 
 } // namespace
@@ -107,6 +158,29 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   for (const auto& fp : problem.parameters) // integer keys perturbed on their integer lattice
     run.parameters.push_back({fp.path, fp.lower, fp.upper, fp.integer});
   check_abc_options(run.parameters, o.abc);
+  if (!o.null_model.empty()) { // checked before anything is written
+    const auto eq = o.null_model.find('=');
+    const std::string path = o.null_model.substr(0, eq);
+    double value = std::numeric_limits<double>::quiet_NaN();
+    std::size_t used = 0;
+    try {
+      if (eq != std::string::npos)
+        value = std::stod(o.null_model.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+    }
+    if (eq == std::string::npos || used + eq + 1 != o.null_model.size() || !std::isfinite(value))
+      throw OptionError("--null-model " + o.null_model + ": expected key.path=number");
+    std::vector<double> fixed(run.parameters.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0; k < run.parameters.size(); ++k)
+      if (run.parameters[k].name == path)
+        fixed[k] = value;
+    if (std::all_of(fixed.begin(), fixed.end(), [](double x) { return std::isnan(x); }))
+      throw OptionError("--null-model " + o.null_model + ": " + path + " is not one of the --free parameters");
+    run.models = {{"null", fixed, 1},
+                  {"free", std::vector<double>(fixed.size(), std::numeric_limits<double>::quiet_NaN()), 1}};
+    run.models[0].name = "null (" + path + " = " + format_number(value) + ")";
+    run.models[1].name = "free (" + path + " with its prior)";
+  }
   if (!o.out_dir.empty()) {
     std::error_code ec;
     if (!std::filesystem::is_directory(o.out_dir, ec))
@@ -119,21 +193,38 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   };
   AbcOptions abc = o.abc;
   abc.seed = seed; // one seed: the study's, which keys the sampler's streams and the studies'
-  run.result = abc_smc(run.parameters, simulate, abc, control, on_generation);
+  run.model_stay = abc.model_stay;
+  if (o.null_model.empty()) {
+    run.result = abc_smc(run.parameters, simulate, abc, control, on_generation);
+  } else {
+    run.result = abc_smc(
+        run.parameters, run.models,
+        [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
+          return simulate(theta, simulation); // theta already holds the model's fixed value
+        },
+        abc, control, on_generation);
+  }
+  const bool choice = run.models.size() > 1;
 
   std::ostringstream particles, generations;
   for (const auto& p : run.parameters)
     particles << p.name << ',';
-  particles << "weight,distance\n";
+  particles << (choice ? "model," : "") << "weight,distance\n";
   for (std::size_t i = 0; i < run.result.particles.size(); ++i) {
     for (double v : run.result.particles[i])
       particles << format_number(v) << ',';
+    if (choice)
+      particles << (run.result.models[i] == 0 ? "null" : "free") << ',';
     particles << format_number(run.result.weights[i]) << ',' << format_number(run.result.distances[i]) << '\n';
   }
-  generations << "generation,tolerance,acceptance_rate,simulations,ess\n";
-  for (const auto& g : run.result.generations)
+  generations << "generation,tolerance,acceptance_rate,simulations,ess" << (choice ? ",p_null,p_free" : "") << '\n';
+  for (const auto& g : run.result.generations) {
     generations << g.index << ',' << format_number(g.tolerance) << ',' << format_number(g.acceptance_rate)
-                << ',' << g.simulations << ',' << format_number(g.ess) << '\n';
+                << ',' << g.simulations << ',' << format_number(g.ess);
+    if (choice)
+      generations << ',' << format_number(g.model_probabilities[0]) << ',' << format_number(g.model_probabilities[1]);
+    generations << '\n';
+  }
   run.particles_csv = particles.str();
   run.generations_csv = generations.str();
   run.summary = weighted_summary(run);
@@ -142,6 +233,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   run.summary["targets_file"] = targets_path;
   run.summary["min_acceptance"] = o.abc.min_acceptance;
   run.summary["max_simulations"] = o.abc.max_simulations;
+  if (choice)
+    run.summary["null_model"] = o.null_model;
   run.summary["distance"] = "sqrt(sum(((simulated - target) / scale)^2)) over the targets of one "
                             "simulated study; scales 1 pp per percentage, 5 s for the mean time";
   if (!o.out_dir.empty()) {

@@ -22,6 +22,10 @@ struct PosteriorOptions {
   std::string targets_file;           ///< empty: the shipped data/paper_targets.json
   std::vector<std::string> free;      ///< "key.path=lower:upper"; empty: the calibration's eight
   AbcOptions abc; ///< particles, stopping rules, threads (the seed is the scenario's study.seed)
+  /// "key.path=value": ABC model choice (Toni et al. 2009) between the model that holds this free
+  /// parameter at the value ("null") and the one that leaves it free ("free"), equal priors.
+  /// Empty: no model choice.
+  std::string null_model;
   std::string out_dir;                ///< empty: write nothing (library and Python callers)
 };
 
@@ -30,8 +34,11 @@ struct PosteriorRun {
   std::vector<AbcParameter> parameters;
   AbcResult result;
   nlohmann::json summary;       ///< posterior.json
-  std::string particles_csv;    ///< the free paths, weight, distance; one row per particle
-  std::string generations_csv;  ///< generation, tolerance, acceptance_rate, simulations, ess
+  std::vector<AbcModel> models; ///< with null_model: null, free
+  double model_stay = 0.7;      ///< the model kernel's probability of keeping the parent's model
+  std::string particles_csv;    ///< the free paths, [model,] weight, distance; one row per particle
+  /// generation, tolerance, acceptance_rate, simulations, ess[, p_null, p_free]
+  std::string generations_csv;
 };
 
 /// The distance of one simulated study's figures to the targets: sqrt(sum(residual^2)) with
@@ -47,8 +54,11 @@ constexpr std::uint64_t truth_replication = std::uint64_t{1} << 62;
 /// each stated percentage and the mean total time replaced. For simulation-based calibration.
 nlohmann::json simulated_targets_document(const PosteriorOptions& options);
 
-/// Runs ABC-SMC over the free parameters (uniform priors on their bounds). ScenarioError for a
-/// free path that is not a number in the scenario; OptionError for bad bounds or options;
+/// Runs ABC-SMC over the free parameters (uniform priors on their bounds), with model choice when
+/// options.null_model is set (posterior.json then has "models": each one's posterior probability,
+/// its Monte Carlo standard error and its own parameter summary). ScenarioError for a free path
+/// that is not a number in the scenario; OptionError for bad bounds or options or a null model
+/// whose path is not one of the free parameters;
 /// Interrupted (nothing written) when control.cancel is set.
 PosteriorRun run_posterior(const PosteriorOptions& options, const JobControl& control = {},
                            const std::function<void(const AbcGeneration&)>& on_generation = {});

@@ -162,6 +162,8 @@ std::vector<BadInput> cases() {
       {"posterior_min_acceptance", {"posterior", s, p, "--min-acceptance", "1.5"}, 2, "--min-acceptance: expected a number in [0, 1)"},
       {"posterior_budget_below_particles", {"posterior", s, p, "--particles", "50", "--max-simulations", "20"}, 2, "--max-simulations: expected at least --particles (50)"},
       {"posterior_kernel", {"posterior", s, p, "--kernel", "gauss"}, 2, "--kernel"},
+      {"posterior_null_not_free", {"posterior", s, p, "--compare-models", "--null-model", "adaptive.lead_s=0", "--free", "human.proximity_slowdown=0:1"}, 2, "--null-model adaptive.lead_s=0: adaptive.lead_s is not one of the --free parameters"},
+      {"posterior_null_malformed", {"posterior", s, p, "--compare-models", "--null-model", "human.proximity_slowdown=none"}, 2, "--null-model human.proximity_slowdown=none: expected key.path=number"},
       {"posterior_no_out", {"posterior", s, p}, 2, "--out DIR is required", true},
       {"posterior_out_under_file", {"posterior", s, p, "--out", "{in}/a_file/post"}, 2, "a_file"},
       {"sweep_raw_in_missing_dir", {"sweep", s, p, "--vary", "timing.interval=60", "--raw", "{in}/nowhere/raw.csv"}, 2, "nowhere/raw.csv: cannot write"},

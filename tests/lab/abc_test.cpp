@@ -9,6 +9,8 @@
 #include <boost/random/normal_distribution.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
 
 using namespace hrcsim::lab;
@@ -143,6 +145,88 @@ TEST(AbcSmc, RejectsBadOptions) {
   EXPECT_THROW(abc_smc({{"mu", 1, 1}}, simulate_normal_mean, toy_options()), OptionError);
   EXPECT_THROW(abc_smc({{"mu", 2, 1}}, simulate_normal_mean, toy_options()), OptionError);
   EXPECT_THROW(abc_smc({}, simulate_normal_mean, toy_options()), OptionError);
+}
+
+namespace {
+
+// Model choice on a normal mean: one observation y = 1 of N(mu, 1). Model 0 holds mu = 0; model 1
+// gives mu a uniform prior on [-5, 5]. The exact marginal likelihoods are phi(1) = 0.2419707 and
+// (Phi(4) - Phi(-6)) / 10 = 0.0999968, so with equal priors P(model 0 | y) = 0.7075867. The ABC
+// approximation at tolerance eps replaces each by the mass of [1 - eps, 1 + eps] over 2 eps,
+// which moves this probability by less than 1e-4 for eps <= 0.1.
+constexpr double exact_null_probability = 0.7075867;
+
+double simulate_one_normal(std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
+  hrcsim::sim::Rng rng = hrcsim::sim::make_stream(98, simulation, 0, 1);
+  boost::random::normal_distribution<double> normal(theta[0], 1.0);
+  return std::abs(normal(rng) - 1.0);
+}
+
+const std::vector<AbcModel> null_and_free = {{"mu = 0", {0.0}, 1},
+                                             {"mu free", {std::numeric_limits<double>::quiet_NaN()}, 1}};
+
+} // namespace
+
+TEST(AbcModelChoice, RecoversTheExactPosteriorModelProbability) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  AbcOptions o = toy_options();
+  o.min_acceptance = 0.03;
+  const AbcResult r = abc_smc({{"mu", -5, 5}}, null_and_free, simulate_one_normal, o);
+  ASSERT_EQ(r.models.size(), r.particles.size());
+  std::vector<bool> null(r.models.size());
+  double p0 = 0;
+  for (std::size_t i = 0; i < r.models.size(); ++i) {
+    null[i] = r.models[i] == 0;
+    p0 += null[i] ? r.weights[i] : 0.0;
+    if (null[i])
+      EXPECT_EQ(r.particles[i][0], 0.0) << "model 0 holds mu at 0";
+  }
+  const double se = weighted_share_se(r.weights, null);
+  EXPECT_LT(r.generations.back().tolerance, 0.1);
+  EXPECT_GT(se, 0.002);
+  EXPECT_LT(se, 0.03);
+  EXPECT_NEAR(p0, exact_null_probability, 4 * se) << "se " << se;
+  std::printf("P(mu = 0 | y) = %.4f (se %.4f), exact %.4f; tolerance %.3g\n", p0, se, exact_null_probability,
+              r.generations.back().tolerance);
+  EXPECT_NEAR(r.generations.back().model_probabilities[0], p0, 1e-12);
+  EXPECT_NEAR(r.generations.back().model_probabilities[0] + r.generations.back().model_probabilities[1], 1.0,
+              1e-12);
+}
+
+TEST(AbcModelChoice, IdenticalForAnyThreadCountAndOneModelIsPlainAbc) {
+  AbcOptions o = toy_options();
+  o.particles = 200;
+  o.threads = 1;
+  const AbcResult one = abc_smc({{"mu", -5, 5}}, null_and_free, simulate_one_normal, o);
+  o.threads = 3;
+  const AbcResult three = abc_smc({{"mu", -5, 5}}, null_and_free, simulate_one_normal, o);
+  EXPECT_EQ(one.particles, three.particles);
+  EXPECT_EQ(one.weights, three.weights);
+  EXPECT_EQ(one.models, three.models);
+  // One model with every parameter free is the plain sampler, draw for draw.
+  const AbcResult plain = abc_smc({{"mu", -5, 5}}, [](const std::vector<double>& theta, std::uint64_t s) {
+    return simulate_one_normal(0, theta, s);
+  }, o);
+  const AbcResult single = abc_smc({{"mu", -5, 5}}, {null_and_free[1]}, simulate_one_normal, o);
+  EXPECT_EQ(plain.particles, single.particles);
+  EXPECT_EQ(plain.weights, single.weights);
+  EXPECT_EQ(std::vector<std::size_t>(plain.particles.size(), 0), single.models);
+}
+
+TEST(AbcModelChoice, RejectsBadModels) {
+  const AbcOptions o = toy_options();
+  EXPECT_THROW(abc_smc({{"mu", -5, 5}}, std::vector<AbcModel>{}, simulate_one_normal, o), OptionError);
+  EXPECT_THROW(abc_smc({{"mu", -5, 5}}, {{"two", {0.0, 0.0}, 1}}, simulate_one_normal, o), OptionError);
+  EXPECT_THROW(abc_smc({{"mu", -5, 5}}, {{"a", {0.0}, 0}, null_and_free[1]}, simulate_one_normal, o),
+               OptionError);
+}
+
+TEST(WeightedShareSe, IsTheSelfNormalisedImportanceSamplingError) {
+  // Equal weights: the binomial error sqrt(p (1 - p) / n).
+  EXPECT_NEAR(weighted_share_se({0.25, 0.25, 0.25, 0.25}, {true, false, false, false}),
+              std::sqrt(0.25 * 0.75 / 4), 1e-15);
+  EXPECT_EQ(weighted_share_se({0.5, 0.5}, {true, true}), 0.0);
 }
 
 TEST(WeightedQuantile, IsTheSmallestValueReachingTheCumulativeWeight) {

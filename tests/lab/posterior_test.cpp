@@ -113,3 +113,33 @@ TEST(Posterior, SimulatedTargetsKeepThePapersShapeWithNewFigures) {
   EXPECT_NEAR(doc["mean_total_time_s"].get<double>(), 317.0, 20.0);
   EXPECT_TRUE(doc["differences"][2]["percent"].is_null()) << "a claim the paper gives no figure for stays so";
 }
+
+TEST(Posterior, ModelChoiceWritesEachModelsProbabilityAndHoldsTheNullValue) {
+  PosteriorOptions o = small(2);
+  o.null_model = "human.proximity_slowdown=0";
+  const PosteriorRun run = run_posterior(o);
+  EXPECT_EQ(run.particles_csv.substr(0, run.particles_csv.find('\n')),
+            "human.proximity_slowdown,robot.secondary_chunk_s,sensor.trigger_pick,model,weight,distance");
+  EXPECT_EQ(run.generations_csv.substr(0, run.generations_csv.find('\n')),
+            "generation,tolerance,acceptance_rate,simulations,ess,p_null,p_free");
+  for (std::size_t i = 0; i < run.result.particles.size(); ++i)
+    if (run.result.models[i] == 0)
+      EXPECT_EQ(run.result.particles[i][0], 0.0) << "the null model holds the slowdown at 0";
+  const auto& models = run.summary["models"];
+  ASSERT_EQ(models.size(), 2u);
+  EXPECT_NEAR(models[0]["probability"].get<double>() + models[1]["probability"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(models[0]["particles"].get<std::size_t>() + models[1]["particles"].get<std::size_t>(),
+            run.result.particles.size());
+  EXPECT_EQ(models[0]["name"], "null (human.proximity_slowdown = 0)");
+  PosteriorOptions one = o;
+  one.abc.threads = 1;
+  EXPECT_EQ(run_posterior(one).particles_csv, run.particles_csv);
+}
+
+TEST(Posterior, ModelChoiceRejectsANullPathThatIsNotFree) {
+  PosteriorOptions o = small(1);
+  for (const char* bad : {"adaptive.lead_s=0", "human.proximity_slowdown", "human.proximity_slowdown=x"}) {
+    o.null_model = bad;
+    EXPECT_THROW(run_posterior(o), OptionError) << bad;
+  }
+}
