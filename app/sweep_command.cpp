@@ -77,6 +77,9 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--out", o->job.out, "Summary CSV (default: stdout)");
   cmd->add_option("--raw", o->job.raw, "Every subject-round, streamed");
+  cmd->add_option("--posterior", o->job.posterior,
+                  "particles.csv of hrcsim posterior: each replication draws the unknowns from it "
+                  "(adds q05, q95 and prob_less)");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->add_option("--shard", o->job.shard,
                   "K/N: run the K-th of N shards of the grid into the part file --out "

@@ -34,7 +34,10 @@ ParticleSet read_particles(const std::string& path, const Scenario& scenario) {
                            std::string(weight < 0 ? "weight" : "distance") + "' is missing");
   std::vector<std::size_t> parameter_columns;
   for (std::size_t c = 0; c < csv.header.size(); ++c)
-    if (static_cast<std::ptrdiff_t>(c) != weight && static_cast<std::ptrdiff_t>(c) != distance) {
+    // `model` (posterior --compare-models) names each particle's model; its fixed value is
+    // already in the parameter columns, so the draws are the model-averaged posterior.
+    if (static_cast<std::ptrdiff_t>(c) != weight && static_cast<std::ptrdiff_t>(c) != distance &&
+        csv.header[c] != "model") {
       const std::string& name = csv.header[c];
       const nlohmann::json* value = name.empty() ? nullptr : sim::numeric_value(scenario, name);
       if (!value)

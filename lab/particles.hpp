@@ -1,5 +1,5 @@
 // A posterior as `hrcsim posterior` writes it (particles.csv: one column per free scenario path,
-// then weight and distance) read back, checked against the scenario it will be applied to, and
+// then weight and distance; a `model` column of --compare-models is passed over) read back, checked against the scenario it will be applied to, and
 // drawn from: what `replicate --posterior` and `sweep --posterior` integrate over.
 #pragma once
 

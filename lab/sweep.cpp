@@ -11,6 +11,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -172,14 +173,16 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   // Every point's scenario, validated before anything runs (or only the points to run).
   std::vector<std::unique_ptr<Scenario>> scenarios;
   std::vector<std::string> keys;
-  std::vector<std::vector<std::string>> labels;
+  std::vector<std::vector<std::string>> labels, axis_overrides;
   for (const auto& point : grid) {
     std::vector<std::string> overrides = p.overrides;
     std::string key;
     std::vector<std::string> point_labels;
+    axis_overrides.emplace_back();
     for (std::size_t a = 0; a < p.axes.size(); ++a) {
       const auto& axis = p.axes[a];
       overrides.push_back(axis.path + "=" + axis.values[point[a]].dump());
+      axis_overrides.back().push_back(overrides.back());
       key += axis.path + "=" + axis.labels[point[a]] + ";";
       point_labels.push_back(axis.labels[point[a]]);
     }
@@ -222,7 +225,15 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   auto run_unit = [&](std::size_t unit) {
     const std::size_t point = selected[unit / static_cast<std::size_t>(p.reps)];
     const int rep = static_cast<int>(unit % static_cast<std::size_t>(p.reps));
-    const Scenario& s = *scenarios[point];
+    std::unique_ptr<Scenario> drawn;
+    if (p.posterior) { // the point's scenario with posterior draw `rep` beneath its axis values
+      std::vector<std::string> overrides = p.overrides;
+      for (auto& o : draw_overrides(*p.posterior, scenarios[point]->study.seed, static_cast<std::uint64_t>(rep)))
+        overrides.push_back(std::move(o));
+      overrides.insert(overrides.end(), axis_overrides[point].begin(), axis_overrides[point].end());
+      drawn = std::make_unique<Scenario>(sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir));
+    }
+    const Scenario& s = drawn ? *drawn : *scenarios[point];
     StudyRunner runner(s);
     UnitResult u;
     const std::uint64_t replication = fnv1a(keys[point]) ^ (static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull);
@@ -265,7 +276,21 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   std::map<std::size_t, UnitResult> pending; // finished but not yet folded in, by unit
   std::size_t next_to_fold = 0, done = 0;
   std::vector<Running> model_acc(models.size() * measures.size()), comparison_acc(comparisons.size());
-  std::vector<int> significant(comparisons.size(), 0);
+  std::vector<int> significant(comparisons.size(), 0), less(comparisons.size(), 0);
+  // With a posterior, every replication's value, for the predictive quantiles.
+  std::vector<std::vector<double>> model_values(model_acc.size()), comparison_values(comparisons.size());
+  const auto quantiles = [&](std::vector<double>& v) -> std::pair<double, double> {
+    if (!p.posterior)
+      return {nan, nan};
+    std::sort(v.begin(), v.end());
+    const auto type7 = [&](double q) {
+      const double h = (static_cast<double>(v.size()) - 1) * q;
+      const auto lo = static_cast<std::size_t>(std::floor(h));
+      const std::size_t hi = std::min(lo + 1, v.size() - 1);
+      return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+    };
+    return {type7(0.05), type7(0.95)};
+  };
 
   // Folds finished units in unit order (caller holds the mutex); emits each completed point.
   auto fold = [&] {
@@ -282,32 +307,47 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
       result.labels = labels[point];
       if (hooks.raw)
         hooks.raw(result, rep, u.rows);
-      for (std::size_t i = 0; i < u.model_means.size(); ++i)
+      for (std::size_t i = 0; i < u.model_means.size(); ++i) {
         model_acc[i].add(u.model_means[i]);
+        if (p.posterior)
+          model_values[i].push_back(u.model_means[i]);
+      }
       for (std::size_t c = 0; c < comparisons.size(); ++c) {
         comparison_acc[c].add(u.percent[c]);
         significant[c] += u.significant[c];
+        less[c] += u.percent[c] < 0 ? 1 : 0;
+        if (p.posterior)
+          comparison_values[c].push_back(u.percent[c]);
       }
       ++next_to_fold;
       if (rep + 1 == p.reps) {
         for (std::size_t slot = 0; slot < models.size(); ++slot)
           for (std::size_t m = 0; m < measures.size(); ++m) {
-            const Running& r = model_acc[slot * measures.size() + m];
+            const std::size_t slot_measure = slot * measures.size() + m;
+            const Running& r = model_acc[slot_measure];
             const auto [lo, hi] = r.ci();
-            result.models.push_back({models[slot], measures[m], r.n, r.mean, r.sd(), lo, hi});
+            const auto [q05, q95] = quantiles(model_values[slot_measure]);
+            result.models.push_back({models[slot], measures[m], r.n, r.mean, r.sd(), lo, hi, q05, q95});
           }
         for (std::size_t c = 0; c < comparisons.size(); ++c) {
           const Running& r = comparison_acc[c];
           const auto [lo, hi] = r.ci();
+          const auto [q05, q95] = quantiles(comparison_values[c]);
           result.comparisons.push_back({comparisons[c].measure, comparisons[c].a, comparisons[c].b,
                                         r.n, r.mean, r.sd(), lo, hi,
-                                        static_cast<double>(significant[c]) / p.reps});
+                                        static_cast<double>(significant[c]) / p.reps, q05, q95,
+                                        p.posterior ? static_cast<double>(less[c]) / p.reps : nan});
         }
         hooks.point(result);
         ++outcome.points_done;
         std::fill(model_acc.begin(), model_acc.end(), Running{});
         std::fill(comparison_acc.begin(), comparison_acc.end(), Running{});
         std::fill(significant.begin(), significant.end(), 0);
+        std::fill(less.begin(), less.end(), 0);
+        for (auto& v : model_values)
+          v.clear();
+        for (auto& v : comparison_values)
+          v.clear();
       }
     }
   };

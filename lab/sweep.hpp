@@ -5,11 +5,13 @@
 
 #include "lab/model_names.hpp"
 #include "lab/experiment.hpp"
+#include "lab/particles.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,9 @@ struct ModelStats {
   std::string measure;
   int n = 0; ///< replications
   double mean = 0, sd = 0, ci_low = 0, ci_high = 0; ///< sd across replications; t-based 95 % CI
+  /// With a posterior: the 5 % and 95 % quantiles (R's type 7) of the replications' means, a
+  /// 90 % posterior predictive interval for one study; NaN otherwise.
+  double q05 = 0, q95 = 0;
 };
 
 /// One Tukey comparison (mean_a - mean_b) / mean_b over replications, and how often it was
@@ -45,6 +50,10 @@ struct ComparisonStats {
   int n = 0;
   double mean = 0, sd = 0, ci_low = 0, ci_high = 0; ///< of the percent difference
   double significant_share = 0;
+  double q05 = 0, q95 = 0; ///< as ModelStats's, of the percent difference
+  /// With a posterior: the share of replications whose mean of a is below b's, the posterior
+  /// predictive probability that one study finds a below b; NaN otherwise.
+  double prob_less = 0;
 };
 
 struct PointResult {
@@ -68,6 +77,10 @@ struct SweepProblem {
   int reps = 20;
   int threads = 1;
   double alpha = 0.05;
+  /// Parameters drawn from a posterior: replication r of every point draws draw r (the same
+  /// parameters at every point, so points are compared on common draws), applied after
+  /// `overrides` and before the point's axis values (a swept parameter stays on its grid value).
+  std::shared_ptr<const ParticleSet> posterior;
 };
 
 struct SweepHooks {
@@ -87,7 +100,8 @@ struct SweepOutcome {
 
 /// Validates every point's scenario first (so bad values fail before any simulation), then
 /// runs them. Replication r of a point draws from streams keyed by a hash of the point's
-/// "path=label" text and r.
+/// "path=label" text and r. With a posterior, each replication's scenario (its draw and the
+/// point's values) is validated as it runs.
 SweepOutcome run_sweep(const SweepProblem& problem, const SweepHooks& hooks);
 
 } // namespace hrcsim::lab

@@ -16,27 +16,36 @@
 
 namespace hrcsim::lab {
 
-std::string sweep_csv_header(const std::vector<SweepAxis>& axes) {
+std::string sweep_csv_header(const std::vector<SweepAxis>& axes, bool posterior) {
   std::string s;
   for (const auto& a : axes)
     s += a.path + ',';
-  return s + "kind,level,measure,n,mean,sd,ci_low,ci_high,significant_share\n";
+  return s + "kind,level,measure,n,mean,sd,ci_low,ci_high,significant_share" +
+         (posterior ? ",q05,q95,prob_less\n" : "\n");
 }
 
-std::string sweep_csv_rows(const PointResult& p) {
+std::string sweep_csv_rows(const PointResult& p, bool posterior) {
   std::ostringstream out;
   std::string prefix;
   for (const auto& label : p.labels)
     prefix += label + ",";
-  for (const auto& m : p.models)
+  for (const auto& m : p.models) {
     out << prefix << "model," << to_string(m.model) << ',' << m.measure << ',' << m.n << ','
         << format_number(m.mean) << ',' << format_number(m.sd) << ','
-        << format_number(m.ci_low) << ',' << format_number(m.ci_high) << ",NA\n";
-  for (const auto& c : p.comparisons)
+        << format_number(m.ci_low) << ',' << format_number(m.ci_high) << ",NA";
+    if (posterior)
+      out << ',' << format_number(m.q05) << ',' << format_number(m.q95) << ",NA";
+    out << '\n';
+  }
+  for (const auto& c : p.comparisons) {
     out << prefix << "comparison," << c.a << '-' << c.b << ',' << c.measure << ',' << c.n << ','
         << format_number(c.mean) << ',' << format_number(c.sd) << ','
         << format_number(c.ci_low) << ',' << format_number(c.ci_high) << ','
-        << format_number(c.significant_share) << '\n';
+        << format_number(c.significant_share);
+    if (posterior)
+      out << ',' << format_number(c.q05) << ',' << format_number(c.q95) << ',' << format_number(c.prob_less);
+    out << '\n';
+  }
   return out.str();
 }
 
@@ -51,8 +60,16 @@ nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_head
   nlohmann::json grid = nlohmann::json::array();
   for (const auto& a : p.axes)
     grid.push_back({{"path", a.path}, {"labels", a.labels}});
-  return {{"command", "sweep"},     {"scenario_hash", hash}, {"seed", base.study.seed}, {"grid", grid},
-          {"reps", p.reps},        {"alpha", p.alpha},        {"csv_header", csv_header}};
+  nlohmann::json identity = {{"command", "sweep"}, {"scenario_hash", hash}, {"seed", base.study.seed},
+                             {"grid", grid},       {"reps", p.reps},        {"alpha", p.alpha},
+                             {"csv_header", csv_header}};
+  if (p.posterior) {
+    std::snprintf(hash, sizeof hash, "%016llx",
+                  static_cast<unsigned long long>(fnv1a(
+                      nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump())));
+    identity["posterior_hash"] = hash;
+  }
+  return identity;
 }
 
 std::size_t grid_size(const std::vector<SweepAxis>& axes) {
@@ -80,6 +97,9 @@ SweepProblem make_problem(const SweepJobOptions& o) {
   problem.reps = o.reps;
   problem.threads = thread_count(o.threads);
   problem.alpha = o.alpha;
+  if (!o.posterior.empty())
+    problem.posterior = std::make_shared<const ParticleSet>(read_particles(
+        o.posterior, sim::scenario_from_json(problem.scenario, problem.source, problem.overrides, problem.base_dir)));
   return problem;
 }
 
@@ -117,7 +137,8 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     if (!path->empty())
       check_writable(*path);
 
-  const std::string csv_header = sweep_csv_header(problem.axes);
+  const bool posterior = problem.posterior != nullptr;
+  const std::string csv_header = sweep_csv_header(problem.axes, posterior);
   const PartHeader header{sweep_identity(problem, csv_header), shard, grid_size(problem.axes)};
   const std::vector<std::size_t> wanted = header.shard.points(header.points_total);
   SweepJobResult result;
@@ -128,13 +149,13 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   Cluster& cluster = Cluster::world();
   if (cluster.distributed() && !o.raw.empty())
     throw PartError("--raw is not available under mpirun (run the points you need on one rank)");
-  const auto compute_point = [&problem](std::size_t point) {
+  const auto compute_point = [&problem, posterior](std::size_t point) {
     SweepProblem one = problem;
     one.points = {point};
     one.validate_all = false;
     std::string rows;
     SweepHooks h;
-    h.point = [&rows](const PointResult& p) { rows = sweep_csv_rows(p); };
+    h.point = [&rows, posterior](const PointResult& p) { rows = sweep_csv_rows(p, posterior); };
     run_sweep(one, h);
     return rows;
   };
@@ -199,7 +220,7 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     journal_point(point, rows);
     finished.emplace(point, rows);
   };
-  hooks.point = [&](const PointResult& p) { keep(p.index, sweep_csv_rows(p)); };
+  hooks.point = [&](const PointResult& p) { keep(p.index, sweep_csv_rows(p, posterior)); };
   if (raw_file)
     hooks.raw = [&](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
       std::string prefix;

@@ -25,6 +25,9 @@ struct SweepJobOptions {
   std::string raw;   ///< every subject-round, streamed to this file
   std::string shard; ///< "K/N", or empty for the whole grid
   bool resume = false; ///< keep the points the journal `out`.journal holds
+  /// particles.csv of `hrcsim posterior`: replication r of every point draws its unknowns from
+  /// it (draw r); the CSV gains q05, q95 (90 % posterior predictive interval) and prob_less.
+  std::string posterior;
 };
 
 struct SweepJobResult {
@@ -33,10 +36,10 @@ struct SweepJobResult {
   bool worker = false;           ///< an MPI worker rank: computed points, wrote nothing
 };
 
-/// The CSV header of a sweep over `axes`.
-std::string sweep_csv_header(const std::vector<SweepAxis>& axes);
+/// The CSV header of a sweep over `axes` (with the posterior columns q05, q95, prob_less).
+std::string sweep_csv_header(const std::vector<SweepAxis>& axes, bool posterior = false);
 /// A finished point's CSV rows (kind = model, then kind = comparison).
-std::string sweep_csv_rows(const PointResult& point);
+std::string sweep_csv_rows(const PointResult& point, bool posterior = false);
 
 /// Runs the job. Without `out`, the CSV goes to `csv` in pieces as points finish, in grid order
 /// (under MPI, whole at the end); with it, to the file, written atomically. Throws Interrupted

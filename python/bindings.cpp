@@ -330,8 +330,9 @@ PYBIND11_MODULE(_hrcsim, m) {
       "sweep_csv",
       [](const std::string& path, const std::vector<std::string>& overrides,
          const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
-         double alpha, int threads, const py::object& progress) {
+         double alpha, int threads, const std::string& posterior, const py::object& progress) {
         lab::SweepJobOptions o;
+        o.posterior = posterior;
         o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
         o.overrides = overrides;
         o.vary = vary;
@@ -342,7 +343,7 @@ PYBIND11_MODULE(_hrcsim, m) {
         return sweep_csv(o, progress);
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
-      py::arg("alpha"), py::arg("threads"), py::arg("progress"));
+      py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("progress"));
   for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
                                 std::pair{"srange_sf", SrangeFunction::sf},
                                 std::pair{"srange_ppf", SrangeFunction::ppf}})

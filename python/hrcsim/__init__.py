@@ -20,6 +20,7 @@ import io
 import json
 import math
 import numbers
+import os
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -409,6 +410,7 @@ def sweep(
     alpha: float = 0.05,
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    posterior: str | os.PathLike[str] | None = None,
 ) -> pd.DataFrame:
     """Replicate the study at every point of a parameter grid (``hrcsim sweep``).
 
@@ -429,12 +431,18 @@ def sweep(
         Threads (all cores by default); the same result for any count.
     progress : callable, optional
         ``progress(done, total)`` in replications, called from this thread as they finish.
+    posterior : path, optional
+        ``particles.csv`` of ``hrcsim posterior``: replication r of every point draws the
+        unknowns from it (draw r, the same at every point); the swept path keeps its grid value.
 
     Returns
     -------
     pandas.DataFrame
         The sweep CSV: one row per (point, model, measure) with ``kind == "model"`` and per
-        (point, Tukey comparison, measure) with ``kind == "comparison"``.
+        (point, Tukey comparison, measure) with ``kind == "comparison"``. With ``posterior``,
+        also ``q05`` and ``q95`` (a 90 % posterior predictive interval for one study) and, for
+        comparisons, ``prob_less`` (the posterior predictive probability that a's mean is below
+        b's).
 
     Raises
     ------
@@ -454,7 +462,8 @@ def sweep(
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
     text = _hrcsim.sweep_csv(path, overrides, axes, _count("reps", reps, 1, 1_000_000, allow_none=False),
-                             models or [], float(alpha), _count("threads", threads, 1, 1024), progress)
+                             models or [], float(alpha), _count("threads", threads, 1, 1024),
+                             "" if posterior is None else os.fspath(posterior), progress)
     # round_trip: pandas' default float parser is off by an ulp on some values.
     return pd.read_csv(io.StringIO(text), float_precision="round_trip")
 

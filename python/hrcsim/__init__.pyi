@@ -1,4 +1,5 @@
 # Type stub of the hrcsim package (what editors complete); the docstrings are in __init__.py.
+import os
 from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence, overload
 
 import numpy as np
@@ -44,7 +45,8 @@ def replicate(scenario: Scenario | str | None = ..., seed: int | None = ..., see
               threads: int | None = ..., targets: str | None = ...) -> Replication: ...
 def sweep(vary: Mapping[str, Any], reps: int = ..., scenario: Scenario | str | None = ..., seed: int | None = ...,
           subjects: int | None = ..., models: Sequence[str] | None = ..., alpha: float = ...,
-          threads: int | None = ..., progress: Callable[[int, int], None] | None = ...) -> pd.DataFrame: ...
+          threads: int | None = ..., progress: Callable[[int, int], None] | None = ...,
+          posterior: str | os.PathLike[str] | None = ...) -> pd.DataFrame: ...
 
 _ArrayLike = float | npt.ArrayLike
 

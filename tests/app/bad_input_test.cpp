@@ -132,6 +132,8 @@ std::vector<BadInput> cases() {
       {"sweep_reversed_range", {"sweep", s, p, "--vary", "timing.interval=120:40:1"}, 2, "is reversed"},
       {"sweep_zero_step", {"sweep", s, p, "--vary", "timing.interval=40:120:0"}, 2, "step must not be 0"},
       {"sweep_empty_list_value", {"sweep", s, p, "--vary", "timing.interval=60,,70"}, 2, "empty value in the list"},
+      {"sweep_posterior_missing_column", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/particles_nocol.csv"}, 2, "particles_nocol.csv: expected the columns of hrcsim posterior's particles.csv (the free paths, then weight and distance); 'distance' is missing"},
+      {"sweep_posterior_negative_weight", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/particles_negative.csv"}, 2, "particles_negative.csv:3: weight -1 is negative"},
       {"sweep_wrong_type", {"sweep", s, p, "--vary", "timing.interval=fast,slow"}, 2, "timing.interval: expected a number > 0, got \"fast\""},
       {"sweep_out_of_range_point", {"sweep", s, p, "--vary", "timing.interval=0,10"}, 2, "timing.interval: expected a number > 0, got 0", true},
       {"sweep_meaningless_point", {"sweep", s, p, "--set", "robot.deliver_s=6", "--vary", "timing.interval=5,60"}, 2, "timing.interval: expected at least robot.deliver_s = 6 s", true},

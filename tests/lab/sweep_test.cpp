@@ -1,9 +1,15 @@
 #include "sim/error.hpp"
 #include "lab/sweep.hpp"
+#include "lab/sweep_job.hpp"
 
+#include "../support/cli.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
 
 using namespace hrcsim::sim;
 using namespace hrcsim::lab;
@@ -122,4 +128,71 @@ TEST(Sweep, StopKeepsOnlyFinishedPointsInOrder) {
   EXPECT_TRUE(o.interrupted);
   EXPECT_EQ(o.points_done, 2u);
   EXPECT_EQ(points, (std::vector<std::size_t>{0, 1}));
+}
+
+namespace {
+// A sweep job over the shipped scenario at 12 subjects, optionally integrated over `posterior`.
+std::string small_sweep(const std::string& posterior, std::vector<std::string> overrides, int threads = 2) {
+  SweepJobOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  overrides.insert(overrides.begin(), "study.subjects=12");
+  o.overrides = overrides;
+  o.vary = {"timing.interval=50,90"};
+  o.reps = 4;
+  o.threads = threads;
+  o.posterior = posterior;
+  std::string csv;
+  run_sweep_job(o, {}, [&csv](const std::string& text) { csv += text; });
+  return csv;
+}
+
+// The rows without the three posterior columns (the last three of every row and the header).
+std::string without_posterior_columns(const std::string& csv) {
+  std::string out, line;
+  std::istringstream in(csv);
+  while (std::getline(in, line)) {
+    for (int k = 0; k < 3; ++k)
+      line.erase(line.rfind(','));
+    out += line + '\n';
+  }
+  return out;
+}
+} // namespace
+
+TEST(SweepPosterior, OneParticleIsTheSameAsSettingItsValuesAndTheAxisWins) {
+  const std::string dir = hrcsim::testing::fresh_dir("sweep_posterior");
+  // One particle; its timing.interval (the swept path) must lose to the grid's values.
+  std::ofstream(dir + "/one.csv") << "human.proximity_slowdown,robot.deliver_s,timing.interval,weight,distance\n"
+                                     "0.3,4.5,999,1,0.5\n";
+  const std::string drawn = small_sweep(dir + "/one.csv", {});
+  const std::string set = small_sweep("", {"human.proximity_slowdown=0.3", "robot.deliver_s=4.5"});
+  EXPECT_EQ(drawn.substr(0, drawn.find('\n')),
+            "timing.interval,kind,level,measure,n,mean,sd,ci_low,ci_high,significant_share,q05,q95,prob_less");
+  EXPECT_EQ(without_posterior_columns(drawn), set);
+  EXPECT_NE(set, small_sweep("", {})) << "the particle's values matter";
+}
+
+TEST(SweepPosterior, SameBytesForAnyThreadCountAndProbabilitiesAreShares) {
+  const std::string dir = hrcsim::testing::fresh_dir("sweep_posterior_threads");
+  std::ofstream(dir + "/two.csv") << "human.proximity_slowdown,robot.deliver_s,model,weight,distance\n"
+                                     "0.1,3,free,0.5,1\n0.7,9,null,0.5,1\n";
+  const std::string two = small_sweep(dir + "/two.csv", {}, 2);
+  EXPECT_EQ(two, small_sweep(dir + "/two.csv", {}, 1));
+  std::istringstream in(two);
+  std::string line;
+  std::getline(in, line);
+  int comparisons = 0;
+  while (std::getline(in, line)) {
+    const double prob_less = std::stod(line.substr(line.rfind(',') + 1) == "NA" ? "-1" : line.substr(line.rfind(',') + 1));
+    if (line.find(",comparison,") == std::string::npos) {
+      EXPECT_EQ(prob_less, -1) << line;
+      continue;
+    }
+    ++comparisons;
+    // Four replications: a share in steps of 1/4.
+    EXPECT_EQ(prob_less * 4, std::round(prob_less * 4)) << line;
+    EXPECT_GE(prob_less, 0);
+    EXPECT_LE(prob_less, 1);
+  }
+  EXPECT_EQ(comparisons, 2 * 3 * 2); // 2 points x 3 pairs x 2 measures
 }

@@ -142,6 +142,26 @@ def test_sweep_of_words_and_a_model_subset_equals_the_cli(cli):
     pd.testing.assert_frame_equal(ours, expected)
 
 
+def test_sweep_over_a_posterior_equals_the_cli_and_gains_its_columns(cli, tmp_path):
+    particles = tmp_path / "particles.csv"
+    particles.write_text("human.proximity_slowdown,robot.deliver_s,weight,distance\n"
+                         "0.2,3,0.25,1\n0.6,8,0.75,2\n")
+    expected = pd.read_csv(io.StringIO(cli("sweep", "--vary", "timing.interval=60,80", "--reps", 3, "--subjects", 12,
+                                           "--posterior", particles, "--quiet").stdout),
+                           float_precision="round_trip")
+    ours = hrcsim.sweep({"timing.interval": [60, 80]}, reps=3, subjects=12, posterior=particles)
+    pd.testing.assert_frame_equal(ours, expected)
+    assert list(ours.columns[-3:]) == ["q05", "q95", "prob_less"]
+    comparisons = ours[ours.kind == "comparison"]
+    assert comparisons.prob_less.between(0, 1).all()
+    assert ours[ours.kind == "model"].prob_less.isna().all()
+    assert (ours.q05 <= ours.q95).all()
+    with pytest.raises(hrcsim.InputError, match="'distance' is missing"):
+        bad = tmp_path / "bad.csv"
+        bad.write_text("human.proximity_slowdown,weight\n0.5,1\n")
+        hrcsim.sweep({"timing.interval": [60]}, reps=1, posterior=bad)
+
+
 def test_sweep_stops_cleanly_on_keyboard_interrupt():
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
