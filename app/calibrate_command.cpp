@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -41,7 +42,7 @@ void calibrate(const lab::CalibrateJobOptions& o, Context& ctx) {
   }
   if (!run.holdout.targets.empty()) {
     ctx.out << "held out: replications 0.." << run.holdout.replications - 1 << " of seed "
-            << run.holdout.seed << " (the fit used 0.." << o.replications - 1
+            << run.holdout.seed << " (the fit used 0.." << std::max(o.replications, o.polish_replications) - 1
             << " of the scenario's seed)\n";
     std::snprintf(line, sizeof line, "  %-42s %10s %10s %8s %9s\n", "target", "paper", "mean", "se",
                   "residual");
@@ -101,6 +102,13 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--global-replications", o->global_replications,
                   "Replications per global-search evaluation (default: --replications)")
       ->check(CLI::Range(0, 10000));
+  cmd->add_option("--polish-replications", o->polish_replications,
+                  "A last local search from the best fit over this many replications (0: none)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--polish-evals", o->polish_evaluations, "Evaluations of that last search")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--holdout", o->holdout,
                   "Held-out replications that judge the fit out of sample (0: none)")

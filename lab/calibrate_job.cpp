@@ -68,6 +68,10 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   problem.global_evaluations = o.global_evaluations;
   check_option_range("global-replications", o.global_replications, 0, 10000);
   problem.global_replications = o.global_replications;
+  check_option_range("polish-replications", o.polish_replications, 0, 100000);
+  check_option_range("polish-evals", o.polish_evaluations, 1, 1000000);
+  problem.polish_replications = o.polish_replications;
+  problem.polish_evaluations = o.polish_evaluations;
   problem.threads = thread_count(o.threads);
   check_option_range("holdout", o.holdout, 0, 1000000);
   check_option_range("profile-points", o.profile_points, 2, 1000);
@@ -93,6 +97,10 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   report["scenario"] = scenario_path;
   report["targets_file"] = targets_path;
   report["replications"] = o.replications;
+  if (o.polish_replications > 0) {
+    report["polish_replications"] = o.polish_replications;
+    report["polish_evaluations"] = o.polish_evaluations;
+  }
   for (std::size_t i = 0; i < problem.parameters.size(); ++i)
     report["parameters"].push_back({{"path", problem.parameters[i].path},
                                     {"lower", problem.parameters[i].lower},
@@ -114,7 +122,7 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
     report["holdout"] = {{"seed", o.holdout_seed},
                          {"replications", o.holdout},
                          {"fit_seed", base.study.seed},
-                         {"fit_replications", o.replications},
+                         {"fit_replications", std::max(o.replications, o.polish_replications)},
                          {"targets", targets}};
   }
   if (o.identifiability && !o.report.empty()) {

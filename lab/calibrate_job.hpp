@@ -24,6 +24,8 @@ struct CalibrateJobOptions {
   int starts = 8;
   int global_evaluations = 0;
   int global_replications = 0; ///< of the global search (0: `replications`)
+  int polish_replications = 0; ///< a last search from the best fit over this many (0: none)
+  int polish_evaluations = 100;
   int threads = 0;    ///< 0: all cores
   int holdout = 400;                  ///< held-out replications judging the fit (0: none)
   std::uint64_t holdout_seed = 900001; ///< their seed: never the scenario's, which the fit uses

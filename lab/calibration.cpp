@@ -201,7 +201,11 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
                              "), then LN_SBPLX (Subplex) from its best point and "
                        : std::string("NLopt LN_SBPLX (Subplex) from ")) +
                   std::to_string(std::max(1, p.starts)) + " start(s), common random numbers over " +
-                  std::to_string(p.replications) + " replications";
+                  std::to_string(p.replications) + " replications" +
+                  (p.polish_replications > 0
+                       ? ", then LN_SBPLX from the best fit over " + std::to_string(p.polish_replications) +
+                             " replications (at most " + std::to_string(p.polish_evaluations) + " evaluations)"
+                       : std::string());
   std::vector<double> lower(n), upper(n), x(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& fp = p.parameters[i];
@@ -272,12 +276,34 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
       fit.best_start = start;
     }
   }
+  CalibrationProblem fine = p;
+  Context fine_ctx{&fine};
+  if (p.polish_replications > 0) {
+    fine.replications = p.polish_replications;
+    nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(n));
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_min_objective(objective, &fine_ctx);
+    opt.set_maxeval(p.polish_evaluations);
+    opt.set_xtol_rel(1e-4);
+    // A small first step: the fit is near; only the noise it was tuned to is to be taken out.
+    std::vector<double> fine_step(n);
+    for (std::size_t i = 0; i < n; ++i)
+      fine_step[i] = 0.02 * (upper[i] - lower[i]);
+    opt.set_initial_step(fine_step);
+    double value = 0;
+    try {
+      opt.optimize(best_x, value);
+    } catch (const nlopt::roundoff_limited&) {
+    }
+  }
   fit.start = x;
   x = best_x;
   fit.values = x;
-  fit.evaluations = ctx.evaluations + coarse_ctx.evaluations;
-  fit.simulated = simulate_targets(p, x);
-  fit.residuals = scaled_residuals(p, fit.simulated);
+  fit.evaluations = ctx.evaluations + coarse_ctx.evaluations + fine_ctx.evaluations;
+  fit.replications = fine.replications;
+  fit.simulated = simulate_targets(fine, x);
+  fit.residuals = scaled_residuals(fine, fit.simulated);
   fit.objective = 0;
   for (double r : fit.residuals)
     fit.objective += r * r;
@@ -327,6 +353,7 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
   }
   // Profiles: each parameter on a grid over its bounds, the others re-fitted by a short Subplex
   // search from the optimum.
+  const double at_fit = objective_at(p, fit.values);
   for (std::size_t j = 0; j < n; ++j) {
     const auto& fp = p.parameters[j];
     Identifiability::Profile profile;
@@ -378,7 +405,9 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
     }
     // The interval: the in-margin grid points, widened to where the objective crosses the
     // margin by linear interpolation to the neighbouring point outside it.
-    const double threshold = fit.objective + margin;
+    // The margin counts from the best objective over these replications: a polished fit was
+    // judged over more of them (fit.objective), and a profile point may beat it here.
+    const double threshold = std::min(at_fit, *std::min_element(profile.objective.begin(), profile.objective.end())) + margin;
     const auto& g = profile.grid;
     const auto& o = profile.objective;
     std::ptrdiff_t first = -1, last = -1;

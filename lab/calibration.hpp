@@ -53,6 +53,11 @@ struct CalibrationProblem {
   /// Replications of the global search's evaluations (0: `replications`). It only has to find
   /// the basin, so few do; the local searches, which set the fitted values, use `replications`.
   int global_replications = 0;
+  /// A last Subplex search from the best fit over this many replications (0: none). The local
+  /// searches over `replications` tune the fit to those replications' noise (the optimiser finds
+  /// it); a short search over many more replications takes that tuning back out.
+  int polish_replications = 0;
+  int polish_evaluations = 100;
   int threads = 1;
 };
 
@@ -62,6 +67,7 @@ struct CalibrationFit {
   std::vector<double> simulated; ///< per target, at the fitted values
   std::vector<double> residuals; ///< (simulated - value) / scale
   double objective = 0;          ///< sum of squared residuals
+  int replications = 0;          ///< of simulated: polish_replications when polished
   int evaluations = 0; ///< over all starts
   int best_start = 0;   ///< which start gave the fit (0 = the scenario's values, -1 = the global
                         ///< search's best point)
