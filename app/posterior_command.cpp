@@ -6,6 +6,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
+#include "lab/cluster.hpp"
 #include "lab/posterior_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -33,7 +34,10 @@ struct PosteriorCommandOptions {
 void posterior(PosteriorCommandOptions& o, Context& ctx) {
   o.job.scenario_file = o.scenario.file();
   o.job.overrides = o.scenario.overrides();
+  const bool worker = lab::Cluster::world().rank() != 0; // under mpirun: simulate, print nothing
   if (!o.make_targets.empty()) {
+    if (worker)
+      return;
     check_writable(o.make_targets);
     write_file_atomically(o.make_targets, lab::simulated_targets_document(o.job).dump(2) + "\n");
     ctx.out << "wrote " << o.make_targets << ": the figures of one simulated study of the scenario\n";
@@ -44,7 +48,7 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
   if (o.job.out_dir.empty())
     throw lab::OptionError("posterior: --out DIR is required (or --make-targets FILE)");
   SigintScope sigint;
-  const bool line = !o.quiet && ::isatty(STDERR_FILENO);
+  const bool line = !o.quiet && !worker && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   lab::JobControl control;
   control.cancel = &SigintScope::flag();
@@ -69,6 +73,8 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
   }
   if (line)
     std::fprintf(stderr, "\n");
+  if (run.worker)
+    return;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   auto& out = ctx.out;
   const auto& r = run.result;

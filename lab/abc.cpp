@@ -2,6 +2,7 @@
 
 #include "common/format.hpp"
 #include "common/parallel.hpp"
+#include "lab/cluster.hpp"
 #include "sim/random.hpp"
 
 #include <Eigen/Cholesky>
@@ -11,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -69,31 +72,42 @@ struct Kernel {
   std::vector<double> log_norm;         ///< -log det L_i (the density's constant, up to (2 pi)^-d/2)
 };
 
-// Factor and inverse of one covariance, shared by every component.
-Kernel global_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double scale) {
-  const auto d = static_cast<Eigen::Index>(ps.size());
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
-  for (std::size_t i = 0; i < pop.particles.size(); ++i)
-    for (Eigen::Index k = 0; k < d; ++k)
-      mean(k) += pop.weights[i] * pop.particles[i][static_cast<std::size_t>(k)];
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
-  Eigen::VectorXd x(d);
-  for (std::size_t i = 0; i < pop.particles.size(); ++i) {
-    for (Eigen::Index k = 0; k < d; ++k)
-      x(k) = pop.particles[i][static_cast<std::size_t>(k)] - mean(k);
-    cov.noalias() += pop.weights[i] * x * x.transpose();
-  }
-  cov *= scale;
+// A component's covariance made ready to draw from and to evaluate: a tiny ridge keeps it
+// positive definite, and an integer parameter gets a quarter step more, so its lattice neighbours
+// stay reachable.
+void set_component(Kernel& kernel, std::size_t i, Eigen::MatrixXd cov, const std::vector<AbcParameter>& ps) {
+  const auto d = cov.rows();
   for (Eigen::Index c = 0; c < d; ++c) {
     const auto& p = ps[static_cast<std::size_t>(c)];
     cov(c, c) += 1e-10 * (p.upper - p.lower) * (p.upper - p.lower) + (p.integer ? 0.25 : 0.0);
   }
   const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(cov).matrixL();
-  const Eigen::MatrixXd inverse = L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(d, d));
-  const double log_norm = -L.diagonal().array().log().sum();
+  kernel.factor[i] = L;
+  kernel.inverse[i] = L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(d, d));
+  kernel.log_norm[i] = -L.diagonal().array().log().sum();
+}
+
+Kernel sized_kernel(std::size_t n) {
+  Kernel kernel;
+  kernel.factor.resize(n);
+  kernel.inverse.resize(n);
+  kernel.log_norm.resize(n);
+  return kernel;
+}
+
+// One covariance (the population's weighted covariance times `scale`) shared by every component.
+Kernel global_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double scale) {
+  const auto d = static_cast<Eigen::Index>(ps.size());
+  const WeightedMoments moments = weighted_moments(pop.particles, pop.weights);
+  Eigen::MatrixXd cov(d, d);
+  for (Eigen::Index a = 0; a < d; ++a)
+    for (Eigen::Index b = 0; b < d; ++b)
+      cov(a, b) = scale * moments.covariance[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
   const std::size_t n = pop.particles.size();
-  return {std::vector<Eigen::MatrixXd>(n, L), std::vector<Eigen::MatrixXd>(n, inverse),
-          std::vector<double>(n, log_norm)};
+  Kernel kernel = sized_kernel(1);
+  set_component(kernel, 0, cov, ps);
+  return {std::vector<Eigen::MatrixXd>(n, kernel.factor[0]), std::vector<Eigen::MatrixXd>(n, kernel.inverse[0]),
+          std::vector<double>(n, kernel.log_norm[0])};
 }
 
 Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double tolerance,
@@ -106,11 +120,8 @@ Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, d
       within.push_back(k);
       total += pop.weights[k];
     }
-  Kernel kernel;
   const std::size_t n = pop.particles.size();
-  kernel.factor.resize(n);
-  kernel.inverse.resize(n);
-  kernel.log_norm.resize(n);
+  Kernel kernel = sized_kernel(n);
   parallel_for(n, threads, [&](std::size_t i) {
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
     Eigen::VectorXd x(d);
@@ -119,14 +130,7 @@ Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, d
         x(c) = pop.particles[k][static_cast<std::size_t>(c)] - pop.particles[i][static_cast<std::size_t>(c)];
       cov.noalias() += (pop.weights[k] / total) * x * x.transpose();
     }
-    for (Eigen::Index c = 0; c < d; ++c) {
-      const auto& p = ps[static_cast<std::size_t>(c)];
-      cov(c, c) += 1e-10 * (p.upper - p.lower) * (p.upper - p.lower) + (p.integer ? 0.25 : 0.0);
-    }
-    const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(cov).matrixL();
-    kernel.factor[i] = L;
-    kernel.inverse[i] = L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(d, d));
-    kernel.log_norm[i] = -L.diagonal().array().log().sum();
+    set_component(kernel, i, std::move(cov), ps);
     return true;
   });
   return kernel;
@@ -138,7 +142,86 @@ struct Proposal {
   double distance = 0;
 };
 
+// A proposal as text that reads back bit for bit (hexadecimal floating point): what an MPI
+// worker sends back, and what rank 0 broadcasts so every rank holds the same population.
+std::string proposal_text(const Proposal& p) {
+  std::string text = std::to_string(p.model);
+  char number[40];
+  for (double v : p.theta) {
+    std::snprintf(number, sizeof number, " %a", v);
+    text += number;
+  }
+  std::snprintf(number, sizeof number, " %a", p.distance);
+  return text + number;
+}
+
+Proposal parse_proposal(const std::string& text, std::size_t dims) {
+  Proposal p;
+  const char* at = text.c_str();
+  char* end = nullptr;
+  p.model = std::strtoull(at, &end, 10);
+  for (std::size_t k = 0; k < dims; ++k) {
+    at = end;
+    p.theta.push_back(std::strtod(at, &end));
+  }
+  at = end;
+  p.distance = std::strtod(at, &end);
+  return p;
+}
+
+// One batch of proposals under mpirun: rank 0 farms them to the workers (which simulate), then
+// broadcasts every result, so each rank scans the same batch and keeps the same population in
+// lockstep (the bytes are the single-process bytes). A failure anywhere fails every rank.
+std::vector<Proposal> farmed_batch(Cluster& cluster, std::size_t size, std::size_t dims,
+                                   const std::function<Proposal(std::size_t)>& propose) {
+  std::vector<std::size_t> tasks(size);
+  std::iota(tasks.begin(), tasks.end(), std::size_t{0});
+  std::vector<std::string> texts(size);
+  std::string all;
+  try {
+    cluster.farm(tasks, [&](std::size_t i) { return proposal_text(propose(i)); },
+                 [&](std::size_t i, const std::string& text) { texts[i] = text; });
+    for (const auto& t : texts)
+      all += t + '\n';
+  } catch (const RemoteError& e) {
+    all = "!" + std::to_string(e.code()) + " " + e.what();
+  }
+  cluster.broadcast(all);
+  if (!all.empty() && all[0] == '!') {
+    const auto space = all.find(' ');
+    throw RemoteError(std::stoi(all.substr(1, space - 1)), all.substr(space + 1));
+  }
+  std::vector<Proposal> proposals;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < size; ++i) {
+    const auto stop = all.find('\n', start);
+    proposals.push_back(parse_proposal(all.substr(start, stop - start), dims));
+    start = stop + 1;
+  }
+  return proposals;
+}
+
 } // namespace
+
+WeightedMoments weighted_moments(const std::vector<std::vector<double>>& particles,
+                                 const std::vector<double>& weights) {
+  WeightedMoments m;
+  const std::size_t d = particles.empty() ? 0 : particles.front().size();
+  m.mean.assign(d, 0.0);
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    for (std::size_t k = 0; k < d; ++k)
+      m.mean[k] += weights[i] * particles[i][k];
+  m.covariance.assign(d, std::vector<double>(d, 0.0));
+  std::vector<double> x(d);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    for (std::size_t k = 0; k < d; ++k)
+      x[k] = particles[i][k] - m.mean[k];
+    for (std::size_t a = 0; a < d; ++a)
+      for (std::size_t b = 0; b < d; ++b)
+        m.covariance[a][b] += weights[i] * x[a] * x[b];
+  }
+  return m;
+}
 
 double effective_sample_size(const std::vector<double>& w) {
   double s = 0;
@@ -250,6 +333,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   if (models.size() > 1 && !(o.model_stay > 0 && o.model_stay < 1))
     throw OptionError("model_stay: expected a number in (0, 1)");
   const int threads = thread_count(o.threads);
+  Cluster& cluster = Cluster::world();
   const auto n = static_cast<std::size_t>(o.particles);
   const auto d = ps.size();
   const std::size_t model_count = models.size();
@@ -390,7 +474,10 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     std::vector<std::size_t> next_models;
     std::uint64_t simulated = 0;
     bool budget_spent = false;
-    const std::size_t batch = std::max<std::size_t>(64, static_cast<std::size_t>(threads) * 16);
+    // How many proposals run at once changes only the work past the last one accepted, never
+    // the result (proposals are scanned in index order).
+    const std::size_t batch = std::max<std::size_t>(
+        64, static_cast<std::size_t>(cluster.distributed() ? cluster.size() - 1 : threads) * 16);
     while (next.particles.size() < n) {
       if (cancelled())
         throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
@@ -402,12 +489,16 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
       const std::size_t size = static_cast<std::size_t>(std::min<std::uint64_t>(batch, remaining));
       std::vector<Proposal> proposals(size);
       const std::uint64_t first = simulated;
-      parallel_for(size, threads, [&](std::size_t i) {
-        if (cancelled())
-          return false;
-        proposals[i] = propose(first + i);
-        return true;
-      });
+      if (cluster.distributed()) {
+        proposals = farmed_batch(cluster, size, d, [&](std::size_t i) { return propose(first + i); });
+      } else {
+        parallel_for(size, threads, [&](std::size_t i) {
+          if (cancelled())
+            return false;
+          proposals[i] = propose(first + i);
+          return true;
+        });
+      }
       if (cancelled())
         throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
       for (std::size_t i = 0; i < size && next.particles.size() < n; ++i) {
@@ -418,7 +509,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
           next_models.push_back(proposals[i].model);
         }
       }
-      if (control.progress)
+      if (control.progress && cluster.rank() == 0)
         control.progress(static_cast<std::size_t>(result.simulations + simulated),
                          static_cast<std::size_t>(o.max_simulations));
     }

@@ -120,6 +120,15 @@ AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const std::vector
 /// probability of the particles for which `member` is true: sqrt(sum w_i^2 (1{member_i} - p)^2).
 double weighted_share_se(const std::vector<double>& weights, const std::vector<bool>& member);
 
+/// The weighted mean and covariance (sum w (x - mean)(x - mean)^T) of particles whose weights
+/// sum to 1.
+struct WeightedMoments {
+  std::vector<double> mean;
+  std::vector<std::vector<double>> covariance;
+};
+WeightedMoments weighted_moments(const std::vector<std::vector<double>>& particles,
+                                 const std::vector<double>& weights);
+
 /// 1 / sum(w^2) of weights that sum to 1.
 double effective_sample_size(const std::vector<double>& weights);
 

@@ -4,6 +4,7 @@
 
 #ifdef HRCSIM_MPI
 #include <boost/mpi.hpp>
+#include <boost/mpi/collectives/broadcast.hpp>
 #include <boost/serialization/string.hpp>
 #include <boost/serialization/utility.hpp>
 #endif
@@ -93,6 +94,11 @@ void Cluster::farm(const std::vector<std::size_t>& tasks,
   if (!error.empty())
     throw RemoteError(error_code, error);
 }
+
+void Cluster::broadcast(std::string& text) {
+  mpi::communicator comm;
+  mpi::broadcast(comm, text, 0);
+}
 #else
 Cluster::Cluster() = default;
 bool Cluster::built_with_mpi() { return false; }
@@ -102,6 +108,7 @@ void Cluster::farm(const std::vector<std::size_t>& tasks,
   for (std::size_t t : tasks)
     on_result(t, compute(t));
 }
+void Cluster::broadcast(std::string&) {}
 #endif
 
 Cluster& Cluster::world() {

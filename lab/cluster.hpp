@@ -42,6 +42,9 @@ public:
             const std::function<std::string(std::size_t)>& compute,
             const std::function<void(std::size_t, const std::string&)>& on_result);
 
+  /// Rank 0's `text` on every rank (collective: every rank must call it). Without MPI, nothing.
+  void broadcast(std::string& text);
+
 private:
   Cluster();
   int rank_ = 0;

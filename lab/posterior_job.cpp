@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
 #include "lab/calibrate_job.hpp"
+#include "lab/cluster.hpp"
 #include "sim/error.hpp"
 
 #include <algorithm>
@@ -30,17 +31,12 @@ Marginals weighted_marginals(const PosteriorRun& run, const std::vector<std::siz
   std::vector<double> weights;
   for (std::size_t i : members)
     weights.push_back(r.weights[i] / mass);
-  std::vector<double> mean(d, 0.0);
-  for (std::size_t m = 0; m < members.size(); ++m)
-    for (std::size_t k = 0; k < d; ++k)
-      mean[k] += weights[m] * r.particles[members[m]][k];
-  std::vector<std::vector<double>> cov(d, std::vector<double>(d, 0.0));
-  for (std::size_t m = 0; m < members.size(); ++m) {
-    const auto& x = r.particles[members[m]];
-    for (std::size_t a = 0; a < d; ++a)
-      for (std::size_t b = 0; b < d; ++b)
-        cov[a][b] += weights[m] * (x[a] - mean[a]) * (x[b] - mean[b]);
-  }
+  std::vector<std::vector<double>> particles;
+  for (std::size_t i : members)
+    particles.push_back(r.particles[i]);
+  const WeightedMoments moments = weighted_moments(particles, weights);
+  const auto& mean = moments.mean;
+  const auto& cov = moments.covariance;
   Marginals out;
   for (std::size_t k = 0; k < d; ++k) {
     std::vector<double> values;
@@ -181,7 +177,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     run.models[0].name = "null (" + path + " = " + format_number(value) + ")";
     run.models[1].name = "free (" + path + " with its prior)";
   }
-  if (!o.out_dir.empty()) {
+  run.worker = Cluster::world().rank() != 0;
+  if (!o.out_dir.empty() && !run.worker) {
     std::error_code ec;
     if (!std::filesystem::is_directory(o.out_dir, ec))
       std::filesystem::create_directories(o.out_dir, ec);
@@ -237,7 +234,7 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     run.summary["null_model"] = o.null_model;
   run.summary["distance"] = "sqrt(sum(((simulated - target) / scale)^2)) over the targets of one "
                             "simulated study; scales 1 pp per percentage, 5 s for the mean time";
-  if (!o.out_dir.empty()) {
+  if (!o.out_dir.empty() && !run.worker) {
     write_file_atomically(o.out_dir + "/particles.csv", run.particles_csv);
     write_file_atomically(o.out_dir + "/generations.csv", run.generations_csv);
     write_file_atomically(o.out_dir + "/posterior.json", run.summary.dump(2) + "\n");

@@ -34,6 +34,7 @@ struct PosteriorRun {
   std::vector<AbcParameter> parameters;
   AbcResult result;
   nlohmann::json summary;       ///< posterior.json
+  bool worker = false;          ///< an MPI worker rank: simulated its share, wrote nothing
   std::vector<AbcModel> models; ///< with null_model: null, free
   double model_stay = 0.7;      ///< the model kernel's probability of keeping the parent's model
   std::string particles_csv;    ///< the free paths, [model,] weight, distance; one row per particle
@@ -55,6 +56,8 @@ constexpr std::uint64_t truth_replication = std::uint64_t{1} << 62;
 nlohmann::json simulated_targets_document(const PosteriorOptions& options);
 
 /// Runs ABC-SMC over the free parameters (uniform priors on their bounds), with model choice when
+/// options.null_model is set. Under mpirun the proposals' studies are farmed to the worker
+/// ranks, and rank 0 alone writes (the same bytes as one process).
 /// options.null_model is set (posterior.json then has "models": each one's posterior probability,
 /// its Monte Carlo standard error and its own parameter summary). ScenarioError for a free path
 /// that is not a number in the scenario; OptionError for bad bounds or options or a null model

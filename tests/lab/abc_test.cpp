@@ -179,8 +179,9 @@ TEST(AbcModelChoice, RecoversTheExactPosteriorModelProbability) {
   for (std::size_t i = 0; i < r.models.size(); ++i) {
     null[i] = r.models[i] == 0;
     p0 += null[i] ? r.weights[i] : 0.0;
-    if (null[i])
+    if (null[i]) {
       EXPECT_EQ(r.particles[i][0], 0.0) << "model 0 holds mu at 0";
+    }
   }
   const double se = weighted_share_se(r.weights, null);
   EXPECT_LT(r.generations.back().tolerance, 0.1);

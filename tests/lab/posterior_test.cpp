@@ -123,8 +123,9 @@ TEST(Posterior, ModelChoiceWritesEachModelsProbabilityAndHoldsTheNullValue) {
   EXPECT_EQ(run.generations_csv.substr(0, run.generations_csv.find('\n')),
             "generation,tolerance,acceptance_rate,simulations,ess,p_null,p_free");
   for (std::size_t i = 0; i < run.result.particles.size(); ++i)
-    if (run.result.models[i] == 0)
+    if (run.result.models[i] == 0) {
       EXPECT_EQ(run.result.particles[i][0], 0.0) << "the null model holds the slowdown at 0";
+    }
   const auto& models = run.summary["models"];
   ASSERT_EQ(models.size(), 2u);
   EXPECT_NEAR(models[0]["probability"].get<double>() + models[1]["probability"].get<double>(), 1.0, 1e-12);

@@ -41,3 +41,18 @@ grep -q "rank [12]: .*limits.max_events_per_round: round stopped after 100 event
   { echo "the failing rank's message is missing:"; cat "$work/bad.err"; exit 1; }
 [ ! -e "$work/bad.csv" ] || { echo "a failed job left an output file"; exit 1; }
 echo "a failing worker fails the job with its message, no output file"
+# posterior under MPI: the proposals' studies are farmed to the workers; the same three files as
+# one process, with and without model choice.
+abc=(posterior --subjects 12 --particles 30 --max-simulations 400 --quiet
+     --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --free sensor.trigger_pick=8:16)
+"$plain_hrcsim" "${abc[@]}" --out "$work/post_single" > /dev/null
+"$plain_hrcsim" "${abc[@]}" --compare-models --out "$work/models_single" > /dev/null
+for np in 2 3; do
+  "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${abc[@]}" --out "$work/post_np$np" > /dev/null
+  "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${abc[@]}" --compare-models --out "$work/models_np$np" > /dev/null
+  for f in particles.csv generations.csv posterior.json; do
+    cmp "$work/post_single/$f" "$work/post_np$np/$f"
+    cmp "$work/models_single/$f" "$work/models_np$np/$f"
+  done
+  echo "posterior (and --compare-models) under mpirun -np $np: identical files"
+done
