@@ -13,8 +13,15 @@ if ! command -v gnuplot >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gnuplot-nox >/dev/null
 fi
 IFS=, read -r -a header < "$csv"
-n=$((${#header[@]} - 2)) # the unknowns; then weight, distance
-weight=$((n + 1))
+# The unknowns come first; then weight and distance (with a model column before them from
+# posterior --compare-models: the plots show the model-averaged posterior).
+n=0
+while [ "$n" -lt "${#header[@]}" ] && [ "${header[$n]}" != model ] && [ "${header[$n]}" != weight ]; do
+  n=$((n + 1))
+done
+weight=0
+for ((k = 0; k < ${#header[@]}; k++)); do [ "${header[$k]}" = weight ] && weight=$((k + 1)); done
+[ "$weight" -gt 0 ] || { echo "plot_posterior: $csv has no weight column" >&2; exit 2; }
 [ "$n" -ge 1 ] || { echo "plot_posterior: $csv has no parameter columns" >&2; exit 2; }
 cols=$(( n < 3 ? n : 3 ))
 rows=$(( (n + cols - 1) / cols ))
