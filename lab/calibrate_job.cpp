@@ -9,20 +9,20 @@
 
 namespace hrcsim::lab {
 
-FreeParameter parse_free_parameter(const std::string& text) {
+FreeParameter parse_free_parameter(const std::string& text, const std::string& option) {
   const auto eq = text.find('='), colon = text.rfind(':');
   if (eq == std::string::npos || colon == std::string::npos || colon < eq)
-    throw ScenarioError("--free " + text + ": expected key.path=lower:upper");
+    throw ScenarioError(option + " " + text + ": expected key.path=lower:upper");
   FreeParameter p;
   p.path = text.substr(0, eq);
   try {
     p.lower = std::stod(text.substr(eq + 1, colon - eq - 1));
     p.upper = std::stod(text.substr(colon + 1));
   } catch (const std::exception&) {
-    throw ScenarioError("--free " + text + ": expected numbers in lower:upper");
+    throw ScenarioError(option + " " + text + ": expected numbers in lower:upper");
   }
   if (!(p.lower < p.upper))
-    throw ScenarioError("--free " + text + ": expected lower < upper");
+    throw ScenarioError(option + " " + text + ": expected lower < upper");
   return p;
 }
 
@@ -30,7 +30,7 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
                                        const std::vector<std::string>& overrides,
                                        const std::string& targets_file,
                                        const std::vector<std::string>& free,
-                                       std::string& targets_path) {
+                                       std::string& targets_path, const std::string& option) {
   CalibrationProblem problem;
   problem.source = scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
   problem.scenario = sim::read_scenario_document(problem.source);
@@ -41,13 +41,13 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
   if (free.empty())
     problem.parameters = default_free_parameters();
   for (const auto& f : free)
-    problem.parameters.push_back(parse_free_parameter(f));
+    problem.parameters.push_back(parse_free_parameter(f, option));
   const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
                                                 problem.base_dir);
   for (auto& fp : problem.parameters) {
     const nlohmann::json* value = sim::numeric_value(base, fp.path);
     if (!value)
-      throw ScenarioError(problem.source + ": --free " + fp.path + ": not a numeric scenario value");
+      throw ScenarioError(problem.source + ": " + option + " " + fp.path + ": not a numeric scenario value");
     fp.integer = value->is_number_integer();
   }
   return problem;

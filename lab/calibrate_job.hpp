@@ -45,8 +45,8 @@ struct CalibrationRun {
   std::optional<Identifiability> identifiability;
 };
 
-/// "key.path=lower:upper" with lower < upper; ScenarioError naming the option otherwise.
-FreeParameter parse_free_parameter(const std::string& text);
+/// "key.path=lower:upper" with lower < upper; ScenarioError naming `option` otherwise.
+FreeParameter parse_free_parameter(const std::string& text, const std::string& option = "--free");
 
 /// The problem both calibrate and posterior start from: the scenario file (empty: the shipped
 /// scenarios/paper.json) with its overrides, the targets of `targets_file` (empty: the shipped
@@ -57,7 +57,7 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
                                        const std::vector<std::string>& overrides,
                                        const std::string& targets_file,
                                        const std::vector<std::string>& free,
-                                       std::string& targets_path);
+                                       std::string& targets_path, const std::string& option = "--free");
 
 /// Fits and writes `out` and `report` (when given; checked writable before the fit).
 CalibrationRun run_calibration(const CalibrateJobOptions& options);

@@ -8,6 +8,7 @@
 #include "sim/error.hpp"
 #include "sim/json_text.hpp"
 #include "lab/replication.hpp"
+#include "lab/study_summary.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
 
@@ -69,10 +70,6 @@ struct UnitResult {
   std::vector<double> percent;      // per comparison
   std::vector<char> significant;    // per comparison
   std::vector<RoundRow> rows;       // kept only for the raw hook
-};
-
-struct Comparison {
-  std::string measure, a, b;
 };
 
 } // namespace
@@ -213,12 +210,7 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   for (const auto& s : scenarios)
     if (s && s->study.models != models)
       throw ScenarioError("--vary study.models: every point must use the same models");
-  std::vector<Comparison> comparisons;
-  for (const auto& measure : paper_measures())
-    for (std::size_t i = 0; i < models.size(); ++i)
-      for (std::size_t j = i + 1; j < models.size(); ++j)
-        comparisons.push_back({measure, std::string(to_string(models[j])),
-                               std::string(to_string(models[i]))});
+  const std::vector<StudyComparison> comparisons = study_comparisons(models);
   const auto& measures = measure_names();
 
   const std::size_t units = selected.size() * static_cast<std::size_t>(p.reps);
@@ -238,33 +230,10 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
     UnitResult u;
     const std::uint64_t replication = fnv1a(keys[point]) ^ (static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull);
     u.rows = run_replication(runner, s, replication);
-    std::vector<double> sums(models.size() * measures.size(), 0.0), counts(models.size(), 0.0);
-    for (const auto& r : u.rows) {
-      const auto slot = static_cast<std::size_t>(std::find(models.begin(), models.end(), r.model) - models.begin());
-      counts[slot] += 1;
-      for (std::size_t m = 0; m < measures.size(); ++m)
-        sums[slot * measures.size() + m] += measure_value(r, measures[m]);
-    }
-    u.model_means.resize(sums.size());
-    for (std::size_t i = 0; i < sums.size(); ++i)
-      u.model_means[i] = sums[i] / counts[i / measures.size()];
-    stats::AnalysisOptions options;
-    options.alpha = p.alpha;
-    options.conf_level = 1 - p.alpha; // then q > q_crit is exactly p_adj < alpha
-    options.tukey_p_values = false;
-    // A single model has nothing to compare (and no ANOVA to fit).
-    for (const auto& measure : comparisons.empty() ? std::vector<std::string>{} : paper_measures()) {
-      const auto a = stats::analyze_measure(to_long_table(u.rows, measure, models, s.source), options);
-      for (const auto& c : comparisons) {
-        if (c.measure != measure)
-          continue;
-        for (const auto& pair : a.tukey.pairs)
-          if (pair.a == c.a && pair.b == c.b) {
-            u.percent.push_back(percent_difference(a, c.a, c.b));
-            u.significant.push_back(pair.q > a.tukey.q_crit ? 1 : 0);
-          }
-      }
-    }
+    StudySummary summary = summarize_study(u.rows, models, comparisons, s.source, p.alpha);
+    u.model_means = std::move(summary.model_means);
+    u.percent = std::move(summary.percent);
+    u.significant = std::move(summary.significant);
     if (!hooks.raw)
       u.rows.clear();
     return u;

@@ -168,6 +168,13 @@ std::vector<BadInput> cases() {
       {"posterior_null_malformed", {"posterior", s, p, "--compare-models", "--null-model", "human.proximity_slowdown=none"}, 2, "--null-model human.proximity_slowdown=none: expected key.path=number"},
       {"posterior_no_out", {"posterior", s, p}, 2, "--out DIR is required", true},
       {"posterior_out_under_file", {"posterior", s, p, "--out", "{in}/a_file/post"}, 2, "a_file"},
+      // sensitivity
+      {"sensitivity_samples_not_power_of_two", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--samples", "1000"}, 2, "--samples: expected a power of two (the Sobol' sequence is balanced only then), got 1000; the nearest are 512 and 1024"},
+      {"sensitivity_one_input", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1"}, 2, "--method sobol: at least 2 inputs are needed"},
+      {"sensitivity_reversed_range", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=1:0", "--vary", "robot.deliver_s=1:5"}, 2, "--vary human.proximity_slowdown=1:0: expected lower < upper"},
+      {"sensitivity_not_numeric", {"sensitivity", s, p, "--vary", "timing.anchor=0:1", "--vary", "robot.deliver_s=1:5"}, 2, "--vary timing.anchor: not a numeric scenario value"},
+      {"sensitivity_unknown_method", {"sensitivity", s, p, "--method", "fast", "--vary", "robot.deliver_s=1:5"}, 2, "--method: expected sobol or morris, got 'fast'"},
+      {"sensitivity_unknown_function", {"sensitivity", "--function", "rosenbrock"}, 2, "--function: expected ishigami or sobol-g, got 'rosenbrock'"},
       {"sweep_raw_in_missing_dir", {"sweep", s, p, "--vary", "timing.interval=60", "--raw", "{in}/nowhere/raw.csv"}, 2, "nowhere/raw.csv: cannot write"},
       // the command line itself
       {"misspelt_command", {"replcate"}, 2, "unknown command 'replcate' (did you mean 'replicate'?)"},
@@ -203,6 +210,8 @@ TEST_P(BadInputTable, OneLineExitCodeNoOutput) {
     args.insert(args.end(), {"--out", out + "/s.csv", "--quiet", "--reps", "2", "--subjects", "4"});
   else if (args[0] == "analyze")
     args.push_back("--json");
+  else if (args[0] == "sensitivity")
+    args.insert(args.end(), {"--out", out + "/sens.csv", "--quiet", "--subjects", "4"});
   else if (args[0] == "posterior" && !names_output && !c.to_stdout)
     args.insert(args.end(), {"--out", out + "/post", "--quiet"});
   const auto r = cli(args);

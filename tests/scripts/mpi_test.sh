@@ -56,3 +56,9 @@ for np in 2 3; do
   done
   echo "posterior (and --compare-models) under mpirun -np $np: identical files"
 done
+# sensitivity under MPI: the sample points are farmed; the same table as one process.
+sens=(sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick=8:16 --samples 8 --subjects 6 --quiet)
+"$plain_hrcsim" "${sens[@]}" --out "$work/sens_single.csv"
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${sens[@]}" --out "$work/sens_np3.csv"
+cmp "$work/sens_single.csv" "$work/sens_np3.csv"
+echo "sensitivity under mpirun -np 3: identical table"

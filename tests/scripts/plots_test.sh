@@ -28,13 +28,19 @@ scripts/plot_posterior.sh "$work/post" >/dev/null
 "$hrcsim" posterior --subjects 12 --particles 20 --max-simulations 200 --threads 2 --quiet --compare-models \
   --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --out "$work/models" >/dev/null
 scripts/plot_posterior.sh "$work/models" >/dev/null
+"$hrcsim" sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick=8:16 --samples 8 \
+  --subjects 6 --bootstrap 20 --quiet --out "$work/sens.csv"
+scripts/plot_sensitivity.sh "$work/sens.csv" >/dev/null
+"$hrcsim" sensitivity --function ishigami --method morris --trajectories 20 --quiet --out "$work/ish.csv"
+scripts/plot_sensitivity.sh "$work/ish.csv" >/dev/null
 for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_total_idle.png \
            two_winner_assembly_time.png two_winner_total_idle.png run/gantt_s2.png \
            run/cycles_error.png run/cycles_weights.png post/posterior_marginals.png \
-           post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png; do
+           post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png \
+           sens_sobol.png ish_morris.png; do
   file="$work/$png"
   [ -s "$file" ] || { echo "missing $png"; exit 1; }
   head -c 8 "$file" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "$png is not a PNG"; exit 1; }
   [ "$(stat -c %s "$file")" -gt 2000 ] || { echo "$png is suspiciously small"; exit 1; }
 done
-echo "13 figures drawn"
+echo "15 figures drawn"

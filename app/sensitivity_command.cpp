@@ -1,0 +1,96 @@
+// `hrcsim sensitivity`: Sobol' indices or Morris screening of every finding over uniform ranges
+// of the scenario's unknowns (or of an analytic test function), as a tidy CSV or JSON.
+#include "app/context.hpp"
+#include "app/interrupt.hpp"
+#include "app/progress.hpp"
+#include "app/scenario_options.hpp"
+
+#include "common/atomic_file.hpp"
+#include "lab/sensitivity_job.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace hrcsim::app {
+
+namespace {
+
+struct SensitivityCommandOptions {
+  ScenarioOptions scenario;
+  lab::SensitivityOptions job;
+  std::string models;
+  std::string out;
+  bool json = false;
+  bool quiet = false;
+};
+
+void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
+  o.job.scenario_file = o.scenario.file();
+  o.job.overrides = o.scenario.overrides();
+  std::stringstream names(o.models);
+  for (std::string m; std::getline(names, m, ',');)
+    o.job.models.push_back(m);
+  if (!o.out.empty())
+    check_writable(o.out);
+  SigintScope sigint;
+  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
+  lab::JobControl control;
+  control.cancel = &SigintScope::flag();
+  control.progress = [bar, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
+    if (bar)
+      print_progress(done, total, start);
+  };
+  lab::SensitivityRun run;
+  try {
+    run = lab::run_sensitivity(o.job, control);
+  } catch (const lab::Interrupted&) {
+    if (bar)
+      std::fprintf(stderr, "\n");
+    throw;
+  }
+  if (bar)
+    std::fprintf(stderr, "\n");
+  if (run.worker)
+    return;
+  const std::string text = o.json ? run.report.dump(2) + "\n" : run.csv;
+  if (o.out.empty())
+    ctx.out << text;
+  else
+    write_file_atomically(o.out, text);
+}
+
+} // namespace
+
+void add_sensitivity_command(CLI::App& app, Context& ctx) {
+  auto o = std::make_shared<SensitivityCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "sensitivity", "Global sensitivity of every finding: Sobol' indices or Morris screening");
+  o->scenario.add_to(*cmd);
+  cmd->add_option("--method", o->job.method, "sobol (first and total indices) or morris (screening)")
+      ->capture_default_str();
+  cmd->add_option("--vary", o->job.vary, "An input, uniform on key.path=lo:hi (repeatable)");
+  cmd->add_option("--function", o->job.function,
+                  "Instead of the simulator: ishigami or sobol-g (closed-form indices, to check the estimators)");
+  cmd->add_option("--samples", o->job.samples, "Sobol' base samples N (a power of two; N (d + 2) evaluations)")
+      ->capture_default_str();
+  cmd->add_option("--trajectories", o->job.trajectories, "Morris trajectories r (r (d + 1) evaluations)")
+      ->capture_default_str();
+  cmd->add_option("--levels", o->job.levels, "Morris grid levels (even)")->capture_default_str();
+  cmd->add_option("--reps", o->job.reps, "Studies averaged per sample point")->capture_default_str();
+  cmd->add_option("--bootstrap", o->job.bootstrap, "Bootstrap resamples for the Sobol' intervals")
+      ->capture_default_str();
+  cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
+  cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")->capture_default_str();
+  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--out", o->out, "Output file (default: stdout)");
+  cmd->add_flag("--json", o->json, "The JSON report instead of the CSV");
+  cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->callback([o, &ctx] { sensitivity(*o, ctx); });
+}
+
+} // namespace hrcsim::app

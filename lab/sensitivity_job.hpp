@@ -1,0 +1,55 @@
+// `hrcsim sensitivity`: global sensitivity of every finding to the scenario's unknowns, varied
+// together over uniform ranges. Sobol' first and total indices (Saltelli design, stats/
+// sobol_indices.hpp) or Morris screening (stats/morris.hpp) of each (model, measure) mean, each
+// Tukey comparison's percent difference and its 0/1 significance. Common random numbers: the
+// studies of sample row j use replications j * reps .. j * reps + reps - 1 whichever matrix (A, B,
+// AB_i) or trajectory point the row belongs to, so an input an output ignores gets ST = 0 exactly
+// and the study's own noise is reported apart (noise_share). Deterministic at any thread count;
+// under mpirun the sample points are farmed to the ranks.
+#pragma once
+
+#include "lab/job.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+struct SensitivityOptions {
+  std::string method = "sobol";       ///< sobol or morris
+  std::string function;               ///< ishigami or sobol-g instead of the simulator; empty: it
+  std::string scenario_file;          ///< empty: the shipped scenarios/paper.json
+  std::vector<std::string> overrides; ///< applied to every sample point first
+  std::vector<std::string> vary;      ///< "key.path=lo:hi", uniform (integer keys: on the integers)
+  int samples = 1024;                 ///< Sobol' base samples N (a power of two)
+  int trajectories = 50;              ///< Morris r
+  int levels = 4;                     ///< Morris grid levels
+  int reps = 1;                       ///< studies averaged per sample point
+  int bootstrap = 200;                ///< Sobol' percentile-bootstrap resamples
+  int noise_points = 8;               ///< sample points (rows of A) re-run for noise_share
+  int noise_studies = 8;              ///< extra studies at each of them
+  std::vector<std::string> models;    ///< empty: the scenario's
+  double alpha = 0.05;
+  int threads = 0; ///< 0: all cores
+};
+
+struct SensitivityRun {
+  nlohmann::json report;  ///< the --json document
+  std::string csv;        ///< the tidy table
+  std::size_t evaluations = 0;
+  bool worker = false;    ///< an MPI worker rank: computed points, holds no result
+};
+
+/// The CSV header for a method ("sobol" or "morris").
+std::string sensitivity_csv_header(const std::string& method);
+
+/// Runs the analysis. OptionError for an unknown method or function, a bad --samples (not a power
+/// of two), fewer than 2 inputs for Sobol', options out of range; ScenarioError for a --vary that
+/// is not key.path=lo:hi with lo < hi or whose path is not a numeric scenario value; Interrupted
+/// (nothing kept) when control.cancel is set.
+SensitivityRun run_sensitivity(const SensitivityOptions& options, const JobControl& control = {});
+
+} // namespace hrcsim::lab

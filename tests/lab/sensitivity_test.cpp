@@ -1,0 +1,89 @@
+#include "lab/sensitivity_job.hpp"
+
+#include "sim/error.hpp"
+#include "stats/sobol_indices.hpp"
+
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace hrcsim::lab;
+
+namespace {
+SensitivityOptions small_study(int threads) {
+  SensitivityOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=12"};
+  o.vary = {"human.proximity_slowdown=0:1", "sensor.trigger_pick=8:16"};
+  o.samples = 16;
+  o.bootstrap = 20;
+  o.noise_points = 2;
+  o.noise_studies = 3;
+  o.threads = threads;
+  return o;
+}
+} // namespace
+
+TEST(Sensitivity, IshigamiThroughTheJobMatchesTheClosedForm) {
+  SensitivityOptions o;
+  o.function = "ishigami";
+  o.samples = 8192;
+  o.bootstrap = 0;
+  const SensitivityRun run = run_sensitivity(o);
+  const auto exact = hrcsim::stats::ishigami_indices();
+  const auto& indices = run.report["outputs"][0]["indices"];
+  ASSERT_EQ(indices.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(indices[i]["S1"].get<double>(), exact[i].s1, 0.02);
+    EXPECT_NEAR(indices[i]["ST"].get<double>(), exact[i].st, 0.02);
+  }
+  EXPECT_EQ(run.report["evaluations"], 8192 * 5);
+}
+
+TEST(Sensitivity, AnInputAModelNeverReadsGetsTotalIndexZeroOnCommonRandomNumbers) {
+  const SensitivityRun run = run_sensitivity(small_study(2));
+  int checked = 0;
+  for (const auto& out : run.report["outputs"]) {
+    if (out["kind"] != "model" || out["model"] != "timing")
+      continue;
+    // sensor.trigger_pick only moves the Sensor robot: Timing's rounds are the same studies.
+    EXPECT_EQ(out["indices"][1]["input"], "sensor.trigger_pick");
+    EXPECT_EQ(out["indices"][1]["ST"].get<double>(), 0.0) << out["measure"];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8); // every measure of the Timing model
+  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share");
+}
+
+TEST(Sensitivity, SameBytesForOneAndTwoThreadsAndMorrisToo) {
+  EXPECT_EQ(run_sensitivity(small_study(1)).csv, run_sensitivity(small_study(2)).csv);
+  SensitivityOptions m = small_study(1);
+  m.method = "morris";
+  m.trajectories = 6;
+  const std::string one = run_sensitivity(m).csv;
+  m.threads = 2;
+  EXPECT_EQ(one, run_sensitivity(m).csv);
+  EXPECT_EQ(one.substr(0, one.find('\n')), "method,kind,level,measure,input,mu_star,mu,sigma,noise_share");
+}
+
+TEST(Sensitivity, RejectsBadInput) {
+  SensitivityOptions o = small_study(1);
+  o.samples = 1000;
+  EXPECT_THROW(run_sensitivity(o), OptionError);
+  o = small_study(1);
+  o.vary = {"human.proximity_slowdown=0:1"};
+  EXPECT_THROW(run_sensitivity(o), OptionError) << "Sobol' needs two inputs";
+  o = small_study(1);
+  o.vary = {"human.proximity_slowdown=1:0", "sensor.trigger_pick=8:16"};
+  EXPECT_THROW(run_sensitivity(o), hrcsim::sim::ScenarioError);
+  o = small_study(1);
+  o.vary = {"timing.anchor=0:1", "sensor.trigger_pick=8:16"};
+  EXPECT_THROW(run_sensitivity(o), hrcsim::sim::ScenarioError);
+  o = small_study(1);
+  o.method = "fast";
+  EXPECT_THROW(run_sensitivity(o), OptionError);
+  o = SensitivityOptions{};
+  o.function = "rosenbrock";
+  EXPECT_THROW(run_sensitivity(o), OptionError);
+}
