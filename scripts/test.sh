@@ -9,17 +9,27 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$here/build}
+# Each stage's wall time, so a slow CI run says where its minutes went.
+started=$SECONDS
+stage() { echo "test.sh: $1 took $((SECONDS - started)) s"; started=$SECONDS; }
 "$here/scripts/setup.sh" "$build"
+stage "setup and build"
 ctest --test-dir "$build" --output-on-failure -j2
+stage "ctest"
 "$here/scripts/test_python.sh" "$build"
+stage "python"
 "$here/scripts/test_mpi.sh" "$build"
+stage "mpi"
 if [ "${HRCSIM_SKIP_SANITIZE:-0}" != 1 ]; then
   # One clang build with ASan + UBSan (and the fuzzers' coverage hooks, which cost the tests
   # nothing) serves the sanitizer pass and the fuzzing: a separate gcc sanitizer build took
   # about 4 more minutes of CI for the same checks.
   export FUZZ_BUILD_DIR=${FUZZ_BUILD_DIR:-$here/build-fuzz}
   "$here/scripts/fuzz.sh" --build-only
+  stage "sanitizer build"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir "$FUZZ_BUILD_DIR" --output-on-failure -j2
+  stage "sanitizer ctest"
   "$here/scripts/fuzz.sh" "${HRCSIM_FUZZ_SECONDS:-60}"
+  stage "fuzzing"
 fi
