@@ -84,6 +84,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--reps", o->job.reps, "Studies averaged per sample point")->capture_default_str();
   cmd->add_option("--bootstrap", o->job.bootstrap, "Bootstrap resamples for the Sobol' intervals")
       ->capture_default_str();
+  cmd->add_flag("--second-order", o->job.second_order, "Sobol': also S2 of every pair of inputs");
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")->capture_default_str();
   cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));

@@ -130,8 +130,11 @@ Problem make_problem(const SensitivityOptions& o) {
     if (!o.vary.empty())
       throw OptionError("--function " + o.function + " has its own inputs; leave out --vary");
     const std::size_t d = o.function == "ishigami" ? 3 : sobol_g_a.size();
-    for (std::size_t i = 0; i < d; ++i)
-      p.inputs.push_back({"x" + std::to_string(i + 1), 0, 1, false});
+    for (std::size_t i = 0; i < d; ++i) {
+      std::string input = "x"; // (not "x" + ...: GCC 12 warns falsely of an overlapping copy there)
+      input += std::to_string(i + 1);
+      p.inputs.push_back({input, 0, 1, false});
+    }
     p.outputs.push_back({"function", o.function, "f"});
     return p;
   }
@@ -173,9 +176,11 @@ struct Point {
 
 } // namespace
 
-std::string sensitivity_csv_header(const std::string& method) {
-  return method == "morris" ? "method,kind,level,measure,input,mu_star,mu,sigma,noise_share\n"
-                            : "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share\n";
+std::string sensitivity_csv_header(const std::string& method, bool second_order) {
+  if (method == "morris")
+    return "method,kind,level,measure,input,mu_star,mu,sigma,noise_share\n";
+  return std::string("method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share") +
+         (second_order ? ",S2,S2_lwr,S2_upr\n" : "\n");
 }
 
 SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
@@ -184,6 +189,10 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   if (o.method == "sobol" && d < 2)
     throw OptionError("--method sobol: at least 2 inputs are needed (Morris screens a single one)");
   const int threads = thread_count(o.threads);
+  if (o.second_order && o.method != "sobol")
+    throw OptionError("--second-order goes with --method sobol");
+  const bool second = o.second_order;
+  const std::size_t per_row = second ? 2 * d + 2 : d + 2;
 
   // The design's points, in a fixed order.
   std::vector<Point> points;
@@ -197,6 +206,8 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
       points.push_back({saltelli.b[j], j});
       for (std::size_t i = 0; i < d; ++i)
         points.push_back({saltelli.ab(i, j), j});
+      for (std::size_t i = 0; second && i < d; ++i)
+        points.push_back({saltelli.ba(i, j), j});
     }
   } else {
     morris = stats::morris_design(static_cast<std::size_t>(o.trajectories), d,
@@ -266,7 +277,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
 
   // Per output: the design's values, then the indices.
   std::ostringstream csv;
-  csv << sensitivity_csv_header(o.method);
+  csv << sensitivity_csv_header(o.method, second);
   nlohmann::json outputs = nlohmann::json::array();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t out = 0; out < p.outputs.size(); ++out) {
@@ -298,29 +309,43 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
       total /= static_cast<double>(design_values.size() - 1);
       noise_share = total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
     }
-    nlohmann::json indices = nlohmann::json::array();
+    nlohmann::json indices = nlohmann::json::array(), second_order_json;
     const std::string prefix = o.method + "," + name.kind + "," + name.level + "," + name.measure + ",";
     if (o.method == "sobol") {
       std::vector<double> fa, fb;
-      std::vector<std::vector<double>> fab(d);
+      std::vector<std::vector<double>> fab(d), fba(second ? d : 0);
       for (std::size_t j = 0; j < n; ++j) {
-        const std::size_t base = j * (d + 2);
+        const std::size_t base = j * per_row;
         fa.push_back(design_values[base]);
         fb.push_back(design_values[base + 1]);
         for (std::size_t i = 0; i < d; ++i)
           fab[i].push_back(design_values[base + 2 + i]);
+        for (std::size_t i = 0; second && i < d; ++i)
+          fba[i].push_back(design_values[base + 2 + d + i]);
       }
       const stats::SobolIndices s = stats::sobol_indices(fa, fb, fab, o.bootstrap, 20161 + out);
       for (std::size_t i = 0; i < d; ++i) {
         const auto& x = s.inputs[i];
         csv << prefix << p.inputs[i].path << ',' << format_number(x.s1) << ',' << format_number(x.s1_lower) << ','
             << format_number(x.s1_upper) << ',' << format_number(x.st) << ',' << format_number(x.st_lower) << ','
-            << format_number(x.st_upper) << ',' << format_number(noise_share) << '\n';
+            << format_number(x.st_upper) << ',' << format_number(noise_share) << (second ? ",NA,NA,NA\n" : "\n");
         indices.push_back({{"input", p.inputs[i].path},
                            {"S1", x.s1},
                            {"S1_ci", {x.s1_lower, x.s1_upper}},
                            {"ST", x.st},
                            {"ST_ci", {x.st_lower, x.st_upper}}});
+      }
+      if (second) {
+        nlohmann::json pairs = nlohmann::json::array();
+        for (const auto& pair : stats::sobol_second_order(fa, fb, fab, fba, o.bootstrap, 20161 + out)) {
+          const std::string pair_name = p.inputs[pair.i].path + ":" + p.inputs[pair.j].path;
+          csv << prefix << pair_name << ",NA,NA,NA,NA,NA,NA," << format_number(noise_share) << ','
+              << format_number(pair.s2) << ',' << format_number(pair.lower) << ',' << format_number(pair.upper) << '\n';
+          pairs.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
+                           {"S2", pair.s2},
+                           {"S2_ci", {pair.lower, pair.upper}}});
+        }
+        second_order_json = pairs;
       }
     } else {
       std::vector<std::vector<double>> f(morris.points.size());
@@ -337,6 +362,8 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
     }
     nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
                              {"noise_share", noise_share}};
+    if (second)
+      output["second_order"] = second_order_json;
     if (name.kind == "model" || name.kind == "function") {
       output["model"] = name.level;
     } else {

@@ -29,6 +29,7 @@ struct SensitivityOptions {
   int levels = 4;                     ///< Morris grid levels
   int reps = 1;                       ///< studies averaged per sample point
   int bootstrap = 200;                ///< Sobol' percentile-bootstrap resamples
+  bool second_order = false;          ///< Sobol': also S2 of every pair (n d more evaluations)
   int noise_points = 8;               ///< sample points (rows of A) re-run for noise_share
   int noise_studies = 8;              ///< extra studies at each of them
   std::vector<std::string> models;    ///< empty: the scenario's
@@ -43,8 +44,9 @@ struct SensitivityRun {
   bool worker = false;    ///< an MPI worker rank: computed points, holds no result
 };
 
-/// The CSV header for a method ("sobol" or "morris").
-std::string sensitivity_csv_header(const std::string& method);
+/// The CSV header for a method ("sobol" or "morris"; Sobol' with second order adds S2, S2_lwr,
+/// S2_upr, filled on the pair rows, whose input is "a:b").
+std::string sensitivity_csv_header(const std::string& method, bool second_order = false);
 
 /// Runs the analysis. OptionError for an unknown method or function, a bad --samples (not a power
 /// of two), fewer than 2 inputs for Sobol', options out of range; ScenarioError for a --vary that

@@ -19,6 +19,12 @@ std::vector<double> SaltelliDesign::ab(std::size_t i, std::size_t j) const {
   return row;
 }
 
+std::vector<double> SaltelliDesign::ba(std::size_t i, std::size_t j) const {
+  std::vector<double> row = b[j];
+  row[i] = a[j][i];
+  return row;
+}
+
 SaltelliDesign saltelli_design(std::size_t n, std::size_t d, std::uint64_t shift_seed) {
   if (n == 0 || (n & (n - 1)) != 0)
     throw std::invalid_argument("saltelli_design: the number of base samples must be a power of two, got " +
@@ -141,6 +147,67 @@ SobolIndices sobol_indices(const std::vector<double>& fa, const std::vector<doub
     }
     out.inputs.push_back(index);
   }
+  return out;
+}
+
+std::vector<SobolPair> sobol_second_order(const std::vector<double>& fa, const std::vector<double>& fb,
+                                          const std::vector<std::vector<double>>& fab,
+                                          const std::vector<std::vector<double>>& fba, int bootstrap,
+                                          std::uint64_t seed, double level) {
+  const std::size_t n = fa.size(), d = fab.size();
+  if (fba.size() != d || std::any_of(fba.begin(), fba.end(), [n](const auto& f) { return f.size() != n; }))
+    throw std::invalid_argument("sobol_second_order: expected n outputs at every BA_i");
+  sobol_indices(fa, fb, fab); // checks the other sizes
+  const auto pairs_over = [&](const std::vector<std::size_t>& rows) {
+    const Point first = estimate(fa, fb, fab, rows);
+    const double m = static_cast<double>(rows.size());
+    double mean = 0, variance = 0;
+    for (std::size_t r : rows)
+      mean += fa[r] + fb[r];
+    mean /= 2 * m;
+    for (std::size_t r : rows)
+      variance += (fa[r] - mean) * (fa[r] - mean) + (fb[r] - mean) * (fb[r] - mean);
+    variance /= 2 * m - 1;
+    std::vector<double> s2;
+    for (std::size_t i = 0; i < d; ++i)
+      for (std::size_t j = i + 1; j < d; ++j) {
+        double sum = 0;
+        for (std::size_t r : rows)
+          sum += fba[i][r] * fab[j][r] - fa[r] * fb[r];
+        s2.push_back(variance > 0 ? sum / m / variance - first.s1[i] - first.s1[j] : 0.0);
+      }
+    return s2;
+  };
+  std::vector<std::size_t> all(n);
+  for (std::size_t r = 0; r < n; ++r)
+    all[r] = r;
+  const std::vector<double> point = pairs_over(all);
+  std::vector<std::vector<double>> resampled(point.size());
+  if (bootstrap > 0) {
+    boost::random::mt19937_64 rng(seed);
+    boost::random::uniform_int_distribution<std::size_t> row(0, n - 1);
+    std::vector<std::size_t> rows(n);
+    for (int b = 0; b < bootstrap; ++b) {
+      for (auto& r : rows)
+        r = row(rng);
+      const auto s2 = pairs_over(rows);
+      for (std::size_t k = 0; k < s2.size(); ++k)
+        resampled[k].push_back(s2[k]);
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN(), tail = (1 - level) / 2;
+  std::vector<SobolPair> out;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < d; ++i)
+    for (std::size_t j = i + 1; j < d; ++j, ++k) {
+      SobolPair pair{i, j, point[k], nan, nan};
+      if (bootstrap > 0) {
+        std::sort(resampled[k].begin(), resampled[k].end());
+        pair.lower = quantile(resampled[k], tail);
+        pair.upper = quantile(resampled[k], 1 - tail);
+      }
+      out.push_back(pair);
+    }
   return out;
 }
 

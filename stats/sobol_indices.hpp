@@ -21,6 +21,8 @@ struct SaltelliDesign {
   std::vector<std::vector<double>> a, b;
   /// Row j of AB_i.
   std::vector<double> ab(std::size_t i, std::size_t j) const;
+  /// Row j of BA_i: row j of B with column i taken from A (for second-order indices).
+  std::vector<double> ba(std::size_t i, std::size_t j) const;
 };
 
 /// Points 1..n of the 2d-dimensional Sobol' sequence (Boost's; its first point is (0.5, ...)):
@@ -51,10 +53,26 @@ SobolIndices sobol_indices(const std::vector<double>& fa, const std::vector<doub
                            const std::vector<std::vector<double>>& fab, int bootstrap = 0,
                            std::uint64_t seed = 1, double level = 0.95);
 
+/// A pair's second-order index S2 with its bootstrap interval.
+struct SobolPair {
+  std::size_t i = 0, j = 0;
+  double s2 = 0, lower = 0, upper = 0;
+};
+
+/// Second-order indices of every pair i < j (Saltelli 2002, "Making best use of model evaluations
+/// to compute sensitivity indices", Comput. Phys. Commun. 145:280-297): with the outputs at BA_i
+/// (`fba[i]`) too, S2_ij = mean(fBA_i fAB_j - fA fB) / V - S1_i - S1_j. Costs n d more
+/// evaluations; the bootstrap resamples rows as sobol_indices does (the same seed, the same rows).
+std::vector<SobolPair> sobol_second_order(const std::vector<double>& fa, const std::vector<double>& fb,
+                                          const std::vector<std::vector<double>>& fab,
+                                          const std::vector<std::vector<double>>& fba, int bootstrap = 0,
+                                          std::uint64_t seed = 1, double level = 0.95);
+
 /// The Ishigami function sin x1 + a sin^2 x2 + b x3^4 sin x1 with x on [-pi, pi]^3, taking its
 /// argument in the unit cube.
 double ishigami(const std::vector<double>& unit, double a = 7, double b = 0.1);
-/// Its exact first and total indices (Ishigami & Homma 1990; Sobol' & Levitan 1999).
+/// Its exact first and total indices (Ishigami & Homma 1990; Sobol' & Levitan 1999). Its only
+/// interaction is x1 with x3: S2_13 = ST_3, the others 0.
 std::vector<SobolIndex> ishigami_indices(double a = 7, double b = 0.1);
 
 /// Sobol's G function prod (|4 x_i - 2| + a_i) / (1 + a_i) on the unit cube (Saltelli & Sobol'

@@ -87,3 +87,21 @@ TEST(Sensitivity, RejectsBadInput) {
   o.function = "rosenbrock";
   EXPECT_THROW(run_sensitivity(o), OptionError);
 }
+
+TEST(Sensitivity, SecondOrderAddsEveryPairAndFindsIshigamisOneInteraction) {
+  SensitivityOptions o;
+  o.function = "ishigami";
+  o.samples = 4096;
+  o.bootstrap = 0;
+  o.second_order = true;
+  const SensitivityRun run = run_sensitivity(o);
+  EXPECT_EQ(run.report["evaluations"], 4096 * 8);
+  const auto& pairs = run.report["outputs"][0]["second_order"];
+  ASSERT_EQ(pairs.size(), 3u);
+  EXPECT_EQ(pairs[1]["inputs"], nlohmann::json({"x1", "x3"}));
+  EXPECT_NEAR(pairs[1]["S2"].get<double>(), 0.2437, 0.05);
+  EXPECT_NEAR(pairs[0]["S2"].get<double>(), 0.0, 0.05);
+  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,S2,S2_lwr,S2_upr");
+  EXPECT_NE(run.csv.find("sobol,function,ishigami,f,x1:x3,NA,NA,NA,NA,NA,NA,NA,"), std::string::npos);
+}

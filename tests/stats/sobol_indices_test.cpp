@@ -100,3 +100,28 @@ TEST(SaltelliDesign, SobolPointsInTheUnitCubeAndBadSizesRejected) {
   EXPECT_THROW(saltelli_design(8, 0), std::invalid_argument);
   EXPECT_THROW(sobol_indices({1, 2}, {1}, {{1, 2}}), std::invalid_argument);
 }
+
+TEST(SobolIndices, IshigamiSecondOrderIsTheX1X3InteractionAlone) {
+  const std::size_t n = 8192, d = 3;
+  const SaltelliDesign design = saltelli_design(n, d);
+  std::vector<double> fa, fb;
+  std::vector<std::vector<double>> fab(d), fba(d);
+  for (std::size_t j = 0; j < n; ++j) {
+    fa.push_back(ishigami(design.a[j]));
+    fb.push_back(ishigami(design.b[j]));
+    for (std::size_t i = 0; i < d; ++i) {
+      fab[i].push_back(ishigami(design.ab(i, j)));
+      fba[i].push_back(ishigami(design.ba(i, j)));
+    }
+  }
+  const auto pairs = sobol_second_order(fa, fb, fab, fba, 50, 3);
+  ASSERT_EQ(pairs.size(), 3u);
+  const double s13 = ishigami_indices()[2].st; // 0.2437
+  EXPECT_EQ(pairs[1].i, 0u);
+  EXPECT_EQ(pairs[1].j, 2u);
+  EXPECT_NEAR(pairs[0].s2, 0.0, 0.05) << "x1 x2";
+  EXPECT_NEAR(pairs[1].s2, s13, 0.05) << "x1 x3";
+  EXPECT_NEAR(pairs[2].s2, 0.0, 0.05) << "x2 x3";
+  EXPECT_LE(pairs[1].lower, pairs[1].s2);
+  EXPECT_GE(pairs[1].upper, pairs[1].s2);
+}
