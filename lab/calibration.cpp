@@ -189,6 +189,30 @@ Holdout holdout_check(const CalibrationProblem& p, const std::vector<double>& va
   return h;
 }
 
+namespace {
+// One Subplex search (NLopt's LN_SBPLX, relative x tolerance 1e-4) from `point`, which receives
+// its best point; returns the best objective value.
+double subplex(nlopt::vfunc objective, void* data, const std::vector<double>& lower,
+               const std::vector<double>& upper, const std::vector<double>& step, int max_evaluations,
+               std::vector<double>& point) {
+  nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(point.size()));
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  opt.set_min_objective(objective, data);
+  opt.set_maxeval(max_evaluations);
+  opt.set_xtol_rel(1e-4);
+  opt.set_initial_step(step);
+  double value = 0;
+  try {
+    opt.optimize(point, value);
+  } catch (const nlopt::roundoff_limited&) {
+    // The optimizer stopped at the precision it could reach; point holds its best.
+    value = opt.last_optimum_value();
+  }
+  return value;
+}
+} // namespace
+
 CalibrationFit calibrate(const CalibrationProblem& p) {
   const Scenario base = scenario_at(p, {});
   const std::size_t n = p.parameters.size();
@@ -256,20 +280,7 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     if (start > 0)
       for (std::size_t i = 0; i < n; ++i)
         point[i] = lower[i] + halton(static_cast<unsigned>(start), i) * (upper[i] - lower[i]);
-    nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(n));
-    opt.set_lower_bounds(lower);
-    opt.set_upper_bounds(upper);
-    opt.set_min_objective(objective, &ctx);
-    opt.set_maxeval(p.max_evaluations);
-    opt.set_xtol_rel(1e-4);
-    opt.set_initial_step(step);
-    double value = 0;
-    try {
-      opt.optimize(point, value);
-    } catch (const nlopt::roundoff_limited&) {
-      // The optimizer stopped at the precision it could reach; point holds its best.
-      value = opt.last_optimum_value();
-    }
+    const double value = subplex(objective, &ctx, lower, upper, step, p.max_evaluations, point);
     if (value < best) {
       best = value;
       best_x = point;
@@ -280,22 +291,11 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   Context fine_ctx{&fine};
   if (p.polish_replications > 0) {
     fine.replications = p.polish_replications;
-    nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(n));
-    opt.set_lower_bounds(lower);
-    opt.set_upper_bounds(upper);
-    opt.set_min_objective(objective, &fine_ctx);
-    opt.set_maxeval(p.polish_evaluations);
-    opt.set_xtol_rel(1e-4);
     // A small first step: the fit is near; only the noise it was tuned to is to be taken out.
     std::vector<double> fine_step(n);
     for (std::size_t i = 0; i < n; ++i)
       fine_step[i] = 0.02 * (upper[i] - lower[i]);
-    opt.set_initial_step(fine_step);
-    double value = 0;
-    try {
-      opt.optimize(best_x, value);
-    } catch (const nlopt::roundoff_limited&) {
-    }
+    subplex(objective, &fine_ctx, lower, upper, fine_step, p.polish_evaluations, best_x);
   }
   fit.start = x;
   x = best_x;

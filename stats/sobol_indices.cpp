@@ -60,9 +60,9 @@ struct Point {
   std::vector<double> s1, st;
 };
 
-// The estimators over the rows `rows` (a bootstrap resample, or every row once).
-Point estimate(const std::vector<double>& fa, const std::vector<double>& fb,
-               const std::vector<std::vector<double>>& fab, const std::vector<std::size_t>& rows) {
+// The variance of the outputs at A and B pooled, over the rows `rows`.
+double pooled_variance(const std::vector<double>& fa, const std::vector<double>& fb,
+                       const std::vector<std::size_t>& rows) {
   const double n = static_cast<double>(rows.size());
   double mean = 0;
   for (std::size_t j : rows)
@@ -71,7 +71,34 @@ Point estimate(const std::vector<double>& fa, const std::vector<double>& fb,
   double variance = 0;
   for (std::size_t j : rows)
     variance += (fa[j] - mean) * (fa[j] - mean) + (fb[j] - mean) * (fb[j] - mean);
-  variance /= 2 * n - 1;
+  return variance / (2 * n - 1);
+}
+
+std::vector<std::size_t> every_row(std::size_t n) {
+  std::vector<std::size_t> rows(n);
+  for (std::size_t j = 0; j < n; ++j)
+    rows[j] = j;
+  return rows;
+}
+
+// `bootstrap` resamples of the n rows, with replacement, from a generator seeded with `seed`:
+// each index list goes to `use` in turn.
+template <typename Use> void resample_rows(std::size_t n, int bootstrap, std::uint64_t seed, const Use& use) {
+  boost::random::mt19937_64 rng(seed);
+  boost::random::uniform_int_distribution<std::size_t> row(0, n - 1);
+  std::vector<std::size_t> rows(n);
+  for (int b = 0; b < bootstrap; ++b) {
+    for (auto& r : rows)
+      r = row(rng);
+    use(rows);
+  }
+}
+
+// The estimators over the rows `rows` (a bootstrap resample, or every row once).
+Point estimate(const std::vector<double>& fa, const std::vector<double>& fb,
+               const std::vector<std::vector<double>>& fab, const std::vector<std::size_t>& rows) {
+  const double n = static_cast<double>(rows.size());
+  const double variance = pooled_variance(fa, fb, rows);
   Point p;
   for (const auto& f : fab) {
     double first = 0, total = 0;
@@ -104,36 +131,19 @@ SobolIndices sobol_indices(const std::vector<double>& fa, const std::vector<doub
     throw std::invalid_argument("sobol_indices: expected n >= 2 outputs at A, at B and at every AB_i");
   if (bootstrap < 0 || !(level > 0 && level < 1))
     throw std::invalid_argument("sobol_indices: expected bootstrap >= 0 and level in (0, 1)");
-  std::vector<std::size_t> all(n);
-  for (std::size_t j = 0; j < n; ++j)
-    all[j] = j;
+  const std::vector<std::size_t> all = every_row(n);
   const Point point = estimate(fa, fb, fab, all);
   SobolIndices out;
-  {
-    double mean = 0, v = 0;
-    for (std::size_t j = 0; j < n; ++j)
-      mean += fa[j] + fb[j];
-    mean /= 2.0 * static_cast<double>(n);
-    for (std::size_t j = 0; j < n; ++j)
-      v += (fa[j] - mean) * (fa[j] - mean) + (fb[j] - mean) * (fb[j] - mean);
-    out.variance = v / (2.0 * static_cast<double>(n) - 1);
-  }
+  out.variance = pooled_variance(fa, fb, all);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::vector<double>> s1(fab.size()), st(fab.size());
-  if (bootstrap > 0) {
-    boost::random::mt19937_64 rng(seed);
-    boost::random::uniform_int_distribution<std::size_t> row(0, n - 1);
-    std::vector<std::size_t> rows(n);
-    for (int b = 0; b < bootstrap; ++b) {
-      for (auto& r : rows)
-        r = row(rng);
-      const Point p = estimate(fa, fb, fab, rows);
-      for (std::size_t i = 0; i < fab.size(); ++i) {
-        s1[i].push_back(p.s1[i]);
-        st[i].push_back(p.st[i]);
-      }
+  resample_rows(n, bootstrap, seed, [&](const std::vector<std::size_t>& rows) {
+    const Point p = estimate(fa, fb, fab, rows);
+    for (std::size_t i = 0; i < fab.size(); ++i) {
+      s1[i].push_back(p.s1[i]);
+      st[i].push_back(p.st[i]);
     }
-  }
+  });
   const double tail = (1 - level) / 2;
   for (std::size_t i = 0; i < fab.size(); ++i) {
     SobolIndex index{point.s1[i], nan, nan, point.st[i], nan, nan};
@@ -161,13 +171,7 @@ std::vector<SobolPair> sobol_second_order(const std::vector<double>& fa, const s
   const auto pairs_over = [&](const std::vector<std::size_t>& rows) {
     const Point first = estimate(fa, fb, fab, rows);
     const double m = static_cast<double>(rows.size());
-    double mean = 0, variance = 0;
-    for (std::size_t r : rows)
-      mean += fa[r] + fb[r];
-    mean /= 2 * m;
-    for (std::size_t r : rows)
-      variance += (fa[r] - mean) * (fa[r] - mean) + (fb[r] - mean) * (fb[r] - mean);
-    variance /= 2 * m - 1;
+    const double variance = pooled_variance(fa, fb, rows);
     std::vector<double> s2;
     for (std::size_t i = 0; i < d; ++i)
       for (std::size_t j = i + 1; j < d; ++j) {
@@ -178,23 +182,13 @@ std::vector<SobolPair> sobol_second_order(const std::vector<double>& fa, const s
       }
     return s2;
   };
-  std::vector<std::size_t> all(n);
-  for (std::size_t r = 0; r < n; ++r)
-    all[r] = r;
-  const std::vector<double> point = pairs_over(all);
+  const std::vector<double> point = pairs_over(every_row(n));
   std::vector<std::vector<double>> resampled(point.size());
-  if (bootstrap > 0) {
-    boost::random::mt19937_64 rng(seed);
-    boost::random::uniform_int_distribution<std::size_t> row(0, n - 1);
-    std::vector<std::size_t> rows(n);
-    for (int b = 0; b < bootstrap; ++b) {
-      for (auto& r : rows)
-        r = row(rng);
-      const auto s2 = pairs_over(rows);
-      for (std::size_t k = 0; k < s2.size(); ++k)
-        resampled[k].push_back(s2[k]);
-    }
-  }
+  resample_rows(n, bootstrap, seed, [&](const std::vector<std::size_t>& rows) {
+    const auto s2 = pairs_over(rows);
+    for (std::size_t k = 0; k < s2.size(); ++k)
+      resampled[k].push_back(s2[k]);
+  });
   const double nan = std::numeric_limits<double>::quiet_NaN(), tail = (1 - level) / 2;
   std::vector<SobolPair> out;
   std::size_t k = 0;
