@@ -168,6 +168,8 @@ std::vector<BadInput> cases() {
       {"posterior_null_malformed", {"posterior", s, p, "--compare-models", "--null-model", "human.proximity_slowdown=none"}, 2, "--null-model human.proximity_slowdown=none: expected key.path=number"},
       {"posterior_no_out", {"posterior", s, p}, 2, "--out DIR is required", true},
       {"posterior_out_under_file", {"posterior", s, p, "--out", "{in}/a_file/post"}, 2, "a_file"},
+      // calibrate: the held-out studies must not be the fit's own
+      {"calibrate_holdout_seed_is_the_fits", {"calibrate", s, p, "--holdout-seed", "20161", "--starts", "1", "--max-evals", "2"}, 2, "--holdout-seed: 20161 is the scenario's seed, whose replications the fit uses; choose another"},
       // sensitivity
       {"sensitivity_samples_not_power_of_two", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--samples", "1000"}, 2, "--samples: expected a power of two (the Sobol' sequence is balanced only then), got 1000; the nearest are 512 and 1024"},
       {"sensitivity_one_input", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1"}, 2, "--method sobol: at least 2 inputs are needed"},

@@ -189,3 +189,44 @@ TEST(Replication, SeedsSummaryIsTheSameAtAnyThreadCount) {
     EXPECT_GE(one[i].fraction_hi, one[i].fraction_reproduced);
   }
 }
+
+TEST(Calibration, TheHeldOutCheckRunsStudiesTheFitNeverSaw) {
+  CalibrationProblem p = toy_problem();
+  const Scenario base = hrcsim::sim::scenario_from_json(p.scenario, p.source, {}, "");
+  // The fit's studies: replications 0..R-1 of the scenario's seed; the held-out ones: of another.
+  const auto fitted = targets_per_replication(p, toy_truth, base.study.seed, 6);
+  const std::uint64_t other = base.study.seed + 1;
+  const auto held = targets_per_replication(p, toy_truth, other, 6);
+  for (const auto& h : held)
+    for (const auto& f : fitted)
+      EXPECT_NE(h, f) << "a held-out study repeats one of the fit's";
+  // holdout_check: each target's mean over those studies, its standard error and residual.
+  const Holdout h = holdout_check(p, toy_truth, other, 6);
+  EXPECT_EQ(h.seed, other);
+  ASSERT_EQ(h.targets.size(), p.targets.size());
+  for (std::size_t t = 0; t < p.targets.size(); ++t) {
+    double mean = 0, ss = 0;
+    for (const auto& r : held)
+      mean += r[t] / 6;
+    for (const auto& r : held)
+      ss += (r[t] - mean) * (r[t] - mean);
+    EXPECT_NEAR(h.targets[t].mean, mean, 1e-9 * std::abs(mean));
+    EXPECT_NEAR(h.targets[t].se, std::sqrt(ss / 5 / 6), 1e-9 * (1 + std::sqrt(ss)));
+    EXPECT_NEAR(h.targets[t].residual, (mean - p.targets[t].value) / p.targets[t].scale, 1e-9 * (1 + std::abs(mean)));
+  }
+}
+
+TEST(Calibration, APolishOverMoreReplicationsReportsItsOwnFit) {
+  CalibrationProblem p = toy_problem();
+  p.max_evaluations = 60;
+  p.polish_replications = 6;
+  p.polish_evaluations = 20;
+  const CalibrationFit fit = calibrate(p);
+  EXPECT_EQ(fit.replications, 6);
+  CalibrationProblem fine = p;
+  fine.replications = 6;
+  // The reported figures are the polished point's over the polish's replications.
+  EXPECT_EQ(fit.simulated, simulate_targets(fine, fit.values));
+  EXPECT_NE(fit.algorithm.find("over 6 replications (at most 20 evaluations)"), std::string::npos) << fit.algorithm;
+  EXPECT_NEAR(fit.values[0], toy_truth[0], 0.05 * toy_truth[0]);
+}
