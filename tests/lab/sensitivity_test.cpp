@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 using namespace hrcsim::lab;
 
 namespace {
@@ -104,4 +106,18 @@ TEST(Sensitivity, SecondOrderAddsEveryPairAndFindsIshigamisOneInteraction) {
   EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
             "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,S2,S2_lwr,S2_upr");
   EXPECT_NE(run.csv.find("sobol,function,ishigami,f,x1:x3,NA,NA,NA,NA,NA,NA,NA,"), std::string::npos);
+}
+
+TEST(Sensitivity, CancelStopsWithInterruptedAndKeepsNothing) {
+  std::atomic<bool> cancel{false};
+  JobControl control;
+  control.cancel = &cancel;
+  std::size_t calls = 0;
+  control.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_LE(done, total);
+    if (++calls == 5)
+      cancel = true; // as Ctrl-C would, mid-run
+  };
+  EXPECT_THROW(run_sensitivity(small_study(2), control), Interrupted);
+  EXPECT_GE(calls, 5u);
 }
