@@ -6,6 +6,7 @@
 #include "lab/analyze_job.hpp"
 #include "lab/job.hpp"
 #include "lab/replicate_job.hpp"
+#include "lab/sensitivity_job.hpp"
 #include "lab/sweep_job.hpp"
 #include "lab/tables.hpp"
 #include "sim/scenario.hpp"
@@ -21,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -155,10 +157,12 @@ std::string replicate_json(const std::string& path, const std::vector<std::strin
   return lab::replicate_study(scenario, setup).replication.dump();
 }
 
-// Runs a sweep job on a thread of its own while this (the interpreter's main) thread waits,
-// calling `progress(done, total)` and checking for Ctrl-C (PyErr_CheckSignals works only here)
-// every 50 ms. Ctrl-C cancels the job, which keeps nothing, and re-raises KeyboardInterrupt.
-std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& progress) {
+// Runs a job (`run(control)` returns its CSV) on a thread of its own while this (the
+// interpreter's main) thread waits, calling `progress(done, total)` and checking for Ctrl-C
+// (PyErr_CheckSignals works only here) every 50 ms. Ctrl-C cancels the job, which keeps nothing,
+// and re-raises KeyboardInterrupt.
+std::string run_cancellable(const std::function<std::string(const lab::JobControl&)>& run,
+                            const py::object& progress) {
   std::atomic<bool> cancel{false};
   std::atomic<std::size_t> done{0}, total{0};
   std::mutex mutex;
@@ -174,7 +178,7 @@ std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& pro
   };
   std::thread worker([&] {
     try {
-      lab::run_sweep_job(options, control, [&csv](const std::string& text) { csv += text; });
+      csv = run(control);
     } catch (...) {
       failure = std::current_exception();
     }
@@ -215,6 +219,16 @@ std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& pro
   if (failure)
     std::rethrow_exception(failure);
   return csv;
+}
+
+std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& progress) {
+  return run_cancellable(
+      [&options](const lab::JobControl& control) {
+        std::string csv;
+        lab::run_sweep_job(options, control, [&csv](const std::string& text) { csv += text; });
+        return csv;
+      },
+      progress);
 }
 
 // P(Q <= q), P(Q > q) or the quantile, element by element over equal-length arrays; NaN where
@@ -344,6 +358,33 @@ PYBIND11_MODULE(_hrcsim, m) {
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
       py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("progress"));
+  m.def(
+      "sensitivity_csv",
+      [](const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& vary,
+         const std::string& method, const std::string& function, int samples, int trajectories, int levels,
+         int reps, int bootstrap, bool second_order, const std::vector<std::string>& models, double alpha,
+         int threads, const py::object& progress) {
+        lab::SensitivityOptions o;
+        o.scenario_file = path;
+        o.overrides = overrides;
+        o.vary = vary;
+        o.method = method;
+        o.function = function;
+        o.samples = samples;
+        o.trajectories = trajectories;
+        o.levels = levels;
+        o.reps = reps;
+        o.bootstrap = bootstrap;
+        o.second_order = second_order;
+        o.models = models;
+        o.alpha = alpha;
+        o.threads = threads;
+        return run_cancellable([&o](const lab::JobControl& control) { return lab::run_sensitivity(o, control).csv; },
+                               progress);
+      },
+      py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("method"), py::arg("function"),
+      py::arg("samples"), py::arg("trajectories"), py::arg("levels"), py::arg("reps"), py::arg("bootstrap"),
+      py::arg("second_order"), py::arg("models"), py::arg("alpha"), py::arg("threads"), py::arg("progress"));
   for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
                                 std::pair{"srange_sf", SrangeFunction::sf},
                                 std::pair{"srange_ppf", SrangeFunction::ppf}})

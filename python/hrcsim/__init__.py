@@ -468,6 +468,73 @@ def sweep(
     return pd.read_csv(io.StringIO(text), float_precision="round_trip")
 
 
+def sensitivity(
+    vary: Mapping[str, tuple[float, float]] | None = None,
+    method: str = "sobol",
+    samples: int = 1024,
+    trajectories: int = 50,
+    levels: int = 4,
+    reps: int = 1,
+    bootstrap: int = 200,
+    second_order: bool = False,
+    function: str | None = None,
+    scenario: Scenario | str | None = None,
+    seed: int | None = 20161,
+    subjects: int | None = None,
+    models: Sequence[str] | None = None,
+    alpha: float = 0.05,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> pd.DataFrame:
+    """Global sensitivity of every finding to the unknowns (``hrcsim sensitivity``).
+
+    Parameters
+    ----------
+    vary : mapping of str to (lo, hi)
+        ``{"human.proximity_slowdown": (0.4, 0.75), ...}``: each input uniform on its range
+        (integer keys on the integers in it). Leave out with ``function``.
+    method : {"sobol", "morris"}
+        Sobol' first and total indices (``samples`` base rows, a power of two) or Morris
+        screening (``trajectories`` on a ``levels``-level grid).
+    reps, bootstrap, second_order
+        Studies averaged per sample point; bootstrap resamples of the Sobol' intervals; also the
+        second-order index of every pair.
+    function : {"ishigami", "sobol-g"}, optional
+        A test function with closed-form indices instead of the simulator.
+    scenario, seed, subjects, models, alpha, threads, progress
+        As for :func:`sweep`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The sensitivity CSV: one row per (output, input) with ``S1, S1_lwr, S1_upr, ST, ST_lwr,
+        ST_upr, noise_share`` (Sobol') or ``mu_star, mu, sigma, noise_share`` (Morris).
+    """
+    axes: list[str] = []
+    if vary is not None:
+        if not isinstance(vary, Mapping):
+            raise InputError("--vary: expected a mapping {'key.path': (lo, hi)}")
+        for key, bounds in vary.items():
+            try:
+                lo, hi = (float(b) for b in bounds)
+            except (TypeError, ValueError):
+                raise InputError(f"--vary {key}: expected a pair (lo, hi) of numbers, got {bounds!r}") from None
+            axes.append(f"{key}={lo!r}:{hi!r}")
+    path, overrides = _scenario_args(scenario, seed, subjects)
+    if models is not None:
+        models = models.split(",") if isinstance(models, str) else [str(m) for m in models]
+    if progress is not None and not callable(progress):
+        raise InputError("progress: expected a callable progress(done, total)")
+    text = _hrcsim.sensitivity_csv(
+        path, overrides, axes, str(method), "" if function is None else str(function),
+        _count("samples", samples, 1, 2**30, allow_none=False),
+        _count("trajectories", trajectories, 1, 10_000_000, allow_none=False),
+        _count("levels", levels, 1, 1000, allow_none=False), _count("reps", reps, 1, 100_000, allow_none=False),
+        _count("bootstrap", bootstrap, 0, 100_000, allow_none=False), bool(second_order), models or [],
+        float(alpha), _count("threads", threads, 1, 1024), progress)
+    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+
+
 class _StudentizedRange:
     """The studentized range distribution, vectorised like ``scipy.stats.studentized_range``.
 

@@ -48,6 +48,13 @@ def sweep(vary: Mapping[str, Any], reps: int = ..., scenario: Scenario | str | N
           threads: int | None = ..., progress: Callable[[int, int], None] | None = ...,
           posterior: str | os.PathLike[str] | None = ...) -> pd.DataFrame: ...
 
+def sensitivity(vary: Mapping[str, tuple[float, float]] | None = ..., method: str = ..., samples: int = ...,
+                trajectories: int = ..., levels: int = ..., reps: int = ..., bootstrap: int = ...,
+                second_order: bool = ..., function: str | None = ..., scenario: Scenario | str | None = ...,
+                seed: int | None = ..., subjects: int | None = ..., models: Sequence[str] | None = ...,
+                alpha: float = ..., threads: int | None = ...,
+                progress: Callable[[int, int], None] | None = ...) -> pd.DataFrame: ...
+
 _ArrayLike = float | npt.ArrayLike
 
 class _StudentizedRange:

@@ -162,6 +162,25 @@ def test_sweep_over_a_posterior_equals_the_cli_and_gains_its_columns(cli, tmp_pa
         hrcsim.sweep({"timing.interval": [60]}, reps=1, posterior=bad)
 
 
+def test_sensitivity_equals_the_cli_and_checks_on_ishigami(cli):
+    expected = pd.read_csv(io.StringIO(cli("sensitivity", "--vary", "human.proximity_slowdown=0.4:0.7", "--vary",
+                                           "sensor.trigger_pick=10:16", "--samples", 8, "--subjects", 6,
+                                           "--bootstrap", 20, "--quiet").stdout),
+                           float_precision="round_trip")
+    calls = []
+    ours = hrcsim.sensitivity({"human.proximity_slowdown": (0.4, 0.7), "sensor.trigger_pick": (10, 16)},
+                              samples=8, subjects=6, bootstrap=20, progress=lambda d, t: calls.append((d, t)))
+    pd.testing.assert_frame_equal(ours, expected)
+    assert calls and calls[-1][0] == calls[-1][1]
+    ish = hrcsim.sensitivity(function="ishigami", samples=4096, bootstrap=0)
+    assert list(ish.input) == ["x1", "x2", "x3"]
+    assert np.allclose(ish.ST, [0.5576, 0.4424, 0.2437], atol=0.03)
+    with pytest.raises(hrcsim.InputError, match="power of two"):
+        hrcsim.sensitivity(function="ishigami", samples=1000)
+    with pytest.raises(hrcsim.InputError, match="expected a pair"):
+        hrcsim.sensitivity({"robot.deliver_s": 3})
+
+
 def test_sweep_stops_cleanly_on_keyboard_interrupt():
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
