@@ -2,6 +2,7 @@
 
 #include "common/parallel.hpp"
 #include "sim/error.hpp"
+#include "stats/descriptive.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -67,14 +68,6 @@ std::pair<double, double> wilson(double successes, double n) {
           successes == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
-// Type-7 quantile (R's default) of sorted values.
-double sorted_quantile(const std::vector<double>& v, double p) {
-  const double h = (static_cast<double>(v.size()) - 1) * p;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 } // namespace
 
 std::vector<std::vector<ClaimCheck>> seed_checks(const Scenario& scenario,
@@ -107,8 +100,8 @@ std::vector<ClaimSummary> summarize_seeds(const std::vector<std::vector<ClaimChe
     std::sort(values.begin(), values.end());
     ClaimSummary& s = summary[i];
     s.mean_simulated = sum / seeds;
-    s.simulated_lo = sorted_quantile(values, 0.025);
-    s.simulated_hi = sorted_quantile(values, 0.975);
+    s.simulated_lo = stats::sorted_quantile(values, 0.025);
+    s.simulated_hi = stats::sorted_quantile(values, 0.975);
     s.fraction_reproduced = reproduced / seeds;
     std::tie(s.fraction_lo, s.fraction_hi) = wilson(reproduced, seeds);
   }

@@ -9,6 +9,7 @@
 #include "sim/json_text.hpp"
 #include "lab/replication.hpp"
 #include "lab/study_summary.hpp"
+#include "stats/descriptive.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
 
@@ -252,13 +253,7 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
     if (!p.posterior)
       return {nan, nan};
     std::sort(v.begin(), v.end());
-    const auto type7 = [&](double q) {
-      const double h = (static_cast<double>(v.size()) - 1) * q;
-      const auto lo = static_cast<std::size_t>(std::floor(h));
-      const std::size_t hi = std::min(lo + 1, v.size() - 1);
-      return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-    };
-    return {type7(0.05), type7(0.95)};
+    return {stats::sorted_quantile(v, 0.05), stats::sorted_quantile(v, 0.95)};
   };
 
   // Folds finished units in unit order (caller holds the mutex); emits each completed point.

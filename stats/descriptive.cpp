@@ -1,9 +1,17 @@
 #include "stats/descriptive.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace hrcsim::stats {
+
+double sorted_quantile(const std::vector<double>& v, double p) {
+  const double h = (static_cast<double>(v.size()) - 1) * p;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
 
 GroupSummary summarize(const std::string& level, const std::vector<double>& values) {
   GroupSummary g;

@@ -21,4 +21,8 @@ std::vector<GroupSummary> summarize_groups(const LongTable& table);
 /// Mean and sample sd of a sequence (two-pass).
 GroupSummary summarize(const std::string& level, const std::vector<double>& values);
 
+/// The p-quantile of values sorted ascending, by linear interpolation between order statistics
+/// (R's default, type 7). `sorted` must not be empty.
+double sorted_quantile(const std::vector<double>& sorted, double p);
+
 } // namespace hrcsim::stats

@@ -1,5 +1,7 @@
 #include "stats/sobol_indices.hpp"
 
+#include "stats/descriptive.hpp"
+
 #include <boost/random/mersenne_twister.hpp>
 #include <boost/random/sobol.hpp>
 #include <boost/random/uniform_01.hpp>
@@ -112,14 +114,6 @@ Point estimate(const std::vector<double>& fa, const std::vector<double>& fb,
   return p;
 }
 
-// R's type-7 quantile of sorted values.
-double quantile(const std::vector<double>& sorted, double q) {
-  const double h = (static_cast<double>(sorted.size()) - 1) * q;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
 } // namespace
 
 SobolIndices sobol_indices(const std::vector<double>& fa, const std::vector<double>& fb,
@@ -150,10 +144,10 @@ SobolIndices sobol_indices(const std::vector<double>& fa, const std::vector<doub
     if (bootstrap > 0) {
       std::sort(s1[i].begin(), s1[i].end());
       std::sort(st[i].begin(), st[i].end());
-      index.s1_lower = quantile(s1[i], tail);
-      index.s1_upper = quantile(s1[i], 1 - tail);
-      index.st_lower = quantile(st[i], tail);
-      index.st_upper = quantile(st[i], 1 - tail);
+      index.s1_lower = sorted_quantile(s1[i], tail);
+      index.s1_upper = sorted_quantile(s1[i], 1 - tail);
+      index.st_lower = sorted_quantile(st[i], tail);
+      index.st_upper = sorted_quantile(st[i], 1 - tail);
     }
     out.inputs.push_back(index);
   }
@@ -197,8 +191,8 @@ std::vector<SobolPair> sobol_second_order(const std::vector<double>& fa, const s
       SobolPair pair{i, j, point[k], nan, nan};
       if (bootstrap > 0) {
         std::sort(resampled[k].begin(), resampled[k].end());
-        pair.lower = quantile(resampled[k], tail);
-        pair.upper = quantile(resampled[k], 1 - tail);
+        pair.lower = sorted_quantile(resampled[k], tail);
+        pair.upper = sorted_quantile(resampled[k], 1 - tail);
       }
       out.push_back(pair);
     }

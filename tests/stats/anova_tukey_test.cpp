@@ -3,6 +3,7 @@
 #include "stats/analysis.hpp"
 #include "stats/error.hpp"
 #include "stats/anova.hpp"
+#include "stats/descriptive.hpp"
 #include "stats/long_table.hpp"
 #include "stats/studentized_range.hpp"
 #include "stats/tukey_hsd.hpp"
@@ -175,4 +176,15 @@ TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
   EXPECT_EQ(a.notes[0], "dropped 1 subject(s) missing a treatment: batch3");
   ASSERT_TRUE(a.block_anova.has_value());
   EXPECT_EQ(a.block_anova->residual().df, 3.0 * 4.0);
+}
+
+TEST(SortedQuantile, IsRsTypeSeven) {
+  // R: quantile(1:4, c(0, 0.25, 0.5, 0.95, 1)) = 1, 1.75, 2.5, 3.85, 4.
+  const std::vector<double> v = {1, 2, 3, 4};
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 0.0), 1.0);
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 0.25), 1.75);
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 0.95), 3.85);
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 1.0), 4.0);
+  EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile({7}, 0.3), 7.0);
 }
