@@ -12,8 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -142,30 +140,20 @@ struct Proposal {
   double distance = 0;
 };
 
-// A proposal as text that reads back bit for bit (hexadecimal floating point): what an MPI
-// worker sends back, and what rank 0 broadcasts so every rank holds the same population.
+// A proposal as exact text (its model, parameters and distance), for the MPI batch.
 std::string proposal_text(const Proposal& p) {
-  std::string text = std::to_string(p.model);
-  char number[40];
-  for (double v : p.theta) {
-    std::snprintf(number, sizeof number, " %a", v);
-    text += number;
-  }
-  std::snprintf(number, sizeof number, " %a", p.distance);
-  return text + number;
+  std::vector<double> values{static_cast<double>(p.model)};
+  values.insert(values.end(), p.theta.begin(), p.theta.end());
+  values.push_back(p.distance);
+  return exact_numbers_text(values);
 }
 
 Proposal parse_proposal(const std::string& text, std::size_t dims) {
+  const std::vector<double> values = parse_exact_numbers(text, dims + 2);
   Proposal p;
-  const char* at = text.c_str();
-  char* end = nullptr;
-  p.model = std::strtoull(at, &end, 10);
-  for (std::size_t k = 0; k < dims; ++k) {
-    at = end;
-    p.theta.push_back(std::strtod(at, &end));
-  }
-  at = end;
-  p.distance = std::strtod(at, &end);
+  p.model = static_cast<std::size_t>(values.front());
+  p.theta.assign(values.begin() + 1, values.end() - 1);
+  p.distance = values.back();
   return p;
 }
 

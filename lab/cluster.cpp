@@ -10,6 +10,8 @@
 #endif
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 #include <utility>
 
@@ -110,6 +112,27 @@ void Cluster::farm(const std::vector<std::size_t>& tasks,
 }
 void Cluster::broadcast(std::string&) {}
 #endif
+
+std::string exact_numbers_text(const std::vector<double>& values) {
+  std::string text;
+  char number[40];
+  for (double v : values) {
+    std::snprintf(number, sizeof number, "%a ", v);
+    text += number;
+  }
+  return text;
+}
+
+std::vector<double> parse_exact_numbers(const std::string& text, std::size_t count) {
+  std::vector<double> values;
+  const char* at = text.c_str();
+  char* end = nullptr;
+  for (std::size_t i = 0; i < count; ++i) {
+    values.push_back(std::strtod(at, &end));
+    at = end;
+  }
+  return values;
+}
 
 Cluster& Cluster::world() {
   static Cluster cluster;

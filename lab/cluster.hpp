@@ -22,6 +22,12 @@ private:
   int code_;
 };
 
+/// Doubles as text that reads back bit for bit (hexadecimal floating point, space separated):
+/// what a worker sends rank 0 and what rank 0 broadcasts, so every rank computes on the same bits.
+std::string exact_numbers_text(const std::vector<double>& values);
+/// The first `count` doubles of exact_numbers_text's text.
+std::vector<double> parse_exact_numbers(const std::string& text, std::size_t count);
+
 class Cluster {
 public:
   /// The process's world (size 1 without MPI).

@@ -81,27 +81,6 @@ std::vector<double> evaluate(const Problem& p, const std::vector<double>& u, std
   return total;
 }
 
-// Outputs as text that reads back bit for bit, for MPI workers.
-std::string outputs_text(const std::vector<double>& values) {
-  std::string text;
-  char number[40];
-  for (double v : values) {
-    std::snprintf(number, sizeof number, "%a ", v);
-    text += number;
-  }
-  return text;
-}
-std::vector<double> parse_outputs(const std::string& text, std::size_t count) {
-  std::vector<double> values;
-  const char* at = text.c_str();
-  char* end = nullptr;
-  for (std::size_t i = 0; i < count; ++i) {
-    values.push_back(std::strtod(at, &end));
-    at = end;
-  }
-  return values;
-}
-
 Problem make_problem(const SensitivityOptions& o) {
   if (o.method != "sobol" && o.method != "morris")
     throw OptionError("--method: expected sobol or morris, got '" + o.method + "'");
@@ -246,7 +225,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
   if (cluster.distributed()) {
     if (cluster.rank() != 0) {
-      cluster.farm({}, [&](std::size_t t) { return outputs_text(compute(t)); }, {});
+      cluster.farm({}, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, {});
       run.worker = true;
       return run;
     }
@@ -255,7 +234,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
       all[t] = t;
     std::size_t done = 0;
     cluster.farm(all, {}, [&](std::size_t t, const std::string& text) {
-      results[t] = parse_outputs(text, width(t));
+      results[t] = parse_exact_numbers(text, width(t));
       if (control.progress)
         control.progress(++done, tasks);
     });

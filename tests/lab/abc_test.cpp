@@ -1,4 +1,5 @@
 #include "lab/abc.hpp"
+#include "lab/cluster.hpp"
 
 #include "sim/random.hpp"
 
@@ -9,6 +10,7 @@
 #include <boost/random/normal_distribution.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <limits>
 #include <numeric>
@@ -235,4 +237,15 @@ TEST(WeightedQuantile, IsTheSmallestValueReachingTheCumulativeWeight) {
   EXPECT_EQ(weighted_quantile({3, 1, 2}, {0.1, 0.1, 0.8}, 0.5), 2);
   EXPECT_EQ(weighted_quantile({3, 1, 2}, {0.6, 0.2, 0.2}, 0.5), 3);
   EXPECT_EQ(weighted_quantile({5}, {1}, 0.01), 5);
+}
+
+TEST(ExactNumbersText, ReadsBackBitForBit) {
+  // What MPI ranks exchange (ABC proposals, sensitivity outputs): every double, to the last bit.
+  const std::vector<double> values = {0.1, -0.0, 1e-310, 317.0000000000001, std::numeric_limits<double>::infinity(),
+                                      std::numeric_limits<double>::max(), 3.0};
+  const std::vector<double> back = parse_exact_numbers(exact_numbers_text(values), values.size());
+  ASSERT_EQ(back.size(), values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(std::memcmp(&back[i], &values[i], sizeof(double)), 0) << i;
+  EXPECT_TRUE(std::isnan(parse_exact_numbers(exact_numbers_text({std::nan("")}), 1)[0]));
 }
