@@ -514,15 +514,25 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     // over the model kernel's mass times the model's own kernel mixture (or its prior).
     next.weights.assign(n, 1.0 / static_cast<double>(n));
     if (t > 0) {
-      std::vector<double> model_mass(model_count, 0.0);
-      for (std::size_t m = 0; m < model_count; ++m)
-        model_mass[m] = shares[m].mass;
+      // Per model, once (with model choice): the prior density of its free box over the kernel's
+      // (2 pi)^(-d/2) constant, so models of different dimension compare, and the model's prior
+      // over the model kernel's mass sum_m' P(m') K(m | m').
+      std::vector<double> model_density(model_count, 1.0), model_weight(model_count, 1.0);
+      for (std::size_t m = 0; choice && m < model_count; ++m) {
+        double kernel_mass = 0;
+        for (std::size_t from = 0; from < model_count; ++from)
+          kernel_mass += shares[from].mass *
+                         (from == m ? o.model_stay : (1 - o.model_stay) / static_cast<double>(model_count - 1));
+        model_density[m] = std::exp(shares[m].log_prior +
+                                    0.5 * static_cast<double>(shares[m].free.size()) * std::log(2 * std::numbers::pi));
+        model_weight[m] = (models[m].prior / prior_total) / kernel_mass;
+      }
       std::vector<double> w(n);
       parallel_for(n, threads, [&](std::size_t i) {
         const std::size_t m = next_models[i];
         const ModelShare& share = shares[m];
         if (share.from_prior) {
-          w[i] = 1.0; // the proposal is the prior: the ratio is constant on the model's box
+          w[i] = model_weight[m]; // the proposal is the prior: the density ratio is constant on the box
         } else {
           double mixture = 0;
           const std::size_t dm = share.free.size();
@@ -533,17 +543,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
             const double q = (share.kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
             mixture += share.reduced.weights[j] * std::exp(share.kernel.log_norm[j] - 0.5 * q);
           }
-          // The prior density over the kernel density, both with their constants, so the ratio
-          // compares models of different dimension: exp(log prior) / ((2 pi)^(-d/2) mixture).
-          w[i] = choice ? std::exp(share.log_prior + 0.5 * static_cast<double>(dm) * std::log(2 * std::numbers::pi)) / mixture
-                        : 1.0 / mixture;
-        }
-        if (choice) {
-          double kernel_mass = 0; // sum over models m' of P(m') K(m | m')
-          for (std::size_t from = 0; from < model_count; ++from)
-            kernel_mass += model_mass[from] *
-                           (from == m ? o.model_stay : (1 - o.model_stay) / static_cast<double>(model_count - 1));
-          w[i] *= (models[m].prior / prior_total) / kernel_mass;
+          w[i] = choice ? model_density[m] / mixture * model_weight[m] : 1.0 / mixture;
         }
         return true;
       });

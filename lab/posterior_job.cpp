@@ -77,6 +77,9 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
                             {"stopped", r.stopped}};
   if (run.models.size() > 1) {
     nlohmann::json models = nlohmann::json::array();
+    double prior_total = 0;
+    for (const auto& m : run.models)
+      prior_total += m.prior;
     for (std::size_t m = 0; m < run.models.size(); ++m) {
       std::vector<std::size_t> members;
       std::vector<bool> member(r.particles.size());
@@ -86,7 +89,7 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
           member[i] = true;
         }
       nlohmann::json model = {{"name", run.models[m].name},
-                              {"prior", 1.0 / static_cast<double>(run.models.size())},
+                              {"prior", run.models[m].prior / prior_total},
                               {"probability", last.model_probabilities[m]},
                               {"se", weighted_share_se(r.weights, member)},
                               {"particles", members.size()}};
