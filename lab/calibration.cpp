@@ -353,7 +353,9 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
   }
   // Profiles: each parameter on a grid over its bounds, the others re-fitted by a short Subplex
   // search from the optimum.
-  const double at_fit = objective_at(p, fit.values);
+  // The objective at the fit over these replications: fit.objective itself, unless a polish
+  // judged the fit over more of them.
+  const double at_fit = fit.replications == p.replications ? fit.objective : objective_at(p, fit.values);
   for (std::size_t j = 0; j < n; ++j) {
     const auto& fp = p.parameters[j];
     Identifiability::Profile profile;

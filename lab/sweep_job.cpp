@@ -52,23 +52,25 @@ std::string sweep_csv_rows(const PointResult& p, bool posterior) {
 namespace {
 
 // Everything the output bytes depend on: parts and journals carry it so they are never mixed up.
+// fnv1a of the text as 16 hex digits.
+std::string hex_hash(const std::string& text) {
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+  return hash;
+}
+
 nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_header) {
   const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx",
-                static_cast<unsigned long long>(fnv1a(base.resolved.dump())));
+  const std::string hash = hex_hash(base.resolved.dump());
   nlohmann::json grid = nlohmann::json::array();
   for (const auto& a : p.axes)
     grid.push_back({{"path", a.path}, {"labels", a.labels}});
   nlohmann::json identity = {{"command", "sweep"}, {"scenario_hash", hash}, {"seed", base.study.seed},
                              {"grid", grid},       {"reps", p.reps},        {"alpha", p.alpha},
                              {"csv_header", csv_header}};
-  if (p.posterior) {
-    std::snprintf(hash, sizeof hash, "%016llx",
-                  static_cast<unsigned long long>(fnv1a(
-                      nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump())));
-    identity["posterior_hash"] = hash;
-  }
+  if (p.posterior)
+    identity["posterior_hash"] =
+        hex_hash(nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump());
   return identity;
 }
 
