@@ -7,13 +7,12 @@
 #include "lab/experiment.hpp"
 #include "lab/study_summary.hpp"
 #include "sim/error.hpp"
+#include "stats/descriptive.hpp"
 #include "stats/morris.hpp"
 #include "stats/sobol_indices.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <sstream>
@@ -270,22 +269,14 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
     if (noise_points > 0) {
       double within = 0;
       for (std::size_t k = 0; k < noise_points; ++k) {
-        const auto& r = results[points.size() + k];
-        double mean = 0, ss = 0;
+        std::vector<double> studies; // this output in each extra study at noise point k
         for (int s = 0; s < o.noise_studies; ++s)
-          mean += r[static_cast<std::size_t>(s) * p.outputs.size() + out] / o.noise_studies;
-        for (int s = 0; s < o.noise_studies; ++s) {
-          const double x = r[static_cast<std::size_t>(s) * p.outputs.size() + out] - mean;
-          ss += x * x;
-        }
-        within += ss / (o.noise_studies - 1) / static_cast<double>(noise_points);
+          studies.push_back(results[points.size() + k][static_cast<std::size_t>(s) * p.outputs.size() + out]);
+        const double sd = stats::summarize("", studies).sd;
+        within += sd * sd / static_cast<double>(noise_points);
       }
-      double mean = 0, total = 0;
-      for (double v : design_values)
-        mean += v / static_cast<double>(design_values.size());
-      for (double v : design_values)
-        total += (v - mean) * (v - mean);
-      total /= static_cast<double>(design_values.size() - 1);
+      const double design_sd = stats::summarize("", design_values).sd;
+      const double total = design_sd * design_sd;
       noise_share = total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
     }
     nlohmann::json indices = nlohmann::json::array(), second_order_json;
