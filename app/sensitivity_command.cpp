@@ -53,8 +53,7 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
       std::fprintf(stderr, "\n");
     throw;
   }
-  if (bar)
-    std::fprintf(stderr, "\n");
+  // (print_progress ends the bar's line itself once every point is done.)
   if (run.worker)
     return;
   const std::string text = o.json ? run.report.dump(2) + "\n" : run.csv;
