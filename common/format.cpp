@@ -17,6 +17,12 @@ std::string format_number(double x) {
   return std::string(buf, r.ptr);
 }
 
+std::string format_p_value(double p) {
+  if (std::isnan(p))
+    return "NA";
+  return p < 0.001 ? "< 0.001" : format_printf("%.3f", p);
+}
+
 std::string format_printf(const char* format, double x) {
   const int length = std::snprintf(nullptr, 0, format, x);
   std::string text(static_cast<std::size_t>(std::max(length, 0)), '\0');

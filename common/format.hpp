@@ -16,6 +16,10 @@ std::string format_printf(const char* format, double x);
 /// `x` to `digits` significant digits for messages ("10.98", "341.9"); general notation.
 std::string format_rounded(double x, int digits = 4);
 
+/// A p-value as reports print it (APA style): "< 0.001" below 0.001, else three decimals
+/// ("0.031"); "NA" for NaN.
+std::string format_p_value(double p);
+
 /// "a, b, c", or the first `shown` and "... (N in all)" for longer lists: names in messages.
 std::string join_names(const std::vector<std::string>& names, std::size_t shown = 10);
 
