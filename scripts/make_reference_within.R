@@ -1,7 +1,8 @@
 # Regenerates data/reference/within/: one-factor within-subject datasets (tidy long CSV, columns
 # subject, model, value) and what R says about them, at 17 significant digits, as the oracle for
 # stats/repeated_measures tests: afex's repeated-measures ANOVA (car's Mauchly test and
-# Greenhouse-Geisser / Huynh-Feldt epsilons), ges / pes, paired t-tests with Holm and Bonferroni
+# Greenhouse-Geisser / Huynh-Feldt epsilons), ges / pes, Shapiro-Wilk on the block model's
+# residuals, paired t-tests with Holm and Bonferroni
 # adjustment, Cohen's d_z, Wilcoxon signed-rank tests, the Friedman test and Kendall's W.
 # Usage (from the repository root): Rscript scripts/make_reference_within.R
 # Needs the Debian packages r-base-core, r-cran-afex, r-cran-car, r-cran-rstatix.
@@ -88,7 +89,11 @@ write_case <- function(name, data) {
   calls <<- c(calls, sprintf(paste0("%s: per pair (a later level, b earlier) t.test(a, b, paired = TRUE), ",
                                     "wilcox.test(a, b, paired = TRUE); p.adjust(p, \"holm\" | ",
                                     "\"bonferroni\"); d_z = mean(a - b) / sd(a - b)"), name))
+  sw <- shapiro.test(residuals(aov(value ~ model + subject, data)))
+  calls <<- c(calls, sprintf("%s: shapiro.test(residuals(aov(value ~ model + subject)))", name))
   writeLines(paste0("{", paste(c(sprintf('"rm_anova": %s', do.call(obj, rm)),
+                                 sprintf('"residual_normality": %s',
+                                         obj(W = fmt(unname(sw$statistic)), p = fmt(sw$p.value))),
                                  sprintf('"friedman": %s', friedman),
                                  sprintf('"pairwise": [%s]', paste(pair_json, collapse = ",\n  "))),
                                collapse = ",\n "), "}"),

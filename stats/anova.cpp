@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/error.hpp"
+#include "stats/repeated_measures.hpp"
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/fisher_f.hpp>
@@ -73,10 +74,7 @@ AnovaTable randomized_block_anova(const LongTable& t) {
   const auto treatments = static_cast<Eigen::Index>(t.levels.size());
   if (blocks < 2)
     throw DataError(t.source + ": " + t.measure + ": a randomized block design needs at least 2 subjects");
-  Eigen::MatrixXd y(blocks, treatments);
-  for (std::size_t i = 0; i < t.size(); ++i)
-    y(static_cast<Eigen::Index>(t.subject_of[i]), static_cast<Eigen::Index>(t.level_of[i])) =
-        t.values[i];
+  const Eigen::MatrixXd y = subject_level_matrix(t);
   // Centre first: sums of squares of deviations, never of raw values.
   const double grand = y.mean();
   const Eigen::VectorXd block_means = y.rowwise().mean();
@@ -97,6 +95,28 @@ AnovaTable randomized_block_anova(const LongTable& t) {
   table.rows.push_back(effect_row("block", df_block, ss_block, ms_residual, df_residual));
   table.rows.push_back(residual_row(df_residual, ss_residual));
   return table;
+}
+
+std::vector<double> one_way_residuals(const LongTable& t) {
+  const auto groups = summarize_groups(t);
+  std::vector<double> residuals;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    residuals.push_back(t.values[i] - groups[t.level_of[i]].mean);
+  return residuals;
+}
+
+std::vector<double> block_residuals(const LongTable& t) {
+  const Eigen::MatrixXd y = subject_level_matrix(t);
+  const double grand = y.mean();
+  const Eigen::VectorXd block_means = y.rowwise().mean();
+  const Eigen::RowVectorXd treatment_means = y.colwise().mean();
+  std::vector<double> residuals;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(t.subject_of[i]);
+    const auto c = static_cast<Eigen::Index>(t.level_of[i]);
+    residuals.push_back(y(r, c) - block_means(r) - treatment_means(c) + grand);
+  }
+  return residuals;
 }
 
 } // namespace hrcsim::stats

@@ -36,4 +36,11 @@ AnovaTable one_way_anova(const LongTable& table);
 /// blocks x treatments matrix, residual = y - row mean - column mean + grand mean.
 AnovaTable randomized_block_anova(const LongTable& table);
 
+/// Residuals of y ~ treatment (y - level mean), in row order.
+std::vector<double> one_way_residuals(const LongTable& table);
+
+/// Residuals of y ~ treatment + block on a complete design (y - subject mean - level mean +
+/// grand mean), in row order. DataError as randomized_block_anova.
+std::vector<double> block_residuals(const LongTable& table);
+
 } // namespace hrcsim::stats
