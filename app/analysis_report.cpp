@@ -33,10 +33,108 @@ void print_anova(std::ostream& out, const stats::AnovaTable& t, const std::strin
   }
 }
 
+// Report numbers: 4 significant digits ("0.0001234", "1235"), "NA" when undefined.
+std::string g4(double x) { return std::isfinite(x) ? format_printf("%.4g", x) : "NA"; }
+
+std::string f_text(double F, double df1, double df2, double p) {
+  return "F(" + g4(df1) + ", " + g4(df2) + ") = " + g4(F) + ", p " +
+         (std::isnan(p) ? "NA" : p < 0.001 ? "< 0.001" : "= " + format_p_value(p));
+}
+
+std::string p_apa(double p) {
+  return std::isnan(p) ? "p NA" : p < 0.001 ? "p < 0.001" : "p = " + format_p_value(p);
+}
+
+void print_within(std::ostream& out, const stats::MeasureAnalysis& a, const std::string& treatment,
+                  double alpha) {
+  const stats::WithinSubjectAnalysis& w = *a.within;
+  const stats::RmAnova& r = w.rm_anova;
+  out << "Repeated-measures ANOVA (" << a.measure << " ~ " << treatment << ", within subjects)\n";
+  if (std::isnan(r.F)) {
+    out << "  undefined: no variation within subjects\n";
+  } else {
+    out << "  uncorrected: " << f_text(r.F, r.df1, r.df2, r.p) << "; ges = " << g4(r.ges)
+        << ", pes = " << g4(r.pes) << '\n';
+    if (r.mauchly_W)
+      out << "  Mauchly's test: W = " << g4(*r.mauchly_W) << ", " << p_apa(*r.mauchly_p) << '\n';
+    out << "  epsilon: Greenhouse-Geisser " << g4(r.gg_epsilon) << ", Huynh-Feldt "
+        << g4(r.hf_epsilon) << ", lower bound " << g4(r.lb_epsilon) << '\n';
+    out << "  Greenhouse-Geisser: " << f_text(r.F, r.gg.df1, r.gg.df2, r.gg.p) << '\n';
+    out << "  Huynh-Feldt:        " << f_text(r.F, r.hf.df1, r.hf.df2, r.hf.p) << '\n';
+    out << "  -> " << r.correction_reason << "; " << treatment << " effect "
+        << (r.reported_p() < alpha ? "significant" : "not significant") << " ("
+        << p_apa(r.reported_p()) << ")\n";
+  }
+  const auto& f = w.friedman;
+  out << "Friedman test: chi2(" << g4(f.df) << ") = " << g4(f.chi2) << ", " << p_apa(f.p)
+      << ", Kendall's W = " << g4(f.kendall_w) << '\n';
+  out << "Pairwise paired comparisons (a - b per subject)\n";
+  char line[240];
+  std::snprintf(line, sizeof line, "  %-24s %11s %9s %5s %9s %9s %9s %8s %8s %9s %9s  %s\n",
+                "comparison", "mean diff", "t", "df", "p", "p holm", "p bonf", "d_z", "V",
+                "p (W)", "holm (W)", "Wilcoxon");
+  out << line;
+  for (const auto& p : w.pairwise) {
+    const std::string name = p.a + " - " + p.b;
+    std::snprintf(line, sizeof line, "  %-24s %11s %9s %5s %9s %9s %9s %8s %8s %9s %9s  %s\n",
+                  name.c_str(), g4(p.t.mean_diff).c_str(), g4(p.t.t).c_str(), g4(p.t.df).c_str(),
+                  format_p_value(p.t.p).c_str(), format_p_value(p.p_holm).c_str(),
+                  format_p_value(p.p_bonferroni).c_str(), g4(p.t.d_z).c_str(),
+                  g4(p.wilcoxon.V).c_str(), format_p_value(p.wilcoxon.p).c_str(),
+                  format_p_value(p.wilcoxon_p_holm).c_str(), p.wilcoxon.method.c_str());
+    out << line;
+  }
+}
+
+void print_between(std::ostream& out, const stats::BetweenSubjectAnalysis& b, double alpha) {
+  out << "Welch's ANOVA (unequal variances): " << f_text(b.welch.F, b.welch.df1, b.welch.df2, b.welch.p)
+      << '\n';
+  out << "Levene's test: mean-centred " << f_text(b.levene_mean.F, b.levene_mean.df1,
+                                                  b.levene_mean.df2, b.levene_mean.p)
+      << "; median-centred (Brown-Forsythe) "
+      << f_text(b.levene_median.F, b.levene_median.df1, b.levene_median.df2, b.levene_median.p)
+      << '\n';
+  if (b.levene_median.p < alpha)
+    out << "  -> variances differ (Brown-Forsythe " << p_apa(b.levene_median.p)
+        << "): read Welch's ANOVA and Games-Howell rather than the classic F and Tukey\n";
+  else
+    out << "  -> no evidence that variances differ (Brown-Forsythe " << p_apa(b.levene_median.p)
+        << ")\n";
+  out << "Games-Howell pairs\n";
+  char line[200];
+  std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s\n", "comparison", "diff",
+                "lwr", "upr", "t", "df", "p adj");
+  out << line;
+  for (const auto& p : b.games_howell) {
+    const std::string name = p.a + " - " + p.b;
+    std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s\n", name.c_str(),
+                  g4(p.diff).c_str(), g4(p.lwr).c_str(), g4(p.upr).c_str(), g4(p.t).c_str(),
+                  g4(p.df).c_str(), format_p_value(p.p_adj).c_str());
+    out << line;
+  }
+  out << "Kruskal-Wallis: chi2(" << g4(b.kruskal.df) << ") = " << g4(b.kruskal.chi2) << ", "
+      << p_apa(b.kruskal.p) << '\n';
+  out << "Effect size: eta squared = " << g4(b.eta2) << ", omega squared = " << g4(b.omega2) << '\n';
+}
+
+void print_normality(std::ostream& out, const stats::MeasureAnalysis& a, double alpha) {
+  if (!a.residual_normality)
+    return;
+  const auto& sw = *a.residual_normality;
+  out << "Residual normality (Shapiro-Wilk on the " << a.design << " model's residuals): W = "
+      << g4(sw.W) << ", " << p_apa(sw.p) << '\n';
+  const std::string rank_test = a.within ? "the Friedman and Wilcoxon tests" : "the Kruskal-Wallis test";
+  if (sw.p < alpha)
+    out << "  -> residuals depart from normality (W = " << g4(sw.W) << ", " << p_apa(sw.p)
+        << "): see " << rank_test << '\n';
+  else
+    out << "  -> no evidence against normal residuals\n";
+}
+
 } // namespace
 
 void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
-                  const std::string& treatment) {
+                  const std::string& treatment, double alpha) {
   char line[200];
   out << "== " << a.measure << " ==\n";
   for (const auto& note : a.notes)
@@ -73,6 +171,11 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
     out << line;
   }
   out << "  (percent = (mean_a - mean_b) / mean_b)\n";
+  if (a.within)
+    print_within(out, a, treatment, alpha);
+  if (a.between)
+    print_between(out, *a.between, alpha);
+  print_normality(out, a, alpha);
 }
 
 } // namespace hrcsim::app

@@ -9,8 +9,11 @@
 namespace hrcsim::app {
 
 /// Descriptives, the ANOVA table(s), the design decision, the Tukey table and the percent
-/// differences between group means.
+/// differences between group means; then, where the analysis has them, the repeated-measures
+/// ANOVA with its sphericity decision, Friedman and pairwise tests (within subjects) or Welch,
+/// Levene, Games-Howell and Kruskal-Wallis (between), and the residual normality check, each with
+/// a one-line plain reading at `alpha`.
 void print_report(std::ostream& out, const stats::MeasureAnalysis& analysis,
-                  const std::string& treatment_name);
+                  const std::string& treatment_name, double alpha);
 
 } // namespace hrcsim::app

@@ -32,7 +32,7 @@ void analyze(const AnalyzeOptions& o, Context& ctx) {
           << ")\n";
   for (const auto& a : report.results) {
     ctx.out << '\n';
-    print_report(ctx.out, a, r.treatment);
+    print_report(ctx.out, a, r.treatment, r.analysis.alpha);
   }
 }
 
@@ -41,7 +41,7 @@ void analyze(const AnalyzeOptions& o, Context& ctx) {
 void add_analyze_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<AnalyzeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "analyze", "Block ANOVA, one-way ANOVA and Tukey HSD on your own tidy long CSV");
+      "analyze", "Block and repeated-measures ANOVA, one-way and Welch ANOVA, Tukey, paired and rank tests, assumption checks on your own tidy long CSV");
   cmd->add_option("file", o->file, "CSV with one row per subject x treatment")->required();
   cmd->add_option("--subject", o->request.subject, "Subject (block) column")->capture_default_str();
   cmd->add_option("--treatment", o->request.treatment, "Treatment column")->capture_default_str();
@@ -55,6 +55,12 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--design", o->request.design, "auto (the paper's procedure), block or oneway")
       ->check(CLI::IsMember({"auto", "block", "oneway"}))
+      ->capture_default_str();
+  cmd->add_option("--correction", o->request.correction,
+                  "Sphericity correction of the repeated-measures F: auto (none if Mauchly's p >= "
+                  "alpha, else Greenhouse-Geisser if its epsilon < 0.75, else Huynh-Feldt), none, "
+                  "gg or hf")
+      ->check(CLI::IsMember({"auto", "none", "gg", "hf"}))
       ->capture_default_str();
   cmd->add_flag("--drop-incomplete", o->request.analysis.drop_incomplete,
                 "Drop subjects missing a treatment instead of failing");

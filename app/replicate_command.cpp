@@ -134,7 +134,7 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
   print_descriptives(out, outcome);
   for (const auto& measure : lab::paper_measures()) {
     out << '\n';
-    print_report(out, outcome.analyses.at(measure), "model");
+    print_report(out, outcome.analyses.at(measure), "model", targets.alpha);
   }
   print_fluency(out, outcome);
   out << "\nPaper vs simulation (alpha = " << targets.alpha

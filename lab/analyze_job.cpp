@@ -3,6 +3,8 @@
 #include "lab/analysis_json.hpp"
 #include "stats/error.hpp"
 
+#include <stdexcept>
+
 namespace hrcsim::lab {
 
 nlohmann::json AnalyzeReport::to_json() const {
@@ -27,6 +29,11 @@ AnalyzeReport analyze_table(const stats::CsvFile& csv, const AnalyzeRequest& req
     options.design = stats::DesignChoice::automatic;
   else
     throw stats::DataError("design: expected auto, block or oneway, got '" + request.design + "'");
+  try {
+    options.correction = stats::parse_sphericity_correction(request.correction);
+  } catch (const std::invalid_argument& e) {
+    throw stats::DataError(std::string("correction: ") + e.what());
+  }
   stats::column_index(csv, request.subject);
   stats::column_index(csv, request.treatment);
   const std::vector<std::string> measures =

@@ -17,6 +17,7 @@ struct AnalyzeRequest {
   std::string treatment = "model";
   std::vector<std::string> measures; ///< empty: every numeric column but subject and treatment
   std::string design = "auto";       ///< auto (the paper's procedure), block or oneway
+  std::string correction = "auto";   ///< sphericity correction: auto, none, gg or hf
   stats::AnalysisOptions analysis;   ///< alpha, conf_level, drop_incomplete (design is set from above)
 };
 

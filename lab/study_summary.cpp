@@ -36,6 +36,7 @@ StudySummary summarize_study(const std::vector<RoundRow>& rows, const std::vecto
   options.alpha = alpha;
   options.conf_level = 1 - alpha; // then q > q_crit is exactly p_adj < alpha
   options.tukey_p_values = false;
+  options.full_report = false;
   // A single model has nothing to compare (and no ANOVA to fit).
   for (const auto& measure : comparisons.empty() ? std::vector<std::string>{} : paper_measures()) {
     const auto a = stats::analyze_measure(to_long_table(rows, measure, models, source), options);

@@ -13,6 +13,18 @@ std::string test_text(const AnovaRow& effect, const AnovaRow& residual) {
          ")=" + format_printf("%.2f", effect.F) + ", p=" + format_printf("%.3f", effect.p);
 }
 
+// The first level, in level order, for which `subject` has no value.
+std::string first_missing_level(const LongTable& t, const std::string& subject) {
+  std::vector<bool> seen(t.levels.size(), false);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t.subjects[t.subject_of[i]] == subject)
+      seen[t.level_of[i]] = true;
+  for (std::size_t l = 0; l < seen.size(); ++l)
+    if (!seen[l])
+      return t.levels[l];
+  return "";
+}
+
 } // namespace
 
 MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& options) {
@@ -25,9 +37,11 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
   const bool wants_blocks = options.design != DesignChoice::oneway;
   if (structure.repeated && !structure.complete && wants_blocks) {
     if (!options.drop_incomplete)
-      throw DataError(table.source + ": " + table.measure +
-                      ": subjects missing a treatment: " + join_names(structure.incomplete) +
-                      " (--drop-incomplete drops them, --design oneway ignores blocks)");
+      throw DataError(table.source + ": " + table.measure + ": subject '" +
+                      structure.incomplete.front() + "' has no value for level '" +
+                      first_missing_level(table, structure.incomplete.front()) +
+                      "'; subjects missing a treatment: " + join_names(structure.incomplete) +
+                      " (--drop-incomplete drops them)");
     a.notes.push_back("dropped " + std::to_string(structure.incomplete.size()) +
                       " subject(s) missing a treatment: " + join_names(structure.incomplete));
     table = without_subjects(table, structure.incomplete);
@@ -86,6 +100,23 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
         mean_b = g.mean;
     }
     a.percent_differences.push_back({p.a, p.b, (mean_a - mean_b) / mean_b * 100});
+  }
+  if (options.full_report) {
+    if (has_blocks)
+      a.within = within_subject_analysis(table, options.alpha, options.correction);
+    if (a.design == "oneway") {
+      a.between = between_subject_analysis(table, options.conf_level);
+      a.notes.insert(a.notes.end(), a.between->notes.begin(), a.between->notes.end());
+    }
+    const std::vector<double> residuals =
+        a.design == "block" ? block_residuals(table) : one_way_residuals(table);
+    // Residuals at round-off level (no variation left by the model) are not data to test.
+    if (!(residual.ss > 0))
+      a.residual_normality_note = "Shapiro-Wilk not run: the model leaves no residual variation";
+    else
+      a.residual_normality = shapiro_wilk(residuals, &a.residual_normality_note);
+    if (!a.residual_normality)
+      a.notes.push_back(a.residual_normality_note);
   }
   return a;
 }

@@ -4,8 +4,11 @@
 #pragma once
 
 #include "stats/anova.hpp"
+#include "stats/between_subjects.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/long_table.hpp"
+#include "stats/repeated_measures.hpp"
+#include "stats/shapiro_wilk.hpp"
 #include "stats/tukey_hsd.hpp"
 
 #include <optional>
@@ -24,6 +27,13 @@ struct AnalysisOptions {
   /// false: skip the per-pair upper tails (p_adj NaN). With conf_level = 1 - alpha a pair is
   /// significant exactly when q > q_crit, which sweeps use instead (the quantile is cached).
   bool tukey_p_values = true;
+  /// The analyses a JASP / SPSS user expects beside the paper's: repeated-measures ANOVA with
+  /// sphericity checks, pairwise paired and rank tests, Friedman (complete within-subject data);
+  /// Welch, Levene, Games-Howell, Kruskal-Wallis, eta / omega squared (one-way); Shapiro-Wilk
+  /// on the residuals of the model used. Off where only the paper's comparison is needed (sweeps,
+  /// calibration), which then costs nothing extra.
+  bool full_report = true;
+  SphericityCorrection correction = SphericityCorrection::automatic;
 };
 
 /// (mean_a - mean_b) / mean_b x 100, for each Tukey pair.
@@ -42,6 +52,11 @@ struct MeasureAnalysis {
   AnovaTable oneway_anova;
   TukeyResult tukey;
   std::vector<PercentDifference> percent_differences;
+  // With options.full_report:
+  std::optional<WithinSubjectAnalysis> within;   ///< complete within-subject data
+  std::optional<BetweenSubjectAnalysis> between; ///< the one-way model (one value per subject, or forced)
+  std::optional<ShapiroWilk> residual_normality; ///< of the residuals of the model Tukey used
+  std::string residual_normality_note;           ///< why it is absent, when it is
 };
 
 /// Runs the procedure. DataError for data the chosen design cannot use (see long_table.hpp and

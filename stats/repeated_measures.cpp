@@ -102,8 +102,9 @@ void choose_correction(RmAnova &r, double alpha, SphericityCorrection choice, st
                           number_text(r.gg_epsilon);
     return;
   }
-  const std::string test =
-      "Mauchly W=" + number_text(*r.mauchly_W) + ", p=" + format_p_value(*r.mauchly_p);
+  const double mp = *r.mauchly_p;
+  const std::string test = "Mauchly W=" + number_text(*r.mauchly_W) + ", " +
+                           (mp < 0.001 ? "p<0.001" : "p=" + format_p_value(mp));
   if (!(*r.mauchly_p < alpha)) {
     r.correction = "none";
     r.correction_reason = "sphericity not rejected (" + test + "): no correction";

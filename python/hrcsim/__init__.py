@@ -282,6 +282,17 @@ class AnalysisResult(dict):
         rows = [{"source": s, **{k: table[s].get(k) for k in ("df", "ss", "ms", "F", "p")}} for s in order]
         return pd.DataFrame(rows).astype({c: float for c in ("df", "ss", "ms", "F", "p")})
 
+    def pairwise_frame(self, measure: str) -> pd.DataFrame:
+        """Paired comparisons of a within-subject measure: a, b, mean_diff, t, df, p, p_holm,
+        p_bonferroni, d_z, wilcoxon_V, wilcoxon_p, wilcoxon_p_holm, wilcoxon_method (NaN where a
+        test is undefined)."""
+        m = self._measure(measure)
+        if "pairwise" not in m:
+            raise KeyError(f"{measure!r}: no pairwise paired comparisons (not a complete within-subject design)")
+        columns = ["a", "b", "mean_diff", "t", "df", "p", "p_holm", "p_bonferroni", "d_z",
+                   "wilcoxon_V", "wilcoxon_p", "wilcoxon_p_holm", "wilcoxon_method"]
+        return pd.DataFrame(m["pairwise"]).reindex(columns=columns)
+
 
 def analyze(
     df: pd.DataFrame,
@@ -292,6 +303,7 @@ def analyze(
     alpha: float = 0.05,
     conf: float = 0.95,
     drop_incomplete: bool = False,
+    correction: str = "auto",
 ) -> AnalysisResult:
     """The paper's analysis of a tidy long table (``hrcsim analyze``): block ANOVA, the
     block-or-not decision, one-way ANOVA and Tukey HSD, per measure.
@@ -311,6 +323,8 @@ def analyze(
         Confidence level of the Tukey intervals.
     drop_incomplete : bool
         Drop subjects missing a treatment instead of failing.
+    correction : {"auto", "none", "gg", "hf"}
+        Sphericity correction of the repeated-measures F (``--correction``).
 
     Returns
     -------
@@ -321,6 +335,8 @@ def analyze(
         raise InputError(f"analyze: expected a pandas DataFrame, got {type(df).__name__}")
     if design not in ("auto", "block", "oneway"):
         raise InputError(f"--design: expected auto, block or oneway, got {design!r}")
+    if correction not in ("auto", "none", "gg", "hf"):
+        raise InputError(f"--correction: expected auto, none, gg or hf, got {correction!r}")
     for name, level in (("alpha", alpha), ("conf", conf)):
         if not isinstance(level, numbers.Real) or not 0 < float(level) < 1:
             raise InputError(f"--{name}: expected a number strictly between 0 and 1, got {level!r}")
@@ -328,7 +344,7 @@ def analyze(
     columns = [_cell_text(df.iloc[:, i]) for i in range(df.shape[1])]
     measures = [] if measures is None else [str(m) for m in measures]
     text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject, treatment, measures, design,
-                                 float(alpha), float(conf), bool(drop_incomplete))
+                                 float(alpha), float(conf), bool(drop_incomplete), correction)
     return AnalysisResult(json.loads(text))
 
 

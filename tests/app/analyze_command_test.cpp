@@ -75,6 +75,58 @@ TEST(AnalyzeCommand, DropIncompleteNamesWhatItDropped) {
   EXPECT_EQ(j["measures"]["y"]["groups"][0]["n"], 3);
 }
 
+TEST(AnalyzeCommand, WithinSubjectDataGetTheRepeatedMeasuresReportAndItsJson) {
+  const std::string ref = std::string(HRCSIM_SOURCE_DIR) + "/data/reference/within/";
+  auto r = cli({"analyze", ref + "co2_uptake.csv", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out)["measures"]["value"];
+  EXPECT_EQ(j["rm_anova"]["correction"], "gg");
+  for (const char* key : {"F", "df1", "df2", "p", "ss_effect", "ss_error", "ges", "pes", "mauchly_W",
+                          "mauchly_p", "gg_epsilon", "hf_epsilon", "lb_epsilon", "gg", "hf",
+                          "correction_reason"})
+    EXPECT_TRUE(j["rm_anova"].contains(key)) << key;
+  EXPECT_EQ(j["pairwise"].size(), 6u);
+  EXPECT_EQ(j["pairwise"][0]["a"], j["tukey"]["pairs"][0]["a"]); // same pair naming as Tukey
+  EXPECT_TRUE(j.contains("friedman"));
+  EXPECT_TRUE(j.contains("residual_normality"));
+  EXPECT_FALSE(j.contains("welch")); // the block model was used: no between-subject block
+  // Two levels: no Mauchly test, and its fields are absent rather than null.
+  r = cli({"analyze", ref + "sleep.csv", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out)["measures"]["value"];
+  EXPECT_FALSE(j["rm_anova"].contains("mauchly_W"));
+  EXPECT_EQ(j["rm_anova"]["gg_epsilon"], 1.0);
+  // The text report states the correction and why.
+  r = cli({"analyze", ref + "co2_uptake.csv"});
+  EXPECT_NE(r.out.find("-> sphericity violated (Mauchly W=0.0505, p<0.001): Greenhouse-Geisser "
+                       "correction used, epsilon=0.425"),
+            std::string::npos)
+      << r.out;
+  r = cli({"analyze", ref + "co2_uptake.csv", "--correction", "none", "--json"});
+  EXPECT_EQ(nlohmann::json::parse(r.out)["measures"]["value"]["rm_anova"]["correction"], "none");
+}
+
+TEST(AnalyzeCommand, BetweenSubjectDataGetWelchLeveneGamesHowellAndKruskal) {
+  const auto r = cli({"analyze", std::string(HRCSIM_SOURCE_DIR) + "/data/reference/between/plantgrowth.csv",
+                      "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out)["measures"]["value"];
+  for (const char* key : {"welch", "levene", "games_howell", "kruskal", "effect", "residual_normality"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_FALSE(j.contains("rm_anova"));
+  EXPECT_EQ(j["games_howell"].size(), 3u);
+}
+
+TEST(AnalyzeCommand, ConstantDataSayWhichTestsAreUndefinedAndRunTheRest) {
+  const std::string dir = fresh_dir("analyze_constant");
+  const std::string f = write(dir, "flat.csv", "subject,model,y\ns1,a,2\ns1,b,2\ns2,a,2\ns2,b,2\ns3,a,2\ns3,b,2\n");
+  const auto r = cli({"analyze", f, "--design", "block"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("undefined: no variation within subjects"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Shapiro-Wilk not run: the model leaves no residual variation"), std::string::npos)
+      << r.out;
+}
+
 TEST(SrangeCommand, CdfQuantileAndJson) {
   auto r = cli({"srange", "--q", "3.5", "--k", "3", "--df", "10", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;

@@ -127,7 +127,7 @@ TEST(WithinSubject, TheAutomaticCorrectionFollowsMauchlyAndGirden) {
   const auto co2 =
       within_subject_analysis(dataset("co2_uptake"), 0.05, SphericityCorrection::automatic);
   EXPECT_EQ(co2.rm_anova.correction, "gg");
-  EXPECT_NE(co2.rm_anova.correction_reason.find("sphericity violated (Mauchly W=0.0505, p="),
+  EXPECT_NE(co2.rm_anova.correction_reason.find("sphericity violated (Mauchly W=0.0505, p<0.001): Greenhouse-Geisser correction used, epsilon=0.425"),
             std::string::npos)
       << co2.rm_anova.correction_reason;
   EXPECT_EQ(co2.rm_anova.reported_p(), co2.rm_anova.gg.p);
