@@ -1,15 +1,21 @@
 #include "stats/studentized_range.hpp"
 
 #include "stats/detail/adaptive_quadrature.hpp"
+#include "stats/detail/chebyshev.hpp"
 
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
+#include <boost/math/special_functions/erf.hpp>
 #include <boost/math/tools/roots.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <future>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -95,7 +101,7 @@ struct RangeIntegrand {
   }
 };
 
-double range_probability(double k, double w, bool upper) {
+double range_probability(double k, double w, bool upper, double relative_tolerance = tolerance) {
   if (w <= 0)
     return upper ? 1.0 : 0.0;
   if (std::isinf(w))
@@ -112,8 +118,79 @@ double range_probability(double k, double w, bool upper) {
     points = {-z_reach, 0.0, half, half + z_reach};
   else
     points = {half - z_reach, half - 1.0, half, half + z_reach};
-  return std::clamp(detail::integrate_adaptive(RangeIntegrand{k, w, upper}, points, tolerance),
-                    0.0, 1.0);
+  return std::clamp(
+      detail::integrate_adaptive(RangeIntegrand{k, w, upper}, points, relative_tolerance), 0.0, 1.0);
+}
+
+// The range of k normals as a table: log W and log(1 - W) as piecewise Chebyshev interpolants in
+// x = log w, built once per k from the integrals above (run at a tighter tolerance). In x both
+// are smooth: log W is nearly linear where W ~ c w^(k-1), log(1 - W) nearly -w^2/4 in the
+// upper tail. Looking W up costs ~0.1 us instead of ~50 us for the integral, which is what
+// makes the outer (studentizing) integral cheap; the logs keep relative accuracy in both tails.
+class RangeTable {
+public:
+  explicit RangeTable(double k) {
+    constexpr double build_tolerance = 1e-13;
+    // Below w_lo, W <= k (w / sqrt(2 pi))^(k-1) < 1e-30 (the window D is at most w phi(0)):
+    // counted as 0. Above w_hi, 1 - W <= k (k - 1) P(N(0,1) > w / sqrt 2) < 1e-290 (union bound
+    // over pairs): counted as 0.
+    x_lo_ = std::log(std::sqrt(2 * M_PI)) + std::log(1e-30 / k) / (k - 1);
+    x_hi_ = std::log(2 * boost::math::erfc_inv(2e-290 / (k * (k - 1))));
+    // Split where W = 1/2: each log is used where its own probability is the smaller.
+    auto below_half = [&](double x) { return range_probability(k, std::exp(x), false) - 0.5; };
+    std::uintmax_t iterations = 60;
+    const auto [a, b] = boost::math::tools::toms748_solve(
+        below_half, std::log(1e-3), std::log(50.0), boost::math::tools::eps_tolerance<double>(30),
+        iterations);
+    x_split_ = 0.5 * (a + b);
+    log_lower_ = detail::PiecewiseChebyshev(
+        [&](double x) { return std::log(range_probability(k, std::exp(x), false, build_tolerance)); },
+        x_lo_, x_split_, 2e-14);
+    log_upper_ = detail::PiecewiseChebyshev(
+        [&](double x) { return std::log(range_probability(k, std::exp(x), true, build_tolerance)); },
+        x_split_, x_hi_, 2e-14);
+  }
+
+  double probability(double w, bool upper) const {
+    if (!(w > 0))
+      return upper ? 1.0 : 0.0;
+    const double x = std::log(w);
+    if (x <= x_lo_)
+      return upper ? 1.0 : 0.0;
+    if (x >= x_hi_)
+      return upper ? 0.0 : 1.0;
+    if (x <= x_split_) {
+      const double log_w = log_lower_(x);
+      return upper ? -std::expm1(log_w) : std::exp(log_w);
+    }
+    const double log_tail = log_upper_(x);
+    return upper ? std::exp(log_tail) : -std::expm1(log_tail);
+  }
+
+private:
+  double x_lo_ = 0, x_split_ = 0, x_hi_ = 0;
+  detail::PiecewiseChebyshev log_lower_, log_upper_;
+};
+
+// One table per k, built on first use. The map is locked only to find the entry; the build runs
+// under the entry's own once_flag, so tables for different k build in parallel.
+const RangeTable& range_table(double k) {
+  struct Entry {
+    std::once_flag built;
+    std::optional<RangeTable> table;
+  };
+  static std::mutex mutex;
+  static std::map<double, std::shared_ptr<Entry>> tables;
+  std::shared_ptr<Entry> entry;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = tables[k];
+    if (!slot)
+      slot = std::make_shared<Entry>();
+    entry = slot;
+  }
+  std::call_once(entry->built, [&] { entry->table.emplace(k); });
+  return *entry->table;
 }
 
 // Finite df: average W(q s) over the law of s = S, written in t = log s, where its density is
@@ -146,8 +223,9 @@ double studentized_probability(double k, double df, double q, bool upper) {
                               [&](double t) { return t < lo || t > hi; }),
                points.end());
   const double norm = detail::integrate_adaptive(h, points, tolerance);
+  const RangeTable& table = range_table(k);
   const double value = detail::integrate_adaptive(
-      [&](double t) { return h(t) * range_probability(k, q * std::exp(t), upper); }, points,
+      [&](double t) { return h(t) * table.probability(q * std::exp(t), upper); }, points,
       tolerance);
   return std::clamp(value / norm, 0.0, 1.0);
 }
@@ -160,7 +238,7 @@ double probability(const StudentizedRange& d, double q, bool upper) {
   if (std::isinf(q))
     return upper ? 0.0 : 1.0;
   if (d.df() >= large_df)
-    return range_probability(d.groups(), q, upper);
+    return range_table(d.groups()).probability(q, upper);
   return studentized_probability(d.groups(), d.df(), q, upper);
 }
 
