@@ -4,11 +4,15 @@
 #include "app/context.hpp"
 
 #include "sim/benchmark.hpp"
+#include "stats/descriptive.hpp"
+#include "stats/studentized_range.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 
@@ -45,6 +49,41 @@ nlohmann::json simpy_figure(int subjects, int replications) {
   return {{"skipped", "the SimPy model failed: " + text.substr(0, 200)}};
 }
 
+struct SrangeTimes {
+  double cdf_ms = 0, quantile_ms = 0; ///< per call, median over the (k, df) grid
+};
+
+// One cdf and one quantile of the studentized range, per call, on the grid k = 3, 10, 50 x df =
+// 5, 30, 1000 (the one R's ptukey / qtukey were timed on: 0.1-0.4 and 0.8-3.6 ms). Each cell
+// times `calls` cdfs at q spread over 0.5..1.5 x its 0.95 quantile and calls / 10 quantiles at p
+// spread over 0.5..0.999; the figures are the medians over the 9 cells. The per-k tables are
+// built before timing (their one-off cost, ~5-9 ms per k, is a first call's, not a call's).
+SrangeTimes bench_srange(int calls) {
+  using clock = std::chrono::steady_clock;
+  std::vector<double> cdf_ms, quantile_ms;
+  double sink = 0;
+  for (double k : {3.0, 10.0, 50.0})
+    for (double df : {5.0, 30.0, 1000.0}) {
+      const stats::StudentizedRange d(k, df);
+      const double q95 = stats::quantile(d, 0.95);
+      auto start = clock::now();
+      for (int i = 0; i < calls; ++i)
+        sink += stats::cdf(d, q95 * (0.5 + static_cast<double>(i) / calls));
+      cdf_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count() / calls);
+      const int quantiles = std::max(1, calls / 10);
+      start = clock::now();
+      for (int i = 0; i < quantiles; ++i)
+        sink += stats::quantile(d, 0.5 + 0.499 * static_cast<double>(i) / quantiles);
+      quantile_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count() /
+                            quantiles);
+    }
+  if (!(sink > 0)) // keeps the calls from being optimised away
+    cdf_ms.push_back(0);
+  std::sort(cdf_ms.begin(), cdf_ms.end());
+  std::sort(quantile_ms.begin(), quantile_ms.end());
+  return {stats::sorted_quantile(cdf_ms, 0.5), stats::sorted_quantile(quantile_ms, 0.5)};
+}
+
 void bench(const BenchOptions& o, Context& ctx) {
   const sim::Scenario scenario = sim::load_scenario(lab::shipped_file("scenarios/paper.json"));
   const int threads = lab::thread_count(o.threads);
@@ -57,6 +96,7 @@ void bench(const BenchOptions& o, Context& ctx) {
   nlohmann::json simpy = simpy_figure(scenario.study.subjects, simpy_reps);
   if (!simpy.contains("skipped"))
     simpy["ratio"] = study.events_per_s / simpy["events_per_s"].get<double>();
+  const SrangeTimes srange = bench_srange(o.quick ? 100 : 1000);
 
   if (o.json) {
     nlohmann::json j;
@@ -73,6 +113,7 @@ void bench(const BenchOptions& o, Context& ctx) {
                   {"events_per_round", study.events_per_round},
                   {"replications", study.replications}};
     j["simpy"] = simpy;
+    j["srange"] = {{"cdf_ms", srange.cdf_ms}, {"quantile_ms", srange.quantile_ms}};
     ctx.out << j.dump(2) << '\n';
     return;
   }
@@ -111,13 +152,18 @@ void bench(const BenchOptions& o, Context& ctx) {
                   simpy["ratio"].get<double>());
     ctx.out << line;
   }
+  std::snprintf(line, sizeof line,
+                "studentized range (median over k = 3,10,50 x df = 5,30,1000): cdf %.3f ms, "
+                "quantile %.3f ms per call\n",
+                srange.cdf_ms, srange.quantile_ms);
+  ctx.out << line;
 }
 
 } // namespace
 
 void add_bench_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* cmd = app.add_subcommand("bench", "Engine speed: hold model, study workload, reference heap, SimPy");
+  CLI::App* cmd = app.add_subcommand("bench", "Speed: hold model, study workload, reference heap, SimPy; studentized range cdf and quantile");
   cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
   cmd->add_flag("--json", o->json, "Print the figures as JSON");
   cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")

@@ -96,6 +96,9 @@ TEST(BenchCommand, QuickJsonHasEveryFigure) {
   if (j["simpy"].contains("events_per_s")) {
     EXPECT_TRUE(j["simpy"].contains("ratio"));
   }
+  // Figures to read, not to assert: only that they were measured.
+  EXPECT_GT(j["srange"]["cdf_ms"].get<double>(), 0);
+  EXPECT_GT(j["srange"]["quantile_ms"].get<double>(), 0);
 }
 
 TEST(ReplicateCommand, SeedShardsMergedEqualTheUnshardedReportByteForByte) {
