@@ -45,6 +45,27 @@ def test_analysis_frames():
         result.tukey_frame("nope")
 
 
+def test_within_subject_checks_and_pairwise_frame(cli, tmp_path):
+    path = tmp_path / "own.csv"
+    cli("run", "--subjects", 15, "--out", path)
+    df = pd.read_csv(path, float_precision="round_trip")
+    expected = json.loads(cli("analyze", path, "--json", "--measure", "total_idle", "--correction", "hf").stdout)
+    ours = hrcsim.analyze(df, measures=["total_idle"], correction="hf")
+    expected["file"] = ours["file"]
+    assert ours == expected
+    assert ours["measures"]["total_idle"]["rm_anova"]["correction"] == "hf"
+    pairs = ours.pairwise_frame("total_idle")
+    assert list(pairs.columns[:3]) == ["a", "b", "mean_diff"]
+    tukey = ours.tukey_frame("total_idle")
+    assert list(pairs[["a", "b"]].itertuples(index=False, name=None)) == list(tukey[["a", "b"]].itertuples(index=False, name=None))
+    # The paired t statistic is mean / (sd / sqrt n) of the per-subject differences.
+    wide = df.pivot(index="subject", columns="model", values="total_idle")
+    d = wide[pairs["a"][0]] - wide[pairs["b"][0]]
+    assert pairs["t"][0] == pytest.approx(d.mean() / (d.std() / math.sqrt(len(d))), rel=1e-12)
+    with pytest.raises(hrcsim.InputError, match="--correction"):
+        hrcsim.analyze(df, correction="greenhouse")
+
+
 def test_replicate_equals_replicate_json(cli):
     assert hrcsim.replicate() == json.loads(cli("replicate", "--json").stdout)
 
