@@ -18,17 +18,17 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-FTest from_row(const AnovaTable &t) {
+FTest from_row(const AnovaTable& t) {
   return FTest{t.treatment().F, t.treatment().df, t.residual().df, t.treatment().p};
 }
 
 // Levene's test: the one-way ANOVA of |y - centre of its level|.
-FTest levene(const LongTable &table, bool median) {
+FTest levene(const LongTable& table, bool median) {
   std::vector<std::vector<double>> by_level(table.levels.size());
   for (std::size_t i = 0; i < table.size(); ++i)
     by_level[table.level_of[i]].push_back(table.values[i]);
   std::vector<double> centre;
-  for (auto &values : by_level) {
+  for (auto& values : by_level) {
     if (median) {
       std::sort(values.begin(), values.end());
       centre.push_back(sorted_quantile(values, 0.5));
@@ -42,17 +42,17 @@ FTest levene(const LongTable &table, bool median) {
   return from_row(one_way_anova(deviations));
 }
 
-FTest welch_anova(const std::vector<GroupSummary> &groups) {
+FTest welch_anova(const std::vector<GroupSummary>& groups) {
   const auto k = static_cast<double>(groups.size());
   double total_weight = 0, weighted_mean = 0;
-  for (const auto &g : groups) {
+  for (const auto& g : groups) {
     const double w = static_cast<double>(g.n) / (g.sd * g.sd);
     total_weight += w;
     weighted_mean += w * g.mean;
   }
   weighted_mean /= total_weight;
   double between = 0, tmp = 0;
-  for (const auto &g : groups) {
+  for (const auto& g : groups) {
     const double w = static_cast<double>(g.n) / (g.sd * g.sd);
     between += w * (g.mean - weighted_mean) * (g.mean - weighted_mean);
     tmp += (1 - w / total_weight) * (1 - w / total_weight) / static_cast<double>(g.n - 1);
@@ -66,7 +66,7 @@ FTest welch_anova(const std::vector<GroupSummary> &groups) {
   return r;
 }
 
-KruskalWallis kruskal_wallis(const LongTable &table) {
+KruskalWallis kruskal_wallis(const LongTable& table) {
   const std::vector<double> ranks = average_ranks(table.values);
   const auto n = static_cast<double>(table.size());
   std::vector<double> rank_sum(table.levels.size(), 0.0), count(table.levels.size(), 0.0);
@@ -77,17 +77,7 @@ KruskalWallis kruskal_wallis(const LongTable &table) {
   double h = 0;
   for (std::size_t j = 0; j < rank_sum.size(); ++j)
     h += rank_sum[j] * rank_sum[j] / count[j];
-  std::vector<double> sorted = table.values;
-  std::sort(sorted.begin(), sorted.end());
-  double ties = 0;
-  for (std::size_t start = 0; start < sorted.size();) {
-    std::size_t end = start;
-    while (end < sorted.size() && sorted[end] == sorted[start])
-      ++end;
-    const auto t = static_cast<double>(end - start);
-    ties += t * t * t - t;
-    start = end;
-  }
+  const double ties = tie_term(table.values);
   KruskalWallis r;
   r.df = static_cast<double>(table.levels.size()) - 1;
   const double denominator = 1 - ties / (n * n * n - n);
@@ -102,12 +92,12 @@ KruskalWallis kruskal_wallis(const LongTable &table) {
 
 } // namespace
 
-BetweenSubjectAnalysis between_subject_analysis(const LongTable &table, double conf_level) {
+BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double conf_level) {
   BetweenSubjectAnalysis a;
   const AnovaTable classic = one_way_anova(table); // checks n >= 2 per level
   const std::vector<GroupSummary> groups = summarize_groups(table);
   const bool every_level_varies =
-      std::all_of(groups.begin(), groups.end(), [](const GroupSummary &g) { return g.sd > 0; });
+      std::all_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.sd > 0; });
   if (every_level_varies) {
     a.welch = welch_anova(groups);
   } else {

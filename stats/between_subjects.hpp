@@ -27,13 +27,13 @@ struct KruskalWallis {
 };
 
 struct BetweenSubjectAnalysis {
-  FTest welch;                ///< oneway.test(var.equal = FALSE); NaN if a level has no variance
-  FTest levene_mean;          ///< car::leveneTest(center = mean)
-  FTest levene_median;        ///< car::leveneTest(center = median), Brown-Forsythe
+  FTest welch;         ///< oneway.test(var.equal = FALSE); NaN if a level has no variance
+  FTest levene_mean;   ///< car::leveneTest(center = mean)
+  FTest levene_median; ///< car::leveneTest(center = median), Brown-Forsythe
   std::vector<GamesHowellPair> games_howell; ///< TukeyHSD's pair order; NaN where undefined
-  KruskalWallis kruskal;      ///< tie-corrected (kruskal.test)
-  double eta2 = 0;            ///< SS_between / SS_total
-  double omega2 = 0;          ///< (SS_between - df_between MS_within) / (SS_total + MS_within)
+  KruskalWallis kruskal;                     ///< tie-corrected (kruskal.test)
+  double eta2 = 0;                           ///< SS_between / SS_total
+  double omega2 = 0;              ///< (SS_between - df_between MS_within) / (SS_total + MS_within)
   std::vector<std::string> notes; ///< tests left undefined, and why
 };
 

@@ -17,7 +17,7 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 }
 
-std::vector<double> average_ranks(const std::vector<double> &values) {
+std::vector<double> average_ranks(const std::vector<double>& values) {
   std::vector<std::size_t> order(values.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -36,7 +36,21 @@ std::vector<double> average_ranks(const std::vector<double> &values) {
   return ranks;
 }
 
-std::vector<double> holm_adjust(const std::vector<double> &p) {
+double tie_term(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  double sum = 0;
+  for (std::size_t start = 0; start < values.size();) {
+    std::size_t end = start;
+    while (end < values.size() && values[end] == values[start])
+      ++end;
+    const auto t = static_cast<double>(end - start);
+    sum += t * t * t - t;
+    start = end;
+  }
+  return sum;
+}
+
+std::vector<double> holm_adjust(const std::vector<double>& p) {
   const std::size_t m = p.size();
   std::vector<std::size_t> order(m);
   std::iota(order.begin(), order.end(), 0);
@@ -51,14 +65,14 @@ std::vector<double> holm_adjust(const std::vector<double> &p) {
   return adjusted;
 }
 
-std::vector<double> bonferroni_adjust(const std::vector<double> &p) {
+std::vector<double> bonferroni_adjust(const std::vector<double>& p) {
   std::vector<double> adjusted;
   for (double x : p)
     adjusted.push_back(std::min(1.0, static_cast<double>(p.size()) * x));
   return adjusted;
 }
 
-PairedT paired_t_test(const std::vector<double> &a, const std::vector<double> &b) {
+PairedT paired_t_test(const std::vector<double>& a, const std::vector<double>& b) {
   std::vector<double> d;
   for (std::size_t i = 0; i < a.size(); ++i)
     d.push_back(a[i] - b[i]);
@@ -95,7 +109,7 @@ double signed_rank_cdf(double v, int n) {
   return below / std::ldexp(1.0, n);
 }
 
-SignedRankTest signed_rank_test(const std::vector<double> &a, const std::vector<double> &b) {
+SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<double>& b) {
   std::vector<double> d;
   bool zeros = false;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -122,8 +136,8 @@ SignedRankTest signed_rank_test(const std::vector<double> &a, const std::vector<
       r.V += ranks[i];
   std::vector<double> sorted = magnitude;
   std::sort(sorted.begin(), sorted.end());
-  const bool ties = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-  if (n < 50 && !ties && !zeros) {
+  const bool tied = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+  if (n < 50 && !tied && !zeros) {
     r.method = "exact";
     const int count = static_cast<int>(d.size());
     const double p =
@@ -132,17 +146,9 @@ SignedRankTest signed_rank_test(const std::vector<double> &a, const std::vector<
     return r;
   }
   r.method = "normal";
-  double tie_term = 0;
-  for (std::size_t start = 0; start < sorted.size();) {
-    std::size_t end = start;
-    while (end < sorted.size() && sorted[end] == sorted[start])
-      ++end;
-    const auto t = static_cast<double>(end - start);
-    tie_term += t * t * t - t;
-    start = end;
-  }
+  const double ties = tie_term(magnitude);
   const double z0 = r.V - n * (n + 1) / 4;
-  const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - tie_term / 48);
+  const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - ties / 48);
   const double correction = z0 > 0 ? 0.5 : z0 < 0 ? -0.5 : 0.0;
   const double z = (z0 - correction) / sigma;
   const boost::math::normal normal;
@@ -151,32 +157,23 @@ SignedRankTest signed_rank_test(const std::vector<double> &a, const std::vector<
   return r;
 }
 
-FriedmanTest friedman_test(const std::vector<std::vector<double>> &rows) {
+FriedmanTest friedman_test(const std::vector<std::vector<double>>& rows) {
   const auto n = static_cast<double>(rows.size());
   const auto k = static_cast<double>(rows.front().size());
   std::vector<double> rank_sums(rows.front().size(), 0.0);
-  double tie_term = 0;
-  for (const auto &row : rows) {
+  double ties = 0;
+  for (const auto& row : rows) {
     const auto ranks = average_ranks(row);
     for (std::size_t j = 0; j < row.size(); ++j)
       rank_sums[j] += ranks[j];
-    std::vector<double> sorted = row;
-    std::sort(sorted.begin(), sorted.end());
-    for (std::size_t start = 0; start < sorted.size();) {
-      std::size_t end = start;
-      while (end < sorted.size() && sorted[end] == sorted[start])
-        ++end;
-      const auto t = static_cast<double>(end - start);
-      tie_term += t * t * t - t;
-      start = end;
-    }
+    ties += tie_term(row);
   }
   double spread = 0;
   for (double s : rank_sums)
     spread += (s - n * (k + 1) / 2) * (s - n * (k + 1) / 2);
   FriedmanTest r;
   r.df = k - 1;
-  const double denominator = n * k * (k + 1) - tie_term / (k - 1);
+  const double denominator = n * k * (k + 1) - ties / (k - 1);
   if (!(denominator > 0)) { // every row constant: no ranks to compare
     r.chi2 = r.p = r.kendall_w = nan;
     return r;

@@ -10,18 +10,22 @@ namespace hrcsim::stats {
 
 /// Ranks 1..n of `values`, ties given their average rank (R's rank(), ties.method "average").
 /// Ties are judged on exact equality.
-std::vector<double> average_ranks(const std::vector<double> &values);
+std::vector<double> average_ranks(const std::vector<double>& values);
+
+/// The sum over groups of equal values (exact equality) of t^3 - t, t the group's size: the tie
+/// term of the rank tests' variance corrections.
+double tie_term(std::vector<double> values);
 
 /// p.adjust(p, "holm") and p.adjust(p, "bonferroni"), in the order given.
-std::vector<double> holm_adjust(const std::vector<double> &p);
-std::vector<double> bonferroni_adjust(const std::vector<double> &p);
+std::vector<double> holm_adjust(const std::vector<double>& p);
+std::vector<double> bonferroni_adjust(const std::vector<double>& p);
 
 /// Student's paired t-test of mean(a - b) = 0, two-sided, with Cohen's d_z = mean / sd of the
 /// differences. t, p and d_z are NaN when the differences have no variance.
 struct PairedT {
   double mean_diff = 0, t = 0, df = 0, p = 0, d_z = 0;
 };
-PairedT paired_t_test(const std::vector<double> &a, const std::vector<double> &b);
+PairedT paired_t_test(const std::vector<double>& a, const std::vector<double>& b);
 
 /// Wilcoxon's signed-rank test of a - b, two-sided, as R's wilcox.test(a, b, paired = TRUE):
 /// zero differences are dropped; V is the sum of the ranks of |d| over the positive d; the
@@ -32,7 +36,7 @@ struct SignedRankTest {
   double V = 0, p = 0;
   std::string method; ///< "exact", "normal" or "none"
 };
-SignedRankTest signed_rank_test(const std::vector<double> &a, const std::vector<double> &b);
+SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<double>& b);
 
 /// P(V <= v) under the null for n non-zero, untied differences (R's psignrank).
 double signed_rank_cdf(double v, int n);
@@ -42,6 +46,6 @@ double signed_rank_cdf(double v, int n);
 struct FriedmanTest {
   double chi2 = 0, df = 0, p = 0, kendall_w = 0;
 };
-FriedmanTest friedman_test(const std::vector<std::vector<double>> &rows);
+FriedmanTest friedman_test(const std::vector<std::vector<double>>& rows);
 
 } // namespace hrcsim::stats

@@ -39,7 +39,7 @@ Eigen::MatrixXd orthonormal_contrasts(Eigen::Index k) {
 // log W, n the error df, plus the w2 second-order term. car's w2 has "3 k" where
 // stats::mauchly.test has "3 p" (k = p + 1 levels); we follow car, the reference users compare
 // with (the two p-values differ in the third digit on small samples).
-void mauchly(const Eigen::MatrixXd &t, double n, RmAnova &r) {
+void mauchly(const Eigen::MatrixXd& t, double n, RmAnova& r) {
   const auto p = static_cast<double>(t.rows());
   if (n < p)
     return;
@@ -65,7 +65,7 @@ void mauchly(const Eigen::MatrixXd &t, double n, RmAnova &r) {
 
 std::string number_text(double x) { return format_printf("%.3g", x); }
 
-void choose_correction(RmAnova &r, double alpha, SphericityCorrection choice, std::size_t levels) {
+void choose_correction(RmAnova& r, double alpha, SphericityCorrection choice, std::size_t levels) {
   switch (choice) {
   case SphericityCorrection::none:
     r.correction = "none";
@@ -122,7 +122,7 @@ void choose_correction(RmAnova &r, double alpha, SphericityCorrection choice, st
   }
 }
 
-RmAnova rm_anova(const Eigen::MatrixXd &y, double alpha, SphericityCorrection choice) {
+RmAnova rm_anova(const Eigen::MatrixXd& y, double alpha, SphericityCorrection choice) {
   const auto n = static_cast<double>(y.rows());
   const auto k = static_cast<double>(y.cols());
   const double grand = y.mean();
@@ -166,13 +166,13 @@ RmAnova rm_anova(const Eigen::MatrixXd &y, double alpha, SphericityCorrection ch
   return r;
 }
 
-std::vector<double> column(const Eigen::MatrixXd &y, Eigen::Index j) {
+std::vector<double> column(const Eigen::MatrixXd& y, Eigen::Index j) {
   return std::vector<double>(y.col(j).data(), y.col(j).data() + y.rows());
 }
 
 } // namespace
 
-SphericityCorrection parse_sphericity_correction(const std::string &text) {
+SphericityCorrection parse_sphericity_correction(const std::string& text) {
   if (text == "auto")
     return SphericityCorrection::automatic;
   if (text == "none")
@@ -188,7 +188,7 @@ double RmAnova::reported_p() const {
   return correction == "gg" ? gg.p : correction == "hf" ? hf.p : p;
 }
 
-Eigen::MatrixXd subject_level_matrix(const LongTable &t) {
+Eigen::MatrixXd subject_level_matrix(const LongTable& t) {
   const auto rows = static_cast<Eigen::Index>(t.subjects.size());
   const auto cols = static_cast<Eigen::Index>(t.levels.size());
   Eigen::MatrixXd y(rows, cols);
@@ -211,7 +211,7 @@ Eigen::MatrixXd subject_level_matrix(const LongTable &t) {
   return y;
 }
 
-WithinSubjectAnalysis within_subject_analysis(const LongTable &table, double alpha,
+WithinSubjectAnalysis within_subject_analysis(const LongTable& table, double alpha,
                                               SphericityCorrection correction) {
   const Eigen::MatrixXd y = subject_level_matrix(table);
   if (y.rows() < 2)

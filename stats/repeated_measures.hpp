@@ -21,7 +21,7 @@ namespace hrcsim::stats {
 enum class SphericityCorrection { automatic, none, greenhouse_geisser, huynh_feldt };
 
 /// Reads "auto", "none", "gg" or "hf"; std::invalid_argument otherwise.
-SphericityCorrection parse_sphericity_correction(const std::string &text);
+SphericityCorrection parse_sphericity_correction(const std::string& text);
 
 struct CorrectedDf {
   double df1 = 0, df2 = 0, p = 0;
@@ -60,10 +60,10 @@ struct WithinSubjectAnalysis {
 
 /// The subjects x levels matrix of a complete design (every subject has every level once).
 /// DataError otherwise, naming the first subject and level that are missing.
-Eigen::MatrixXd subject_level_matrix(const LongTable &table);
+Eigen::MatrixXd subject_level_matrix(const LongTable& table);
 
 /// Runs the analysis on a complete design. `alpha` decides the automatic correction.
-WithinSubjectAnalysis within_subject_analysis(const LongTable &table, double alpha,
+WithinSubjectAnalysis within_subject_analysis(const LongTable& table, double alpha,
                                               SphericityCorrection correction);
 
 } // namespace hrcsim::stats

@@ -59,7 +59,7 @@ std::vector<double> coefficients(std::size_t n) {
 
 } // namespace
 
-std::optional<ShapiroWilk> shapiro_wilk(std::vector<double> x, std::string *why) {
+std::optional<ShapiroWilk> shapiro_wilk(std::vector<double> x, std::string* why) {
   const std::size_t n = x.size();
   if (n < 3 || n > 5000) {
     if (why)

@@ -1,7 +1,8 @@
 // Piecewise Chebyshev interpolation of a smooth function on an interval, built adaptively: each
 // piece is interpolated at n + 1 Chebyshev points and split in half until its trailing
 // coefficients are below the tolerance times the piece's largest |value| (at least 1), the test
-// chebfun uses, so the interpolant is accurate to about that everywhere. Evaluation is a binary search plus Clenshaw.
+// chebfun uses, so the interpolant is accurate to about that everywhere. Evaluation is a binary
+// search plus Clenshaw.
 #pragma once
 
 #include <algorithm>
@@ -18,7 +19,8 @@ public:
   /// Interpolates f on [a, b] to accuracy ~`tolerance` x max(1, |f|), with pieces of at most
   /// `degree` + 1 points and no narrower than (b - a) / 2^max_depth.
   template <class F>
-  PiecewiseChebyshev(F f, double a, double b, double tolerance, int degree = 32, int max_depth = 12) {
+  PiecewiseChebyshev(F f, double a, double b, double tolerance, int degree = 32,
+                     int max_depth = 12) {
     build(f, a, b, tolerance, degree, max_depth);
   }
 
@@ -44,12 +46,10 @@ public:
   }
 
 private:
-  template <class F>
-  void build(F& f, double a, double b, double tolerance, int degree, int depth) {
+  template <class F> void build(F& f, double a, double b, double tolerance, int degree, int depth) {
     double scale = 1;
     const std::vector<double> c = interpolate(f, a, b, degree, scale);
-    const double tail =
-        std::max(std::abs(c[c.size() - 1]), std::abs(c[c.size() - 2])) / scale;
+    const double tail = std::max(std::abs(c[c.size() - 1]), std::abs(c[c.size() - 2])) / scale;
     if (tail > tolerance && depth > 0) {
       const double mid = 0.5 * (a + b);
       build(f, a, mid, tolerance, degree, depth - 1);

@@ -7,6 +7,8 @@
 #include "stats/shapiro_wilk.hpp"
 #include "stats/studentized_range.hpp"
 
+#include "../support/reference.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -14,39 +16,28 @@
 #include <fstream>
 
 using namespace hrcsim::stats;
+using hrcsim::testing::expect_rel;
+using hrcsim::testing::reference_path;
 using nlohmann::json;
 
 namespace {
 
-std::string reference(const std::string &name) {
-  return std::string(HRCSIM_SOURCE_DIR) + "/data/reference/" + name;
-}
+std::string reference(const std::string& name) { return reference_path("" + name); }
 
-void expect_rel(double actual, double want, double tol, const std::string &what) {
-  if (want == 0)
-    EXPECT_NEAR(actual, 0.0, tol) << what;
-  else
-    EXPECT_NEAR(actual / want, 1.0, tol) << what << ": " << actual << " vs R " << want;
-}
+json expected(const std::string& name) { return hrcsim::testing::reference_json(name); }
 
-json expected(const std::string &name) {
-  std::ifstream in(reference(name));
-  EXPECT_TRUE(in) << name;
-  return json::parse(in);
-}
-
-LongTable dataset(const std::string &path) {
+LongTable dataset(const std::string& path) {
   return long_table(read_csv(reference(path)), "subject", "model", "value");
 }
 
-void expect_f(const FTest &f, const json &want, const std::string &what) {
+void expect_f(const FTest& f, const json& want, const std::string& what) {
   expect_rel(f.F, want["F"].get<double>(), 1e-9, what + ".F");
   expect_rel(f.df1, want["df1"].get<double>(), 1e-9, what + ".df1");
   expect_rel(f.df2, want["df2"].get<double>(), 1e-9, what + ".df2");
   expect_rel(f.p, want["p"].get<double>(), 1e-9, what + ".p");
 }
 
-class BetweenAgainstR : public ::testing::TestWithParam<const char *> {};
+class BetweenAgainstR : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BetweenAgainstR, EveryStatisticEqualsRs) {
   const std::string name = GetParam();
@@ -67,8 +58,8 @@ TEST_P(BetweenAgainstR, EveryStatisticEqualsRs) {
   expect_rel(sw->p, want["residual_normality"]["p"].get<double>(), 1e-6, name + " SW p");
   ASSERT_EQ(a.games_howell.size(), want["games_howell"].size());
   for (std::size_t i = 0; i < a.games_howell.size(); ++i) {
-    const auto &p = a.games_howell[i];
-    const json &w = want["games_howell"][i];
+    const auto& p = a.games_howell[i];
+    const json& w = want["games_howell"][i];
     const std::string what = name + " " + p.a + " - " + p.b + " ";
     EXPECT_EQ(p.a, w["a"].get<std::string>());
     EXPECT_EQ(p.b, w["b"].get<std::string>());
@@ -94,7 +85,7 @@ INSTANTIATE_TEST_SUITE_P(Datasets, BetweenAgainstR,
 
 TEST(GamesHowell, IntervalsUseTheExactStudentizedRangeQuantile) {
   const auto a = between_subject_analysis(dataset("between/plantgrowth.csv"), 0.95);
-  for (const auto &p : a.games_howell) {
+  for (const auto& p : a.games_howell) {
     const double half = 0.5 * (p.upr - p.lwr);
     const double se = std::abs(p.diff) / p.t / std::sqrt(2.0);
     EXPECT_NEAR(cdf(StudentizedRange(3, p.df), half / se), 0.95, 1e-12) << p.a << " - " << p.b;
@@ -141,7 +132,7 @@ TEST(ShapiroWilk, SaysWhyItDoesNotApply) {
 }
 
 TEST(ShapiroWilk, WithinSubjectResidualsEqualRs) {
-  for (const char *name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
+  for (const char* name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
                            "study_idle", "co2_uptake"}) {
     const json want = expected(std::string("within/") + name + ".expected.json");
     const auto sw = shapiro_wilk(block_residuals(dataset(std::string("within/") + name + ".csv")));

@@ -5,6 +5,8 @@
 #include "stats/paired_tests.hpp"
 #include "stats/repeated_measures.hpp"
 
+#include "../support/reference.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -12,26 +14,19 @@
 #include <fstream>
 
 using namespace hrcsim::stats;
+using hrcsim::testing::expect_rel;
+using hrcsim::testing::reference_path;
 using nlohmann::json;
 
 namespace {
 
-std::string reference(const std::string &name) {
-  return std::string(HRCSIM_SOURCE_DIR) + "/data/reference/within/" + name;
-}
+std::string reference(const std::string& name) { return reference_path("within/" + name); }
 
-void expect_rel(double actual, double want, double tol, const std::string &what) {
-  if (want == 0)
-    EXPECT_NEAR(actual, 0.0, tol) << what;
-  else
-    EXPECT_NEAR(actual / want, 1.0, tol) << what << ": " << actual << " vs R " << want;
-}
-
-LongTable dataset(const std::string &name) {
+LongTable dataset(const std::string& name) {
   return long_table(read_csv(reference(name + ".csv")), "subject", "model", "value");
 }
 
-class AgainstR : public ::testing::TestWithParam<const char *> {};
+class AgainstR : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(AgainstR, EveryStatisticEqualsRsToOneInABillion) {
   const std::string name = GetParam();
@@ -40,9 +35,9 @@ TEST_P(AgainstR, EveryStatisticEqualsRsToOneInABillion) {
   const json want = json::parse(in);
   const auto a = within_subject_analysis(dataset(name), 0.05, SphericityCorrection::automatic);
   const double tol = 1e-9;
-  const json &rm = want["rm_anova"];
-  const RmAnova &r = a.rm_anova;
-  for (const auto &[key, value] :
+  const json& rm = want["rm_anova"];
+  const RmAnova& r = a.rm_anova;
+  for (const auto& [key, value] :
        std::vector<std::pair<std::string, double>>{{"F", r.F},
                                                    {"df1", r.df1},
                                                    {"df2", r.df2},
@@ -59,21 +54,21 @@ TEST_P(AgainstR, EveryStatisticEqualsRsToOneInABillion) {
     expect_rel(*r.mauchly_p, rm["mauchly_p"].get<double>(), tol, name + " mauchly_p");
     expect_rel(r.gg_epsilon, rm["gg_epsilon"].get<double>(), tol, name + " gg_epsilon");
     expect_rel(r.hf_epsilon, rm["hf_epsilon"].get<double>(), tol, name + " hf_epsilon");
-    for (const auto &[key, c] : {std::pair{"gg", r.gg}, std::pair{"hf", r.hf}}) {
+    for (const auto& [key, c] : {std::pair{"gg", r.gg}, std::pair{"hf", r.hf}}) {
       expect_rel(c.df1, rm[key]["df1"].get<double>(), tol, name + " " + key + ".df1");
       expect_rel(c.df2, rm[key]["df2"].get<double>(), tol, name + " " + key + ".df2");
       expect_rel(c.p, rm[key]["p"].get<double>(), tol, name + " " + key + ".p");
     }
   }
-  const json &fr = want["friedman"];
+  const json& fr = want["friedman"];
   expect_rel(a.friedman.chi2, fr["chi2"].get<double>(), tol, name + " friedman chi2");
   expect_rel(a.friedman.df, fr["df"].get<double>(), tol, name + " friedman df");
   expect_rel(a.friedman.p, fr["p"].get<double>(), tol, name + " friedman p");
   expect_rel(a.friedman.kendall_w, fr["kendall_w"].get<double>(), tol, name + " kendall W");
   ASSERT_EQ(a.pairwise.size(), want["pairwise"].size()) << name;
   for (std::size_t i = 0; i < a.pairwise.size(); ++i) {
-    const auto &p = a.pairwise[i];
-    const json &w = want["pairwise"][i];
+    const auto& p = a.pairwise[i];
+    const json& w = want["pairwise"][i];
     const std::string what = name + " " + p.a + " - " + p.b + " ";
     EXPECT_EQ(p.a, w["a"].get<std::string>()) << what;
     EXPECT_EQ(p.b, w["b"].get<std::string>()) << what;
@@ -99,11 +94,11 @@ TEST(WithinSubject, BothWilcoxonPathsAreCoveredByTheReferenceData) {
   // Guards the reference set itself: if a regenerated dataset stopped exercising one path,
   // the R comparison above would silently test less.
   int exact = 0, normal = 0;
-  for (const char *name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
+  for (const char* name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
                            "study_idle", "co2_uptake"}) {
     std::ifstream in(reference(std::string(name) + ".expected.json"));
     const json want = json::parse(in);
-    for (const auto &p : want["pairwise"])
+    for (const auto& p : want["pairwise"])
       (p["wilcoxon_method"] == "exact" ? exact : normal)++;
   }
   EXPECT_GT(exact, 0);
@@ -127,8 +122,10 @@ TEST(WithinSubject, TheAutomaticCorrectionFollowsMauchlyAndGirden) {
   const auto co2 =
       within_subject_analysis(dataset("co2_uptake"), 0.05, SphericityCorrection::automatic);
   EXPECT_EQ(co2.rm_anova.correction, "gg");
-  EXPECT_NE(co2.rm_anova.correction_reason.find("sphericity violated (Mauchly W=0.0505, p<0.001): Greenhouse-Geisser correction used, epsilon=0.425"),
-            std::string::npos)
+  EXPECT_NE(
+      co2.rm_anova.correction_reason.find("sphericity violated (Mauchly W=0.0505, p<0.001): "
+                                          "Greenhouse-Geisser correction used, epsilon=0.425"),
+      std::string::npos)
       << co2.rm_anova.correction_reason;
   EXPECT_EQ(co2.rm_anova.reported_p(), co2.rm_anova.gg.p);
   // md_12_1_angle: Mauchly p = 0.85: no correction, and HF epsilon > 1 stays unclipped.
@@ -151,7 +148,7 @@ TEST(WithinSubject, MissingCellsNameTheSubjectAndLevel) {
   try {
     within_subject_analysis(t, 0.05, SphericityCorrection::automatic);
     FAIL() << "expected a DataError";
-  } catch (const DataError &e) {
+  } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("subject 's2' has no value for level 'b'"),
               std::string::npos)
         << e.what();
