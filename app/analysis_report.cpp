@@ -9,12 +9,12 @@ namespace hrcsim::app {
 
 namespace {
 
-// p-values the way a report reads them: 4 decimals, "<0.0001" below that.
-std::string p_text(double p) {
-  if (std::isnan(p))
-    return "NA";
-  return p < 1e-4 ? "<0.0001" : format_printf("%.4f", p);
+// Report numbers with significant digits, so data in small units keep theirs ("0.0001234",
+// "1235"); "NA" when undefined.
+std::string sig(double x, int digits) {
+  return std::isfinite(x) ? format_printf(("%." + std::to_string(digits) + "g").c_str(), x) : "NA";
 }
+std::string g4(double x) { return sig(x, 4); }
 
 void print_anova(std::ostream& out, const stats::AnovaTable& t, const std::string& treatment) {
   char line[160];
@@ -26,15 +26,16 @@ void print_anova(std::ostream& out, const stats::AnovaTable& t, const std::strin
     const std::string name = r.source == "treatment" ? treatment
                              : r.source == "block"   ? "subject"
                                                      : "Residual";
-    std::snprintf(line, sizeof line, "  %-10s %5g %14.4f %14.4f %10s %9s\n", name.c_str(), r.df,
-                  r.ss, r.ms, residual ? "" : format_printf("%.4f", r.F).c_str(),
-                  residual ? "" : p_text(r.p).c_str());
+    // An F whose sums of squares are at round-off level is not a result.
+    const bool no_variation = !residual && std::isnan(r.F);
+    std::snprintf(line, sizeof line, "  %-10s %5g %14s %14s %10s %9s\n", name.c_str(), r.df,
+                  sig(r.ss, 7).c_str(), sig(r.ms, 7).c_str(),
+                  residual ? "" : no_variation ? "no variation" : g4(r.F).c_str(),
+                  residual || no_variation ? "" : format_p_value(r.p).c_str());
     out << line;
   }
 }
 
-// Report numbers: 4 significant digits ("0.0001234", "1235"), "NA" when undefined.
-std::string g4(double x) { return std::isfinite(x) ? format_printf("%.4g", x) : "NA"; }
 
 std::string f_text(double F, double df1, double df2, double p) {
   return "F(" + g4(df1) + ", " + g4(df2) + ") = " + g4(F) + ", p " +
@@ -143,8 +144,8 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
   std::snprintf(line, sizeof line, "  %-12s %6s %14s %14s\n", "level", "n", "mean", "sd");
   out << line;
   for (const auto& g : a.groups) {
-    std::snprintf(line, sizeof line, "  %-12s %6zu %14.4f %14.4f\n", g.level.c_str(), g.n, g.mean,
-                  g.sd);
+    std::snprintf(line, sizeof line, "  %-12s %6zu %14s %14s\n", g.level.c_str(), g.n,
+                  sig(g.mean, 7).c_str(), sig(g.sd, 7).c_str());
     out << line;
   }
   if (a.block_anova) {
@@ -156,8 +157,8 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
   out << "Design: " << a.design_reason << '\n';
   const auto& t = a.tukey;
   std::snprintf(line, sizeof line,
-                "Tukey HSD on the %s model (df=%g, MSE=%.4f, q_crit(%g; k=%zu)=%.6f)\n",
-                t.design.c_str(), t.df, t.mse, t.conf_level, a.groups.size(), t.q_crit);
+                "Tukey HSD on the %s model (df=%g, MSE=%s, q_crit(%g; k=%zu)=%.6f)\n",
+                t.design.c_str(), t.df, sig(t.mse, 7).c_str(), t.conf_level, a.groups.size(), t.q_crit);
   out << line;
   std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s\n", "comparison", "diff",
                 "lwr", "upr", "q", "p adj", "percent");
@@ -165,12 +166,15 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
   for (std::size_t i = 0; i < t.pairs.size(); ++i) {
     const auto& p = t.pairs[i];
     const std::string name = p.a + " - " + p.b;
-    std::snprintf(line, sizeof line, "  %-24s %12.4f %12.4f %12.4f %9.4f %9s %8.2f%%\n",
-                  name.c_str(), p.diff, p.lwr, p.upr, p.q, p_text(p.p_adj).c_str(),
-                  a.percent_differences[i].percent);
+    const double percent = a.percent_differences[i].percent;
+    std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s\n", name.c_str(),
+                  sig(p.diff, 6).c_str(), sig(p.lwr, 6).c_str(), sig(p.upr, 6).c_str(),
+                  g4(p.q).c_str(), format_p_value(p.p_adj).c_str(),
+                  std::isnan(percent) ? "NA" : format_printf("%.2f%%", percent).c_str());
     out << line;
   }
-  out << "  (percent = (mean_a - mean_b) / mean_b)\n";
+  out << "  (percent = (mean_a - mean_b) / |mean_b|; NA when mean_b is 0 or the measure takes "
+         "both signs)\n";
   if (a.within)
     print_within(out, a, treatment, alpha);
   if (a.between)

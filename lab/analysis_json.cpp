@@ -142,7 +142,11 @@ json to_json(const stats::MeasureAnalysis& a) {
                 {"pairs", pairs}};
   json percent = json::array();
   for (const auto& d : a.percent_differences)
-    percent.push_back({{"a", d.a}, {"b", d.b}, {"percent", number(d.percent)}});
+  {
+    json x = {{"a", d.a}, {"b", d.b}};
+    put(x, "percent", d.percent); // absent where no percentage applies (see percent_difference)
+    percent.push_back(x);
+  }
   j["percent_differences"] = percent;
   if (a.within)
     within_json(*a.within, j);

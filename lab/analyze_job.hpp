@@ -14,10 +14,18 @@ namespace hrcsim::lab {
 
 struct AnalyzeRequest {
   std::string subject = "subject";
+  /// The subject column was named by the user. If not, and the file has no `subject` column,
+  /// every row is its own subject (a between-subject design).
+  bool subject_given = false;
   std::string treatment = "model";
   std::vector<std::string> measures; ///< empty: every numeric column but subject and treatment
-  std::string design = "auto";       ///< auto (the paper's procedure), block or oneway
+  std::string design = "auto";       ///< auto (within-subject when complete), paper, block or oneway
   std::string correction = "auto";   ///< sphericity correction: auto, none, gg or hf
+  std::string aggregate = "none";    ///< repeated trials per subject x level: none, mean, median
+  std::vector<std::string> levels;   ///< the level order (--levels); empty: first appearance
+  /// A wide file: these columns are the levels, one value each per row (--wide). Read as a long
+  /// table with columns subject (the subject column, or the row), treatment and "value".
+  std::vector<std::string> wide;
   stats::AnalysisOptions analysis;   ///< alpha, conf_level, drop_incomplete (design is set from above)
 };
 
@@ -26,13 +34,22 @@ struct AnalyzeReport {
   AnalyzeRequest request;
   std::size_t rows = 0;
   std::vector<stats::MeasureAnalysis> results; ///< one per measure, in request order
+  std::vector<std::string> notes; ///< about the file: separator, title line, no subject column
+  struct Skipped {
+    std::string column, reason;
+  };
+  std::vector<Skipped> skipped; ///< numeric columns not analysed, and why
   /// {"file", "subject", "treatment", "alpha", "measures": {name: lab::to_json(analysis)}}.
   nlohmann::json to_json() const;
 };
 
 /// Analyses every measure; everything is computed before anything is returned, so an error
-/// leaves nothing half-reported. DataError for a missing column, no numeric measure, bad data,
-/// or an unknown design.
+/// leaves nothing half-reported. By default the measures are the numeric columns other than
+/// subject and treatment, skipping (with a reason) a column with an empty name (R's row names),
+/// an integer column constant within each subject (an id) and a column without variation
+/// relative to its size (a named measure without variation is skipped too: an F on round-off is
+/// not a result). DataError for a missing column (a file that looks wide says so), no measure left,
+/// bad data, or an unknown design, correction or aggregate.
 AnalyzeReport analyze_table(const stats::CsvFile& csv, const AnalyzeRequest& request);
 
 } // namespace hrcsim::lab

@@ -135,8 +135,7 @@ std::vector<ClaimRow> claim_rows(const PaperTargets& t) {
 
 double percent_difference(const stats::MeasureAnalysis& m, const std::string& a,
                           const std::string& b) {
-  const double ma = group_mean(m, a), mb = group_mean(m, b);
-  return (ma - mb) / mb * 100;
+  return stats::percent_difference(group_mean(m, a), group_mean(m, b), m.both_signs);
 }
 
 Audit audit_claims(const PaperTargets& t, const std::vector<ClaimRow>& rows,

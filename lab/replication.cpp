@@ -38,6 +38,7 @@ ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
   ReplicationOutcome out;
   out.rows = run_replication(runner, scenario, replication, also);
   stats::AnalysisOptions options;
+  options.design = stats::DesignChoice::paper; // the paper's analysis, as it ran it
   options.alpha = targets.alpha;
   std::vector<std::string> measures = paper_measures();
   if (with_fluency)

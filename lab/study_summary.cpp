@@ -33,6 +33,7 @@ StudySummary summarize_study(const std::vector<RoundRow>& rows, const std::vecto
   for (std::size_t i = 0; i < sums.size(); ++i)
     u.model_means[i] = sums[i] / counts[i / measures.size()];
   stats::AnalysisOptions options;
+  options.design = stats::DesignChoice::paper; // the paper's analysis, as it ran it
   options.alpha = alpha;
   options.conf_level = 1 - alpha; // then q > q_crit is exactly p_adj < alpha
   options.tukey_p_values = false;

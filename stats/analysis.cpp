@@ -3,14 +3,17 @@
 #include "common/format.hpp"
 #include "stats/error.hpp"
 
+#include <algorithm>
+
 namespace hrcsim::stats {
 
 namespace {
 
-// "F(79,158)=3.21, p=0.000", the way SPSS and the paper report a test.
+// "F(79,158)=3.21, p<0.001", the way SPSS and APA style report a test.
 std::string test_text(const AnovaRow& effect, const AnovaRow& residual) {
   return "F(" + format_printf("%g", effect.df) + "," + format_printf("%g", residual.df) +
-         ")=" + format_printf("%.2f", effect.F) + ", p=" + format_printf("%.3f", effect.p);
+         ")=" + format_printf("%.3g", effect.F) + ", " +
+         (effect.p < 0.001 ? "p<0.001" : "p=" + format_p_value(effect.p));
 }
 
 // The first level, in level order, for which `subject` has no value.
@@ -30,7 +33,20 @@ std::string first_missing_level(const LongTable& t, const std::string& subject) 
 MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& options) {
   MeasureAnalysis a;
   a.measure = input.measure;
+  a.notes = input.notes;
   LongTable table = input;
+  // Values that differ only by round-off (1.0 and 1.0000000000000002) carry no information; an
+  // F on them would be a number made of rounding. Treated as the constant they are.
+  if (!table.values.empty()) {
+    const auto [lo, hi] = std::minmax_element(table.values.begin(), table.values.end());
+    const double largest = std::max(std::abs(*lo), std::abs(*hi));
+    if (*hi > *lo && *hi - *lo <= 1e-9 * largest) {
+      a.notes.push_back("no variation: the values differ only by round-off (range " +
+                        format_printf("%.2g", *hi - *lo) + " at size " +
+                        format_printf("%.4g", largest) + "); treated as constant");
+      std::fill(table.values.begin(), table.values.end(), *lo);
+    }
+  }
   BlockStructure structure = block_structure(table);
 
   // Subjects with some but not all treatments: blocks are ambiguous. Fail, or drop them.
@@ -43,12 +59,16 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
                       "'; subjects missing a treatment: " + join_names(structure.incomplete) +
                       " (--drop-incomplete drops them)");
     a.notes.push_back("dropped " + std::to_string(structure.incomplete.size()) +
-                      " subject(s) missing a treatment: " + join_names(structure.incomplete));
+                      " subject(s) missing a treatment: " + join_names(structure.incomplete) +
+                      "; " + std::to_string(table.subjects.size() - structure.incomplete.size()) +
+                      " of " + std::to_string(table.subjects.size()) + " subjects remain");
     table = without_subjects(table, structure.incomplete);
     structure = block_structure(table);
   }
 
   a.groups = summarize_groups(table);
+  a.both_signs = std::any_of(table.values.begin(), table.values.end(), [](double v) { return v < 0; }) &&
+                 std::any_of(table.values.begin(), table.values.end(), [](double v) { return v > 0; });
   a.oneway_anova = one_way_anova(table);
   const bool has_blocks = structure.repeated && structure.complete && table.subjects.size() >= 2;
   if (has_blocks)
@@ -71,6 +91,18 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
   case DesignChoice::automatic:
     if (!has_blocks) {
       a.design = "oneway";
+      a.design_reason = "each subject has one observation: between-subject one-way ANOVA";
+      break;
+    }
+    a.design = "block";
+    a.design_reason = "every subject has every level: within-subject (block) model; the block "
+                      "term (" + test_text(*a.block_anova->block(), a.block_anova->residual()) +
+                      ") does not decide it (--design paper applies the paper's keep-if-significant "
+                      "rule)";
+    break;
+  case DesignChoice::paper:
+    if (!has_blocks) {
+      a.design = "oneway";
       a.design_reason = "no complete block structure (each subject has one observation): "
                         "one-way ANOVA";
       break;
@@ -79,11 +111,12 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
     const std::string test = test_text(block, a.block_anova->residual());
     if (block.p < options.alpha) {
       a.design = "block";
-      a.design_reason = "block term kept: " + test + " < " + format_printf("%g", options.alpha);
+      a.design_reason = "paper's procedure: block term kept: " + test + " < " +
+                        format_printf("%g", options.alpha);
     } else {
       a.design = "oneway";
-      a.design_reason = "block term dropped: " + test + " >= " + format_printf("%g", options.alpha) +
-                        "; one-way ANOVA used";
+      a.design_reason = "paper's procedure: block term dropped: " + test + " >= " +
+                        format_printf("%g", options.alpha) + "; one-way ANOVA used";
     }
   }
 
@@ -99,7 +132,7 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
       if (g.level == p.b)
         mean_b = g.mean;
     }
-    a.percent_differences.push_back({p.a, p.b, (mean_a - mean_b) / mean_b * 100});
+    a.percent_differences.push_back({p.a, p.b, percent_difference(mean_a, mean_b, a.both_signs)});
   }
   if (options.full_report) {
     if (has_blocks)

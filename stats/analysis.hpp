@@ -17,7 +17,10 @@
 
 namespace hrcsim::stats {
 
-enum class DesignChoice { automatic, block, oneway };
+/// automatic: the within-subject (block) model whenever every subject has every level, the
+/// one-way model when each subject has one observation. paper: the paper's procedure, which
+/// keeps the block term only when its F test is significant at alpha (replicate uses it).
+enum class DesignChoice { automatic, paper, block, oneway };
 
 struct AnalysisOptions {
   DesignChoice design = DesignChoice::automatic;
@@ -36,7 +39,8 @@ struct AnalysisOptions {
   SphericityCorrection correction = SphericityCorrection::automatic;
 };
 
-/// (mean_a - mean_b) / mean_b x 100, for each Tukey pair.
+/// 100 (mean_a - mean_b) / |mean_b| for each Tukey pair; NaN when mean_b is 0 or the measure
+/// takes both signs (a ratio to a baseline is then meaningless).
 struct PercentDifference {
   std::string a, b;
   double percent = 0;
@@ -48,6 +52,7 @@ struct MeasureAnalysis {
   std::string design_reason; ///< e.g. "block term kept: F(79,158)=3.21, p=0.000 < 0.05"
   std::vector<std::string> notes; ///< e.g. subjects dropped
   std::vector<GroupSummary> groups;
+  bool both_signs = false; ///< the measure has negative and positive values: no percentages
   std::optional<AnovaTable> block_anova; ///< absent when there is no complete block structure
   AnovaTable oneway_anova;
   TukeyResult tukey;

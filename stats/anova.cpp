@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <boost/math/distributions/fisher_f.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -37,6 +38,21 @@ AnovaRow residual_row(double df, double ss) { return AnovaRow{"Residual", df, ss
 
 } // namespace
 
+double round_off_floor(std::size_t n, double largest) {
+  const double unit = 64 * std::numeric_limits<double>::epsilon() * largest;
+  return static_cast<double>(n) * unit * unit;
+}
+
+namespace {
+double largest_magnitude(const std::vector<double>& values) {
+  double m = 0;
+  for (double v : values)
+    m = std::max(m, std::abs(v));
+  return m;
+}
+double snapped(double ss, double floor) { return ss <= floor ? 0.0 : ss; }
+} // namespace
+
 AnovaTable one_way_anova(const LongTable& t) {
   const auto groups = summarize_groups(t);
   for (const auto& g : groups)
@@ -55,6 +71,9 @@ AnovaTable one_way_anova(const LongTable& t) {
     const double e = t.values[i] - groups[t.level_of[i]].mean;
     ss_within += e * e;
   }
+  const double floor = round_off_floor(t.size(), largest_magnitude(t.values));
+  ss_between = snapped(ss_between, floor);
+  ss_within = snapped(ss_within, floor);
   const double df_between = static_cast<double>(groups.size() - 1);
   const double df_within = static_cast<double>(t.size() - groups.size());
   AnovaTable table;
@@ -81,11 +100,14 @@ AnovaTable randomized_block_anova(const LongTable& t) {
   const Eigen::RowVectorXd treatment_means = y.colwise().mean();
   const Eigen::MatrixXd residual =
       (y.colwise() - block_means).rowwise() - (treatment_means.array() - grand).matrix();
-  const double ss_treatment =
-      static_cast<double>(blocks) * (treatment_means.array() - grand).square().sum();
-  const double ss_block =
-      static_cast<double>(treatments) * (block_means.array() - grand).square().sum();
-  const double ss_residual = residual.squaredNorm();
+  const double ss_treatment = snapped(
+      static_cast<double>(blocks) * (treatment_means.array() - grand).square().sum(),
+      round_off_floor(t.size(), largest_magnitude(t.values)));
+  const double ss_block = snapped(
+      static_cast<double>(treatments) * (block_means.array() - grand).square().sum(),
+      round_off_floor(t.size(), largest_magnitude(t.values)));
+  const double floor = round_off_floor(t.size(), largest_magnitude(t.values));
+  const double ss_residual = snapped(residual.squaredNorm(), floor);
   const double df_treatment = static_cast<double>(treatments - 1);
   const double df_block = static_cast<double>(blocks - 1);
   const double df_residual = df_treatment * df_block;

@@ -27,6 +27,12 @@ struct AnovaTable {
   const AnovaRow* block() const { return rows.size() == 3 ? &rows[1] : nullptr; }
 };
 
+/// A sum of squares of deviations of `n` values of size up to `largest` is rounding alone below
+/// n (64 eps largest)^2: each deviation carries an error of a few eps x largest. Sums below it
+/// are snapped to exactly 0, so that an F made of round-off is reported as no variation (NaN)
+/// rather than as a number (a subject attribute analysed as a measure gave F = 2e31).
+double round_off_floor(std::size_t n, double largest);
+
 /// y ~ treatment. DataError when a level has fewer than 2 observations (its variance is needed).
 /// With a zero residual mean square F is +inf (p = 0) if the treatment mean square is positive.
 AnovaTable one_way_anova(const LongTable& table);

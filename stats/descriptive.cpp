@@ -6,6 +6,12 @@
 
 namespace hrcsim::stats {
 
+double percent_difference(double mean_a, double mean_b, bool both_signs) {
+  if (both_signs || mean_b == 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  return (mean_a - mean_b) / std::abs(mean_b) * 100;
+}
+
 double sorted_quantile(const std::vector<double>& v, double p) {
   const double h = (static_cast<double>(v.size()) - 1) * p;
   const auto lo = static_cast<std::size_t>(std::floor(h));

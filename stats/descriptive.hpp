@@ -21,6 +21,11 @@ std::vector<GroupSummary> summarize_groups(const LongTable& table);
 /// Mean and sample sd of a sequence (two-pass).
 GroupSummary summarize(const std::string& level, const std::vector<double>& values);
 
+/// 100 (mean_a - mean_b) / |mean_b|: positive when a is larger, whatever the sign of b. NaN when
+/// mean_b is 0 or `both_signs` (a measure with negative and positive values has no baseline a
+/// percentage could be relative to).
+double percent_difference(double mean_a, double mean_b, bool both_signs);
+
 /// The p-quantile of values sorted ascending, by linear interpolation between order statistics
 /// (R's default, type 7). `sorted` must not be empty.
 double sorted_quantile(const std::vector<double>& sorted, double p);

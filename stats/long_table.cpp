@@ -4,14 +4,17 @@
 #include "common/suggest.hpp"
 #include "common/text_file.hpp"
 #include "common/utf8.hpp"
+#include "stats/descriptive.hpp"
 #include "stats/error.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <unordered_map>
 
@@ -34,12 +37,17 @@ std::string quoted(const std::string& s) {
   return "'" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "'";
 }
 
-enum class NumberKind { finite, non_finite, not_a_number };
+enum class NumberKind { finite, non_finite, not_a_number, missing };
 
-NumberKind parse_number(const std::string& text, double& value) {
-  const std::string t = trim(text);
-  if (t.empty())
-    return NumberKind::not_a_number;
+NumberKind parse_number(const std::string& text, double& value, char decimal = '.') {
+  if (is_missing(text))
+    return NumberKind::missing;
+  std::string t = trim(text);
+  if (decimal == ',') {
+    if (t.find('.') != std::string::npos)
+      return NumberKind::not_a_number; // a point in a decimal-comma file is not a decimal mark
+    std::replace(t.begin(), t.end(), ',', '.');
+  }
   const char* begin = t.data();
   if (*begin == '+')
     ++begin;
@@ -60,9 +68,59 @@ std::size_t intern(std::unordered_map<std::string, std::size_t>& index,
   return it->second;
 }
 
+// Fields of one line split at `separator` outside quotes (for detection only).
+std::size_t count_fields(std::string_view line, char separator) {
+  std::size_t fields = 1;
+  bool quoted_now = false;
+  for (char c : line) {
+    if (c == '"')
+      quoted_now = !quoted_now;
+    else if (c == separator && !quoted_now)
+      ++fields;
+  }
+  return fields;
+}
+
+std::string separator_name(char c) { return c == '\t' ? "tab" : std::string("'") + c + "'"; }
+
+// The first two non-blank lines of the text.
+std::vector<std::string_view> first_lines(const std::string& text) {
+  std::vector<std::string_view> lines;
+  std::size_t start = 0;
+  while (start < text.size() && lines.size() < 2) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos)
+      end = text.size();
+    std::string_view line(text.data() + start, end - start);
+    if (!line.empty() && line.back() == '\r')
+      line.remove_suffix(1);
+    if (line.find_first_not_of(" \t") != std::string_view::npos)
+      lines.push_back(line);
+    start = end + 1;
+  }
+  return lines;
+}
+
+bool decimal_comma_number(const std::string& cell) {
+  const std::string t = trim(cell);
+  const auto comma = t.find(',');
+  if (comma == std::string::npos || t.find(',', comma + 1) != std::string::npos ||
+      t.find('.') != std::string::npos)
+    return false;
+  std::string dotted = t;
+  dotted[comma] = '.';
+  double v = 0;
+  return parse_number(dotted, v) == NumberKind::finite;
+}
+
 } // namespace
 
-CsvFile parse_csv(const std::string& input, const std::string& source) {
+bool is_missing(const std::string& cell) {
+  const std::string t = trim(cell);
+  return t.empty() || t == "NA" || t == "NaN" || t == "na" || t == "nan" || t == "N/A";
+}
+
+CsvFile parse_csv(const std::string& input, const std::string& source, const CsvDialect& dialect) {
   CsvFile csv;
   csv.source = source;
   std::string text = input;
@@ -79,6 +137,33 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
             "byte " + std::to_string(*bad - line_start + 1) + " of the line (" + hex +
                 ") is not UTF-8; expected UTF-8 text (re-save the file as UTF-8)");
   }
+  // The separator: given, or the most frequent candidate in the header line. A first line with a
+  // single field above one with several is a title (a spreadsheet's export often has one).
+  const std::vector<std::string_view> head = first_lines(text);
+  bool skip_title = false;
+  char separator = dialect.separator;
+  if (separator == 0) {
+    separator = ',';
+    std::size_t best = 1;
+    for (char candidate : {',', ';', '\t'}) {
+      for (std::size_t l = 0; l < head.size(); ++l) {
+        const std::size_t n = count_fields(head[l], candidate);
+        if (n > best) {
+          best = n;
+          separator = candidate;
+        }
+      }
+    }
+    if (separator != ',')
+      csv.notes.push_back("separator " + separator_name(separator) + " detected from the header");
+  }
+  if (head.size() == 2 && count_fields(head[0], separator) == 1 &&
+      count_fields(head[1], separator) > 1) {
+    skip_title = true;
+    csv.notes.push_back("first line " + quoted(trim(std::string(head[0]))) +
+                        " skipped as a title above the header");
+  }
+  csv.separator = separator;
   std::vector<std::string> fields;
   std::string field;
   bool in_quotes = false, row_has_content = false;
@@ -86,7 +171,9 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
   auto end_row = [&] {
     fields.push_back(field);
     field.clear();
-    if (row_has_content || fields.size() > 1) {
+    if (skip_title && (row_has_content || fields.size() > 1)) {
+      skip_title = false;
+    } else if (row_has_content || fields.size() > 1) {
       if (csv.header.empty() && csv.rows.empty() && csv.lines.empty()) {
         csv.header = fields;
         for (auto& h : csv.header)
@@ -96,7 +183,9 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
         if (fields.size() != csv.header.size())
           fail_at(source, row_line,
                   "expected " + std::to_string(csv.header.size()) + " fields as in the header, got " +
-                      std::to_string(fields.size()));
+                      std::to_string(fields.size()) + " (separator " + separator_name(separator) +
+                      (dialect.separator ? ", from --sep" : ", detected from the header") +
+                      "; --sep , | ; | tab sets it)");
         csv.rows.push_back(fields);
         csv.lines.push_back(row_line);
       }
@@ -126,11 +215,6 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
       in_quotes = true;
       row_has_content = true;
       break;
-    case ',':
-      fields.push_back(field);
-      field.clear();
-      row_has_content = true;
-      break;
     case '\r':
       break;
     case '\n':
@@ -139,6 +223,12 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
       row_line = line;
       break;
     default:
+      if (c == separator) {
+        fields.push_back(field);
+        field.clear();
+        row_has_content = true;
+        break;
+      }
       field += c;
       if (c != ' ' && c != '\t')
         row_has_content = true;
@@ -157,15 +247,31 @@ CsvFile parse_csv(const std::string& input, const std::string& source) {
   for (const auto& h : csv.header)
     if (!seen.insert(h).second)
       fail_at(source, 1, "column " + quoted(h) + " appears twice in the header");
+  csv.decimal = dialect.decimal;
+  if (csv.decimal == 0) {
+    // Decimal commas only where the separator leaves commas free and the numbers use them.
+    bool commas = false, points = false;
+    if (separator != ',')
+      for (const auto& row : csv.rows)
+        for (const auto& cell : row) {
+          commas = commas || decimal_comma_number(cell);
+          double v = 0;
+          points = points || (cell.find('.') != std::string::npos &&
+                              parse_number(cell, v) == NumberKind::finite);
+        }
+    csv.decimal = commas && !points ? ',' : '.';
+    if (csv.decimal == ',')
+      csv.notes.push_back("decimal commas detected (--decimal . reads them otherwise)");
+  }
   return csv;
 }
 
-CsvFile read_csv(const std::string& path) {
+CsvFile read_csv(const std::string& path, const CsvDialect& dialect) {
   std::string problem;
   const auto text = read_text_file(path, "CSV file", problem);
   if (!text)
     throw DataError(path + ": " + problem);
-  return parse_csv(*text, path);
+  return parse_csv(*text, path, dialect);
 }
 
 std::size_t column_index(const CsvFile& csv, const std::string& name) {
@@ -187,24 +293,48 @@ std::vector<std::string> numeric_columns(const CsvFile& csv,
   for (std::size_t i = 0; i < csv.header.size(); ++i) {
     if (std::find(exclude.begin(), exclude.end(), csv.header[i]) != exclude.end())
       continue;
-    double v = 0;
-    if (parse_number(csv.rows.front()[i], v) != NumberKind::not_a_number)
+    bool any = false, all = true;
+    for (const auto& row : csv.rows) {
+      double v = 0;
+      const NumberKind kind = parse_number(row[i], v, csv.decimal);
+      any = any || kind == NumberKind::finite;
+      all = all && kind != NumberKind::not_a_number;
+    }
+    if (any && all)
       names.push_back(csv.header[i]);
   }
   return names;
 }
 
+std::vector<double> column_numbers(const CsvFile& csv, std::size_t column) {
+  std::vector<double> values;
+  for (const auto& row : csv.rows) {
+    double v = 0;
+    if (parse_number(row[column], v, csv.decimal) == NumberKind::finite)
+      values.push_back(v);
+  }
+  return values;
+}
+
 LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
-                     const std::string& measure) {
-  const std::size_t s_col = column_index(csv, subject);
+                     const std::string& measure, const LongTableOptions& options) {
+  const bool has_subject = !subject.empty();
+  const std::size_t s_col = has_subject ? column_index(csv, subject) : 0;
   const std::size_t t_col = column_index(csv, treatment);
   const std::size_t m_col = column_index(csv, measure);
   LongTable t;
   t.source = csv.source;
   t.measure = measure;
   std::unordered_map<std::string, std::size_t> level_index, subject_index;
-  std::map<std::pair<std::size_t, std::size_t>, std::size_t> cell_line;
-  // Every row gives one value, so n is known up front. Squared deviations are at most
+  struct Cell {
+    std::size_t subject, level, line;
+    std::vector<double> values;
+  };
+  std::vector<Cell> cells;
+  std::map<std::pair<std::size_t, std::size_t>, std::size_t> cell_of;
+  std::unordered_map<std::string, std::size_t> level_line; // first line of each level
+  std::size_t missing = 0;
+  // Every row gives at most one value, so n is known up front. Squared deviations are at most
   // (2 max|v|)^2 and n of them are summed: beyond this bound a sum of squares overflows to
   // infinity and every F and p turns into NaN (found by fuzzing).
   const double rows = static_cast<double>(csv.rows.size());
@@ -212,21 +342,28 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     const auto& row = csv.rows[r];
     const std::size_t line = csv.lines[r];
-    const std::string s = trim(row[s_col]), g = trim(row[t_col]);
+    const std::string s = has_subject ? trim(row[s_col]) : "row" + std::to_string(line);
+    const std::string g = trim(row[t_col]);
     if (s.empty())
       fail_at(csv.source, line, "column " + quoted(subject) + ": empty subject");
     if (g.empty())
       fail_at(csv.source, line, "column " + quoted(treatment) + ": empty treatment level");
     double value = 0;
-    switch (parse_number(row[m_col], value)) {
+    switch (parse_number(row[m_col], value, csv.decimal)) {
     case NumberKind::finite:
       break;
+    case NumberKind::missing:
+      ++missing;
+      continue;
     case NumberKind::non_finite:
       fail_at(csv.source, line, "column " + quoted(measure) + ": expected a finite number, got " +
-                                    quoted(trim(row[m_col])) + " (NaN or infinite)");
+                                    quoted(trim(row[m_col])) + " (infinite)");
     case NumberKind::not_a_number:
-      fail_at(csv.source, line, "column " + quoted(measure) + ": expected a number, got " +
-                                    quoted(trim(row[m_col])));
+      fail_at(csv.source, line,
+              "column " + quoted(measure) + ": expected a number, got " + quoted(trim(row[m_col])) +
+                  (csv.decimal == '.' && decimal_comma_number(row[m_col])
+                       ? " (a decimal comma? --decimal , reads them)"
+                       : ""));
     }
     if (std::abs(value) > bound)
       fail_at(csv.source, line,
@@ -235,20 +372,92 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
                   " rows, sums of squares overflow beyond |value| = " + format_printf("%.3g", bound) +
                   " (rescale the column)");
     const std::size_t level = intern(level_index, t.levels, g);
+    level_line.try_emplace(g, line);
     const std::size_t subject_id = intern(subject_index, t.subjects, s);
-    auto [cell, fresh] = cell_line.try_emplace({subject_id, level}, line);
-    if (!fresh)
+    const auto [it, fresh] = cell_of.try_emplace({subject_id, level}, cells.size());
+    if (fresh) {
+      cells.push_back({subject_id, level, line, {value}});
+      continue;
+    }
+    Cell& cell = cells[it->second];
+    if (options.aggregate == Aggregate::none)
       fail_at(csv.source, line,
-              "duplicate cell: subject " + quoted(s) + " already has a row for " + treatment + " " +
-                  quoted(g) + " (line " + std::to_string(cell->second) + ")");
-    t.level_of.push_back(level);
-    t.subject_of.push_back(subject_id);
-    t.values.push_back(value);
-    t.lines.push_back(line);
+              "subject " + quoted(s) + " already has a row for " + treatment + " " + quoted(g) +
+                  " (line " + std::to_string(cell.line) +
+                  "): repeated trials? --aggregate mean|median combines them per subject and level");
+    cell.values.push_back(value);
   }
+  if (t.levels.empty())
+    throw DataError(csv.source + ": column " + quoted(measure) + ": every value is missing");
   if (t.levels.size() < 2)
     throw DataError(csv.source + ": column " + quoted(treatment) + ": expected at least 2 levels, got " +
                     std::to_string(t.levels.size()) + " (" + t.levels.front() + ")");
+  // Levels that differ only in case are almost always one level misspelt.
+  std::map<std::string, std::string> by_lower;
+  for (const auto& level : t.levels) {
+    std::string lower = level;
+    std::transform(lower.begin(), lower.end(), lower.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const auto [it, fresh] = by_lower.try_emplace(lower, level);
+    if (!fresh)
+      fail_at(csv.source, level_line.at(level),
+              "column " + quoted(treatment) + ": level " + quoted(level) +
+                  " differs only in case from " + quoted(it->second) +
+                  " (line " + std::to_string(level_line.at(it->second)) +
+                  "); levels are case-sensitive: correct the spelling");
+  }
+  // --levels: a permutation of the levels read.
+  std::vector<std::size_t> new_index(t.levels.size());
+  std::iota(new_index.begin(), new_index.end(), 0);
+  if (!options.level_order.empty()) {
+    for (const auto& wanted : options.level_order)
+      if (level_index.count(wanted) == 0) {
+        std::string msg = csv.source + ": --levels: no level " + quoted(wanted) + " in column " +
+                          quoted(treatment);
+        if (auto best = nearest(wanted, t.levels))
+          msg += " (did you mean " + quoted(*best) + "?)";
+        throw DataError(msg + "; levels are: " + join_names(t.levels));
+      }
+    std::set<std::string> listed(options.level_order.begin(), options.level_order.end());
+    if (listed.size() != options.level_order.size() || listed.size() != t.levels.size()) {
+      std::vector<std::string> unlisted;
+      for (const auto& level : t.levels)
+        if (listed.count(level) == 0)
+          unlisted.push_back(level);
+      throw DataError(csv.source + ": --levels: expected every level of " + quoted(treatment) +
+                      " once" + (unlisted.empty() ? " (a level is listed twice)" : "; missing: " + join_names(unlisted)));
+    }
+    for (std::size_t l = 0; l < options.level_order.size(); ++l)
+      new_index[level_index.at(options.level_order[l])] = l;
+    t.levels = options.level_order;
+  }
+  std::size_t combined = 0;
+  for (Cell& cell : cells) {
+    double value = cell.values.front();
+    if (cell.values.size() > 1) {
+      ++combined;
+      if (options.aggregate == Aggregate::median) {
+        std::sort(cell.values.begin(), cell.values.end());
+        value = sorted_quantile(cell.values, 0.5);
+      } else {
+        value = summarize("", cell.values).mean;
+      }
+    }
+    t.level_of.push_back(new_index[cell.level]);
+    t.subject_of.push_back(cell.subject);
+    t.values.push_back(value);
+    t.lines.push_back(cell.line);
+  }
+  if (missing > 0)
+    t.notes.push_back(std::to_string(missing) + (missing == 1 ? " row" : " rows") +
+                      " with a missing " + measure + " dropped");
+  if (options.aggregate != Aggregate::none)
+    t.notes.push_back(std::string("repeated trials combined by their ") +
+                      (options.aggregate == Aggregate::mean ? "mean" : "median") +
+                      " per subject and level (--aggregate): " +
+                      std::to_string(csv.rows.size() - missing) + " rows into " +
+                      std::to_string(cells.size()) + " cells, " + std::to_string(combined) +
+                      " of them from several rows");
   return t;
 }
 
@@ -274,13 +483,14 @@ LongTable without_subjects(const LongTable& t, const std::vector<std::string>& d
   LongTable out;
   out.source = t.source;
   out.measure = t.measure;
-  std::unordered_map<std::string, std::size_t> level_index, subject_index;
+  out.notes = t.notes;
+  out.levels = t.levels; // keeps the level order (--levels) and indices
+  std::unordered_map<std::string, std::size_t> subject_index;
   for (std::size_t i = 0; i < t.size(); ++i) {
     const std::string& s = t.subjects[t.subject_of[i]];
     if (std::find(drop.begin(), drop.end(), s) != drop.end())
       continue;
-    const std::string& g = t.levels[t.level_of[i]];
-    out.level_of.push_back(intern(level_index, out.levels, g));
+    out.level_of.push_back(t.level_of[i]);
     out.subject_of.push_back(intern(subject_index, out.subjects, s));
     out.values.push_back(t.values[i]);
     out.lines.push_back(t.lines[i]);

@@ -8,26 +8,46 @@
 
 namespace hrcsim::stats {
 
+/// How a CSV file is written. 0 means "detect": the separator from the header line (the most
+/// frequent of , ; tab outside quotes); the decimal mark is ',' when the separator is ';' and the
+/// numbers are written with commas (Excel in most of Europe), '.' otherwise.
+struct CsvDialect {
+  char separator = 0; ///< ',', ';', '\t' or 0
+  char decimal = 0;   ///< '.', ',' or 0
+};
+
 /// A parsed CSV file: header and rows of text fields, with each row's line number.
 struct CsvFile {
   std::string source;
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   std::vector<std::size_t> lines; ///< 1-based line of each row in the file
+  char separator = ',';
+  char decimal = '.';
+  std::vector<std::string> notes; ///< what was detected or skipped (separator, a title line)
 };
 
-/// Reads RFC 4180 CSV (quoted fields, "" escapes, CRLF, a UTF-8 BOM). Blank lines are skipped.
-/// Throws DataError "file:line: ..." for a missing or empty file, a ragged row, an open quote.
-CsvFile read_csv(const std::string& path);
+/// Reads RFC 4180 CSV (quoted fields, "" escapes, CRLF, a UTF-8 BOM). Blank lines are skipped,
+/// and so is a title line above the header (a first line with one field where the next has
+/// several). Throws DataError "file:line: ..." for a missing or empty file, a ragged row, an open
+/// quote.
+CsvFile read_csv(const std::string& path, const CsvDialect& dialect = {});
 
 /// The same from text in memory (`source` names it in messages).
-CsvFile parse_csv(const std::string& text, const std::string& source);
+CsvFile parse_csv(const std::string& text, const std::string& source, const CsvDialect& dialect = {});
+
+/// True for the cells read as a missing value: empty, NA, NaN, na, nan, N/A.
+bool is_missing(const std::string& cell);
 
 /// Index of column `name`; DataError naming the file, the column and the nearest match if absent.
 std::size_t column_index(const CsvFile& csv, const std::string& name);
 
-/// Columns other than `exclude` whose first row holds a number: the default measures.
+/// Columns other than `exclude` whose cells are all numbers or missing, with at least one
+/// number: the candidate measures.
 std::vector<std::string> numeric_columns(const CsvFile& csv, const std::vector<std::string>& exclude);
+
+/// The column's numbers (missing cells skipped), in the file's decimal convention.
+std::vector<double> column_numbers(const CsvFile& csv, std::size_t column);
 
 /// One measure in long form.
 struct LongTable {
@@ -39,16 +59,29 @@ struct LongTable {
   std::vector<std::size_t> subject_of;
   std::vector<double> values;
   std::vector<std::size_t> lines; ///< source line of each value, for messages
+  std::vector<std::string> notes; ///< rows dropped as missing, trials combined
 
   std::size_t size() const { return values.size(); }
 };
 
-/// Extracts a measure. DataError for a non-numeric, NaN or infinite value ("file:line: column
-/// 'x': expected a finite number, got 'abc'"), an empty subject or treatment, a duplicated
-/// (subject, treatment) cell, fewer than 2 treatment levels, or a value so large that a sum of
-/// squares would overflow (|value| > sqrt(DBL_MAX / 4n) for n rows).
+/// How several rows of one subject x level cell are combined: not at all (an error), by their
+/// mean or by their median.
+enum class Aggregate { none, mean, median };
+
+struct LongTableOptions {
+  Aggregate aggregate = Aggregate::none;
+  std::vector<std::string> level_order; ///< every level, in the order wanted; empty: first seen
+};
+
+/// Extracts a measure. An empty `subject` means the file has no subject column: every row is its
+/// own subject (a between-subject design). Rows whose measure is missing (is_missing) are dropped
+/// and counted in `notes`. DataError for a non-numeric or infinite value ("file:line: column
+/// 'x': expected a number, got 'abc'"), an empty subject or treatment, a repeated subject x level
+/// cell without options.aggregate, fewer than 2 levels, two levels that differ only in case, a
+/// level_order that does not list the levels, or a value so large that a sum of squares would
+/// overflow (|value| > sqrt(DBL_MAX / 4n) for n rows).
 LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
-                     const std::string& measure);
+                     const std::string& measure, const LongTableOptions& options = {});
 
 /// How the subjects cover the treatments.
 struct BlockStructure {

@@ -1,6 +1,7 @@
 #include "stats/repeated_measures.hpp"
 
 #include "common/format.hpp"
+#include "stats/anova.hpp"
 #include "stats/error.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -131,9 +132,11 @@ RmAnova rm_anova(const Eigen::MatrixXd& y, double alpha, SphericityCorrection ch
   const Eigen::MatrixXd residual =
       (y.colwise() - subject_means).rowwise() - (level_means.array() - grand).matrix();
   RmAnova r;
-  r.ss_effect = n * (level_means.array() - grand).square().sum();
-  r.ss_subject = k * (subject_means.array() - grand).square().sum();
-  r.ss_error = residual.squaredNorm();
+  const double floor = round_off_floor(static_cast<std::size_t>(y.size()), y.cwiseAbs().maxCoeff());
+  auto snapped = [floor](double ss) { return ss <= floor ? 0.0 : ss; };
+  r.ss_effect = snapped(n * (level_means.array() - grand).square().sum());
+  r.ss_subject = snapped(k * (subject_means.array() - grand).square().sum());
+  r.ss_error = snapped(residual.squaredNorm());
   r.df1 = k - 1;
   r.df2 = (k - 1) * (n - 1);
   r.F = r.ss_error > 0    ? (r.ss_effect / r.df1) / (r.ss_error / r.df2)

@@ -271,7 +271,7 @@ class AnalysisResult(dict):
         """Tukey HSD pairs of a measure: a, b, diff, lwr, upr, q, p_adj, se, percent."""
         m = self._measure(measure)
         frame = pd.DataFrame(m["tukey"]["pairs"])
-        frame["percent"] = [d["percent"] for d in m["percent_differences"]]
+        frame["percent"] = [d.get("percent", math.nan) for d in m["percent_differences"]]
         return frame.astype({c: float for c in ("diff", "lwr", "upr", "q", "p_adj", "se", "percent")})
 
     def anova_frame(self, measure: str) -> pd.DataFrame:
@@ -316,7 +316,9 @@ def analyze(
         The subject (block) and treatment columns.
     measures : sequence of str, optional
         Measure columns (default: every other numeric column).
-    design : {"auto", "block", "oneway"}
+    design : {"auto", "paper", "block", "oneway"}
+        auto: the within-subject model when every subject has every level; paper: the paper's
+        keep-the-block-if-significant procedure.
     alpha : float
         Significance level of the block decision.
     conf : float
@@ -333,8 +335,8 @@ def analyze(
     """
     if not isinstance(df, pd.DataFrame):
         raise InputError(f"analyze: expected a pandas DataFrame, got {type(df).__name__}")
-    if design not in ("auto", "block", "oneway"):
-        raise InputError(f"--design: expected auto, block or oneway, got {design!r}")
+    if design not in ("auto", "paper", "block", "oneway"):
+        raise InputError(f"--design: expected auto, paper, block or oneway, got {design!r}")
     if correction not in ("auto", "none", "gg", "hf"):
         raise InputError(f"--correction: expected auto, none, gg or hf, got {correction!r}")
     for name, level in (("alpha", alpha), ("conf", conf)):

@@ -37,17 +37,18 @@ TEST(AnalyzeCommand, JsonHasTheDocumentedShapeForEveryNumericMeasure) {
     EXPECT_TRUE(pair.contains(key)) << key;
   EXPECT_EQ(pair["a"], "sensor");
   EXPECT_EQ(pair["b"], "timing");
-  EXPECT_EQ(j["measures"]["total_idle"]["design"], "oneway");
+  EXPECT_EQ(j["measures"]["total_idle"]["design"], "block"); // within-subject data: the default
   EXPECT_TRUE(r.err.empty());
 }
 
 TEST(AnalyzeCommand, HumanReportShowsTablesDecisionAndPercentages) {
   const auto r = cli({"analyze", study, "--measure", "total_idle"});
   ASSERT_EQ(r.code, 0) << r.err;
+  // total_idle of this synthetic set has negative values: no percentages (NA).
   for (const char* part : {"== total_idle ==", "Descriptives", "Randomized block ANOVA",
-                           "One-way ANOVA", "Design: block term dropped: F(79,158)=0.81, p=0.845",
-                           "Tukey HSD on the oneway model (df=237", "adaptive - sensor",
-                           "-62.10%"})
+                           "One-way ANOVA", "Design: every subject has every level",
+                           "Tukey HSD on the block model (df=158", "adaptive - sensor",
+                           "  NA\n"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
   EXPECT_EQ(r.out.find("assembly_time"), std::string::npos);
 }
@@ -71,7 +72,7 @@ TEST(AnalyzeCommand, DropIncompleteNamesWhatItDropped) {
   const auto r = cli({"analyze", f, "--drop-incomplete", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["measures"]["y"]["notes"][0], "dropped 1 subject(s) missing a treatment: s3");
+  EXPECT_EQ(j["measures"]["y"]["notes"][0], "dropped 1 subject(s) missing a treatment: s3; 3 of 4 subjects remain");
   EXPECT_EQ(j["measures"]["y"]["groups"][0]["n"], 3);
 }
 
@@ -120,9 +121,15 @@ TEST(AnalyzeCommand, BetweenSubjectDataGetWelchLeveneGamesHowellAndKruskal) {
 TEST(AnalyzeCommand, ConstantDataSayWhichTestsAreUndefinedAndRunTheRest) {
   const std::string dir = fresh_dir("analyze_constant");
   const std::string f = write(dir, "flat.csv", "subject,model,y\ns1,a,2\ns1,b,2\ns2,a,2\ns2,b,2\ns3,a,2\ns3,b,2\n");
-  const auto r = cli({"analyze", f, "--design", "block"});
+  // Named, a constant measure is analysed and every test that needs variation says so.
+  const auto r = cli({"analyze", f, "--design", "block", "--measure", "y"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("undefined: no variation within subjects"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no variation"), std::string::npos) << r.out;
+  // By default it is not a measure to analyse, and the error says why.
+  const auto d = cli({"analyze", f});
+  EXPECT_EQ(d.code, 2);
+  EXPECT_NE(d.err.find("'y' skipped: no variation (every value is 2)"), std::string::npos) << d.err;
   EXPECT_NE(r.out.find("Shapiro-Wilk not run: the model leaves no residual variation"), std::string::npos)
       << r.out;
 }

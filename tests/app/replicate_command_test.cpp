@@ -64,7 +64,7 @@ TEST(ReplicateCommand, HumanReportHasTheSideBySideTableAndAudit) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* part : {"Paper vs simulation", "assembly_time: adaptive vs sensor = -7%",
                            "Consistency audit of the paper's own claims", "cannot hold together",
-                           "Design: block term kept", "Fluency (Hoffman 2019",
+                           "Design: paper's procedure: block term kept", "Fluency (Hoffman 2019",
                            "f_del"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part;
 }

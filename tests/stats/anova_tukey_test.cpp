@@ -118,17 +118,30 @@ TEST(AnovaVsR, TwoGroupsOnly) { check_case("two_groups.csv", "value", false); }
 TEST(AnovaVsR, ZeroWithinGroupVariance) { check_case("zero_variance.csv", "value", false); }
 
 TEST(Procedure, KeepsASignificantBlockAndDropsAnInsignificantOne) {
-  const AnalysisOptions options;
+  AnalysisOptions options;
+  options.design = DesignChoice::paper;
   const MeasureAnalysis kept = analyze_measure(load("study_80x3.csv", "assembly_time"), options);
   EXPECT_EQ(kept.design, "block");
-  EXPECT_EQ(kept.design_reason.rfind("block term kept: F(79,158)=", 0), 0u) << kept.design_reason;
+  EXPECT_EQ(kept.design_reason.rfind("paper's procedure: block term kept: F(79,158)=", 0), 0u)
+      << kept.design_reason;
   EXPECT_EQ(kept.tukey.df, 158.0);
   const MeasureAnalysis dropped = analyze_measure(load("study_80x3.csv", "total_idle"), options);
   EXPECT_EQ(dropped.design, "oneway");
   EXPECT_EQ(dropped.design_reason,
-            "block term dropped: F(79,158)=0.81, p=0.845 >= 0.05; one-way ANOVA used");
+            "paper's procedure: block term dropped: F(79,158)=0.814, p=0.845 >= 0.05; one-way "
+            "ANOVA used");
   EXPECT_EQ(dropped.tukey.df, 237.0);
   ASSERT_TRUE(dropped.block_anova.has_value());
+}
+
+TEST(Procedure, TheDefaultKeepsWithinSubjectStructureWhateverTheBlockTestSays) {
+  // total_idle's block term is far from significant (p = 0.845); the default still uses the
+  // block model, as R's aov(y ~ model + subject) would: the paper's rule is --design paper.
+  const MeasureAnalysis a = analyze_measure(load("study_80x3.csv", "total_idle"), {});
+  EXPECT_EQ(a.design, "block");
+  EXPECT_EQ(a.tukey.df, 158.0);
+  EXPECT_NE(a.design_reason.find("every subject has every level"), std::string::npos);
+  EXPECT_NE(a.design_reason.find("p=0.845"), std::string::npos);
 }
 
 TEST(Procedure, ForcedDesignsAndPercentDifferences) {
@@ -149,7 +162,7 @@ TEST(Procedure, BetweenSubjectsDataFallsBackToOneWayWithTheReason) {
   EXPECT_EQ(a.design, "oneway");
   EXPECT_FALSE(a.block_anova.has_value());
   EXPECT_EQ(a.design_reason,
-            "no complete block structure (each subject has one observation): one-way ANOVA");
+            "each subject has one observation: between-subject one-way ANOVA");
 }
 
 TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
@@ -173,7 +186,7 @@ TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
   drop.drop_incomplete = true;
   const MeasureAnalysis a = analyze_measure(t, drop);
   ASSERT_EQ(a.notes.size(), 1u);
-  EXPECT_EQ(a.notes[0], "dropped 1 subject(s) missing a treatment: batch3");
+  EXPECT_EQ(a.notes[0], "dropped 1 subject(s) missing a treatment: batch3; 5 of 6 subjects remain");
   ASSERT_TRUE(a.block_anova.has_value());
   EXPECT_EQ(a.block_anova->residual().df, 3.0 * 4.0);
 }
