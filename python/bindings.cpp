@@ -320,9 +320,13 @@ PYBIND11_MODULE(_hrcsim, m) {
       [](const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& columns,
          const std::string& source, const std::string& subject, const std::string& treatment,
          const std::vector<std::string>& measures, const std::string& design, double alpha,
-         double conf, bool drop_incomplete, const std::string& correction) {
+         double conf, bool drop_incomplete, const std::string& correction, bool subject_given,
+         const std::string& aggregate, const std::vector<std::string>& levels) {
         lab::AnalyzeRequest r;
         r.correction = correction;
+        r.subject_given = subject_given;
+        r.aggregate = aggregate;
+        r.levels = levels;
         r.subject = subject;
         r.treatment = treatment;
         r.measures = measures;
@@ -338,7 +342,9 @@ PYBIND11_MODULE(_hrcsim, m) {
       },
       py::arg("header"), py::arg("columns"), py::arg("source"), py::arg("subject"),
       py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
-      py::arg("conf"), py::arg("drop_incomplete"), py::arg("correction") = "auto");
+      py::arg("conf"), py::arg("drop_incomplete"), py::arg("correction") = "auto",
+      py::arg("subject_given") = true, py::arg("aggregate") = "none",
+      py::arg("levels") = std::vector<std::string>{});
   m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
         py::arg("threads"), py::arg("targets"));
   m.def(

@@ -137,8 +137,8 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
             "byte " + std::to_string(*bad - line_start + 1) + " of the line (" + hex +
                 ") is not UTF-8; expected UTF-8 text (re-save the file as UTF-8)");
   }
-  // The separator: given, or the most frequent candidate in the header line. A first line with a
-  // single field above one with several is a title (a spreadsheet's export often has one).
+  // The separator: given, or the candidate that splits the first lines into the most fields. A
+  // first line with fewer fields than the next is a title (a spreadsheet's export often has one).
   const std::vector<std::string_view> head = first_lines(text);
   bool skip_title = false;
   char separator = dialect.separator;
@@ -157,8 +157,7 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
     if (separator != ',')
       csv.notes.push_back("separator " + separator_name(separator) + " detected from the header");
   }
-  if (head.size() == 2 && count_fields(head[0], separator) == 1 &&
-      count_fields(head[1], separator) > 1) {
+  if (head.size() == 2 && count_fields(head[0], separator) < count_fields(head[1], separator)) {
     skip_title = true;
     csv.notes.push_back("first line " + quoted(trim(std::string(head[0]))) +
                         " skipped as a title above the header");
@@ -284,6 +283,9 @@ std::size_t column_index(const CsvFile& csv, const std::string& name) {
   msg += "; columns are:";
   for (const auto& h : csv.header)
     msg += " " + h;
+  if (csv.header.size() == 1 && csv.header.front().find_first_of(",;\t") != std::string::npos)
+    msg += " (the header is a single field: another separator? --sep , | ; | tab, or leave it to "
+           "detection)";
   throw DataError(msg);
 }
 

@@ -28,9 +28,8 @@ struct CsvFile {
 };
 
 /// Reads RFC 4180 CSV (quoted fields, "" escapes, CRLF, a UTF-8 BOM). Blank lines are skipped,
-/// and so is a title line above the header (a first line with one field where the next has
-/// several). Throws DataError "file:line: ..." for a missing or empty file, a ragged row, an open
-/// quote.
+/// and so is a title line above the header (a first line with fewer fields than the next).
+/// Throws DataError "file:line: ..." for a missing or empty file, a ragged row, an open quote.
 CsvFile read_csv(const std::string& path, const CsvDialect& dialect = {});
 
 /// The same from text in memory (`source` names it in messages).

@@ -296,7 +296,7 @@ class AnalysisResult(dict):
 
 def analyze(
     df: pd.DataFrame,
-    subject: str = "subject",
+    subject: str | None = None,
     treatment: str = "model",
     measures: Sequence[str] | None = None,
     design: str = "auto",
@@ -304,6 +304,8 @@ def analyze(
     conf: float = 0.95,
     drop_incomplete: bool = False,
     correction: str = "auto",
+    aggregate: str = "none",
+    levels: Sequence[str] | None = None,
 ) -> AnalysisResult:
     """The paper's analysis of a tidy long table (``hrcsim analyze``): block ANOVA, the
     block-or-not decision, one-way ANOVA and Tukey HSD, per measure.
@@ -312,8 +314,11 @@ def analyze(
     ----------
     df : pandas.DataFrame
         One row per subject x treatment.
-    subject, treatment : str
-        The subject (block) and treatment columns.
+    subject : str, optional
+        The subject (block) column. By default ``"subject"``, and a frame without one is read
+        as a between-subject design (each row its own subject).
+    treatment : str
+        The treatment column.
     measures : sequence of str, optional
         Measure columns (default: every other numeric column).
     design : {"auto", "paper", "block", "oneway"}
@@ -327,6 +332,10 @@ def analyze(
         Drop subjects missing a treatment instead of failing.
     correction : {"auto", "none", "gg", "hf"}
         Sphericity correction of the repeated-measures F (``--correction``).
+    aggregate : {"none", "mean", "median"}
+        Combine repeated trials per subject x level (``--aggregate``).
+    levels : sequence of str, optional
+        The level order (``--levels``): pair order and percent baselines.
 
     Returns
     -------
@@ -337,6 +346,8 @@ def analyze(
         raise InputError(f"analyze: expected a pandas DataFrame, got {type(df).__name__}")
     if design not in ("auto", "paper", "block", "oneway"):
         raise InputError(f"--design: expected auto, paper, block or oneway, got {design!r}")
+    if aggregate not in ("none", "mean", "median"):
+        raise InputError(f"--aggregate: expected none, mean or median, got {aggregate!r}")
     if correction not in ("auto", "none", "gg", "hf"):
         raise InputError(f"--correction: expected auto, none, gg or hf, got {correction!r}")
     for name, level in (("alpha", alpha), ("conf", conf)):
@@ -345,8 +356,11 @@ def analyze(
     header = [str(c) for c in df.columns]
     columns = [_cell_text(df.iloc[:, i]) for i in range(df.shape[1])]
     measures = [] if measures is None else [str(m) for m in measures]
-    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject, treatment, measures, design,
-                                 float(alpha), float(conf), bool(drop_incomplete), correction)
+    subject_given = subject is not None
+    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject if subject_given else "subject",
+                                 treatment, measures, design, float(alpha), float(conf),
+                                 bool(drop_incomplete), correction, subject_given, aggregate,
+                                 [] if levels is None else [str(v) for v in levels])
     return AnalysisResult(json.loads(text))
 
 

@@ -66,6 +66,20 @@ def test_within_subject_checks_and_pairwise_frame(cli, tmp_path):
         hrcsim.analyze(df, correction="greenhouse")
 
 
+def test_analyze_real_data_options_match_the_cli(cli):
+    import pathlib
+    root = pathlib.Path(__file__).resolve().parents[2]
+    trials = root / "tests" / "data" / "analyze" / "repeated_trials.csv"
+    expected = json.loads(cli("analyze", trials, "--json", "--aggregate", "median", "--levels", "b,a").stdout)
+    ours = hrcsim.analyze(pd.read_csv(trials), aggregate="median", levels=["b", "a"])
+    expected["file"] = ours["file"]
+    assert ours == expected
+    # A frame without a subject column is a between-subject design.
+    between = hrcsim.analyze(pd.DataFrame({"model": ["a"] * 3 + ["b"] * 3, "y": [1.0, 2.0, 3.0, 2.0, 4.0, 5.0]}))
+    assert between["measures"]["y"]["design"] == "oneway"
+    assert any("each row is its own subject" in n for n in between["notes"])
+
+
 def test_replicate_equals_replicate_json(cli):
     assert hrcsim.replicate() == json.loads(cli("replicate", "--json").stdout)
 
