@@ -100,6 +100,7 @@ void bench(const BenchOptions& o, Context& ctx) {
 
   if (o.json) {
     nlohmann::json j;
+    j["hrcsim"] = lab::provenance();
     for (const auto& h : hold)
       j["hold"].push_back({{"pending", h.pending},
                            {"events_per_s", h.events_per_s},

@@ -1,6 +1,7 @@
 #include "lab/analyze_job.hpp"
 
 #include "lab/analysis_json.hpp"
+#include "lab/job.hpp"
 #include "stats/error.hpp"
 
 #include "common/format.hpp"
@@ -15,6 +16,7 @@ namespace hrcsim::lab {
 
 nlohmann::json AnalyzeReport::to_json() const {
   nlohmann::json j;
+  j["hrcsim"] = provenance();
   j["file"] = file;
   j["subject"] = request.subject;
   j["treatment"] = request.treatment;

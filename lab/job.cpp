@@ -1,6 +1,7 @@
 #include "lab/job.hpp"
 
 #include "common/atomic_file.hpp"
+#include "common/version.hpp"
 #include "lab/cluster.hpp"
 #include "lab/parts.hpp"
 #include "sim/error.hpp"
@@ -41,6 +42,10 @@ std::string shipped_file(const std::string& relative) {
   if (std::filesystem::exists(relative))
     return relative;
   return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
+}
+
+nlohmann::json provenance() {
+  return {{"version", hrcsim_version()}, {"commit", source_commit()}};
 }
 
 } // namespace hrcsim::lab

@@ -3,6 +3,8 @@
 // thread-count rule, shipped files, and the one mapping from error types to exit codes.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
 #include <cstddef>
 #include <exception>
@@ -52,5 +54,8 @@ int thread_count(int requested);
 /// A file shipped with hrcsim (e.g. "scenarios/paper.json"): relative to the working directory
 /// if it exists there, else in the source tree hrcsim was built from.
 std::string shipped_file(const std::string& relative);
+
+/// {"version": "0.1.0", "commit": "..."}: which hrcsim made a JSON output (common/version.hpp).
+nlohmann::json provenance();
 
 } // namespace hrcsim::lab

@@ -1,5 +1,7 @@
 #include "lab/parts.hpp"
 
+#include "lab/job.hpp"
+
 #include "lab/seeds_report.hpp"
 
 #include "common/atomic_file.hpp"
@@ -45,6 +47,7 @@ Shard shard_option(const std::string& text, const std::string& out) {
 
 void write_part_header(std::ostream& out, const PartHeader& h) {
   out << json{{"format", format_name},
+              {"hrcsim", provenance()}, // which build wrote it; not part of the identity
               {"identity", h.identity},
               {"shard", h.shard.index},
               {"shards", h.shard.count},

@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "lab/analysis_json.hpp"
 #include "lab/cluster.hpp"
+#include "lab/job.hpp"
 #include "lab/particles.hpp"
 #include "lab/parts.hpp"
 #include "common/parallel.hpp"
@@ -92,7 +93,8 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
       claims.back()["posterior_probability_95"] = {p.fraction_lo, p.fraction_hi};
     }
   }
-  rep.replication = {{"scenario_file", scenario.source},
+  rep.replication = {{"hrcsim", provenance()},
+                     {"scenario_file", scenario.source},
                      {"seed", scenario.study.seed},
                      {"replication", 0},
                      {"targets_file", setup.targets.source},
@@ -101,6 +103,7 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
                      {"fluency", fluency_json(rep.outcome)},
                      {"audit", setup.audit.findings},
                      {"scenario", scenario.resolved}};
+  rep.analysis["hrcsim"] = provenance();
   for (const auto& [measure, a] : rep.outcome.analyses)
     rep.analysis["measures"][measure] = to_json(a);
   if (!out_dir.empty()) {

@@ -1,5 +1,7 @@
 #include "lab/seeds_report.hpp"
 
+#include "lab/job.hpp"
+
 #include "lab/parts.hpp"
 
 #include <cmath>
@@ -59,6 +61,7 @@ json seeds_report_template(const sim::Scenario& scenario, int seeds,
 
 json seeds_report(const json& report_template, const std::vector<lab::ClaimSummary>& summary) {
   json report = report_template;
+  report["hrcsim"] = provenance(); // not in the template: the template is the parts' identity
   for (std::size_t r = 0; r < summary.size(); ++r) {
     const auto& s = summary[r];
     json& c = report["claims"][r];

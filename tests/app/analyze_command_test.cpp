@@ -107,6 +107,20 @@ TEST(AnalyzeCommand, WithinSubjectDataGetTheRepeatedMeasuresReportAndItsJson) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["measures"]["value"]["rm_anova"]["correction"], "none");
 }
 
+TEST(AnalyzeCommand, JsonRecordsTheVersionAndSourceCommit) {
+  const auto r = cli({"analyze", std::string(HRCSIM_SOURCE_DIR) + "/data/reference/within/sleep.csv",
+                      "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out)["hrcsim"];
+  EXPECT_EQ(j["version"], "0.1.0");
+  // A 12-hex-digit commit (with "+modified" for an edited tree), or "unknown" outside git.
+  const std::string commit = j["commit"];
+  EXPECT_TRUE(commit == "unknown" ||
+              (commit.size() >= 12 && commit.substr(0, 12).find_first_not_of("0123456789abcdef") ==
+                                          std::string::npos))
+      << commit;
+}
+
 TEST(AnalyzeCommand, BetweenSubjectDataGetWelchLeveneGamesHowellAndKruskal) {
   const auto r = cli({"analyze", std::string(HRCSIM_SOURCE_DIR) + "/data/reference/between/plantgrowth.csv",
                       "--json"});

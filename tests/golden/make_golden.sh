@@ -18,15 +18,17 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$here"
 
+# The source commit JSON outputs record changes with every commit: written as COMMIT.
+commit='s/"commit": *"[^"]*"/"commit":"COMMIT"/g'
 # name, then the arguments: stdout to OUT_DIR/name.out (work folder path replaced by OUT).
 capture() {
   local name=$1
   shift
   "$hrcsim" "$@" >"$work/stdout" 2>"$work/stderr"
-  sed "s|$work|OUT|g" "$work/stdout" >"$out/$name.out"
+  sed -e "s|$work|OUT|g" -e "$commit" "$work/stdout" >"$out/$name.out"
   if [ -s "$work/stderr" ]; then sed "s|$work|OUT|g" "$work/stderr" >"$out/$name.err"; fi
 }
-keep() { cp "$work/$1" "$out/$2"; } # a file a command wrote
+keep() { sed -e "$commit" "$work/$1" >"$out/$2"; } # a file a command wrote
 
 capture run run
 capture run_files run --subjects 3 --out "$work/r.csv" --cycles-out "$work/c.csv" \
