@@ -3,6 +3,7 @@
 #include "app/context.hpp"
 #include "app/validators.hpp"
 
+#include "lab/analysis_tables.hpp"
 #include "lab/analyze_job.hpp"
 #include "stats/long_table.hpp"
 
@@ -18,6 +19,7 @@ struct AnalyzeOptions {
   std::string file;
   lab::AnalyzeRequest request;
   std::string sep = "auto", decimal = "auto";
+  std::string tables; ///< --tables DIR
   bool json = false;
 };
 
@@ -26,6 +28,8 @@ void analyze(const AnalyzeOptions& o, Context& ctx) {
   dialect.separator = o.sep == "," ? ',' : o.sep == ";" ? ';' : o.sep == "tab" ? '\t' : 0;
   dialect.decimal = o.decimal == "." ? '.' : o.decimal == "," ? ',' : 0;
   const lab::AnalyzeReport report = lab::analyze_table(stats::read_csv(o.file, dialect), o.request);
+  if (!o.tables.empty())
+    lab::write_analysis_tables(report, o.tables);
   if (o.json) {
     ctx.out << report.to_json().dump(2) << '\n';
     return;
@@ -99,6 +103,9 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_flag("--drop-incomplete", o->request.analysis.drop_incomplete,
                 "Drop subjects missing a treatment instead of failing");
+  cmd->add_option("--tables", o->tables,
+                  "Also write descriptives.csv (with SE and CI), anova.csv and pairwise.csv (with a "
+                  "significant column) into this directory: tidy tables for a paper");
   cmd->add_flag("--json", o->json, "Print JSON instead of the report");
   cmd->callback([o, &ctx] { analyze(*o, ctx); });
 }

@@ -3,7 +3,7 @@
 # the Python module alike.
 add_library(hrcsim_lab STATIC
   experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp
-  tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp
+  tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp analysis_tables.cpp
   sweep_job.cpp replicate_job.cpp calibrate_job.cpp abc.cpp posterior_job.cpp particles.cpp
   study_summary.cpp sensitivity_job.cpp)
 target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,7 +5,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 using namespace hrcsim::testing;
@@ -88,7 +91,8 @@ TEST(AnalyzeRealData, MissingCellsAreDroppedAndCounted) {
   const auto j = analyze_json({input("missing.csv"), "--drop-incomplete"});
   const auto& notes = j["measures"]["time"]["notes"];
   EXPECT_TRUE(has_note(notes, "2 rows with a missing time dropped"));
-  EXPECT_TRUE(has_note(notes, "dropped 2 subject(s) missing a treatment: s1, s3; 2 of 4 subjects remain"));
+  EXPECT_TRUE(
+      has_note(notes, "dropped 2 subject(s) missing a treatment: s1, s3; 2 of 4 subjects remain"));
   EXPECT_EQ(j["measures"]["time"]["groups"][0]["n"], 2);
 }
 
@@ -103,9 +107,10 @@ TEST(AnalyzeRealData, RepeatedTrialsNeedAggregate) {
   // Cell means: a = 1.5, 2.5, 1 -> 5/3; b = 5, 7, 4 -> 16/3.
   EXPECT_NEAR(mean["measures"]["time"]["groups"][0]["mean"].get<double>(), 5.0 / 3, 1e-15);
   EXPECT_NEAR(mean["measures"]["time"]["groups"][1]["mean"].get<double>(), 16.0 / 3, 1e-15);
-  EXPECT_TRUE(has_note(mean["measures"]["time"]["notes"],
-                       "repeated trials combined by their mean per subject and level (--aggregate): "
-                       "12 rows into 6 cells, 6 of them from several rows"));
+  EXPECT_TRUE(
+      has_note(mean["measures"]["time"]["notes"],
+               "repeated trials combined by their mean per subject and level (--aggregate): "
+               "12 rows into 6 cells, 6 of them from several rows"));
   const auto median = analyze_json({input("repeated_trials.csv"), "--aggregate", "median"});
   EXPECT_EQ(median["measures"]["time"]["groups"][0]["n"], 3);
 }
@@ -130,7 +135,8 @@ TEST(AnalyzeRealData, RowNamesAndIdsAreNotMeasures) {
   const auto ids = analyze_json({input("id_column.csv")});
   ASSERT_EQ(ids["skipped"].size(), 1u);
   EXPECT_EQ(ids["skipped"][0]["column"], "participant_id");
-  EXPECT_EQ(ids["skipped"][0]["reason"], "integer and constant within each subject: an id, not a measure");
+  EXPECT_EQ(ids["skipped"][0]["reason"],
+            "integer and constant within each subject: an id, not a measure");
 }
 
 TEST(AnalyzeRealData, PercentagesUseTheBaselinesMagnitude) {
@@ -169,6 +175,39 @@ TEST(AnalyzeRealData, TheDefaultKeepsBlocksWhereThePapersRuleWouldFlipTheConclus
   EXPECT_NEAR(paper["measures"]["yield"]["oneway_anova"]["treatment"]["p"].get<double>() /
                   0.065302285000499366,
               1, 1e-9);
+}
+
+TEST(AnalyzeRealData, TablesAreTidyCsvsForAPaper) {
+  const std::string dir = fresh_dir("analyze_tables") + "/tables";
+  const auto r =
+      cli({"analyze", std::string(HRCSIM_SOURCE_DIR) + "/data/reference/within/co2_uptake.csv",
+           "--tables", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto read = [&](const std::string& name) {
+    std::ifstream in(dir + "/" + name);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string d = read("descriptives.csv");
+  EXPECT_EQ(d.substr(0, d.find('\n')), "measure,level,n,mean,sd,se,ci_low,ci_high");
+  EXPECT_EQ(std::count(d.begin(), d.end(), '\n'), 5); // header + 4 levels
+  const std::string a = read("anova.csv");
+  EXPECT_NE(a.find("value,repeated_measures_gg,model,"), std::string::npos) << a;
+  EXPECT_NE(a.find("value,block,subject,11,33,"), std::string::npos) << a;
+  const std::string p = read("pairwise.csv");
+  EXPECT_EQ(p.substr(0, p.find('\n')),
+            "measure,test,a,b,estimate,lwr,upr,statistic,df,p,p_adj,significant");
+  EXPECT_NE(p.find("value,paired_t,c175,c95,10.025,NA,NA,"), std::string::npos) << p;
+  EXPECT_NE(p.find(",TRUE\n"), std::string::npos);
+  EXPECT_NE(p.find(",FALSE\n"), std::string::npos); // c1000 - c350 under Tukey: p = 0.35
+  // An unusable directory is one line and exit 2, and nothing half-written.
+  const std::string file = fresh_dir("analyze_tables_file") + "/a_file";
+  std::ofstream(file) << "x";
+  const auto bad =
+      cli({"analyze", std::string(HRCSIM_SOURCE_DIR) + "/data/reference/within/sleep.csv",
+           "--tables", file});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--tables " + file + ": cannot create the directory"), std::string::npos)
+      << bad.err;
 }
 
 } // namespace
