@@ -154,7 +154,23 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
   const std::vector<std::string> candidates =
       named ? request.measures : stats::numeric_columns(csv, exclude);
   std::vector<stats::LongTable> tables; // read first: bad data is an error before any skipping
+  const std::size_t t_col = stats::column_index(csv, request.treatment);
   for (const auto& m : candidates) {
+    if (!named) {
+      // A column filled for one level only (what only the adaptive model predicts, in
+      // cycles.csv) compares nothing.
+      const std::size_t m_col = stats::column_index(csv, m);
+      std::vector<std::string> levels;
+      for (const auto& row : csv.rows)
+        if (!stats::is_missing(row[m_col]) &&
+            std::find(levels.begin(), levels.end(), row[t_col]) == levels.end())
+          levels.push_back(row[t_col]);
+      if (levels.size() < 2) {
+        report.skipped.push_back({m, "values for one level only (" + join_names(levels) +
+                                         "): nothing to compare"});
+        continue;
+      }
+    }
     stats::LongTable table = stats::long_table(csv, subject, request.treatment, m, table_options);
     const std::string reason = skip_reason(csv, stats::column_index(csv, m), subject, named, table);
     if (reason.empty())

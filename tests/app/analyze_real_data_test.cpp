@@ -177,6 +177,21 @@ TEST(AnalyzeRealData, TheDefaultKeepsBlocksWhereThePapersRuleWouldFlipTheConclus
               1, 1e-9);
 }
 
+TEST(AnalyzeRealData, HrcsimsOwnCyclesCsvWithAggregate) {
+  // cycles.csv has five rows per subject x model and columns only the adaptive model fills (NA
+  // elsewhere): with --aggregate it is analysable as it is.
+  const std::string dir = fresh_dir("analyze_cycles");
+  ASSERT_EQ(cli({"run", "--subjects", "4", "--out", dir + "/r.csv", "--cycles-out", dir + "/c.csv"}).code, 0);
+  const auto j = analyze_json({dir + "/c.csv", "--aggregate", "mean"});
+  EXPECT_TRUE(j["measures"].contains("human_wait"));
+  bool skipped_prediction = false;
+  for (const auto& k : j["skipped"])
+    skipped_prediction = skipped_prediction ||
+                         (k["column"] == "predicted_end" &&
+                          k["reason"] == "values for one level only (adaptive): nothing to compare");
+  EXPECT_TRUE(skipped_prediction) << j["skipped"].dump();
+}
+
 TEST(AnalyzeRealData, TablesAreTidyCsvsForAPaper) {
   const std::string dir = fresh_dir("analyze_tables") + "/tables";
   const auto r =
