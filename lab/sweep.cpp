@@ -1,7 +1,6 @@
 #include "lab/sweep.hpp"
 
 #include "common/format.hpp"
-#include "common/hash.hpp"
 #include "common/parallel.hpp"
 #include "common/suggest.hpp"
 #include "common/utf8.hpp"
@@ -170,18 +169,15 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
     runs[i] = 1;
   // Every point's scenario, validated before anything runs (or only the points to run).
   std::vector<std::unique_ptr<Scenario>> scenarios;
-  std::vector<std::string> keys;
   std::vector<std::vector<std::string>> labels, axis_overrides;
   for (const auto& point : grid) {
     std::vector<std::string> overrides = p.overrides;
-    std::string key;
     std::vector<std::string> point_labels;
     axis_overrides.emplace_back();
     for (std::size_t a = 0; a < p.axes.size(); ++a) {
       const auto& axis = p.axes[a];
       overrides.push_back(axis.path + "=" + axis.values[point[a]].dump());
       axis_overrides.back().push_back(overrides.back());
-      key += axis.path + "=" + axis.labels[point[a]] + ";";
       point_labels.push_back(axis.labels[point[a]]);
     }
     const std::size_t index = scenarios.size();
@@ -189,7 +185,6 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
                             ? std::make_unique<Scenario>(sim::scenario_from_json(
                                   p.scenario, p.source, overrides, p.base_dir))
                             : nullptr);
-    keys.push_back(key);
     labels.push_back(point_labels);
   }
   if (hooks.warning) {
@@ -229,7 +224,12 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
     const Scenario& s = drawn ? *drawn : *scenarios[point];
     StudyRunner runner(s);
     UnitResult u;
-    const std::uint64_t replication = fnv1a(keys[point]) ^ (static_cast<std::uint64_t>(rep) * 0x9E3779B97F4A7C15ull);
+    // Common random numbers: replication `rep` of every point draws the same humans (a round's
+    // streams are keyed by seed, replication, subject and round only), so the differences
+    // between points are the parameters' effect, not sampling noise, and a model that does not
+    // read a swept parameter gives identical rows at every point. A point's rows still do not
+    // depend on the rest of the grid.
+    const auto replication = static_cast<std::uint64_t>(rep);
     u.rows = run_replication(runner, s, replication);
     StudySummary summary = summarize_study(u.rows, models, comparisons, s.source, p.alpha);
     u.model_means = std::move(summary.model_means);

@@ -99,8 +99,8 @@ struct SweepOutcome {
 };
 
 /// Validates every point's scenario first (so bad values fail before any simulation), then
-/// runs them. Replication r of a point draws from streams keyed by a hash of the point's
-/// "path=label" text and r. With a posterior, each replication's scenario (its draw and the
+/// runs them. Replication r of every point draws from the same streams (seed, r, subject, round:
+/// common random numbers), so points differ only by their parameters. With a posterior, each replication's scenario (its draw and the
 /// point's values) is validated as it runs.
 SweepOutcome run_sweep(const SweepProblem& problem, const SweepHooks& hooks);
 

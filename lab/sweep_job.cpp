@@ -67,7 +67,10 @@ nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_head
     grid.push_back({{"path", a.path}, {"labels", a.labels}});
   nlohmann::json identity = {{"command", "sweep"}, {"scenario_hash", hash}, {"seed", base.study.seed},
                              {"grid", grid},       {"reps", p.reps},        {"alpha", p.alpha},
-                             {"csv_header", csv_header}};
+                             {"csv_header", csv_header},
+                             // Parts written before common random numbers drew other humans:
+                             // refused on --resume and merge rather than mixed in.
+                             {"streams", "common-random-numbers"}};
   if (p.posterior)
     identity["posterior_hash"] =
         hex_hash(nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump());

@@ -58,6 +58,47 @@ TEST(SweepCommand, APointsRowsDoNotDependOnTheRestOfTheGrid) {
   EXPECT_EQ(rows_a, lines_starting(b.out, "70,"));
 }
 
+TEST(SweepCommand, CommonRandomNumbersMakeModelsThatIgnoreTheAxisIdenticalAtEveryPoint) {
+  // Sensor and Adaptive do not read timing.interval: with common random numbers their rounds,
+  // and so their summary rows, are the same bytes at every point; Timing's are not.
+  const std::string dir = fresh_dir("sweep_crn");
+  const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=40:120:40", "--reps",
+                      "3", "--subjects", "8", "--out", dir + "/s.csv", "--raw", dir + "/r.csv",
+                      "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto without_axis = [](const std::vector<std::string>& lines) {
+    std::vector<std::string> rest;
+    for (const auto& l : lines)
+      rest.push_back(l.substr(l.find(',')));
+    return rest;
+  };
+  const std::string raw = slurp(dir + "/r.csv"), summary = slurp(dir + "/s.csv");
+  for (const std::string model : {"sensor", "adaptive", "timing"}) {
+    std::vector<std::vector<std::string>> per_point;
+    for (const char* point : {"40,", "80,", "120,"}) {
+      std::vector<std::string> rows;
+      for (const auto& l : lines_starting(raw, point))
+        if (l.find("," + model + ",") != std::string::npos)
+          rows.push_back(l);
+      ASSERT_EQ(rows.size(), 3u * 8u) << model << " at " << point;
+      per_point.push_back(without_axis(rows));
+    }
+    if (model == "timing") {
+      EXPECT_NE(per_point[0], per_point[1]);
+      EXPECT_NE(per_point[1], per_point[2]);
+    } else {
+      EXPECT_EQ(per_point[0], per_point[1]) << model;
+      EXPECT_EQ(per_point[0], per_point[2]) << model;
+      std::vector<std::vector<std::string>> rows;
+      for (const char* point : {"40,", "80,", "120,"})
+        rows.push_back(without_axis(lines_starting(summary, std::string(point) + "model," + model + ",")));
+      ASSERT_FALSE(rows[0].empty());
+      EXPECT_EQ(rows[0], rows[1]) << model;
+      EXPECT_EQ(rows[0], rows[2]) << model;
+    }
+  }
+}
+
 TEST(SweepCommand, InterruptKeepsAValidCsvOfFinishedPointsAndExits130) {
   const std::string dir = fresh_dir("sweep_interrupt");
   const std::string out = dir + "/s.csv";
