@@ -1,5 +1,7 @@
 #include "app/cli.hpp"
 
+#include "common/version.hpp"
+
 #include "app/context.hpp"
 
 #include "common/format.hpp"
@@ -50,6 +52,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   Context ctx{out, err};
   CLI::App app{"hrcsim: discrete-event simulation and statistics for human-robot collaboration"};
   app.name("hrcsim");
+  app.set_version_flag("--version", std::string("hrcsim ") + hrcsim_version() + " (source commit " +
+                                        source_commit() + ")");
   app.require_subcommand(1);
   add_run_command(app, ctx);
   add_analyze_command(app, ctx);
@@ -83,6 +87,9 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     return lab::ok;
   } catch (const CLI::CallForHelp&) {
     out << app.help();
+    return lab::ok;
+  } catch (const CLI::CallForVersion& e) {
+    out << e.what() << '\n';
     return lab::ok;
   } catch (const CLI::ExtrasError& e) {
     err << "hrcsim: " << unknown_option_message(app, args).value_or(e.what()) << '\n';

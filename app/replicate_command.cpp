@@ -209,6 +209,11 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
 }
 
 void replicate(const ReplicateOptions& o, Context& ctx) {
+  // "--seed 50" is the study's seed, one study; it is easily typed meaning "--seeds 50".
+  if (o.scenario.seed && *o.scenario.seed < 1000 && o.seeds == 0)
+    ctx.err << "hrcsim: warning: --seed " << *o.scenario.seed
+            << " sets the study's random seed and runs one study; for " << *o.scenario.seed
+            << " studies use --seeds " << *o.scenario.seed << '\n';
   const sim::Scenario scenario = o.scenario.load(ctx.err);
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
   if (o.seeds > 0 && !o.posterior.empty())

@@ -123,7 +123,7 @@ void add_srange_command(CLI::App& app, Context& ctx) {
       "srange", "Studentized range distribution: cdf and upper tail, quantile, critical values");
   cmd->add_option("--q", o->q, "Evaluate P(Q <= q) and P(Q > q)");
   cmd->add_option("--p", o->p, "Find the quantile with P(Q <= q) = p");
-  cmd->add_option("--k", o->k, "Number of means (>= 2)");
+  cmd->add_option("--k", o->k, "Number of means (a whole number >= 2)")->check(integer_at_least(2));
   cmd->add_option("--df", o->df_text, "Error degrees of freedom (> 0, or inf)");
   cmd->add_flag("--table", o->table, "Print critical values for k = 2..20 and the usual df");
   cmd->add_option("--alpha", o->alpha, "Upper-tail probability for --table")

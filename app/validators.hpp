@@ -33,4 +33,20 @@ inline CLI::Validator non_negative_integer() {
       "UINT");
 }
 
+/// A whole number >= `least` ("2.5" and "1" are refused for a group count of at least 2).
+inline CLI::Validator integer_at_least(long least) {
+  return CLI::Validator(
+      [least](std::string& text) {
+        try {
+          std::size_t used = 0;
+          const long x = std::stol(text, &used);
+          if (used == text.size() && x >= least)
+            return std::string();
+        } catch (const std::exception&) {
+        }
+        return "expected a whole number >= " + std::to_string(least) + ", got " + text;
+      },
+      "INT>=" + std::to_string(least));
+}
+
 } // namespace hrcsim::app

@@ -170,10 +170,31 @@ TEST(SrangeCommand, BadInput) {
            {"srange", "--q", "3", "--k", "3", "--df", "-1"},
            {"srange", "--q", "3", "--k", "3", "--df", "ten"},
            {"srange", "--p", "1.2", "--k", "3", "--df", "10"},
-           {"srange", "--q", "3", "--k", "3"}}) {
+           {"srange", "--q", "3", "--k", "3"},
+           {"srange", "--q", "3", "--k", "2.5", "--df", "10"}}) {
     const auto r = cli(args);
     EXPECT_EQ(r.code, 2) << args.back();
     EXPECT_FALSE(r.err.empty());
     EXPECT_TRUE(r.out.empty());
   }
+  EXPECT_NE(cli({"srange", "--q", "3", "--k", "2.5", "--df", "10"}).err.find(
+                "--k: expected a whole number >= 2, got 2.5"),
+            std::string::npos);
+}
+
+TEST(Cli, VersionPrintsTheVersionAndTheSourceCommit) {
+  const auto r = cli({"--version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("hrcsim 0.1.0 (source commit ", 0), 0u) << r.out;
+}
+
+TEST(Cli, ReplicateWarnsWhenASmallSeedLooksLikeSeeds) {
+  const auto r = cli({"replicate", "--seed", "50", "--subjects", "4"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: --seed 50 sets the study's random seed and runs one study; for "
+                       "50 studies use --seeds 50"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(cli({"replicate", "--seed", "20161", "--subjects", "4"}).err.find("warning"),
+            std::string::npos);
 }
