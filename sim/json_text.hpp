@@ -17,7 +17,9 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-/// The whole text as one JSON document; throws JsonTextError.
+/// The whole text as one JSON document; throws JsonTextError, also for an object with the same
+/// key twice ("duplicate key 'timing' (lines 2 and 5)"), which JSON parsers accept silently,
+/// keeping the last, so that half of a user's settings would be lost without a word.
 nlohmann::json parse_json_text(const std::string& text);
 
 /// A command-line value: the JSON it spells if it is valid JSON (a number, true, "quoted", [..]),

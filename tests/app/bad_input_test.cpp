@@ -35,6 +35,8 @@ std::string write_inputs(const std::string& case_name) {
   const std::string head = "subject,model,y\n";
   const std::vector<std::pair<std::string, std::string>> files = {
       {"broken.json", "{\"task\": {\"cycles\": }}"},
+      {"duplicate_key.json", "{\"include\": \"" + paper + "\",\n \"timing\": {\"interval\": 60},\n \"timing\": {\"anchor\": \"handover\"}}"},
+      {"targets_duplicate.json", "{\"alpha\": 0.05,\n\"alpha\": 0.01}"},
       {"overflow.json", "{\"include\": \"" + paper + "\",\n \"timing\": {\"interval\": 7e999}}"},
       {"typo.json", "{\"include\": \"" + paper + "\", \"timing\": {\"intervall\": 70}}"},
       {"include_missing.json", "{\"include\": \"nothere.json\"}"},
@@ -84,6 +86,8 @@ std::vector<BadInput> cases() {
       {"run_wrong_type", {"run", s, p, "--set", "task.cycles=\"five\""}, 2, "task.cycles: expected an integer"},
       {"run_set_without_value", {"run", s, p, "--set", "task.cycles"}, 2, "--set task.cycles: expected key.path=value"},
       {"run_set_group", {"run", s, p, "--set", "timing=3"}, 2, "--set timing: is a group of keys, not a value"},
+      {"run_duplicate_key", {"run", s, "{in}/duplicate_key.json"}, 2, "duplicate_key.json: malformed JSON: duplicate key 'timing' (lines 2 and 3); JSON would keep only the last"},
+      {"replicate_duplicate_target", {"replicate", s, p, "--targets", "{in}/targets_duplicate.json"}, 2, "targets_duplicate.json: malformed JSON: duplicate key 'alpha' (lines 1 and 2)"},
       {"run_number_overflow", {"run", s, "{in}/overflow.json"}, 2, "overflow.json: malformed JSON: number overflow parsing '7e999'"},
       {"run_set_number_overflow", {"run", s, p, "--set", "timing.interval=6e564"}, 2, "--set timing.interval: number overflow parsing '6e564' (beyond the range of a double)"},
       {"run_set_not_utf8", {"run", s, p, "--set", "timing.anchor=x\xFF"}, 2, "--set timing.anchor: byte 2 of the value is not UTF-8"},
