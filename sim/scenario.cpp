@@ -253,11 +253,35 @@ std::string short_value(const json& v) {
   throw ScenarioError(source + ": " + path + ": " + what);
 }
 
+// The key a misspelt dotted path most likely meant: a near spelling; else the one key that
+// extends it ("sensor.trigger" -> "sensor.trigger_pick"); else, in the same group, a key with the
+// same last name ("adaptive.alpha" -> "adaptive.weights.alpha") or the group's only key.
+std::optional<std::string> nearest_key(const std::string& path, const std::vector<std::string>& keys) {
+  if (auto best = nearest(path, keys))
+    return best;
+  std::vector<std::string> extending, same_leaf, in_group;
+  const std::string group = path.substr(0, path.find('.'));
+  const std::string leaf = path.substr(path.rfind('.') + 1);
+  for (const auto& k : keys) {
+    if (k.rfind(path, 0) == 0)
+      extending.push_back(k);
+    if (k.rfind(group + ".", 0) != 0)
+      continue;
+    in_group.push_back(k);
+    if (k.substr(k.rfind('.') + 1) == leaf)
+      same_leaf.push_back(k);
+  }
+  for (const auto* found : {&extending, &same_leaf, &in_group})
+    if (found->size() == 1)
+      return found->front();
+  return std::nullopt;
+}
+
 std::string unknown_key_message(const std::string& path) {
   std::vector<std::string> candidates = scenario_key_paths();
   candidates.push_back("include");
   std::string msg = "unknown key";
-  if (auto best = nearest(path, candidates))
+  if (auto best = nearest_key(path, candidates))
     msg += " (did you mean '" + *best + "'?)";
   return msg;
 }

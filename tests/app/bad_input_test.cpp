@@ -88,6 +88,8 @@ std::vector<BadInput> cases() {
       {"run_set_group", {"run", s, p, "--set", "timing=3"}, 2, "--set timing: is a group of keys, not a value"},
       {"run_duplicate_key", {"run", s, "{in}/duplicate_key.json"}, 2, "duplicate_key.json: malformed JSON: duplicate key 'timing' (lines 2 and 3); JSON would keep only the last"},
       {"replicate_duplicate_target", {"replicate", s, p, "--targets", "{in}/targets_duplicate.json"}, 2, "targets_duplicate.json: malformed JSON: duplicate key 'alpha' (lines 1 and 2)"},
+      {"run_key_by_its_last_name", {"run", s, p, "--set", "adaptive.alpha=0.3"}, 2, "--set adaptive.alpha: unknown key (did you mean 'adaptive.weights.alpha'?)"},
+      {"run_key_by_prefix", {"run", s, p, "--set", "sensor.trigger=10"}, 2, "--set sensor.trigger: unknown key (did you mean 'sensor.trigger_pick'?)"},
       {"run_number_overflow", {"run", s, "{in}/overflow.json"}, 2, "overflow.json: malformed JSON: number overflow parsing '7e999'"},
       {"run_set_number_overflow", {"run", s, p, "--set", "timing.interval=6e564"}, 2, "--set timing.interval: number overflow parsing '6e564' (beyond the range of a double)"},
       {"run_set_not_utf8", {"run", s, p, "--set", "timing.anchor=x\xFF"}, 2, "--set timing.anchor: byte 2 of the value is not UTF-8"},
