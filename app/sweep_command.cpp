@@ -1,6 +1,7 @@
 // `hrcsim sweep`: vary scenario parameters over a full grid, replicate the study at each point,
 // and write one tidy row per (point, model, measure) plus per-point Tukey significance shares.
 #include "app/context.hpp"
+#include "app/validators.hpp"
 #include "app/interrupt.hpp"
 #include "app/progress.hpp"
 #include "app/scenario_options.hpp"
@@ -68,7 +69,7 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--vary", o->job.vary, "key.path=from:to:step or key.path=a,b,c (repeatable: a full grid)")
       ->required();
   cmd->add_option("--reps", o->job.reps, "Replications of the study per point")
-      ->check(CLI::Range(1, 1000000))
+      ->check(integer_in(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
   cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));

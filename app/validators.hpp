@@ -49,4 +49,21 @@ inline CLI::Validator integer_at_least(long least) {
       "INT>=" + std::to_string(least));
 }
 
+/// A whole number in [lo, hi] ("--reps 2.5" gets this message, not CLI11's "not in range").
+inline CLI::Validator integer_in(long lo, long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) {
+        try {
+          std::size_t used = 0;
+          const long x = std::stol(text, &used);
+          if (used == text.size() && x >= lo && x <= hi)
+            return std::string();
+        } catch (const std::exception&) {
+        }
+        return "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+               "], got " + text;
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 } // namespace hrcsim::app

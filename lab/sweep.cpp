@@ -13,6 +13,7 @@
 #include <boost/math/distributions/students_t.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -106,6 +107,11 @@ SweepAxis parse_axis(const std::string& spec) {
     const auto count = static_cast<std::size_t>(std::floor((to - from) / step + 1e-9)) + 1;
     if (count > 1'000'000)
       throw ScenarioError("--vary " + spec + ": more than a million values");
+    const double last = tidy(from + static_cast<double>(count - 1) * step);
+    if (std::abs(last - to) > 1e-9 * std::max(1.0, std::abs(to)))
+      axis.note = "--vary " + spec + ": the last point is " + format_number(last) + ", not " +
+                  format_number(to) + " (" + format_number(to) + " is not a whole number of " +
+                  "steps from " + format_number(from) + ")";
     for (std::size_t i = 0; i < count; ++i) {
       const double v = tidy(from + static_cast<double>(i) * step);
       axis.values.emplace_back(v == std::floor(v) && std::abs(v) < 1e15
@@ -113,6 +119,14 @@ SweepAxis parse_axis(const std::string& spec) {
                                    : nlohmann::json(v));
     }
   } else {
+    // "40-120" is a range written the wrong way, not the value 40-120.
+    const auto dash = values.find('-', 1);
+    if (values.find(',') == std::string::npos && dash != std::string::npos &&
+        std::isdigit(static_cast<unsigned char>(values[dash - 1])) && dash + 1 < values.size() &&
+        std::isdigit(static_cast<unsigned char>(values[dash + 1])))
+      throw ScenarioError("--vary " + spec + ": a range is written from:to:step (e.g. " +
+                          values.substr(0, dash) + ":" + values.substr(dash + 1) +
+                          ":1), a list as a,b,c");
     std::size_t start = 0;
     while (start <= values.size()) {
       const auto comma = values.find(',', start);
@@ -187,6 +201,10 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
                             : nullptr);
     labels.push_back(point_labels);
   }
+  if (hooks.warning)
+    for (const auto& axis : p.axes)
+      if (!axis.note.empty())
+        hooks.warning(axis.note);
   if (hooks.warning) {
     // One line per key: the first point's message and how many points share the problem.
     std::map<std::string, std::pair<std::string, std::size_t>> warned;

@@ -22,6 +22,7 @@ struct SweepAxis {
   std::string path;
   std::vector<nlohmann::json> values;
   std::vector<std::string> labels;
+  std::string note; ///< e.g. a range whose step stops short of its end; run_sweep warns with it
 };
 
 /// Parses "path=from:to:step" (numbers, inclusive of `to` up to rounding) or "path=a,b,c".

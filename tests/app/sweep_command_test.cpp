@@ -99,6 +99,17 @@ TEST(SweepCommand, CommonRandomNumbersMakeModelsThatIgnoreTheAxisIdenticalAtEver
   }
 }
 
+TEST(SweepCommand, ARangeWhoseStepMissesItsEndSaysSoOnce) {
+  const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=40:70:7", "--reps", "1",
+                      "--subjects", "2", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string warning = "--vary timing.interval=40:70:7: the last point is 68, not 70";
+  const auto at = r.err.find(warning);
+  EXPECT_NE(at, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(warning, at + 1), std::string::npos) << "said more than once: " << r.err;
+  EXPECT_EQ(lines_starting(r.out, "68,").size(), 30u);
+}
+
 TEST(SweepCommand, InterruptKeepsAValidCsvOfFinishedPointsAndExits130) {
   const std::string dir = fresh_dir("sweep_interrupt");
   const std::string out = dir + "/s.csv";
