@@ -111,11 +111,11 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
     const std::string test = test_text(block, a.block_anova->residual());
     if (block.p < options.alpha) {
       a.design = "block";
-      a.design_reason = "paper's procedure: block term kept: " + test + " < " +
+      a.design_reason = "paper's procedure: block term kept: " + test + ", below alpha = " +
                         format_printf("%g", options.alpha);
     } else {
       a.design = "oneway";
-      a.design_reason = "paper's procedure: block term dropped: " + test + " >= " +
+      a.design_reason = "paper's procedure: block term dropped: " + test + ", not below alpha = " +
                         format_printf("%g", options.alpha) + "; one-way ANOVA used";
     }
   }

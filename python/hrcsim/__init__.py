@@ -307,8 +307,10 @@ def analyze(
     aggregate: str = "none",
     levels: Sequence[str] | None = None,
 ) -> AnalysisResult:
-    """The paper's analysis of a tidy long table (``hrcsim analyze``): block ANOVA, the
-    block-or-not decision, one-way ANOVA and Tukey HSD, per measure.
+    """``hrcsim analyze`` on a tidy long table: block and one-way ANOVA and Tukey HSD, the
+    repeated-measures ANOVA with sphericity corrections, paired and rank tests (within
+    subjects) or Welch, Levene, Games-Howell and Kruskal-Wallis (between), and Shapiro-Wilk on
+    the residuals, per measure.
 
     Parameters
     ----------

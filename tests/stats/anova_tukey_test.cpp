@@ -128,8 +128,8 @@ TEST(Procedure, KeepsASignificantBlockAndDropsAnInsignificantOne) {
   const MeasureAnalysis dropped = analyze_measure(load("study_80x3.csv", "total_idle"), options);
   EXPECT_EQ(dropped.design, "oneway");
   EXPECT_EQ(dropped.design_reason,
-            "paper's procedure: block term dropped: F(79,158)=0.814, p=0.845 >= 0.05; one-way "
-            "ANOVA used");
+            "paper's procedure: block term dropped: F(79,158)=0.814, p=0.845, not below alpha = "
+            "0.05; one-way ANOVA used");
   EXPECT_EQ(dropped.tukey.df, 237.0);
   ASSERT_TRUE(dropped.block_anova.has_value());
 }
