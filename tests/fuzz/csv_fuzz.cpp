@@ -1,6 +1,6 @@
 // Fuzz target for analyze's input path: the CSV reader, the long-table extraction and the
 // ANOVA fits. Any bytes must either give tables that satisfy the ANOVA identities or fail with
-// DataError. Tukey's critical values are left out: each new (k, df) costs a quantile (~60 ms),
+// DataError. Tukey's critical values are left out: each new (k, df) costs a quantile,
 // which would slow fuzzing a hundredfold, and the studentized range is tested against references.
 
 #include "stats/anova.hpp"
@@ -58,7 +58,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (csv.header.size() < 3)
       return 0;
     const LongTable table = long_table(csv, csv.header[0], csv.header[1], csv.header[2]);
-    require(table.values.size() == csv.rows.size(), "one value per row");
+    // One value per row whose measure is not missing (NA, empty, ...): those are dropped.
+    std::size_t present = 0;
+    for (const auto& row : csv.rows)
+      present += is_missing(row[2]) ? 0 : 1;
+    require(table.values.size() == present, "one value per row with a measure");
     const BlockStructure blocks = block_structure(table);
     summarize_groups(table);
     check_table(one_way_anova(table), table);
