@@ -61,24 +61,22 @@ struct SrangeTimes {
 SrangeTimes bench_srange(int calls) {
   using clock = std::chrono::steady_clock;
   std::vector<double> cdf_ms, quantile_ms;
-  double sink = 0;
+  volatile double sink = 0; // volatile: the timed calls cannot be optimised away
   for (double k : {3.0, 10.0, 50.0})
     for (double df : {5.0, 30.0, 1000.0}) {
       const stats::StudentizedRange d(k, df);
       const double q95 = stats::quantile(d, 0.95);
       auto start = clock::now();
       for (int i = 0; i < calls; ++i)
-        sink += stats::cdf(d, q95 * (0.5 + static_cast<double>(i) / calls));
+        sink = sink + stats::cdf(d, q95 * (0.5 + static_cast<double>(i) / calls));
       cdf_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count() / calls);
       const int quantiles = std::max(1, calls / 10);
       start = clock::now();
       for (int i = 0; i < quantiles; ++i)
-        sink += stats::quantile(d, 0.5 + 0.499 * static_cast<double>(i) / quantiles);
+        sink = sink + stats::quantile(d, 0.5 + 0.499 * static_cast<double>(i) / quantiles);
       quantile_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count() /
                             quantiles);
     }
-  if (!(sink > 0)) // keeps the calls from being optimised away
-    cdf_ms.push_back(0);
   std::sort(cdf_ms.begin(), cdf_ms.end());
   std::sort(quantile_ms.begin(), quantile_ms.end());
   return {stats::sorted_quantile(cdf_ms, 0.5), stats::sorted_quantile(quantile_ms, 0.5)};

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 
 namespace hrcsim::app {
@@ -33,18 +34,26 @@ inline CLI::Validator non_negative_integer() {
       "UINT");
 }
 
+/// `text` as a whole number if all of it is one ("2.5", "2x" and "" are not).
+inline std::optional<long> whole_number(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const long x = std::stol(text, &used);
+    if (used == text.size())
+      return x;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
 /// A whole number >= `least` ("2.5" and "1" are refused for a group count of at least 2).
 inline CLI::Validator integer_at_least(long least) {
   return CLI::Validator(
       [least](std::string& text) {
-        try {
-          std::size_t used = 0;
-          const long x = std::stol(text, &used);
-          if (used == text.size() && x >= least)
-            return std::string();
-        } catch (const std::exception&) {
-        }
-        return "expected a whole number >= " + std::to_string(least) + ", got " + text;
+        const auto x = whole_number(text);
+        return x && *x >= least
+                   ? std::string()
+                   : "expected a whole number >= " + std::to_string(least) + ", got " + text;
       },
       "INT>=" + std::to_string(least));
 }
@@ -53,15 +62,11 @@ inline CLI::Validator integer_at_least(long least) {
 inline CLI::Validator integer_in(long lo, long hi) {
   return CLI::Validator(
       [lo, hi](std::string& text) {
-        try {
-          std::size_t used = 0;
-          const long x = std::stol(text, &used);
-          if (used == text.size() && x >= lo && x <= hi)
-            return std::string();
-        } catch (const std::exception&) {
-        }
-        return "expected a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-               "], got " + text;
+        const auto x = whole_number(text);
+        return x && *x >= lo && *x <= hi
+                   ? std::string()
+                   : "expected a whole number in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], got " + text;
       },
       "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }

@@ -308,16 +308,6 @@ std::vector<std::string> numeric_columns(const CsvFile& csv,
   return names;
 }
 
-std::vector<double> column_numbers(const CsvFile& csv, std::size_t column) {
-  std::vector<double> values;
-  for (const auto& row : csv.rows) {
-    double v = 0;
-    if (parse_number(row[column], v, csv.decimal) == NumberKind::finite)
-      values.push_back(v);
-  }
-  return values;
-}
-
 LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
                      const std::string& measure, const LongTableOptions& options) {
   const bool has_subject = !subject.empty();

@@ -45,8 +45,6 @@ std::size_t column_index(const CsvFile& csv, const std::string& name);
 /// number: the candidate measures.
 std::vector<std::string> numeric_columns(const CsvFile& csv, const std::vector<std::string>& exclude);
 
-/// The column's numbers (missing cells skipped), in the file's decimal convention.
-std::vector<double> column_numbers(const CsvFile& csv, std::size_t column);
 
 /// One measure in long form.
 struct LongTable {

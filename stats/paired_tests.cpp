@@ -134,10 +134,8 @@ SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<
   for (std::size_t i = 0; i < d.size(); ++i)
     if (d[i] > 0)
       r.V += ranks[i];
-  std::vector<double> sorted = magnitude;
-  std::sort(sorted.begin(), sorted.end());
-  const bool tied = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-  if (n < 50 && !tied && !zeros) {
+  const double ties = tie_term(magnitude); // > 0 exactly when some |d| are tied
+  if (n < 50 && ties == 0 && !zeros) {
     r.method = "exact";
     const int count = static_cast<int>(d.size());
     const double p =
@@ -146,7 +144,6 @@ SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<
     return r;
   }
   r.method = "normal";
-  const double ties = tie_term(magnitude);
   const double z0 = r.V - n * (n + 1) / 4;
   const double sigma = std::sqrt(n * (n + 1) * (2 * n + 1) / 24 - ties / 48);
   const double correction = z0 > 0 ? 0.5 : z0 < 0 ? -0.5 : 0.0;
