@@ -35,7 +35,7 @@ json f_test_json(const stats::FTest& f) {
   return j;
 }
 
-json within_json(const stats::WithinSubjectAnalysis& w, json& out) {
+void within_json(const stats::WithinSubjectAnalysis& w, json& out) {
   const stats::RmAnova& r = w.rm_anova;
   json rm;
   put(rm, "F", r.F);
@@ -86,7 +86,6 @@ json within_json(const stats::WithinSubjectAnalysis& w, json& out) {
     pairs.push_back(x);
   }
   out["pairwise"] = pairs;
-  return out;
 }
 
 void between_json(const stats::BetweenSubjectAnalysis& b, json& out) {
