@@ -63,6 +63,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_posterior_command(app, ctx);
   add_sweep_command(app, ctx);
   add_sensitivity_command(app, ctx);
+  add_scenario_command(app, ctx);
   add_merge_command(app, ctx);
   add_bench_command(app, ctx);
 
@@ -75,7 +76,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       err << "hrcsim: unknown command '" << args[0] << "'";
       if (auto best = nearest(args[0], names))
         err << " (did you mean '" << *best << "'?)";
-      err << "; commands: " << join_names(names) << '\n';
+      err << "; commands: " << join_names(names, names.size()) << '\n';
       return lab::bad_input;
     }
   }

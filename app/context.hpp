@@ -24,5 +24,6 @@ void add_merge_command(CLI::App& app, Context& context);
 void add_bench_command(CLI::App& app, Context& context);
 void add_posterior_command(CLI::App& app, Context& context);
 void add_sensitivity_command(CLI::App& app, Context& context);
+void add_scenario_command(CLI::App& app, Context& context);
 
 } // namespace hrcsim::app

@@ -130,7 +130,8 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
   auto& out = ctx.out;
   out << "hrcsim replicate: " << scenario.source << ", seed " << scenario.study.seed << ", "
       << scenario.study.subjects << " subjects x " << scenario.study.models.size()
-      << " rounds (model order randomized per subject)\n\n";
+      << " rounds (model order randomized per subject)\n"
+      << "scenario base: " << scenario.base << "\n\n";
   print_descriptives(out, outcome);
   for (const auto& measure : lab::paper_measures()) {
     out << '\n';
@@ -183,7 +184,7 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
       << scenario.study.seed << ", replications 0.." << o.seeds - 1 << " on "
       << (study.mpi_workers > 0 ? std::to_string(study.mpi_workers) + " MPI worker rank(s)"
                                 : std::to_string(study.threads) + " thread(s)")
-      << "\n";
+      << "\nscenario base: " << scenario.base << "\n";
   out << "How often each claim reproduces: the power of the paper's design (" << scenario.study.subjects
       << " subjects) for each finding\n";
   char line[240];

@@ -75,7 +75,8 @@ void run(const RunOptions& o, Context& ctx) {
   } else {
     write_file_atomically(o.out, csv_text(tables.rounds));
     ctx.out << "scenario " << scenario.source << ", seed " << scenario.study.seed << ", "
-            << scenario.study.subjects << " subjects: wrote " << o.out << '\n';
+            << scenario.study.subjects << " subjects: wrote " << o.out << '\n'
+            << "scenario base: " << scenario.base << '\n';
     print_summary(ctx.out, scenario, tables.rounds);
   }
   if (request.cycles)

@@ -30,7 +30,7 @@ std::vector<std::string> ScenarioOptions::overrides() const {
 }
 
 sim::Scenario ScenarioOptions::load(std::ostream& warnings) const {
-  sim::Scenario scenario = sim::load_scenario(file(), overrides());
+  sim::Scenario scenario = sim::load_scenario(file(), overrides(), lab::default_scenario_base());
   for (const auto& w : scenario.warnings)
     warnings << "hrcsim: warning: " << w.message << "\n";
   return scenario;

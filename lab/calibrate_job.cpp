@@ -33,7 +33,7 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
                                        std::string& targets_path, const std::string& option) {
   CalibrationProblem problem;
   problem.source = scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
-  problem.scenario = sim::read_scenario_document(problem.source);
+  problem.scenario = sim::read_scenario_document(problem.source, default_scenario_base());
   problem.base_dir = std::filesystem::path(problem.source).parent_path().string();
   problem.overrides = overrides;
   targets_path = targets_file.empty() ? shipped_file("data/paper_targets.json") : targets_file;
@@ -94,7 +94,9 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
     report["global_replications"] = o.global_replications;
   report["best_start"] = fit.best_start;
   report["objective"] = fit.objective;
+  report["hrcsim"] = provenance();
   report["scenario"] = scenario_path;
+  report["scenario_base"] = base.base;
   report["targets_file"] = targets_path;
   report["replications"] = o.replications;
   if (o.polish_replications > 0) {

@@ -44,6 +44,8 @@ std::string shipped_file(const std::string& relative) {
   return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
 }
 
+std::string default_scenario_base() { return shipped_file("scenarios/paper.json"); }
+
 nlohmann::json provenance() {
   return {{"version", hrcsim_version()}, {"commit", source_commit()}};
 }

@@ -55,6 +55,10 @@ int thread_count(int requested);
 /// if it exists there, else in the source tree hrcsim was built from.
 std::string shipped_file(const std::string& relative);
 
+/// The scenario a user's file without "include" layers over: the shipped, calibrated
+/// scenarios/paper.json (sim::load_scenario's default_base).
+std::string default_scenario_base();
+
 /// {"version": "0.1.0", "commit": "..."}: which hrcsim made a JSON output (common/version.hpp).
 nlohmann::json provenance();
 

@@ -4,6 +4,7 @@
 #include "common/format.hpp"
 #include "lab/calibrate_job.hpp"
 #include "lab/cluster.hpp"
+#include "lab/job.hpp"
 #include "sim/error.hpp"
 
 #include <algorithm>
@@ -229,7 +230,9 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   run.generations_csv = generations.str();
   run.summary = weighted_summary(run);
   run.summary["seed"] = seed;
+  run.summary["hrcsim"] = provenance();
   run.summary["scenario_file"] = problem.source;
+  run.summary["scenario_base"] = base.base;
   run.summary["targets_file"] = targets_path;
   run.summary["min_acceptance"] = o.abc.min_acceptance;
   run.summary["max_simulations"] = o.abc.max_simulations;

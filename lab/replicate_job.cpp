@@ -95,6 +95,7 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
   }
   rep.replication = {{"hrcsim", provenance()},
                      {"scenario_file", scenario.source},
+                     {"scenario_base", scenario.base},
                      {"seed", scenario.study.seed},
                      {"replication", 0},
                      {"targets_file", setup.targets.source},

@@ -54,7 +54,8 @@ json seeds_report_template(const sim::Scenario& scenario, int seeds,
     claims.push_back({{"claim", rows[r].claim},
                       {"paper", number(rows[r].paper)},
                       {"satisfiable", static_cast<bool>(audit.satisfiable[r])}});
-  return {{"scenario_file", scenario.source}, {"seed", scenario.study.seed},
+  return {{"scenario_file", scenario.source}, {"scenario_base", scenario.base},
+          {"seed", scenario.study.seed},
           {"seeds", seeds},                   {"claims", claims},
           {"audit", audit.findings},          {"scenario", scenario.resolved}};
 }

@@ -5,6 +5,7 @@
 #include "lab/calibrate_job.hpp"
 #include "lab/cluster.hpp"
 #include "lab/experiment.hpp"
+#include "lab/job.hpp"
 #include "lab/study_summary.hpp"
 #include "sim/error.hpp"
 #include "stats/descriptive.hpp"
@@ -346,7 +347,8 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   nlohmann::json inputs = nlohmann::json::array();
   for (const auto& in : p.inputs)
     inputs.push_back({{"path", in.path}, {"lo", in.lower}, {"hi", in.upper}, {"integer", in.integer}});
-  run.report = {{"method", o.method}, {"inputs", inputs}, {"outputs", outputs}, {"evaluations", run.evaluations}};
+  run.report = {{"hrcsim", provenance()}, {"method", o.method}, {"inputs", inputs},
+                {"outputs", outputs}, {"evaluations", run.evaluations}};
   if (o.method == "sobol") {
     run.report["samples"] = o.samples;
     run.report["bootstrap"] = o.bootstrap;
@@ -362,6 +364,8 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
                           " extra studies at each of " + std::to_string(noise_points) +
                           " sample points, over the output's variance across the design";
     run.report["scenario_file"] = p.source;
+    run.report["scenario_base"] =
+        sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir).base;
   } else {
     run.report["function"] = o.function;
   }

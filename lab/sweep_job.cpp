@@ -93,7 +93,7 @@ SweepProblem make_problem(const SweepJobOptions& o) {
   SweepProblem problem;
   for (const auto& v : o.vary)
     problem.axes.push_back(parse_axis(v));
-  problem.scenario = sim::read_scenario_document(o.scenario_file);
+  problem.scenario = sim::read_scenario_document(o.scenario_file, default_scenario_base());
   problem.source = o.scenario_file;
   problem.base_dir = std::filesystem::path(o.scenario_file).parent_path().string();
   problem.overrides = o.overrides;

@@ -38,24 +38,26 @@ namespace {
 py::object input_error;
 
 sim::Scenario load(const std::string& path, const std::vector<std::string>& overrides) {
-  return sim::load_scenario(path.empty() ? lab::shipped_file("scenarios/paper.json") : path,
-                            overrides);
+  return sim::load_scenario(path.empty() ? lab::default_scenario_base() : path, overrides,
+                            lab::default_scenario_base());
 }
 
 // {"source", "resolved" (JSON text), "warnings" [...]}.
 py::dict scenario_info(const std::string& path, const std::vector<std::string>& overrides) {
-  std::string source, resolved;
+  std::string source, base, resolved;
   std::vector<std::string> warnings;
   {
     py::gil_scoped_release release;
     const sim::Scenario s = load(path, overrides);
     source = s.source;
+    base = s.base;
     resolved = s.resolved.dump();
     for (const auto& w : s.warnings)
       warnings.push_back(w.message);
   }
   py::dict d;
   d["source"] = source;
+  d["base"] = base;
   d["resolved"] = resolved;
   d["warnings"] = warnings;
   return d;

@@ -4,6 +4,7 @@
 #include "common/suggest.hpp"
 #include "common/text_file.hpp"
 #include "common/utf8.hpp"
+#include "sim/detail/key_prose.hpp"
 #include "sim/error.hpp"
 #include "sim/json_text.hpp"
 
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace hrcsim::sim {
@@ -280,6 +282,7 @@ std::optional<std::string> nearest_key(const std::string& path, const std::vecto
 std::string unknown_key_message(const std::string& path) {
   std::vector<std::string> candidates = scenario_key_paths();
   candidates.push_back("include");
+  candidates.push_back("base");
   std::string msg = "unknown key";
   if (auto best = nearest_key(path, candidates))
     msg += " (did you mean '" + *best + "'?)";
@@ -290,7 +293,7 @@ std::string unknown_key_message(const std::string& path) {
 void check_keys(const json& node, const std::string& prefix, const std::string& source) {
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
-    if (prefix.empty() && it.key() == "include")
+    if (prefix.empty() && (it.key() == "include" || it.key() == "base"))
       continue;
     if (find_field(path))
       continue;
@@ -374,7 +377,9 @@ void check_value(const Field& f, const json& v, const std::string& source) {
 
 } // namespace
 
-json read_scenario_document(const std::string& path) {
+namespace {
+
+json read_document(const std::string& path) {
   std::string problem;
   const auto text = read_text_file(path, "scenario file", problem);
   if (!text)
@@ -384,6 +389,56 @@ json read_scenario_document(const std::string& path) {
   } catch (const JsonTextError& e) {
     throw ScenarioError(path + ": malformed JSON: " + e.what());
   }
+}
+
+constexpr const char* base_paper = "paper"; // the shipped calibrated scenario
+constexpr const char* base_none = "none";   // the uncalibrated defaults
+
+// Turns the top-level "base" choice into layers: "paper" (said, or implied by a file without
+// "include" when the caller has a default base) becomes an include of that file; "none" stays.
+void choose_base(json& doc, const std::string& source, const std::string& default_base) {
+  if (!doc.is_object())
+    throw ScenarioError(source + ": expected a JSON object at the top level");
+  const bool has_include = doc.contains("include");
+  if (doc.contains("base")) {
+    const json& b = doc["base"];
+    if (!b.is_string() || (b != base_paper && b != base_none))
+      fail(source, "base",
+           "expected \"paper\" (layer over the shipped calibrated scenario) or \"none\" (start "
+           "from the uncalibrated defaults), got " + short_value(b));
+    if (has_include)
+      fail(source, "base", "give either \"include\" or \"base\", not both (an include is the base)");
+    if (b == base_none)
+      return;
+  } else if (has_include || default_base.empty()) {
+    return;
+  }
+  if (default_base.empty())
+    fail(source, "base", "\"paper\" needs the shipped scenario, which this caller does not provide");
+  doc["base"] = base_paper;
+  doc["include"] = json::array({std::filesystem::absolute(default_base).lexically_normal().string()});
+}
+
+// The base a document read by read_scenario_document() resolved to, in words for the reports.
+std::string describe_base(const json& doc, const std::string& source) {
+  if (!doc.is_object())
+    throw ScenarioError(source + ": expected a JSON object at the top level");
+  const json* b = doc.contains("base") ? &doc["base"] : nullptr;
+  if (b && *b == base_paper && doc.contains("include"))
+    return "paper (the shipped calibrated scenario, the default for a file without \"include\")";
+  if (b && *b != base_none)
+    fail(source, "base", "expected \"none\" in a document not read from a file, got " + short_value(*b));
+  if (doc.contains("include"))
+    return "include " + doc["include"].dump();
+  return "none (the uncalibrated defaults)";
+}
+
+} // namespace
+
+json read_scenario_document(const std::string& path, const std::string& default_base) {
+  json doc = read_document(path);
+  choose_base(doc, path, default_base);
+  return doc;
 }
 
 namespace {
@@ -398,10 +453,27 @@ void merge_under(json& top, const json& base) {
   }
 }
 
+// Which file set each key: the first to claim it wins, and a document claims its own keys before
+// its includes are read, the last include before the earlier ones (the precedence of merge_under).
+using Origins = std::map<std::string, std::string>;
+
+void claim_keys(const json& node, const std::string& prefix, const std::string& source,
+                Origins& origins) {
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string path = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (find_field(path))
+      origins.emplace(path, source);
+    else if (it->is_object())
+      claim_keys(*it, path, source, origins);
+  }
+}
+
 void resolve_includes(json& doc, const std::string& source, const std::filesystem::path& base_dir,
-                      int depth) {
+                      int depth, Origins* origins) {
   if (!doc.is_object())
     throw ScenarioError(source + ": expected a JSON object at the top level");
+  if (origins)
+    claim_keys(doc, "", source, *origins);
   if (!doc.contains("include"))
     return;
   if (depth > 8)
@@ -416,9 +488,9 @@ void resolve_includes(json& doc, const std::string& source, const std::filesyste
   for (auto it = includes.rbegin(); it != includes.rend(); ++it) {
     if (!it->is_string())
       fail(source, "include", "expected a file name, got " + short_value(*it));
-    const std::filesystem::path file = base_dir / it->get<std::string>();
-    json included = read_scenario_document(file.string());
-    resolve_includes(included, file.string(), file.parent_path(), depth + 1);
+    const std::filesystem::path file = (base_dir / it->get<std::string>()).lexically_normal();
+    json included = read_document(file.string());
+    resolve_includes(included, file.string(), file.parent_path(), depth + 1, origins);
     check_keys(included, "", file.string());
     merge_under(doc, included);
   }
@@ -512,6 +584,54 @@ const json* numeric_value(const Scenario& scenario, const std::string& dotted_pa
   return v && v->is_number() ? v : nullptr;
 }
 
+namespace {
+
+std::string whole(double x) { return std::to_string(static_cast<long long>(x)); }
+
+// The valid values of a key in the README's notation (describe() is the error message's).
+std::string valid_text(const Field& f) {
+  if (f.path == "sensor.trigger_pick") // the rules across keys of scenario_from_json()
+    return "1..`task.cubes_per_cycle`";
+  if (f.path == "adaptive.correction.large_error")
+    return ">= small_error";
+  switch (f.kind) {
+  case Field::Kind::integer:
+    return "integer " + whole(f.min) + ".." + (f.max > 1e18 ? "2^64-1" : f.max < 1e9 ? whole(f.max) : format_number(f.max));
+  case Field::Kind::number:
+    if (f.max == inf)
+      return (f.min_open ? "> " : ">= ") + format_number(f.min);
+    return format_number(f.min) + ".." + format_number(f.max);
+  case Field::Kind::string: {
+    std::string s;
+    for (const auto& c : f.choices)
+      s += (s.empty() ? "`" : ", `") + c + "`";
+    return s;
+  }
+  case Field::Kind::models:
+    return "non-empty, distinct";
+  }
+  return "?";
+}
+
+} // namespace
+
+std::vector<ScenarioKeyDoc> scenario_key_docs() {
+  const Scenario defaults;
+  std::vector<ScenarioKeyDoc> docs;
+  for (const auto& f : schema()) {
+    const detail::KeyProse* prose = detail::key_prose(f.path);
+    const json value = f.read(defaults);
+    std::string default_value = f.optional          ? "derived"
+                                : value.is_string() ? "`" + value.get<std::string>() + "`"
+                                : value.is_array()  ? "`" + value.dump() + "`"
+                                : value.is_number_float() ? format_number(value.get<double>())
+                                                    : value.dump();
+    docs.push_back({f.path, prose ? prose->unit : "?", prose ? prose->meaning : "(undocumented)",
+                    std::move(default_value), valid_text(f), prose ? prose->source : ""});
+  }
+  return docs;
+}
+
 std::vector<std::string> scenario_key_paths() {
   std::vector<std::string> paths;
   for (const auto& f : schema())
@@ -519,16 +639,24 @@ std::vector<std::string> scenario_key_paths() {
   return paths;
 }
 
-Scenario scenario_from_json(json doc, const std::string& source,
-                            const std::vector<std::string>& overrides,
-                            const std::string& base_dir) {
-  resolve_includes(doc, source, base_dir, 0);
+namespace {
+
+Scenario resolve(json doc, const std::string& source, const std::vector<std::string>& overrides,
+                 const std::string& base_dir, Origins* origins) {
+  const std::string base = describe_base(doc, source);
+  if (doc.is_object())
+    doc.erase("base");
+  resolve_includes(doc, source, base_dir, 0, origins);
   check_keys(doc, "", source);
-  for (const auto& o : overrides)
+  for (const auto& o : overrides) {
     apply_override(doc, o);
+    if (origins)
+      (*origins)[o.substr(0, o.find('='))] = "--set";
+  }
 
   Scenario s;
   s.source = source;
+  s.base = std::move(base);
   for (const auto& f : schema()) {
     if (const json* v = lookup(doc, f.path)) {
       check_value(f, *v, source);
@@ -558,8 +686,34 @@ Scenario scenario_from_json(json doc, const std::string& source,
   return s;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  json doc = read_scenario_document(path);
+} // namespace
+
+Scenario scenario_from_json(json doc, const std::string& source,
+                            const std::vector<std::string>& overrides,
+                            const std::string& base_dir) {
+  return resolve(std::move(doc), source, overrides, base_dir, nullptr);
+}
+
+std::vector<ResolvedKey> resolve_with_origins(const std::string& path,
+                                              const std::vector<std::string>& overrides,
+                                              const std::string& default_base) {
+  Origins origins;
+  const Scenario s = resolve(read_scenario_document(path, default_base), path, overrides,
+                             std::filesystem::path(path).parent_path().string(), &origins);
+  std::vector<ResolvedKey> keys;
+  for (const auto& f : schema()) {
+    const auto found = origins.find(f.path);
+    std::string origin = found != origins.end() ? found->second
+                         : f.optional           ? "derived"
+                                                : "default";
+    keys.push_back({f.path, *lookup(s.resolved, f.path), std::move(origin)});
+  }
+  return keys;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       const std::string& default_base) {
+  json doc = read_scenario_document(path, default_base);
   return scenario_from_json(std::move(doc), path, overrides,
                             std::filesystem::path(path).parent_path().string());
 }

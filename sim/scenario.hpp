@@ -115,6 +115,10 @@ struct Scenario {
   Limits limits;
 
   std::string source; ///< file it came from (for messages)
+  /// What the file's values were layered over, for every report: the shipped calibrated paper
+  /// scenario (the default for a file without "include"), its includes, or "none" (the
+  /// uncalibrated defaults of this header).
+  std::string base;
   /// Values that are valid but make part of the study behave unlike the paper's (the caller
   /// prints them; they never change what is simulated).
   std::vector<ScenarioWarning> warnings;
@@ -135,7 +139,11 @@ double expected_round_s(const Scenario& scenario);
 
 /// Reads, merges includes, applies `overrides` ("dotted.path=value"), validates and converts.
 /// Throws ScenarioError with "file: path: expected ..., got ..." on any problem.
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+/// `default_base`: the scenario a file without "include" layers over (the CLI and Python pass
+/// the shipped, calibrated scenarios/paper.json); empty: the uncalibrated defaults. The file's
+/// `"base": "none"` starts from the defaults whatever the caller passes.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {},
+                       const std::string& default_base = "");
 
 /// The same from an already parsed document (`source` names it in messages; includes are
 /// resolved relative to `base_dir`).
@@ -145,12 +153,36 @@ Scenario scenario_from_json(nlohmann::json document, const std::string& source,
 
 /// The scenario file as a JSON document, unvalidated and with includes unresolved (for callers
 /// that apply overrides per run, such as sweeps and calibration). ScenarioError naming the file
-/// for a missing file or malformed JSON (with line and column).
-nlohmann::json read_scenario_document(const std::string& path);
+/// for a missing file or malformed JSON (with line and column). A top-level document without
+/// "include" gets `default_base` (when given) as its include, so that every later
+/// scenario_from_json of it sees the same layers; "base" records which base was chosen.
+nlohmann::json read_scenario_document(const std::string& path, const std::string& default_base = "");
 
 /// The resolved value at a dotted key path ("robot.deliver_s") if it is a number, else nullptr.
 /// Integer keys (sensor.trigger_pick) resolve to JSON integers, every other number to a double.
 const nlohmann::json* numeric_value(const Scenario& scenario, const std::string& dotted_path);
+
+/// One key of a resolved scenario and where its value came from: the file that set it (the
+/// scenario itself or an include), "--set", "default" (this header's value) or "derived" (from
+/// other keys, as adaptive.population_mean_s).
+struct ResolvedKey {
+  std::string path;
+  nlohmann::json value;
+  std::string origin;
+};
+
+/// load_scenario(), keeping every key's origin, in documentation order (`hrcsim scenario`).
+std::vector<ResolvedKey> resolve_with_origins(const std::string& path,
+                                              const std::vector<std::string>& overrides = {},
+                                              const std::string& default_base = "");
+
+/// The documentation of one key, from the schema itself (default, valid values) and the prose
+/// table beside it (sim/key_prose.cpp): `hrcsim scenario --keys` prints these, and the key
+/// tables of scenarios/README.md are generated from them, so the two cannot drift apart.
+struct ScenarioKeyDoc {
+  std::string path, unit, meaning, default_value, valid, source;
+};
+std::vector<ScenarioKeyDoc> scenario_key_docs();
 
 /// Every valid dotted key path, in documentation order (for suggestions and docs).
 std::vector<std::string> scenario_key_paths();

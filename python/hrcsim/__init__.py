@@ -117,6 +117,9 @@ class Scenario(Mapping[str, Any]):
         self._overrides = _override_list(overrides)
         info = _hrcsim.scenario_info(self._path, self._overrides)
         self.source: str = info["source"]
+        #: What the file's values layer over: the shipped calibrated paper scenario (a file without
+        #: "include"), its includes, or "none" (the uncalibrated defaults).
+        self.base: str = info["base"]
         self.warnings: list[str] = list(info["warnings"])
         self._resolved: dict[str, Any] = json.loads(info["resolved"])
 

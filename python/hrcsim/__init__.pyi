@@ -12,6 +12,7 @@ class InputError(ValueError): ...
 
 class Scenario(Mapping[str, Any]):
     source: str
+    base: str
     warnings: list[str]
     def __init__(self, path: str | None = ..., overrides: Mapping[str, Any] | Iterable[str] | None = ...) -> None: ...
     @property

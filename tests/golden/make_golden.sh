@@ -55,6 +55,8 @@ capture analyze analyze "$work/own.csv"
 capture analyze_json analyze "$work/own.csv" --json --measure assembly_time --measure f_del
 capture analyze_oneway analyze "$work/own.csv" --design oneway --measure total_idle
 
+capture scenario scenario
+capture scenario_keys scenario --keys
 capture srange_cdf srange --q 3.5 --k 3 --df 20
 capture srange_quantile srange --p 0.95 --k 3 --df 20 --json
 capture srange_inf srange --q 2.9 --k 5 --df inf

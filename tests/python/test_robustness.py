@@ -199,3 +199,17 @@ def test_an_exception_in_progress_stops_the_sweep():
 
     with pytest.raises(RuntimeError, match="stop here"):
         hrcsim.sweep({"timing.interval": np.arange(40, 121, 1)}, reps=50, threads=1, progress=progress)
+
+
+def test_a_file_without_include_layers_over_the_calibrated_scenario(tmp_path):
+    layer = tmp_path / "layer.json"
+    layer.write_text('{"timing": {"interval": 60}}')
+    layered = hrcsim.Scenario(str(layer))
+    paper = hrcsim.Scenario()
+    assert layered.base.startswith("paper")
+    assert layered["timing.interval"] == 60
+    assert layered["population.cube_median_s"] == paper["population.cube_median_s"]
+    none = tmp_path / "none.json"
+    none.write_text('{"base": "none"}')
+    assert hrcsim.Scenario(str(none)).base.startswith("none")
+    assert hrcsim.Scenario(str(none))["population.cube_median_s"] == 2.7

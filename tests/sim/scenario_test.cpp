@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace hrcsim::sim;
@@ -194,4 +196,94 @@ TEST(Scenario, ResolvedDocumentLoadsBackToExactlyItself) {
   EXPECT_EQ(twice.resolved, once.resolved);
   EXPECT_EQ(twice.adaptive.weights.epsilon, once.adaptive.weights.epsilon);
   EXPECT_DOUBLE_EQ(once.adaptive.weights.epsilon, 2.3 / 3.0);
+}
+
+namespace {
+// A scenario file written into a fresh folder, for the layering tests.
+std::string write_scenario(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "hrcsim_scenario_test";
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+} // namespace
+
+TEST(ScenarioBase, AFileWithoutIncludeLayersOverTheCalibratedPaperScenario) {
+  const std::string paper = source_path("scenarios/paper.json");
+  const Scenario calibrated = load_scenario(paper);
+  const Scenario layered =
+      load_scenario(write_scenario("layer.json", R"({"timing": {"interval": 60}})"), {}, paper);
+  EXPECT_EQ(layered.timing.interval_s, 60.0);
+  // Every other value is the calibrated one, bit for bit.
+  nlohmann::json expected = calibrated.resolved;
+  expected["timing"]["interval"] = 60.0;
+  EXPECT_EQ(layered.resolved, expected);
+  EXPECT_NE(layered.base.find("paper (the shipped calibrated scenario"), std::string::npos)
+      << layered.base;
+  // A library caller without a default base keeps the uncalibrated defaults, and says so.
+  const Scenario bare = load_scenario(write_scenario("layer.json", R"({"timing": {"interval": 60}})"));
+  EXPECT_EQ(bare.population.cube_median_s, PopulationParams{}.cube_median_s);
+  EXPECT_EQ(bare.base, "none (the uncalibrated defaults)");
+}
+
+TEST(ScenarioBase, BaseNoneStartsFromTheDefaultsAndIncludeReplacesTheBase) {
+  const std::string paper = source_path("scenarios/paper.json");
+  const Scenario none = load_scenario(
+      write_scenario("none.json", R"({"base": "none", "timing": {"interval": 60}})"), {}, paper);
+  EXPECT_EQ(none.population.cube_median_s, PopulationParams{}.cube_median_s);
+  EXPECT_EQ(none.robot.deliver_s, RobotParams{}.deliver_s);
+  EXPECT_EQ(none.base, "none (the uncalibrated defaults)");
+  const Scenario included = load_scenario(paper, {}, paper);
+  EXPECT_EQ(included.base, R"(include ["../data/calibrated.json"])");
+  const Scenario said = load_scenario(write_scenario("said.json", R"({"base": "paper"})"), {}, paper);
+  EXPECT_EQ(said.resolved, load_scenario(paper).resolved);
+}
+
+TEST(ScenarioBase, ABadBaseIsAnErrorNamingTheKey) {
+  const std::string paper = source_path("scenarios/paper.json");
+  const auto error = [&](const std::string& text) {
+    try {
+      load_scenario(write_scenario("bad.json", text), {}, paper);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error(R"({"base": "pap"})").find(R"(bad.json: base: expected "paper")"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"base": "none", "include": "x.json"})")
+                .find("give either \"include\" or \"base\", not both"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"bsae": "none"})").find("did you mean 'base'"), std::string::npos);
+}
+
+TEST(ScenarioBase, EveryKeyNamesWhereItsValueCameFrom) {
+  const std::string paper = source_path("scenarios/paper.json");
+  const std::string file = write_scenario("origin.json", R"({"timing": {"interval": 60}})");
+  const auto keys = resolve_with_origins(file, {"adaptive.lead_s=1"}, paper);
+  ASSERT_EQ(keys.size(), scenario_key_paths().size());
+  std::map<std::string, std::string> from;
+  for (const auto& k : keys)
+    from[k.path] = k.origin;
+  EXPECT_EQ(from["timing.interval"], file);
+  EXPECT_EQ(from["adaptive.lead_s"], "--set");
+  EXPECT_EQ(from["study.subjects"], std::filesystem::path(paper).lexically_normal().string());
+  EXPECT_EQ(from["robot.deliver_s"],
+            std::filesystem::path(source_path("data/calibrated.json")).lexically_normal().string());
+  EXPECT_EQ(from["limits.horizon_s"], "default");
+  EXPECT_EQ(from["adaptive.population_mean_s"], "derived");
+}
+
+TEST(ScenarioKeys, EveryKeyHasAUnitAMeaningAndASource) {
+  for (const auto& d : scenario_key_docs()) {
+    EXPECT_TRUE(d.unit == "s" || d.unit == "-") << d.path << ": " << d.unit;
+    EXPECT_NE(d.meaning, "(undocumented)") << d.path;
+    EXPECT_FALSE(d.source.empty()) << d.path;
+    EXPECT_FALSE(d.valid.empty()) << d.path;
+  }
+  // The defaults come from the code's own structs.
+  const auto docs = scenario_key_docs();
+  EXPECT_EQ(docs.front().path, "study.subjects");
+  EXPECT_EQ(docs.front().default_value, "80");
 }
