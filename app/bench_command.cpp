@@ -2,6 +2,7 @@
 // side by side on this machine. Figures to read, never assertions.
 #include "lab/job.hpp"
 #include "app/context.hpp"
+#include "app/validators.hpp"
 
 #include "sim/benchmark.hpp"
 #include "stats/descriptive.hpp"
@@ -166,7 +167,7 @@ void add_bench_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
   cmd->add_flag("--json", o->json, "Print the figures as JSON");
   cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(integer_in(1, 1024));
   cmd->callback([o, &ctx] { bench(*o, ctx); });
 }
 

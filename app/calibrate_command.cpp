@@ -1,6 +1,7 @@
 // `hrcsim calibrate`: fit the free parameters (population, robot timings) to the paper's
 // figures and write them as the shipped defaults, with the fit's residuals.
 #include "app/context.hpp"
+#include "app/validators.hpp"
 
 #include "common/format.hpp"
 #include "lab/calibrate_job.hpp"
@@ -87,32 +88,32 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
                   "A parameter to fit, key.path=lower:upper (repeatable; default: the population "
                   "and robot timings)");
   cmd->add_option("--replications", o->replications, "Replications per evaluation (common random numbers)")
-      ->check(CLI::Range(1, 10000))
+      ->check(integer_in(1, 10000))
       ->capture_default_str();
   cmd->add_option("--max-evals", o->max_evaluations, "Objective evaluations per local search")
-      ->check(CLI::Range(1, 1000000))
+      ->check(integer_in(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--starts", o->starts, "Local searches (the scenario's values, then Halton points)")
-      ->check(CLI::Range(1, 1000))
+      ->check(integer_in(1, 1000))
       ->capture_default_str();
   cmd->add_option("--global-evals", o->global_evaluations,
                   "Evaluations of a global search (CRS2) whose best point is one more start")
-      ->check(CLI::Range(0, 10000000))
+      ->check(integer_in(0, 10000000))
       ->capture_default_str();
   cmd->add_option("--global-replications", o->global_replications,
                   "Replications per global-search evaluation (default: --replications)")
-      ->check(CLI::Range(0, 10000));
+      ->check(integer_in(0, 10000));
   cmd->add_option("--polish-replications", o->polish_replications,
                   "A last local search from the best fit over this many replications (0: none)")
-      ->check(CLI::Range(0, 100000))
+      ->check(integer_in(0, 100000))
       ->capture_default_str();
   cmd->add_option("--polish-evals", o->polish_evaluations, "Evaluations of that last search")
-      ->check(CLI::Range(1, 1000000))
+      ->check(integer_in(1, 1000000))
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--holdout", o->holdout,
                   "Held-out replications that judge the fit out of sample (0: none)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(integer_in(0, 1000000))
       ->capture_default_str();
   cmd->add_option("--holdout-seed", o->holdout_seed,
                   "Seed of the held-out replications (not the scenario's, which the fit uses)")
@@ -120,11 +121,11 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--no-identifiability", [o](std::int64_t) { o->identifiability = false; },
                 "Leave the Jacobian, singular values and profile intervals out of --report");
   cmd->add_option("--profile-points", o->profile_points, "Grid points of each profile interval")
-      ->check(CLI::Range(2, 1000))
+      ->check(integer_in(2, 1000))
       ->capture_default_str();
   cmd->add_option("--profile-evals", o->profile_evaluations,
                   "Evaluations re-fitting the other parameters at each profile point")
-      ->check(CLI::Range(1, 1000000))
+      ->check(integer_in(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Write the fitted partial scenario here (e.g. data/calibrated.json)");
   cmd->add_option("--report", o->report, "Write the fit's parameters and residuals here");

@@ -46,6 +46,54 @@ std::optional<std::string> unknown_option_message(const CLI::App& app,
   return std::nullopt;
 }
 
+// What an option's value is, in words a user reads in --help ("N in 1..1024", "FILE",
+// "{auto,gg,hf}") instead of CLI11's "INT:INT in [1 - 1024]" or "UINT:UINT".
+std::string readable_type(const CLI::Option& option) {
+  const std::string full = option.get_type_name();
+  const std::string base = full.substr(0, full.find(':'));
+  const std::string name = option.get_lnames().empty() ? "" : option.get_lnames().front();
+  std::string word = base;
+  if (base == "INT" || base == "UINT")
+    word = "N";
+  else if (base == "FLOAT")
+    word = "NUMBER";
+  else if (base == "TEXT" && (name.find("dir") != std::string::npos || name == "tables"))
+    word = "DIR";
+  else if (base == "TEXT" &&
+           (name == "out" || name.size() > 4 && name.compare(name.size() - 4, 4, "-out") == 0 ||
+            name == "scenario" || name == "targets" || name == "posterior" || name == "report" ||
+            name == "particles" || name == "raw" || name == "make-targets"))
+    word = "FILE";
+  std::string constraints;
+  for (std::size_t at = full.find(':'); at != std::string::npos;) {
+    const std::size_t next = full.find(':', at + 1);
+    std::string part = full.substr(at + 1, next == std::string::npos ? next : next - at - 1);
+    if (part != base) // CLI11 repeats the type as a validator's description
+      constraints += (part[0] == '{' ? " " : " ") + part;
+    at = next;
+  }
+  if (!constraints.empty() && constraints[1] == '{' && word == "TEXT")
+    return constraints.substr(1); // "{auto,gg,hf}" says it all
+  return word + constraints;
+}
+
+void make_type_names_readable(CLI::App& app) {
+  for (CLI::App* command : app.get_subcommands({}))
+    for (CLI::Option* option : command->get_options()) {
+      if (option->get_type_size() == 0)
+        continue; // a flag
+      const std::string type = readable_type(*option);
+      for (int i = 0;; ++i) {
+        try {
+          option->get_validator(i)->description("");
+        } catch (const CLI::OptionNotFound&) {
+          break;
+        }
+      }
+      option->type_name(type);
+    }
+}
+
 } // namespace
 
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -66,6 +114,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   add_scenario_command(app, ctx);
   add_merge_command(app, ctx);
   add_bench_command(app, ctx);
+  make_type_names_readable(app);
 
   // A misspelt subcommand gets the nearest real one, not CLI11's "A subcommand is required".
   if (!args.empty() && !args[0].empty() && args[0][0] != '-') {

@@ -1,6 +1,7 @@
 // `hrcsim posterior`: ABC-SMC over the scenario's unknowns given the paper's figures, into
 // DIR/particles.csv, DIR/generations.csv and DIR/posterior.json.
 #include "app/context.hpp"
+#include "app/validators.hpp"
 #include "app/interrupt.hpp"
 #include "app/scenario_options.hpp"
 
@@ -130,7 +131,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
           {"silverman", lab::AbcKernel::silverman}, {"beaumont", lab::AbcKernel::beaumont},
           {"olcm", lab::AbcKernel::olcm}}))
       ->capture_default_str();
-  cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
   cmd->add_option("--make-targets", o->make_targets,
                   "Instead: simulate one study of the scenario (the truth, e.g. set by --set) and "

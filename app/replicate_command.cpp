@@ -2,6 +2,7 @@
 // simulation table with the consistency audit; `--seeds N` for how often each claim reproduces.
 #include "app/analysis_report.hpp"
 #include "app/context.hpp"
+#include "app/validators.hpp"
 #include "app/scenario_options.hpp"
 
 #include "common/format.hpp"
@@ -238,17 +239,17 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--json", o->json, "Print replication.json (or the seeds summary) on stdout");
   cmd->add_option("--seeds", o->seeds, "Run N independent replications and report how often each "
                                        "claim reproduces")
-      ->check(CLI::Range(1, 100000));
+      ->check(integer_in(1, 100000));
   cmd->add_option("--shard", o->shard,
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
   cmd->add_option("--posterior", o->posterior,
                   "particles.csv of hrcsim posterior: also each claim's posterior predictive probability");
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
-      ->check(CLI::Range(1, 1000000))
+      ->check(integer_in(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads for --seeds and --posterior (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(integer_in(1, 1024));
   cmd->callback([o, &ctx] { replicate(*o, ctx); });
 }
 

@@ -1,5 +1,6 @@
 // `hrcsim run`: simulate the study of a scenario and write the tidy tables.
 #include "app/context.hpp"
+#include "app/validators.hpp"
 #include "app/scenario_options.hpp"
 
 #include "common/atomic_file.hpp"
@@ -100,7 +101,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
                   "One row per agent state interval (for Gantt charts; scripts/plot_gantt.sh)");
   cmd->add_option("--threads", options->threads,
                   "Threads (default: all cores; subjects split over them, the same tables for any count)")
-      ->check(CLI::Range(1, 1024));
+      ->check(integer_in(1, 1024));
   cmd->callback([options, &ctx] { run(*options, ctx); });
 }
 

@@ -1,6 +1,7 @@
 // `hrcsim sensitivity`: Sobol' indices or Morris screening of every finding over uniform ranges
 // of the scenario's unknowns (or of an analytic test function), as a tidy CSV or JSON.
 #include "app/context.hpp"
+#include "app/validators.hpp"
 #include "app/interrupt.hpp"
 #include "app/progress.hpp"
 #include "app/scenario_options.hpp"
@@ -86,7 +87,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--second-order", o->job.second_order, "Sobol': also S2 of every pair of inputs");
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")->capture_default_str();
-  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->out, "Output file (default: stdout)");
   cmd->add_flag("--json", o->json, "The JSON report instead of the CSV");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");

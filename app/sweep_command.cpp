@@ -72,7 +72,7 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
       ->check(integer_in(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
-  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")
       ->check(CLI::Range(1e-12, 0.5))
       ->capture_default_str();

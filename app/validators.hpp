@@ -21,7 +21,7 @@ inline CLI::Validator open_unit_interval() {
         }
         return "expected a number strictly between 0 and 1, got " + text;
       },
-      "(0,1)");
+      "in (0, 1)");
 }
 
 /// A whole number >= 0 (CLI11 would wrap "-3" into 2^64 - 3 for an unsigned option).
@@ -31,7 +31,7 @@ inline CLI::Validator non_negative_integer() {
         return !text.empty() && text[0] == '-' ? "expected a non-negative integer, got " + text
                                                : std::string();
       },
-      "UINT");
+      ">= 0");
 }
 
 /// `text` as a whole number if all of it is one ("2.5", "2x" and "" are not).
@@ -55,7 +55,7 @@ inline CLI::Validator integer_at_least(long least) {
                    ? std::string()
                    : "expected a whole number >= " + std::to_string(least) + ", got " + text;
       },
-      "INT>=" + std::to_string(least));
+      ">= " + std::to_string(least));
 }
 
 /// A whole number in [lo, hi] ("--reps 2.5" gets this message, not CLI11's "not in range").
@@ -68,7 +68,7 @@ inline CLI::Validator integer_in(long lo, long hi) {
                    : "expected a whole number in [" + std::to_string(lo) + ", " +
                          std::to_string(hi) + "], got " + text;
       },
-      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      "in " + std::to_string(lo) + ".." + std::to_string(hi));
 }
 
 } // namespace hrcsim::app

@@ -5,6 +5,7 @@
 #include "lab/job.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 
 namespace hrcsim::lab {
@@ -113,7 +114,7 @@ Table cycles_table() {
 Table trace_table() {
   return Table({{"subject", Type::integer}, {"round", Type::integer}, {"model", Type::text},
                 {"time", Type::real},       {"actor", Type::text},   {"kind", Type::text},
-                {"cycle", Type::integer},   {"cube", Type::integer}});
+                {"cycle", Type::integer},   {"cube", Type::real}}); // real: NA where no B cube
 }
 
 Table timeline_table() {
@@ -166,7 +167,7 @@ void add_trace_event(Table& t, int subject, int round, Model model, const sim::T
   t.add(4, e.actor);
   t.add(5, e.kind);
   t.add(6, std::int64_t{e.cycle});
-  t.add(7, std::int64_t{e.cube});
+  t.add(7, e.cube > 0 ? double(e.cube) : std::numeric_limits<double>::quiet_NaN()); // NA: no B cube
 }
 
 void add_timeline(Table& t, int subject, int round, Model model,
@@ -214,10 +215,11 @@ StudyTables simulate_subjects(const Scenario& scenario, const StudyTablesRequest
   StudyRunner runner(scenario);
   TraceTee tee;
   TraceTable trace(t.trace);
-  sim::TimelineRecorder timeline([&t](int subject, int round, Model model,
-                                      const std::vector<sim::Interval>& intervals) {
-    add_timeline(t.timeline, subject, round, model, intervals);
-  });
+  sim::TimelineRecorder timeline(
+      [&t](int subject, int round, Model model, const std::vector<sim::Interval>& intervals) {
+        add_timeline(t.timeline, subject, round, model, intervals);
+      },
+      scenario.human.proximity_slowdown > 0);
   if (request.trace)
     tee.add(&trace);
   if (request.timeline)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Gantt charts of one subject's rounds from `hrcsim run`: one panel per round (model), human and
-# robot lanes, handovers marked, the round's measures in the panel title. This is the picture
+# robot lanes, handovers marked, the round's measures in the panel title. The rounds share one
+# time axis, so their lengths compare at a glance; B cubes slowed beside the holding robot
+# (human.proximity_slowdown) have a colour of their own in the pick+place lane. This is the picture
 # that shows why Adaptive idles less: its deliveries land just as the human runs out of cubes.
 # Usage: scripts/plot_gantt.sh DIR [SUBJECT]
 #   DIR holds results.csv and timeline.csv, e.g. from
@@ -16,7 +18,7 @@ done
 command -v gnuplot >/dev/null || "$(dirname "$0")/install_packages.sh" gnuplot-nox
 
 # Lanes, top to bottom, and the states drawn in each.
-lanes='H wait|H take+attach A|H pick+place B|R deliver|R hold at handover|R handover+return|R secondary|R idle'
+lanes='H wait|H take+attach A|H pick+place B (red: slowed)|R deliver|R hold at handover|R handover+return|R secondary|R idle'
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -26,14 +28,16 @@ awk -F, -v s="$subject" -v out="$work" '
   $col["subject"] == s {
     r = $col["round"]; st = $col["actor"] "/" $col["state"]
     lane["human/waiting"] = 1; lane["human/taking"] = 2; lane["human/attaching"] = 2
-    lane["human/cubes"] = 3; lane["robot/delivering"] = 4; lane["robot/holding"] = 5
-    lane["robot/handover"] = 6; lane["robot/returning"] = 6; lane["robot/secondary"] = 7
-    lane["robot/waiting"] = 8
-    printf "%s %s %d\n", $col["start"], $col["end"], lane[st] > (out "/round" r ".dat")
+    lane["human/cubes"] = 3; lane["human/cubes_slowed"] = 3; lane["robot/delivering"] = 4
+    lane["robot/holding"] = 5; lane["robot/handover"] = 6; lane["robot/returning"] = 6
+    lane["robot/secondary"] = 7; lane["robot/waiting"] = 8
+    colour = (st == "human/cubes_slowed") ? 9 : lane[st]
+    printf "%s %s %d %d\n", $col["start"], $col["end"], lane[st], colour > (out "/round" r ".dat")
+    if ($col["end"] + 0 > tmax) tmax = $col["end"] + 0
     if (st == "human/taking") print $col["start"] > (out "/handover" r ".dat")
     model[r] = $col["model"]
   }
-  END { for (r in model) print r, model[r] > (out "/models") }' "$dir/timeline.csv"
+  END { for (r in model) print r, model[r] > (out "/models"); print tmax > (out "/tmax") }' "$dir/timeline.csv"
 [ -s "$work/models" ] || { echo "plot_gantt: subject $subject is not in $dir/timeline.csv" >&2; exit 2; }
 rounds=$(sort -n "$work/models" | awk '{print $1}' | tr '\n' ' ')
 
@@ -57,6 +61,12 @@ for term in png svg; do
     echo "set termoption noenhanced"
     echo "set multiplot layout $n,1 title 'Subject $subject: human and robot timelines'"
     echo "set yrange [8.6:0.4]"
+    echo "set xrange [0:$(cat "$work/tmax")]"
+    # Lane colours, and the slowed cubes' own (9), the same in every panel.
+    i=0
+    for c in '#bdbdbd' '#1b9e77' '#66a61e' '#7570b3' '#d95f02' '#e7298a' '#a6761d' '#e6e6e6' '#e31a1c'; do
+      i=$((i + 1)); echo "set linetype $i lc rgb '$c'"
+    done
     echo "set ytics ($ytics)"
     echo "set xlabel 'time (s)'"
     echo "set grid xtics"
@@ -67,7 +77,7 @@ for term in png svg; do
       echo "set title '$title'"
       handovers="$work/handover$r.dat"
       [ -s "$handovers" ] || echo "0" > "$handovers"
-      echo "plot '$work/round$r.dat' using ((\$1+\$2)/2):3:1:2:(\$3-0.38):(\$3+0.38):3 with boxxyerror lc variable, \\"
+      echo "plot '$work/round$r.dat' using ((\$1+\$2)/2):3:1:2:(\$3-0.38):(\$3+0.38):4 with boxxyerror lc variable, \\"
       echo "     '$handovers' using 1:(0.5):(0):(8) with vectors nohead dt 2 lc rgb '#202020'"
     done
     echo "unset multiplot"

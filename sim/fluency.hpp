@@ -30,7 +30,7 @@ Fluency fluency_of(const RoundResult& round);
 /// One agent in one state over [start, end).
 struct Interval {
   std::string actor; ///< "human" or "robot"
-  std::string state; ///< human: waiting, taking, attaching, cubes; robot: delivering, holding,
+  std::string state; ///< human: waiting, taking, attaching, cubes, cubes_slowed; robot: delivering, holding,
                      ///< handover, returning, secondary, waiting
   double start = 0, end = 0;
   int cycle = 0;     ///< the cube A the interval belongs to (1-based)

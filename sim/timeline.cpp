@@ -6,7 +6,8 @@
 
 namespace hrcsim::sim {
 
-TimelineRecorder::TimelineRecorder(RoundSink on_round) : on_round_(std::move(on_round)) {}
+TimelineRecorder::TimelineRecorder(RoundSink on_round, bool proximity_slowdown)
+    : on_round_(std::move(on_round)), proximity_slowdown_(proximity_slowdown) {}
 
 void TimelineRecorder::begin_round(int subject, int round, Model model) {
   subject_ = subject;
@@ -16,6 +17,7 @@ void TimelineRecorder::begin_round(int subject, int round, Model model) {
   robot_ = {"robot", "waiting", 0, 0};
   last_place_ = 0;
   deliveries_ = 0;
+  robot_holding_ = false;
   timeline_.clear();
 }
 
@@ -27,6 +29,8 @@ void TimelineRecorder::enter(Agent& agent, const char* state, double now, int cy
   agent.cycle = cycle;
 }
 
+bool TimelineRecorder::slowed() const { return proximity_slowdown_ && robot_holding_; }
+
 void TimelineRecorder::on_event(const TraceEvent& e) {
   const double t = e.time;
   const std::string_view kind = e.kind;
@@ -35,9 +39,11 @@ void TimelineRecorder::on_event(const TraceEvent& e) {
     enter(robot_, "delivering", t, deliveries_);
   } else if (kind == "arrive") {
     enter(robot_, "holding", t, deliveries_);
+    robot_holding_ = true;
   } else if (kind == "handover_start") {
+    robot_holding_ = false;
     // The cubes interval ended with the cycle's last placement; the human waited from then.
-    if (std::strcmp(human_.state, "cubes") == 0)
+    if (std::strcmp(human_.state, "cubes") == 0 || std::strcmp(human_.state, "cubes_slowed") == 0)
       enter(human_, "waiting", last_place_, e.cycle);
     enter(human_, "taking", t, e.cycle);
     enter(robot_, "handover", t, e.cycle);
@@ -45,9 +51,13 @@ void TimelineRecorder::on_event(const TraceEvent& e) {
     enter(human_, "attaching", t, e.cycle);
     enter(robot_, "returning", t, e.cycle);
   } else if (kind == "picking_start") {
-    enter(human_, "cubes", t, e.cycle);
+    enter(human_, slowed() ? "cubes_slowed" : "cubes", t, e.cycle);
   } else if (kind == "place") {
     last_place_ = t;
+    // The next cube begins now; beside a holding robot it is slowed, and so is every later one of
+    // the cycle (the robot holds until the handover, which waits for the cycle's last cube).
+    if (slowed() && std::strcmp(human_.state, "cubes") == 0)
+      enter(human_, "cubes_slowed", t, e.cycle);
   } else if (kind == "returned" || kind == "chunk_done") {
     enter(robot_, "waiting", t, robot_.cycle);
   } else if (kind == "chunk_start") {

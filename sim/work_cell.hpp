@@ -56,8 +56,8 @@ struct TraceEvent {
   double time;
   std::string_view actor; ///< "human" or "robot"
   std::string_view kind;
-  int cycle;
-  int cube; ///< B cube within the cycle, 0 if none
+  int cycle; ///< 1-based: cycle k runs from the delivery of cube A number k to its last B cube
+  int cube;  ///< B cube within the cycle (1-based), 0 for an event of no B cube (written NA)
 };
 
 /// Receives every trace event of a round, in time order. Optional: the work cell runs without.

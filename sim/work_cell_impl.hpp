@@ -69,8 +69,11 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
 }
 
 template <class Engine> void BasicWorkCell<Engine>::trace(std::string_view actor, std::string_view kind, int cube) {
+  // A delivery belongs to the cycle of the cube it brings (cycle k begins with cube A number k),
+  // as in the timeline and cycles tables; every other event to the human's current cycle.
+  const bool delivery = kind == "deliver_start" || kind == "arrive";
   if (trace_)
-    trace_->on_event(TraceEvent{sim_.now(), actor, kind, cycle_, cube});
+    trace_->on_event(TraceEvent{sim_.now(), actor, kind, delivery ? deliveries_ : cycle_, cube});
 }
 
 template <class Engine> void BasicWorkCell<Engine>::account_concurrency(double now) {

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
 #include <vector>
 
 using namespace hrcsim::sim;
@@ -23,16 +25,42 @@ struct Traced {
   std::vector<Interval> timeline;
 };
 
-Traced run_traced(const Scenario& s, Model model) {
+struct Event {
+  double time;
+  std::string kind;
+  int cycle, cube;
+};
+
+// Records the trace as well, for the numbering checks.
+class TraceCopy final : public TraceSink {
+public:
+  explicit TraceCopy(TraceSink& next) : next_(next) {}
+  void begin_round(int subject, int round, Model model) override {
+    next_.begin_round(subject, round, model);
+  }
+  void on_event(const TraceEvent& e) override {
+    events.push_back({e.time, std::string(e.kind), e.cycle, e.cube});
+    next_.on_event(e);
+  }
+  std::vector<Event> events;
+
+private:
+  TraceSink& next_;
+};
+
+Traced run_traced(const Scenario& s, Model model, std::vector<Event>* events = nullptr) {
   WorkCell cell(s);
   auto policy = make_policy(model, s);
   Traced t;
-  TimelineRecorder recorder([&t](int, int, Model, const std::vector<Interval>& timeline) {
-    t.timeline = timeline;
-  });
-  recorder.begin_round(1, 1, model);
+  TimelineRecorder recorder(
+      [&t](int, int, Model, const std::vector<Interval>& timeline) { t.timeline = timeline; },
+      s.human.proximity_slowdown > 0);
+  TraceCopy copy(recorder);
+  copy.begin_round(1, 1, model);
   const std::vector<double> cubes(static_cast<std::size_t>(s.task.cycles * s.task.cubes_per_cycle), 2.0);
-  t.result = cell.run_round(*policy, cubes, &recorder);
+  t.result = cell.run_round(*policy, cubes, &copy);
+  if (events)
+    *events = copy.events;
   return t;
 }
 
@@ -127,9 +155,12 @@ TEST(Fluency, RandomStudyRoundsAgreeWithTheirTimelines) {
                                    {"study.subjects=10"});
   StudyRunner runner(s);
   std::vector<Fluency> from_timeline;
-  TimelineRecorder recorder([&](int, int, Model, const std::vector<Interval>& timeline) {
-    from_timeline.push_back(fluency_of(timeline));
-  });
+  ASSERT_GT(s.human.proximity_slowdown, 0) << "the calibrated scenario slows cubes: tested here";
+  TimelineRecorder recorder(
+      [&](int, int, Model, const std::vector<Interval>& timeline) {
+        from_timeline.push_back(fluency_of(timeline));
+      },
+      true);
   runner.set_trace(&recorder);
   std::size_t i = 0;
   runner.run(0, [&](const SubjectRound& r) {
@@ -138,7 +169,63 @@ TEST(Fluency, RandomStudyRoundsAgreeWithTheirTimelines) {
     EXPECT_NEAR(from_timeline[i].c_act, f.c_act, 1e-12);
     EXPECT_NEAR(from_timeline[i].f_del, f.f_del, 1e-12);
     EXPECT_NEAR(from_timeline[i].r_idle, f.r_idle, 1e-12);
+    EXPECT_NEAR(from_timeline[i].h_idle, f.h_idle, 1e-12);
     ++i;
   });
   EXPECT_EQ(i, 30u);
+}
+
+// Sensor on the first pick, chunks of 2 s, return 1 s, slowdown 0.5, cubes of 2 s. Cycle 1: the
+// robot returns at 5, runs a chunk 5-7 (the pick at 6 calls for the cube), delivers 7-10 and
+// holds from 10. Cube 3 (9-11) began before that; cube 4 begins at 11 beside the holding robot and
+// takes 3 s (11-14). Cycle 2 has no delivery to wait for: its cubes run 16-24 unslowed.
+TEST(Timeline, CubesBegunBesideTheHoldingRobotAreAStateOfTheirOwn) {
+  const Scenario s = deterministic({"study.models=[\"sensor\"]", "sensor.trigger_pick=1",
+                                    "robot.secondary_chunk_s=2", "robot.return_s=1",
+                                    "human.proximity_slowdown=0.5"});
+  std::vector<Event> events;
+  const Traced t = run_traced(s, Model::sensor, &events);
+  std::vector<std::pair<double, double>> cubes, slowed;
+  for (const Interval& iv : t.timeline) {
+    if (iv.actor == "human" && iv.state == "cubes")
+      cubes.emplace_back(iv.start, iv.end);
+    if (iv.actor == "human" && iv.state == "cubes_slowed") {
+      slowed.emplace_back(iv.start, iv.end);
+      EXPECT_EQ(iv.cycle, 1);
+    }
+  }
+  using P = std::vector<std::pair<double, double>>;
+  EXPECT_EQ(cubes, (P{{5, 11}, {16, 24}}));
+  EXPECT_EQ(slowed, (P{{11, 14}}));
+  EXPECT_EQ(t.result.assembly_time, 24.0);
+  // The metrics count slowed cubes as work and find the cycle's end after them.
+  const Fluency f = fluency_of(t.timeline), g = fluency_of(t.result);
+  EXPECT_NEAR(f.h_idle, g.h_idle, 1e-12);
+  EXPECT_NEAR(f.f_del, g.f_del, 1e-12);
+  EXPECT_NEAR(f.c_act, g.c_act, 1e-12);
+
+  // Cycles are numbered alike everywhere: a delivery carries the number of the cube it brings.
+  std::vector<std::pair<double, int>> deliveries;
+  for (const Event& e : events) {
+    if (e.kind == "deliver_start" || e.kind == "arrive")
+      deliveries.emplace_back(e.time, e.cycle);
+    if (e.kind == "pick" || e.kind == "place")
+      EXPECT_GE(e.cube, 1);
+    else
+      EXPECT_EQ(e.cube, 0) << e.kind << " carries no B cube";
+    EXPECT_GE(e.cycle, 1) << e.kind << " at " << e.time;
+  }
+  EXPECT_EQ(deliveries, (std::vector<std::pair<double, int>>{{0, 1}, {3, 1}, {7, 2}, {10, 2}}));
+  for (const Interval& iv : t.timeline)
+    if (iv.actor == "robot" && (iv.state == "delivering" || iv.state == "holding"))
+      EXPECT_EQ(iv.cycle, iv.start < 5 ? 1 : 2);
+}
+
+TEST(Timeline, WithoutTheSlowdownNoCubeIsMarkedSlowed) {
+  const Scenario s = deterministic({"study.models=[\"sensor\"]", "sensor.trigger_pick=1",
+                                    "robot.secondary_chunk_s=2", "robot.return_s=1"});
+  const Traced t = run_traced(s, Model::sensor);
+  for (const Interval& iv : t.timeline)
+    EXPECT_NE(iv.state, "cubes_slowed");
+  EXPECT_EQ(t.result.assembly_time, 23.0); // cycle 1 cubes 5-13, handover 13-15, cubes 15-23
 }
