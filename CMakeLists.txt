@@ -35,6 +35,8 @@ if(HRCSIM_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
+include(GNUInstallDirs)
+
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 find_package(Boost 1.74 REQUIRED)
@@ -58,6 +60,21 @@ add_subdirectory(stats)
 add_subdirectory(sim)
 add_subdirectory(lab)
 add_subdirectory(app)
+
+# `cmake --install build --prefix ~/.local`: the program, and the files it ships with (the paper
+# scenario and its calibration, the paper's claims, the plotting scripts) in share/hrcsim, where
+# the program finds them wherever the source tree is (lab::shipped_file).
+install(TARGETS hrcsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(hrcsim_share ${CMAKE_INSTALL_DATADIR}/hrcsim)
+install(FILES scenarios/paper.json scenarios/calibration_start.json scenarios/README.md
+        DESTINATION ${hrcsim_share}/scenarios)
+install(FILES data/calibrated.json data/calibration_start.json data/calibration_report.json
+              data/paper_targets.json data/README.md
+        DESTINATION ${hrcsim_share}/data)
+install(FILES data/examples/pilot_study.csv DESTINATION ${hrcsim_share}/data/examples)
+file(GLOB hrcsim_plot_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/plot_*.sh)
+install(PROGRAMS ${hrcsim_plot_scripts} scripts/install_packages.sh scripts/simpy_workcell.py
+        DESTINATION ${hrcsim_share}/scripts)
 
 if(HRCSIM_PYTHON)
   # Debian's interpreter, which has pybind11, NumPy and pandas, unless one is named: a python3

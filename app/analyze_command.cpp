@@ -54,6 +54,7 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<AnalyzeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "analyze", "Block and repeated-measures ANOVA, one-way and Welch ANOVA, Tukey, paired and rank tests, assumption checks on your own tidy long CSV");
+  cmd->footer("Example:\n  hrcsim analyze study.csv --subject participant --treatment condition --measure time --tables out/\nInput: a long CSV, one row per subject x level (--wide for one column per level).\nColumns of --tables: descriptives.csv (measure, level, n, mean, sd, se, ci_low, ci_high), anova.csv (one row per term and correction), pairwise.csv (one row per test and pair, with a significant column)");
   cmd->add_option("file", o->file, "CSV with one row per subject x treatment")->required();
   cmd->add_option("--subject", o->request.subject,
                   "Subject (block) column; without it, a file with no 'subject' column is read as "

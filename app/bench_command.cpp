@@ -164,6 +164,7 @@ void bench(const BenchOptions& o, Context& ctx) {
 void add_bench_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand("bench", "Speed: hold model, study workload, reference heap, SimPy; studentized range cdf and quantile");
+  cmd->footer("Example:\n  hrcsim bench --quick --json\nFigures: events and subject-rounds per second (one thread and all), the ratio to SimPy on the same machine, studentized-range cdf and quantile in ms");
   cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
   cmd->add_flag("--json", o->json, "Print the figures as JSON");
   cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")

@@ -81,6 +81,7 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<lab::CalibrateJobOptions>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Fit population and robot timings to the paper's figures (NLopt, CRN)");
+  cmd->footer("Example:\n  hrcsim calibrate --scenario scenarios/calibration_start.json --out fitted.json --report report.json\nOutputs: --out a partial scenario of the fitted keys (include it from a scenario file); --report the parameters, residuals and hold-out figures as JSON");
   cmd->add_option("--scenario", o->scenario_file, "Starting scenario (default: scenarios/paper.json)");
   cmd->add_option("--set", o->overrides, "Override a scenario value before fitting (repeatable)");
   cmd->add_option("--targets", o->targets_file, "Targets (default: data/paper_targets.json)");

@@ -68,8 +68,12 @@ std::string readable_type(const CLI::Option& option) {
   for (std::size_t at = full.find(':'); at != std::string::npos;) {
     const std::size_t next = full.find(':', at + 1);
     std::string part = full.substr(at + 1, next == std::string::npos ? next : next - at - 1);
-    if (part != base) // CLI11 repeats the type as a validator's description
-      constraints += (part[0] == '{' ? " " : " ") + part;
+    if (part.rfind(base + " ", 0) == 0) // CLI::Range: "FLOAT in [1e-12 - 0.5]"
+      part = part.substr(base.size() + 1);
+    if (const auto dash = part.find(" - "); part.rfind("in [", 0) == 0 && dash != std::string::npos)
+      part = "in " + part.substr(4, dash - 4) + ".." + part.substr(dash + 3, part.size() - dash - 4);
+    if (part != base && !part.empty()) // CLI11 repeats the type as a validator's description
+      constraints += " " + part;
     at = next;
   }
   if (!constraints.empty() && constraints[1] == '{' && word == "TEXT")

@@ -36,6 +36,7 @@ void add_merge_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "merge", "Join the parts of a sharded sweep (or replicate --seeds) into the unsharded output");
+  cmd->footer("Example:\n  hrcsim merge part1.jsonl part2.jsonl --out sweep.csv\nOutput: the bytes the unsharded sweep or replicate --seeds would have written");
   cmd->add_option("parts", o->parts, "Part files written by sweep / replicate --seeds with --shard K/N --out PART")
       ->required();
   cmd->add_option("--out", o->out, "The merged CSV or seeds.json (default: stdout)");

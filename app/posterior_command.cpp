@@ -114,6 +114,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<PosteriorCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "posterior", "Approximate Bayesian posterior (ABC-SMC) of the unknowns given the paper");
+  cmd->footer("Example:\n  hrcsim posterior --free population.cube_cv=0.2:1.2 --free human.proximity_slowdown=0:1 --out post/\nFiles of --out: particles.csv (one column per free path, weight, distance), generations.csv (one row per ABC generation), posterior.json (weighted summaries)");
   o->scenario.add_to(*cmd);
   cmd->add_option("--targets", o->job.targets_file, "The paper's figures (default: data/paper_targets.json)");
   cmd->add_option("--free", o->job.free,

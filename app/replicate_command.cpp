@@ -232,6 +232,7 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<ReplicateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "replicate", "Run the paper's study and analysis; compare every claim with the paper");
+  cmd->footer("Examples:\n  hrcsim replicate\n  hrcsim replicate --seeds 200 --threads 2 --out-dir out/\nFiles of --out-dir: results.csv (the run columns), cycles.csv, analysis.json, replication.json (claims with paper, simulated, reproduced) or seeds.json");
   o->scenario.add_to(*cmd);
   cmd->add_option("--targets", o->targets, "The paper's claims (default: data/paper_targets.json)");
   cmd->add_option("--out-dir", o->out_dir,

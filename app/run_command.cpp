@@ -93,6 +93,7 @@ void run(const RunOptions& o, Context& ctx) {
 void add_run_command(CLI::App& app, Context& ctx) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand("run", "Simulate the study of a scenario; tidy CSV out");
+  cmd->footer("Example:\n  hrcsim run --subjects 10 --set timing.interval=60 --out results.csv --timeline-out timeline.csv\nColumns: results (one row per subject-round): subject, round, model, speed_factor, assembly_time, human_idle, robot_idle, total_idle, robot_hold, robot_wait, secondary_chunks, h_idle, r_idle, c_act, f_del\n  cycles: subject, round, model, cycle, ready_time, arrival_time, handover_time, end_time, human_wait, robot_hold, predicted_end, prediction_error, alpha..theta\n  trace: subject, round, model, time, actor, kind, cycle, cube; timeline: subject, round, model, actor, state, start, end, cycle\n  (subject, round, cycle and cube count from 1; cube is NA on events of no B cube)");
   options->scenario.add_to(*cmd);
   cmd->add_option("--out", options->out, "One row per subject-round (default: stdout)");
   cmd->add_option("--cycles-out", options->cycles_out, "One row per cycle");

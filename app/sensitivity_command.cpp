@@ -70,6 +70,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<SensitivityCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sensitivity", "Global sensitivity of every finding: Sobol' indices or Morris screening");
+  cmd->footer("Example:\n  hrcsim sensitivity --vary robot.deliver_s=0.5:2 --vary human.proximity_slowdown=0:1 --samples 256 --out indices.csv\nColumns: method, kind, level, measure, input, then S1, S1_lwr, S1_upr, ST, ST_lwr, ST_upr, noise_share (sobol; S2.. with second order) or mu_star, mu, sigma, noise_share (morris)");
   o->scenario.add_to(*cmd);
   cmd->add_option("--method", o->job.method, "sobol (first and total indices) or morris (screening)")
       ->capture_default_str();

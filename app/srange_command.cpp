@@ -121,6 +121,7 @@ void add_srange_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<SrangeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "srange", "Studentized range distribution: cdf and upper tail, quantile, critical values");
+  cmd->footer("Examples:\n  hrcsim srange --q 3.5 --k 3 --df 20\n  hrcsim srange --p 0.95 --k 3 --df inf --json\n  hrcsim srange --table --alpha 0.01");
   cmd->add_option("--q", o->q, "Evaluate P(Q <= q) and P(Q > q)");
   cmd->add_option("--p", o->p, "Find the quantile with P(Q <= q) = p");
   cmd->add_option("--k", o->k, "Number of means (a whole number >= 2)")->check(integer_at_least(2));

@@ -65,6 +65,7 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sweep", "Vary scenario parameters over a grid; replicate the study at every point");
+  cmd->footer("Example:\n  hrcsim sweep --vary timing.interval=40:120:5 --reps 20 --out sweep.csv --raw raw.csv\nColumns: the swept paths, kind (model or comparison), level, measure, n, mean, sd, ci_low, ci_high, significant_share; --raw: the swept paths, rep, then the run columns");
   o->scenario.add_to(*cmd);
   cmd->add_option("--vary", o->job.vary, "key.path=from:to:step or key.path=a,b,c (repeatable: a full grid)")
       ->required();

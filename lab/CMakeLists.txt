@@ -6,7 +6,12 @@ add_library(hrcsim_lab STATIC
   tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp analysis_tables.cpp
   sweep_job.cpp replicate_job.cpp calibrate_job.cpp abc.cpp posterior_job.cpp particles.cpp
   study_summary.cpp sensitivity_job.cpp)
-target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Where the installed program finds the shipped files, relative to its own folder (the layout of
+# the install rules in the top-level CMakeLists.txt; the same under any --prefix).
+file(RELATIVE_PATH hrcsim_install_data_relative /prefix/${CMAKE_INSTALL_BINDIR}
+     /prefix/${CMAKE_INSTALL_DATADIR}/hrcsim)
+target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           HRCSIM_INSTALL_DATA_RELATIVE="${hrcsim_install_data_relative}")
 add_library(hrcsim::lab ALIAS hrcsim_lab)
 target_include_directories(hrcsim_lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrcsim_lab PUBLIC hrcsim::sim hrcsim::stats PRIVATE NLopt::nlopt Threads::Threads)

@@ -8,6 +8,7 @@
 #include "stats/error.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 
@@ -38,9 +39,27 @@ int thread_count(int requested) {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+namespace {
+
+// The folder `cmake --install` put the shipped files in, found from the running program
+// (<prefix>/bin/hrcsim -> <prefix>/share/hrcsim), so an installed hrcsim needs no source tree.
+std::filesystem::path installed_data_dir() {
+  std::error_code error;
+  const auto program = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error)
+    return {};
+  return (program.parent_path() / HRCSIM_INSTALL_DATA_RELATIVE).lexically_normal();
+}
+
+} // namespace
+
 std::string shipped_file(const std::string& relative) {
   if (std::filesystem::exists(relative))
     return relative;
+  if (const char* dir = std::getenv("HRCSIM_DATA_DIR"); dir && *dir)
+    return (std::filesystem::path(dir) / relative).string();
+  if (const auto installed = installed_data_dir() / relative; std::filesystem::exists(installed))
+    return installed.string();
   return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
 }
 

@@ -52,7 +52,9 @@ int exit_code_of(const std::exception& error);
 int thread_count(int requested);
 
 /// A file shipped with hrcsim (e.g. "scenarios/paper.json"): relative to the working directory
-/// if it exists there, else in the source tree hrcsim was built from.
+/// if it exists there; else under $HRCSIM_DATA_DIR when set; else where `cmake --install` put it
+/// (<prefix>/share/hrcsim, found from the program's own path); else in the source tree hrcsim
+/// was built from.
 std::string shipped_file(const std::string& relative);
 
 /// The scenario a user's file without "include" layers over: the shipped, calibrated

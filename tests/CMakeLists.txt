@@ -44,3 +44,7 @@ add_test(NAME simpy_crosscheck
 # Every README command's output bytes on the default seed, against the committed golden files.
 add_test(NAME golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
+
+# `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
+add_test(NAME install_and_move
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})

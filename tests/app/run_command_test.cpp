@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
@@ -79,4 +80,29 @@ TEST(Cli, MisspeltCommandSuggestsTheNearest) {
                    "analyze, srange, replicate, calibrate, posterior, sweep, sensitivity, scenario, merge, "
                    "bench\n");
   EXPECT_EQ(cli({"--help"}).code, 0);
+}
+
+// Every subcommand's --help ends with an example whose options all exist, and names no CLI11 type
+// strings ("UINT:UINT", "INT:INT in [1 - 1024]").
+TEST(Cli, EveryHelpHasAnExampleOfRealOptionsAndReadableTypes) {
+  for (const char* command : {"run", "analyze", "srange", "replicate", "calibrate", "posterior",
+                              "sweep", "sensitivity", "scenario", "merge", "bench"}) {
+    const auto r = cli({command, "--help"});
+    ASSERT_EQ(r.code, 0) << command;
+    const auto example = r.out.find("Example");
+    ASSERT_NE(example, std::string::npos) << command << " --help has no example";
+    const std::string options = r.out.substr(0, example);
+    std::istringstream lines(r.out.substr(example));
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("  hrcsim ", 0) != 0)
+        continue; // an example line; the rest of the footer names outputs
+      std::istringstream words(line);
+      for (std::string word; words >> word;)
+        if (word.rfind("--", 0) == 0)
+          EXPECT_NE(options.find(word.substr(0, word.find('='))), std::string::npos)
+              << command << ": example uses " << word;
+    }
+    for (const char* cli11 : {"UINT", "INT:", "FLOAT", "[1 - "})
+      EXPECT_EQ(options.find(cli11), std::string::npos) << command << ": " << cli11;
+  }
 }
