@@ -15,6 +15,16 @@ scripts/plot_sweep.sh "$work/one.csv" >/dev/null
 "$hrcsim" sweep --vary timing.interval=50,70 --vary sensor.trigger_pick=10,13 --reps 2 --subjects 10 \
   --quiet --out "$work/two.csv"
 scripts/plot_sweep.sh "$work/two.csv" >/dev/null
+scripts/plot_sweep.sh "$work/two.csv" "$work/pair" --pair sensor,timing >/dev/null
+# A text-valued parameter, and a subset of the models: drawn, and without a word on stderr.
+"$hrcsim" sweep --vary timing.anchor=task_start,handover --models timing,adaptive --reps 2 \
+  --subjects 6 --quiet --out "$work/anchor.csv"
+scripts/plot_sweep.sh "$work/anchor.csv" >/dev/null 2>"$work/anchor.err"
+[ ! -s "$work/anchor.err" ] || { echo "plot_sweep warned:"; cat "$work/anchor.err"; exit 1; }
+"$hrcsim" sweep --vary timing.anchor=task_start,handover --vary sensor.trigger_pick=10,13 \
+  --models sensor,adaptive --reps 2 --subjects 6 --quiet --out "$work/anchor2.csv"
+scripts/plot_sweep.sh "$work/anchor2.csv" >/dev/null 2>"$work/anchor2.err"
+[ ! -s "$work/anchor2.err" ] || { echo "plot_sweep warned:"; cat "$work/anchor2.err"; exit 1; }
 mkdir -p "$work/run"
 "$hrcsim" run --subjects 3 --out "$work/run/results.csv" --timeline-out "$work/run/timeline.csv" \
   --cycles-out "$work/run/cycles.csv" >/dev/null
@@ -34,7 +44,8 @@ scripts/plot_sensitivity.sh "$work/sens.csv" >/dev/null
 "$hrcsim" sensitivity --function ishigami --method morris --trajectories 20 --quiet --out "$work/ish.csv"
 scripts/plot_sensitivity.sh "$work/ish.csv" >/dev/null
 for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_total_idle.png \
-           two_winner_assembly_time.png two_winner_total_idle.png run/gantt_s2.png \
+           two_diff_assembly_time.png two_diff_total_idle.png pair_diff_total_idle.png \
+           anchor_assembly_time.png anchor_total_idle.png anchor2_diff_assembly_time.png run/gantt_s2.png \
            run/cycles_error.png run/cycles_weights.png post/posterior_marginals.png \
            post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png \
            sens_sobol.png ish_morris.png; do
@@ -43,4 +54,9 @@ for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_to
   head -c 8 "$file" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "$png is not a PNG"; exit 1; }
   [ "$(stat -c %s "$file")" -gt 2000 ] || { echo "$png is suspiciously small"; exit 1; }
 done
-echo "15 figures drawn"
+# Figures for a paper: the replication PNGs are at least 1600 px wide, with an SVG beside them.
+width=$(/usr/bin/python3 -c "import struct,sys; d=open(sys.argv[1],'rb').read(24); print(struct.unpack('>I', d[16:20])[0])" "$work/rep/assembly_time.png")
+[ "$width" -ge 1600 ] || { echo "rep/assembly_time.png is $width px wide"; exit 1; }
+[ -s "$work/rep/assembly_time.svg" ] || { echo "rep/assembly_time.svg missing"; exit 1; }
+grep -q "within-subject CI (Cousineau-Morey)" "$work/rep/assembly_time.svg" || { echo "caption missing"; exit 1; }
+echo "20 figures drawn"
