@@ -5,7 +5,9 @@
 #include "app/validators.hpp"
 #include "app/scenario_options.hpp"
 
+#include "common/atomic_file.hpp"
 #include "common/format.hpp"
+#include "lab/html_report.hpp"
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
 
@@ -33,6 +35,7 @@ struct ReplicateOptions {
   int threads = 0;
   std::string posterior;
   int posterior_draws = 400;
+  std::string report;
 };
 
 std::string p_text(double p) { return p < 1e-4 ? "p<0.0001" : "p=" + format_printf("%.4f", p); }
@@ -121,6 +124,8 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
                                           o.posterior_draws, o.threads);
   const lab::StudyReplication rep =
       lab::replicate_study(scenario, setup, o.out_dir, o.posterior.empty() ? nullptr : &posterior);
+  if (!o.report.empty())
+    write_file_atomically(o.report, lab::replication_report_html(scenario, rep));
   const auto& rows = setup.rows;
   const auto& outcome = rep.outcome;
   const auto& targets = setup.targets;
@@ -174,6 +179,9 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
       scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads});
   if (study.worker || study.part)
     return;
+  if (!o.report.empty()) // the report also shows replication 0 in full: one study more
+    write_file_atomically(o.report, lab::replication_report_html(
+                                        scenario, lab::replicate_study(scenario, setup), &study.report));
   if (o.json) {
     ctx.out << study.report.dump(2) << '\n';
     return;
@@ -216,6 +224,10 @@ void replicate(const ReplicateOptions& o, Context& ctx) {
     ctx.err << "hrcsim: warning: --seed " << *o.scenario.seed
             << " sets the study's random seed and runs one study; for " << *o.scenario.seed
             << " studies use --seeds " << *o.scenario.seed << '\n';
+  if (!o.report.empty() && !o.shard.empty())
+    throw lab::OptionError("--report cannot be combined with --shard (merge the parts, then report)");
+  if (!o.report.empty())
+    check_writable(o.report);
   const sim::Scenario scenario = o.scenario.load(ctx.err);
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
   if (o.seeds > 0 && !o.posterior.empty())
@@ -249,6 +261,9 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
       ->check(integer_in(1, 1000000))
       ->capture_default_str();
+  cmd->add_option("--report", o->report,
+                  "Also a self-contained HTML report: claims, audit, ANOVA, Tukey, fluency, figures "
+                  "(and with --seeds the reproduction rates)");
   cmd->add_option("--threads", o->threads, "Threads for --seeds and --posterior (default: all cores)")
       ->check(integer_in(1, 1024));
   cmd->callback([o, &ctx] { replicate(*o, ctx); });

@@ -79,6 +79,8 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--out", o->job.out, "Summary CSV (default: stdout)");
   cmd->add_option("--raw", o->job.raw, "Every subject-round, streamed");
+  cmd->add_option("--report", o->job.report,
+                  "Also a self-contained HTML report (figures as inline SVG, the comparisons)");
   cmd->add_option("--posterior", o->job.posterior,
                   "particles.csv of hrcsim posterior: each replication draws the unknowns from it "
                   "(adds q05, q95 and prob_less)");

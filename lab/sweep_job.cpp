@@ -4,6 +4,7 @@
 #include "common/format.hpp"
 #include "common/hash.hpp"
 #include "lab/cluster.hpp"
+#include "lab/html_report.hpp"
 #include "lab/parts.hpp"
 #include "lab/tables.hpp"
 
@@ -134,11 +135,13 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   SweepProblem problem = make_problem(o);
   const bool sharded = !o.shard.empty();
   const Shard shard = shard_option(o.shard, o.out);
+  if (sharded && !o.report.empty())
+    throw PartError("--report cannot be combined with --shard (write it from the merged sweep's run)");
   if (sharded && !o.raw.empty())
     throw PartError("--raw cannot be combined with --shard (run the shard's points unsharded for raw rows)");
   if (o.resume && o.out.empty())
     throw PartError("--resume needs --out: the journal of finished points lives beside it");
-  for (const std::string* path : {&o.out, &o.raw})
+  for (const std::string* path : {&o.out, &o.raw, &o.report})
     if (!path->empty())
       check_writable(*path);
 
@@ -266,6 +269,12 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   }
   if (complete && !journal_path.empty())
     std::filesystem::remove(journal_path);
+  if (complete && !o.report.empty())
+    write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario,
+                                                                              problem.source,
+                                                                              problem.overrides,
+                                                                              problem.base_dir),
+                                                      whole_csv(), problem.reps));
   result.points_kept = already + outcome.points_done;
   if (!complete)
     throw Interrupted("interrupted: kept the " + std::to_string(result.points_kept) + " of " +

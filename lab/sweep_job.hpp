@@ -28,6 +28,8 @@ struct SweepJobOptions {
   /// particles.csv of `hrcsim posterior`: replication r of every point draws its unknowns from
   /// it (draw r); the CSV gains q05, q95 (90 % posterior predictive interval) and prob_less.
   std::string posterior;
+  /// A self-contained HTML report of the finished sweep (lab/html_report.hpp); not with `shard`.
+  std::string report;
 };
 
 struct SweepJobResult {

@@ -18,6 +18,8 @@ ctest --test-dir "$build" --output-on-failure -j2
 stage "ctest"
 "$here/scripts/test_python.sh" "$build"
 stage "python"
+"$here/scripts/test_browser.sh" "$build"
+stage "browser"
 "$here/scripts/test_mpi.sh" "$build"
 stage "mpi"
 if [ "${HRCSIM_SKIP_SANITIZE:-0}" != 1 ]; then

@@ -1,5 +1,9 @@
 #include "stats/descriptive.hpp"
 
+#include "stats/error.hpp"
+
+#include <boost/math/distributions/students_t.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -48,6 +52,35 @@ std::vector<GroupSummary> summarize_groups(const LongTable& t) {
   for (std::size_t l = 0; l < t.levels.size(); ++l)
     out.push_back(summarize(t.levels[l], by_level[l]));
   return out;
+}
+
+std::vector<double> within_subject_half_widths(const std::vector<std::vector<double>>& by_subject,
+                                               double conf) {
+  const std::size_t n = by_subject.size();
+  const std::size_t levels = n > 0 ? by_subject.front().size() : 0;
+  if (n < 2 || levels < 2)
+    throw DataError("within-subject intervals need at least 2 subjects and 2 levels");
+  double grand = 0;
+  std::vector<double> subject_mean(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (by_subject[i].size() != levels)
+      throw DataError("within-subject intervals need every subject at every level");
+    for (double y : by_subject[i])
+      subject_mean[i] += y / static_cast<double>(levels);
+    grand += subject_mean[i] / static_cast<double>(n);
+  }
+  const double t = boost::math::quantile(boost::math::students_t(static_cast<double>(n - 1)),
+                                         0.5 + conf / 2);
+  const double morey = static_cast<double>(levels) / static_cast<double>(levels - 1);
+  std::vector<double> half_widths;
+  for (std::size_t j = 0; j < levels; ++j) {
+    std::vector<double> centred;
+    for (std::size_t i = 0; i < n; ++i)
+      centred.push_back(by_subject[i][j] - subject_mean[i] + grand);
+    const GroupSummary s = summarize("", centred);
+    half_widths.push_back(t * std::sqrt(s.sd * s.sd * morey / static_cast<double>(n)));
+  }
+  return half_widths;
 }
 
 } // namespace hrcsim::stats

@@ -26,6 +26,14 @@ GroupSummary summarize(const std::string& level, const std::vector<double>& valu
 /// percentage could be relative to).
 double percent_difference(double mean_a, double mean_b, bool both_signs);
 
+/// Half-widths of the `conf` within-subject confidence intervals of each level's mean (Cousineau
+/// 2005, with Morey's 2008 correction): each subject's row is centred on the grand mean
+/// (y - subject mean + grand mean), and the variance of the centred values is scaled by J/(J-1)
+/// for J levels; half-width = t(conf, n-1) sqrt(scaled variance / n). `by_subject[i][j]` is
+/// subject i at level j, every row complete; DataError for fewer than 2 subjects or levels.
+std::vector<double> within_subject_half_widths(const std::vector<std::vector<double>>& by_subject,
+                                               double conf);
+
 /// The p-quantile of values sorted ascending, by linear interpolation between order statistics
 /// (R's default, type 7). `sorted` must not be empty.
 double sorted_quantile(const std::vector<double>& sorted, double p);

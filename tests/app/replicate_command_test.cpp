@@ -170,3 +170,36 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
   EXPECT_EQ(with["claims"][3]["claim"], "assembly_time: adaptive vs timing significant");
   EXPECT_EQ(with["claims"][3]["posterior_probability"].get<double>(), 1.0);
 }
+
+namespace {
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+    ++n;
+  return n;
+}
+} // namespace
+
+// The HTML report holds what replication.json holds: one claim row per claim, the audit, both
+// figures as inline SVG, and nothing fetched from elsewhere. (The browser test renders it.)
+TEST(ReplicateCommand, ReportIsOneSelfContainedFileWithEveryClaim) {
+  const std::string dir = fresh_dir("replicate_report");
+  const auto r = cli({"replicate", "--subjects", "10", "--report", dir + "/report.html", "--out-dir", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string html = slurp(dir + "/report.html");
+  const auto replication = nlohmann::json::parse(slurp(dir + "/replication.json"));
+  const std::string claims = html.substr(html.find("<table id=\"claims\">"));
+  EXPECT_EQ(occurrences(claims.substr(0, claims.find("</table>")), "<tr"),
+            replication["claims"].size() + 1); // + the header row
+  for (const auto& c : replication["claims"])
+    EXPECT_NE(html.find(c["claim"].get<std::string>().substr(0, 20)), std::string::npos);
+  EXPECT_EQ(occurrences(html, "<svg class=\"figure\""), 2u);
+  EXPECT_NE(html.find("within-subject"), std::string::npos);
+  EXPECT_NE(html.find(replication["scenario_base"].get<std::string>().substr(0, 7)), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  // The same seed gives the same report, byte for byte.
+  const std::string again = fresh_dir("replicate_report_again");
+  ASSERT_EQ(cli({"replicate", "--subjects", "10", "--report", again + "/report.html"}).code, 0);
+  EXPECT_EQ(slurp(again + "/report.html"), html);
+}

@@ -201,3 +201,18 @@ TEST(SortedQuantile, IsRsTypeSeven) {
   EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile(v, 1.0), 4.0);
   EXPECT_DOUBLE_EQ(hrcsim::stats::sorted_quantile({7}, 0.3), 7.0);
 }
+
+// Three subjects at two levels, by hand: subject means 2, 4, 3 and grand mean 3 centre the rows to
+// (2, 4), (1, 5), (3, 3); each level's centred values have variance 1, times J/(J-1) = 2, so the
+// half-width is t(0.975, 2) sqrt(2/3) = 3.5131012427597827 (R: qt(0.975, 2) * sqrt(2/3)).
+TEST(WithinSubjectIntervals, CousineauMoreyByHand) {
+  const auto hw = hrcsim::stats::within_subject_half_widths({{1, 3}, {2, 6}, {3, 3}}, 0.95);
+  ASSERT_EQ(hw.size(), 2u);
+  EXPECT_NEAR(hw[0], 3.5131012427597827, 1e-12);
+  EXPECT_NEAR(hw[1], 3.5131012427597827, 1e-12);
+  // A constant shift per subject (the between-subject spread) changes nothing.
+  const auto shifted = hrcsim::stats::within_subject_half_widths({{101, 103}, {2, 6}, {-7, -7}}, 0.95);
+  EXPECT_NEAR(shifted[0], hw[0], 1e-12);
+  EXPECT_THROW(hrcsim::stats::within_subject_half_widths({{1, 2}}, 0.95), hrcsim::stats::DataError);
+  EXPECT_THROW(hrcsim::stats::within_subject_half_widths({{1, 2}, {3}}, 0.95), hrcsim::stats::DataError);
+}

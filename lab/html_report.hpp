@@ -1,0 +1,51 @@
+// Self-contained HTML reports a researcher can send to a colleague: one file, no network, no
+// scripts, no external fonts or images; figures are inline SVG drawn here. `replicate --report`
+// and `sweep --report` write them (atomically, like every output).
+#pragma once
+
+#include "lab/replicate_job.hpp"
+#include "sim/scenario.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace hrcsim::lab {
+
+/// A bar chart of means with error bars (the replication figures).
+struct BarChart {
+  std::string title, y_label, caption;
+  std::vector<std::string> labels;
+  std::vector<double> means, half_widths;
+};
+
+/// Lines of means with shaded interval bands against one swept parameter.
+struct LineChart {
+  struct Series {
+    std::string name, colour;
+    std::vector<double> mean, low, high; ///< one per x position
+  };
+  std::string title, x_label, y_label, caption;
+  std::vector<std::string> x_labels; ///< the swept values as written
+  bool numeric_x = true;             ///< false: categorical positions 0, 1, ...
+  std::vector<Series> series;
+};
+
+/// The charts as <svg> elements (fixed viewBox, sized by CSS), with a <title> for screen readers.
+std::string svg_bar_chart(const BarChart& chart);
+std::string svg_line_chart(const LineChart& chart);
+
+/// The replication report: scenario and base, the paper-vs-simulation claim table with the
+/// audit, each measure's design decision, ANOVA and Tukey tables, the fluency table, the two
+/// figures with within-subject 95 % intervals, and with `seeds_report` (replicate --seeds) how
+/// often each claim reproduced.
+std::string replication_report_html(const sim::Scenario& scenario, const StudyReplication& rep,
+                                    const nlohmann::json* seeds_report = nullptr);
+
+/// The sweep report from the summary CSV a sweep wrote: scenario and base, the grid, a figure per
+/// measure (one swept parameter) and the comparison rows with their significant shares.
+std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv,
+                              int reps);
+
+} // namespace hrcsim::lab
