@@ -196,11 +196,11 @@ StudyFigure bench_study(const Scenario& s, int replications, int threads, int re
   f.threads = threads;
   const double rounds = static_cast<double>(replications) * s.study.subjects *
                         static_cast<double>(s.study.models.size());
-  const auto [t1, e1] = timed_study<Simulation>(s, replications, 1, repeats);
+  const auto [t1, e1] = timed_study<SmallEventQueue>(s, replications, 1, repeats);
   f.events_per_s = static_cast<double>(e1) / t1;
   f.subject_rounds_per_s = rounds / t1;
   f.events_per_round = static_cast<double>(e1) / rounds;
-  const auto [tn, en] = timed_study<Simulation>(s, replications, threads, repeats);
+  const auto [tn, en] = timed_study<SmallEventQueue>(s, replications, threads, repeats);
   f.threaded_events_per_s = static_cast<double>(en) / tn;
   f.threaded_subject_rounds_per_s = rounds / tn;
   const auto [tr, er] = timed_study<ReferenceEngine>(s, replications, 1, repeats);

@@ -69,6 +69,10 @@ public:
   virtual double predicted_ready() const { return std::numeric_limits<double>::quiet_NaN(); }
   /// The prediction weights in force (nullptr if the policy has none).
   virtual const AdaptiveWeights* weights() const { return nullptr; }
+  /// Whether decide() reads B-cube picks (Trigger::cube_picked, Observation::picks_in_cycle).
+  /// A policy that does not is not asked at picks, and an untraced round schedules no pick
+  /// events: its decisions there could only repeat the one in force (work_cell_impl.hpp).
+  virtual bool observes_picks() const { return false; }
 };
 
 /// The policy for `model` with the scenario's parameters.

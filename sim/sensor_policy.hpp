@@ -17,6 +17,7 @@ public:
   SensorPolicy(int trigger_pick, int cycles);
   void reset() override { state_ = {}; }
   Decision decide(const Observation& observation) override;
+  bool observes_picks() const override { return true; }
   const SensorState& state() const { return state_; }
 
 private:

@@ -2,6 +2,7 @@
 
 namespace hrcsim::sim {
 
+template class BasicWorkCell<SmallEventQueue>;
 template class BasicWorkCell<Simulation>;
 
 } // namespace hrcsim::sim

@@ -5,6 +5,7 @@
 #include "sim/pacing_policy.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
+#include "sim/small_event_queue.hpp"
 
 #include <array>
 #include <optional>
@@ -111,7 +112,11 @@ private:
   void ask(Trigger trigger);
   void act(const Decision& decision);
   void finish();
-  void trace(std::string_view actor, std::string_view kind, int cube = 0);
+  void trace(std::string_view actor, std::string_view kind, int cube = 0) {
+    if (trace_) [[unlikely]]
+      emit(actor, kind, cube);
+  }
+  void emit(std::string_view actor, std::string_view kind, int cube);
 
   void on_robot_arrived(std::uint64_t);
   void on_handover_done(std::uint64_t);
@@ -141,11 +146,15 @@ private:
   double arrival_time_ = 0;
   double last_cube_s_ = 0;
   EventId wake_ = 0;
+  double wake_at_ = 0;        // when wake_ fires
+  bool schedule_picks_ = true; // a trace or a policy that reads picks wants pick events
   RoundResult result_;
 };
 
-/// The work cell on hrcsim's engine.
-using WorkCell = BasicWorkCell<Simulation>;
+/// The work cell on the flat queue a round needs (sim/small_event_queue.hpp); the general engine
+/// instantiation runs the same events in the same order (a test compares the two).
+using WorkCell = BasicWorkCell<SmallEventQueue>;
+extern template class BasicWorkCell<SmallEventQueue>;
 extern template class BasicWorkCell<Simulation>;
 
 } // namespace hrcsim::sim

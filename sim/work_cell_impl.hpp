@@ -46,6 +46,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   cycle_ = picks_ = placed_ = deliveries_ = 0;
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
+  schedule_picks_ = trace != nullptr || policy.observes_picks();
   result_.secondary_chunks = 0;
   result_.cycles.clear();
 
@@ -68,12 +69,11 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   return result_;
 }
 
-template <class Engine> void BasicWorkCell<Engine>::trace(std::string_view actor, std::string_view kind, int cube) {
+template <class Engine> void BasicWorkCell<Engine>::emit(std::string_view actor, std::string_view kind, int cube) {
   // A delivery belongs to the cycle of the cube it brings (cycle k begins with cube A number k),
   // as in the timeline and cycles tables; every other event to the human's current cycle.
   const bool delivery = kind == "deliver_start" || kind == "arrive";
-  if (trace_)
-    trace_->on_event(TraceEvent{sim_.now(), actor, kind, delivery ? deliveries_ : cycle_, cube});
+  trace_->on_event(TraceEvent{sim_.now(), actor, kind, delivery ? deliveries_ : cycle_, cube});
 }
 
 template <class Engine> void BasicWorkCell<Engine>::account_concurrency(double now) {
@@ -156,10 +156,19 @@ template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
   if (robot_.state == r_holding)
     d *= 1.0 + scenario_.human.proximity_slowdown;
   const double now = sim_.now();
-  sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(now + scenario_.human.pick_fraction * d, this,
-                                              static_cast<std::uint64_t>(cube));
+  const double pick_at = now + scenario_.human.pick_fraction * d;
+  if (schedule_picks_)
+    sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(pick_at, this, static_cast<std::uint64_t>(cube));
   sim_.template schedule_at<&BasicWorkCell::on_cube_placed>(now + d, this, static_cast<std::uint64_t>(cube));
   last_cube_s_ = d;
+  // Without the pick event, keep its one effect on a policy that ignores picks: the waiting
+  // robot's decision at the pick repeats the one in force (nothing it reads has changed), and
+  // repeating it re-schedules the pending wake-up at the same time, after this placement. The
+  // re-scheduling decides which runs first should the two fall at the very same time.
+  if (!schedule_picks_ && wake_ != 0 && wake_at_ > pick_at) {
+    sim_.cancel(wake_);
+    wake_ = sim_.template schedule_at<&BasicWorkCell::on_wake>(wake_at_, this);
+  }
 }
 
 template <class Engine> void BasicWorkCell<Engine>::on_cube_picked(std::uint64_t cube) {
@@ -250,8 +259,10 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
     sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
     return;
   case Decision::Action::wait:
-    if (std::isfinite(decision.wake_at))
-      wake_ = sim_.template schedule_at<&BasicWorkCell::on_wake>(std::max(decision.wake_at, sim_.now()), this);
+    if (std::isfinite(decision.wake_at)) {
+      wake_at_ = std::max(decision.wake_at, sim_.now());
+      wake_ = sim_.template schedule_at<&BasicWorkCell::on_wake>(wake_at_, this);
+    }
     return;
   }
 }

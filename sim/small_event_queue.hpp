@@ -1,0 +1,119 @@
+// SmallEventQueue: the future-event list of one work-cell round. A round never has more than a
+// handful of pending events (the human's next pick and placement, the robot's next motion or
+// chunk, a wake-up), so a flat array scanned for its earliest entry beats a heap with lazy
+// cancellation: no sifting, no slot pool, a cancel removes the entry at once. The order is the
+// one of Simulation, (time, priority, insertion sequence), so a round runs the same events in
+// the same order on either engine (tests/sim/work_cell_test.cpp compares them).
+#pragma once
+
+#include "sim/error.hpp"
+#include "sim/simulation.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace hrcsim::sim {
+
+class SmallEventQueue {
+public:
+  using Callback = Simulation::Callback;
+  static constexpr std::size_t capacity = 16;
+
+  double now() const { return now_; }
+  std::uint64_t events_run() const { return events_run_; }
+  std::size_t pending() const { return size_; }
+  void set_event_limit(std::uint64_t max_events) { event_limit_ = max_events; }
+  void reserve(std::size_t) {} // fixed capacity
+  void stop() { stop_requested_ = true; }
+  void reset() {
+    now_ = 0;
+    size_ = 0;
+    next_seq_ = 1;
+    events_run_ = 0;
+    stop_requested_ = false;
+  }
+
+  EventId schedule_at(double time, Callback fn, void* context, std::uint64_t arg = 0,
+                      int priority = 0) {
+    if (!(time >= now_)) [[unlikely]]
+      throw std::invalid_argument("SmallEventQueue::schedule_at: time " + std::to_string(time) +
+                                  " is before now " + std::to_string(now_) + " or NaN");
+    if (size_ == capacity) [[unlikely]]
+      throw std::length_error("SmallEventQueue: more than 16 pending events in one round");
+    const std::uint64_t seq = next_seq_++;
+    entries_[size_++] = Entry{time, (std::uint64_t(priority) << 56) | seq, fn, context, arg};
+    return seq;
+  }
+  EventId schedule(double delay, Callback fn, void* context, std::uint64_t arg = 0,
+                   int priority = 0) {
+    if (!(delay >= 0.0)) [[unlikely]]
+      throw std::invalid_argument("SmallEventQueue::schedule: negative or NaN delay");
+    return schedule_at(now_ + delay, fn, context, arg, priority);
+  }
+  template <auto Method, class T>
+  EventId schedule(double delay, T* object, std::uint64_t arg = 0, int priority = 0) {
+    return schedule(delay, &call_member<Method, T>, object, arg, priority);
+  }
+  template <auto Method, class T>
+  EventId schedule_at(double time, T* object, std::uint64_t arg = 0, int priority = 0) {
+    return schedule_at(time, &call_member<Method, T>, object, arg, priority);
+  }
+
+  bool cancel(EventId id) {
+    for (std::size_t i = 0; i < size_; ++i)
+      if ((entries_[i].key & seq_mask) == id) {
+        entries_[i] = entries_[--size_];
+        return true;
+      }
+    return false;
+  }
+
+  /// Runs events in (time, priority, sequence) order until none is left or stop() is called.
+  void run() {
+    stop_requested_ = false;
+    while (size_ > 0 && !stop_requested_) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < size_; ++i)
+        if (earlier(entries_[i], entries_[best]))
+          best = i;
+      if (events_run_ >= event_limit_) [[unlikely]]
+        throw HorizonError("simulation stopped: more than " + std::to_string(event_limit_) +
+                           " events (the model does not terminate, or the horizon is too small)");
+      const Entry e = entries_[best];
+      entries_[best] = entries_[--size_];
+      now_ = e.time;
+      ++events_run_;
+      e.fn(e.context, e.arg);
+    }
+  }
+
+private:
+  struct Entry {
+    double time;
+    std::uint64_t key; // priority in the top byte, then the insertion sequence
+    Callback fn;
+    void* context;
+    std::uint64_t arg;
+  };
+  static constexpr std::uint64_t seq_mask = (std::uint64_t{1} << 56) - 1;
+  static bool earlier(const Entry& a, const Entry& b) {
+    return a.time < b.time || (a.time == b.time && a.key < b.key);
+  }
+  template <auto Method, class T> static void call_member(void* object, std::uint64_t arg) {
+    (static_cast<T*>(object)->*Method)(arg);
+  }
+
+  std::array<Entry, capacity> entries_{};
+  std::size_t size_ = 0;
+  double now_ = 0;
+  std::uint64_t next_seq_ = 1;
+  std::uint64_t events_run_ = 0;
+  std::uint64_t event_limit_ = std::numeric_limits<std::uint64_t>::max();
+  bool stop_requested_ = false;
+};
+
+} // namespace hrcsim::sim

@@ -1,0 +1,127 @@
+// The fast path against the fully traced one: an untraced round on the work cell's flat queue
+// (no pick events for policies that ignore picks) must give the same round, bit for bit, as the
+// same round traced (every event scheduled) and as the round on the general engine (a heap).
+// A property test over many seeds and scenario variations, ties included: the deterministic
+// scenarios (CVs 0, binary-exact times) put events at the very same times.
+#include "sim/pacing_policy.hpp"
+#include "sim/random.hpp"
+#include "sim/study.hpp"
+#include "sim/work_cell.hpp"
+
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+using namespace hrcsim::sim;
+
+namespace {
+
+class NullSink final : public TraceSink {
+public:
+  void begin_round(int, int, Model) override {}
+  void on_event(const TraceEvent&) override { ++events; }
+  std::uint64_t events = 0;
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Every measured value of the two rounds, compared bit for bit (NaN predictions included).
+void expect_same_round(const RoundResult& a, const RoundResult& b, const std::string& where) {
+  for (auto [x, y, name] : {std::tuple{a.assembly_time, b.assembly_time, "assembly_time"},
+                            std::tuple{a.human_idle, b.human_idle, "human_idle"},
+                            std::tuple{a.robot_idle, b.robot_idle, "robot_idle"},
+                            std::tuple{a.robot_hold, b.robot_hold, "robot_hold"},
+                            std::tuple{a.robot_wait, b.robot_wait, "robot_wait"},
+                            std::tuple{a.human_busy, b.human_busy, "human_busy"},
+                            std::tuple{a.robot_busy, b.robot_busy, "robot_busy"},
+                            std::tuple{a.concurrent_activity, b.concurrent_activity, "c_act"},
+                            std::tuple{a.functional_delay, b.functional_delay, "f_del"}})
+    EXPECT_TRUE(same_bits(x, y)) << where << ": " << name << " " << x << " vs " << y;
+  EXPECT_EQ(a.secondary_chunks, b.secondary_chunks) << where;
+  ASSERT_EQ(a.cycles.size(), b.cycles.size()) << where;
+  for (std::size_t c = 0; c < a.cycles.size(); ++c) {
+    const CycleRecord &p = a.cycles[c], &q = b.cycles[c];
+    for (auto [x, y] : {std::pair{p.ready_time, q.ready_time}, std::pair{p.arrival_time, q.arrival_time},
+                        std::pair{p.handover_time, q.handover_time}, std::pair{p.end_time, q.end_time},
+                        std::pair{p.predicted_end, q.predicted_end}})
+      EXPECT_TRUE(same_bits(x, y)) << where << ": cycle " << c + 1 << " " << x << " vs " << y;
+    ASSERT_EQ(p.weights.has_value(), q.weights.has_value()) << where;
+    if (p.weights)
+      EXPECT_TRUE(same_bits(p.weights->alpha, q.weights->alpha) && same_bits(p.weights->theta, q.weights->theta))
+          << where << ": cycle " << c + 1 << " weights";
+  }
+}
+
+// One scenario variation: runs every model's rounds for `subjects` subjects three ways.
+void check_scenario(const Scenario& s, int subjects, const std::string& label) {
+  WorkCell fast(s), traced(s);
+  BasicWorkCell<Simulation> heap(s);
+  std::vector<double> cubes;
+  for (int subject = 1; subject <= subjects; ++subject) {
+    const SubjectProfile profile = draw_subject(s, 0, subject);
+    for (std::size_t r = 0; r < profile.order.size(); ++r) {
+      draw_cube_times(s, profile, 0, static_cast<int>(r) + 1, cubes);
+      const Model model = profile.order[r];
+      auto p1 = make_policy(model, s), p2 = make_policy(model, s), p3 = make_policy(model, s);
+      NullSink sink;
+      const RoundResult a = fast.run_round(*p1, cubes);
+      const RoundResult b = traced.run_round(*p2, cubes, &sink);
+      const RoundResult c = heap.run_round(*p3, cubes);
+      const std::string where = label + ", subject " + std::to_string(subject) + ", " +
+                                std::string(to_string(model));
+      expect_same_round(a, b, where + " (traced)");
+      expect_same_round(a, c, where + " (heap engine)");
+      EXPECT_GE(sink.events, b.events) << where; // some events trace twice (chunk_done + chunk_start)
+      // Only Sensor hears picks: the others' untraced rounds skip the N picks of each cycle.
+      const std::uint64_t picks = model == Model::sensor ? 0 : std::uint64_t(s.task.cycles * s.task.cubes_per_cycle);
+      EXPECT_EQ(a.events + picks, b.events) << where;
+    }
+  }
+}
+
+} // namespace
+
+TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
+  const Scenario paper = load_scenario(hrcsim::testing::source_path("scenarios/paper.json"));
+  int variations = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed)
+    for (const char* chunk : {"2.0167427702693668", "0.25", "9"})
+      for (const char* anchor : {"task_start", "handover"})
+        for (int trigger : {1, 7, 20}) {
+          const Scenario s = load_scenario(
+              hrcsim::testing::source_path("scenarios/paper.json"),
+              {"study.seed=" + std::to_string(seed), std::string("robot.secondary_chunk_s=") + chunk,
+               std::string("timing.anchor=") + anchor, "sensor.trigger_pick=" + std::to_string(trigger),
+               "timing.interval=" + std::to_string(40 + 10 * seed), "human.pick_fraction=" +
+               std::string(seed % 3 == 0 ? "0" : seed % 3 == 1 ? "1" : "0.37"),
+               "adaptive.lead_s=" + std::to_string(seed % 2 ? 0.0 : 7.5)});
+          check_scenario(s, 3, "seed " + std::to_string(seed) + ", chunk " + chunk + ", " + anchor +
+                                   ", trigger " + std::to_string(trigger));
+          ++variations;
+        }
+  EXPECT_EQ(variations, 108);
+  EXPECT_GT(paper.human.proximity_slowdown, 0) << "the slowdown is exercised";
+}
+
+// Exact binary times put wake-ups, picks and placements at the same instants: the fast path must
+// break those ties as the traced one does.
+TEST(FastPath, DeterministicScenariosWithTiesGiveTheTracedRounds) {
+  int variations = 0;
+  for (int trigger = 1; trigger <= 4; ++trigger)
+    for (const char* chunk : {"0.5", "1", "2", "4", "8"})
+      for (const char* interval : {"4", "6", "8", "10", "12"})
+        for (const char* lead : {"0", "1", "3"}) {
+          const Scenario s = hrcsim::testing::deterministic(
+              {"sensor.trigger_pick=" + std::to_string(trigger), std::string("robot.secondary_chunk_s=") + chunk,
+               std::string("timing.interval=") + interval, std::string("adaptive.lead_s=") + lead,
+               "human.proximity_slowdown=0.5"});
+          check_scenario(s, 1, std::string("deterministic: trigger ") + std::to_string(trigger) +
+                                   ", chunk " + chunk + ", interval " + interval + ", lead " + lead);
+          ++variations;
+        }
+  EXPECT_EQ(variations, 300);
+}
