@@ -91,10 +91,38 @@ void bench(const BenchOptions& o, Context& ctx) {
   const int replications = o.quick ? 4 : 40;
   const auto hold = sim::bench_hold({1, 100, 10'000, 1'000'000}, events, repeats);
   const auto study = sim::bench_study(scenario, replications, threads, repeats);
-  const int simpy_reps = o.quick ? 1 : 4;
-  nlohmann::json simpy = simpy_figure(scenario.study.subjects, simpy_reps);
-  if (!simpy.contains("skipped"))
-    simpy["ratio"] = study.events_per_s / simpy["events_per_s"].get<double>();
+  // hrcsim against the SimPy model of the same work cell in alternating runs, each figure the
+  // median of its runs, so a noisy moment of the machine hits both alike.
+  const int runs = o.quick ? 3 : 7;
+  const int simpy_reps = 1;
+  std::vector<double> ours, theirs, ours_events, theirs_events;
+  nlohmann::json simpy;
+  for (int run = 0; run < runs && !simpy.contains("skipped"); ++run) {
+    const sim::StudyTiming t = sim::time_study(scenario, replications, 1);
+    ours.push_back(t.subject_rounds / t.seconds);
+    ours_events.push_back(t.events / t.seconds);
+    simpy = simpy_figure(scenario.study.subjects, simpy_reps);
+    if (simpy.contains("skipped"))
+      break;
+    theirs.push_back(simpy["rounds"].get<double>() / simpy["seconds"].get<double>());
+    theirs_events.push_back(simpy["events_per_s"].get<double>());
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return stats::sorted_quantile(v, 0.5);
+  };
+  if (!simpy.contains("skipped")) {
+    simpy["runs"] = runs;
+    simpy["subject_rounds_per_s"] = median(theirs);
+    simpy["events_per_s"] = median(theirs_events);
+    simpy["hrcsim_subject_rounds_per_s"] = median(ours);
+    simpy["hrcsim_events_per_s"] = median(ours_events);
+    simpy["ratio"] = median(ours) / median(theirs); // subject-rounds/s: the unit of an answer
+    simpy["events_ratio"] = median(ours_events) / median(theirs_events);
+    simpy.erase("seconds");
+    simpy.erase("events");
+    simpy.erase("rounds");
+  }
   const SrangeTimes srange = bench_srange(o.quick ? 100 : 1000);
 
   if (o.json) {
@@ -117,7 +145,7 @@ void bench(const BenchOptions& o, Context& ctx) {
     ctx.out << j.dump(2) << '\n';
     return;
   }
-  char line[200];
+  char line[400];
   for (const auto& h : hold) {
     std::snprintf(line, sizeof line,
                   "hold model, %7zu pending: hrcsim %6.1f M events/s, reference binary heap %6.1f M "
@@ -127,17 +155,19 @@ void bench(const BenchOptions& o, Context& ctx) {
     ctx.out << line;
   }
   std::snprintf(line, sizeof line,
-                "study workload (%d x %d subjects x %zu models, %.0f events/round), 1 thread: %.1f M "
-                "events/s, %.0f subject-rounds/s\n",
+                "study workload (%d x %d subjects x %zu models), 1 thread: %.0f subject-rounds/s "
+                "(%.1f M events/s, %.0f events/round)\n",
                 study.replications, scenario.study.subjects, scenario.study.models.size(),
-                study.events_per_round, study.events_per_s / 1e6, study.subject_rounds_per_s);
+                study.subject_rounds_per_s, study.events_per_s / 1e6, study.events_per_round);
   ctx.out << line;
   std::snprintf(line, sizeof line,
-                "study workload, %d threads: %.1f M events/s, %.0f subject-rounds/s (speed-up %.2f)\n",
-                study.threads, study.threaded_events_per_s / 1e6,
-                study.threaded_subject_rounds_per_s,
-                study.threaded_events_per_s / study.events_per_s);
+                "study workload, %d threads: %.0f subject-rounds/s (%.1f M events/s; speed-up %.2f)\n",
+                study.threads, study.threaded_subject_rounds_per_s,
+                study.threaded_events_per_s / 1e6,
+                study.threaded_subject_rounds_per_s / study.subject_rounds_per_s);
   ctx.out << line;
+  ctx.out << "  (an event is one callback the engine runs: an arrival, a handover or attach ending, a "
+             "B pick in Sensor rounds only, a B placement, a return, a chunk ending, a wake-up)\n";
   std::snprintf(line, sizeof line,
                 "study workload on the reference heap, 1 thread: %.1f M events/s; engine / "
                 "reference %.2f\n",
@@ -147,9 +177,12 @@ void bench(const BenchOptions& o, Context& ctx) {
     ctx.out << "simpy: skipped (" << simpy["skipped"].get<std::string>() << ")\n";
   else {
     std::snprintf(line, sizeof line,
-                  "same model in SimPy %s: %.3f M events/s; hrcsim / SimPy %.0fx\n",
-                  simpy.value("version", "?").c_str(), simpy["events_per_s"].get<double>() / 1e6,
-                  simpy["ratio"].get<double>());
+                  "same model in SimPy %s (scripts/simpy_workcell.py), median of %d alternating runs: "
+                  "%.0f subject-rounds/s against hrcsim's %.0f: hrcsim / SimPy %.0fx (events/s: %.0fx)\n",
+                  simpy.value("version", "?").c_str(), simpy["runs"].get<int>(),
+                  simpy["subject_rounds_per_s"].get<double>(),
+                  simpy["hrcsim_subject_rounds_per_s"].get<double>(), simpy["ratio"].get<double>(),
+                  simpy["events_ratio"].get<double>());
     ctx.out << line;
   }
   std::snprintf(line, sizeof line,

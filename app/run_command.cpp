@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <map>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -26,38 +27,49 @@ struct RunOptions {
   int threads = 0;
 };
 
-// Per-model means of the rounds table, printed when the table goes to a file.
-void print_summary(std::ostream& out, const sim::Scenario& scenario, const lab::Table& rounds) {
-  const auto& columns = rounds.columns();
-  const auto column = [&](const std::string& name) -> const lab::Table::Column& {
-    return *std::find_if(columns.begin(), columns.end(),
-                         [&](const lab::Table::Column& c) { return c.name == name; });
-  };
-  const auto& model = column("model");
-  const auto& assembly = column("assembly_time");
-  const auto& idle = column("total_idle");
-  out << "model      rounds  mean assembly_time  mean total_idle\n";
-  for (sim::Model m : scenario.study.models) {
-    int n = 0;
-    double sum_assembly = 0, sum_idle = 0;
-    for (std::size_t r = 0; r < rounds.rows(); ++r)
-      if (model.categories[model.codes[r]] == sim::to_string(m)) {
-        ++n;
-        sum_assembly += assembly.reals[r];
-        sum_idle += idle.reals[r];
-      }
-    char line[128];
-    std::snprintf(line, sizeof line, "%-9s  %6d  %18.2f  %15.2f\n",
-                  std::string(sim::to_string(m)).c_str(), n, sum_assembly / n, sum_idle / n);
-    out << line;
-  }
-}
+// Per-model means of the rounds, accumulated block by block in row order (the sums of one pass
+// over the whole table), printed when the table goes to a file.
+class RunSummary {
+public:
+  explicit RunSummary(const sim::Scenario& scenario) : scenario_(scenario) {}
 
-std::string csv_text(const lab::Table& table) {
-  std::ostringstream s;
-  table.write_csv(s);
-  return s.str();
-}
+  void add(const lab::Table& rounds) {
+    const auto& columns = rounds.columns();
+    const auto column = [&](const std::string& name) -> const lab::Table::Column& {
+      return *std::find_if(columns.begin(), columns.end(),
+                           [&](const lab::Table::Column& c) { return c.name == name; });
+    };
+    const auto& model = column("model");
+    const auto& assembly = column("assembly_time");
+    const auto& idle = column("total_idle");
+    for (std::size_t r = 0; r < rounds.rows(); ++r) {
+      Sums& s = sums_[model.categories[model.codes[r]]];
+      ++s.n;
+      s.assembly += assembly.reals[r];
+      s.idle += idle.reals[r];
+    }
+  }
+
+  void print(std::ostream& out) const {
+    out << "model      rounds  mean assembly_time  mean total_idle\n";
+    for (sim::Model m : scenario_.study.models) {
+      const auto found = sums_.find(std::string(sim::to_string(m)));
+      const Sums s = found == sums_.end() ? Sums{} : found->second;
+      char line[128];
+      std::snprintf(line, sizeof line, "%-9s  %6d  %18.2f  %15.2f\n",
+                    std::string(sim::to_string(m)).c_str(), s.n, s.assembly / s.n, s.idle / s.n);
+      out << line;
+    }
+  }
+
+private:
+  struct Sums {
+    int n = 0;
+    double assembly = 0, idle = 0;
+  };
+  const sim::Scenario& scenario_;
+  std::map<std::string, Sums> sums_;
+};
 
 void run(const RunOptions& o, Context& ctx) {
   const sim::Scenario scenario = o.scenario.load(ctx.err);
@@ -69,23 +81,45 @@ void run(const RunOptions& o, Context& ctx) {
   request.trace = !o.trace_out.empty();
   request.timeline = !o.timeline_out.empty();
   request.threads = o.threads;
-  const lab::StudyTables tables = lab::simulate_study_tables(scenario, request);
 
-  if (o.out.empty()) {
-    tables.rounds.write_csv(ctx.out);
-  } else {
-    write_file_atomically(o.out, csv_text(tables.rounds));
+  // Every table streams to its file block by block (a temporary file, renamed once all is
+  // written), so memory stays flat in the number of subjects; the rounds go to stdout without
+  // --out.
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  const auto open = [&files](const std::string& path) -> std::ostream* {
+    if (path.empty())
+      return nullptr;
+    files.push_back(std::make_unique<AtomicFile>(path));
+    return &files.back()->stream();
+  };
+  std::ostream* rounds_out = o.out.empty() ? &ctx.out : open(o.out);
+  std::ostream* cycles_out = open(o.cycles_out);
+  std::ostream* trace_out = open(o.trace_out);
+  std::ostream* timeline_out = open(o.timeline_out);
+  RunSummary summary(scenario);
+  bool first = true;
+  lab::stream_study_tables(scenario, request, [&](const lab::StudyTables& block) {
+    const std::pair<std::ostream*, const lab::Table*> outputs[] = {
+        {rounds_out, &block.rounds}, {cycles_out, &block.cycles}, {trace_out, &block.trace},
+        {timeline_out, &block.timeline}};
+    for (const auto& [out, table] : outputs) {
+      if (!out)
+        continue;
+      if (first)
+        table->write_header(*out);
+      table->write_rows(*out);
+    }
+    first = false;
+    summary.add(block.rounds);
+  });
+  for (auto& f : files)
+    f->commit();
+  if (!o.out.empty()) {
     ctx.out << "scenario " << scenario.source << ", seed " << scenario.study.seed << ", "
             << scenario.study.subjects << " subjects: wrote " << o.out << '\n'
             << "scenario base: " << scenario.base << '\n';
-    print_summary(ctx.out, scenario, tables.rounds);
+    summary.print(ctx.out);
   }
-  if (request.cycles)
-    write_file_atomically(o.cycles_out, csv_text(tables.cycles));
-  if (request.trace)
-    write_file_atomically(o.trace_out, csv_text(tables.trace));
-  if (request.timeline)
-    write_file_atomically(o.timeline_out, csv_text(tables.timeline));
 }
 
 } // namespace

@@ -237,27 +237,37 @@ StudyTables simulate_subjects(const Scenario& scenario, const StudyTablesRequest
 
 } // namespace
 
-StudyTables simulate_study_tables(const Scenario& scenario, const StudyTablesRequest& request) {
+void stream_study_tables(const Scenario& scenario, const StudyTablesRequest& request,
+                         const std::function<void(const StudyTables& block)>& block) {
   const int subjects = scenario.study.subjects;
   const int threads = std::max(1, std::min(thread_count(request.threads), subjects));
-  if (threads == 1)
-    return simulate_subjects(scenario, request, 1, subjects);
-  // Blocks of subjects, a few per thread so uneven rounds balance; joined in subject order.
-  const int blocks = std::min(subjects, threads * 8);
-  std::vector<StudyTables> parts(static_cast<std::size_t>(blocks));
-  parallel_for(parts.size(), threads, [&](std::size_t b) {
-    const int first = 1 + static_cast<int>(static_cast<long>(b) * subjects / blocks);
-    const int last = static_cast<int>(static_cast<long>(b + 1) * subjects / blocks);
-    parts[b] = simulate_subjects(scenario, request, first, last);
-    return true;
-  });
+  // Blocks of consecutive subjects, a few per thread so uneven rounds balance, at most 256
+  // subjects each so memory stays bounded; simulated a wave at a time, handed on in order.
+  const int per_block = std::clamp((subjects + threads * 8 - 1) / (threads * 8), 1, 256);
+  const int blocks = (subjects + per_block - 1) / per_block;
+  const int wave = threads * 8;
+  for (int first_block = 0; first_block < blocks; first_block += wave) {
+    const int in_wave = std::min(wave, blocks - first_block);
+    std::vector<StudyTables> parts(static_cast<std::size_t>(in_wave));
+    parallel_for(parts.size(), threads, [&](std::size_t b) {
+      const int first = 1 + (first_block + static_cast<int>(b)) * per_block;
+      const int last = std::min(subjects, first + per_block - 1);
+      parts[b] = simulate_subjects(scenario, request, first, last);
+      return true;
+    });
+    for (const StudyTables& p : parts)
+      block(p);
+  }
+}
+
+StudyTables simulate_study_tables(const Scenario& scenario, const StudyTablesRequest& request) {
   StudyTables all = empty_tables(request);
-  for (const StudyTables& p : parts) {
+  stream_study_tables(scenario, request, [&all](const StudyTables& p) {
     all.rounds.append(p.rounds);
     all.cycles.append(p.cycles);
     all.trace.append(p.trace);
     all.timeline.append(p.timeline);
-  }
+  });
   return all;
 }
 

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <ostream>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -114,5 +115,12 @@ struct StudyTables {
 /// Simulates replication 0 of the scenario's study (`hrcsim run`) into tables, in (subject,
 /// round) order whatever the thread count.
 StudyTables simulate_study_tables(const Scenario& scenario, const StudyTablesRequest& request);
+
+/// The same rows in blocks of consecutive subjects (at most 256 each), handed to `block` in
+/// subject order as soon as each is done: a caller that writes and drops them needs memory for a
+/// few blocks per thread, whatever the number of subjects. Concatenated, the blocks are
+/// simulate_study_tables().
+void stream_study_tables(const Scenario& scenario, const StudyTablesRequest& request,
+                         const std::function<void(const StudyTables& block)>& block);
 
 } // namespace hrcsim::lab

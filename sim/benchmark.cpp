@@ -190,6 +190,13 @@ std::vector<HoldFigure> bench_hold(const std::vector<std::size_t>& sizes, std::s
   return out;
 }
 
+StudyTiming time_study(const Scenario& s, int replications, int threads) {
+  const auto [seconds, events] = timed_study<SmallEventQueue>(s, replications, threads, 1);
+  return {seconds,
+          static_cast<double>(replications) * s.study.subjects * static_cast<double>(s.study.models.size()),
+          static_cast<double>(events)};
+}
+
 StudyFigure bench_study(const Scenario& s, int replications, int threads, int repeats) {
   StudyFigure f;
   f.replications = replications;

@@ -34,4 +34,14 @@ struct StudyFigure {
 /// The study workload (the scenario's subjects x models, `replications` times).
 StudyFigure bench_study(const Scenario& scenario, int replications, int threads, int repeats);
 
+/// One timed run of the study workload on `threads` threads: wall seconds, subject-rounds run
+/// and engine events (an event is one callback the engine runs: an arrival, a handover or attach
+/// ending, a B pick in Sensor rounds, a B placement, a return, a chunk ending, a wake-up).
+struct StudyTiming {
+  double seconds = 0;
+  double subject_rounds = 0;
+  double events = 0;
+};
+StudyTiming time_study(const Scenario& scenario, int replications, int threads);
+
 } // namespace hrcsim::sim
