@@ -1,7 +1,7 @@
 // SmallEventQueue: the future-event list of one work-cell round. A round never has more than a
 // handful of pending events (the human's next pick and placement, the robot's next motion or
-// chunk, a wake-up), so a flat array scanned for its earliest entry beats a heap with lazy
-// cancellation: no sifting, no slot pool, a cancel removes the entry at once. The order is the
+// chunk, a wake-up), so a flat array kept in order beats a heap with lazy cancellation: no
+// sifting, no slot pool, the next event is the last entry, a cancel removes its entry at once. The order is the
 // one of Simulation, (time, priority, insertion sequence), so a round runs the same events in
 // the same order on either engine (tests/sim/work_cell_test.cpp compares them).
 #pragma once
@@ -45,7 +45,15 @@ public:
     if (size_ == capacity) [[unlikely]]
       throw std::length_error("SmallEventQueue: more than 16 pending events in one round");
     const std::uint64_t seq = next_seq_++;
-    entries_[size_++] = Entry{time, (std::uint64_t(priority) << 56) | seq, fn, context, arg};
+    const Entry e{time, (std::uint64_t(priority) << 56) | seq, fn, context, arg};
+    // Kept latest first, so the next event is the last entry: insertion shifts the few earlier
+    // ones up (a new event usually lands near the end: the earliest of a handful).
+    std::size_t i = size_++;
+    while (i > 0 && earlier(entries_[i - 1], e)) {
+      entries_[i] = entries_[i - 1];
+      --i;
+    }
+    entries_[i] = e;
     return seq;
   }
   EventId schedule(double delay, Callback fn, void* context, std::uint64_t arg = 0,
@@ -66,7 +74,8 @@ public:
   bool cancel(EventId id) {
     for (std::size_t i = 0; i < size_; ++i)
       if ((entries_[i].key & seq_mask) == id) {
-        entries_[i] = entries_[--size_];
+        for (--size_; i < size_; ++i) // keep the order
+          entries_[i] = entries_[i + 1];
         return true;
       }
     return false;
@@ -76,15 +85,10 @@ public:
   void run() {
     stop_requested_ = false;
     while (size_ > 0 && !stop_requested_) {
-      std::size_t best = 0;
-      for (std::size_t i = 1; i < size_; ++i)
-        if (earlier(entries_[i], entries_[best]))
-          best = i;
       if (events_run_ >= event_limit_) [[unlikely]]
         throw HorizonError("simulation stopped: more than " + std::to_string(event_limit_) +
                            " events (the model does not terminate, or the horizon is too small)");
-      const Entry e = entries_[best];
-      entries_[best] = entries_[--size_];
+      const Entry e = entries_[--size_];
       now_ = e.time;
       ++events_run_;
       e.fn(e.context, e.arg);
