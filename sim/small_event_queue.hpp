@@ -39,11 +39,8 @@ public:
 
   EventId schedule_at(double time, Callback fn, void* context, std::uint64_t arg = 0,
                       int priority = 0) {
-    if (!(time >= now_)) [[unlikely]]
-      throw std::invalid_argument("SmallEventQueue::schedule_at: time " + std::to_string(time) +
-                                  " is before now " + std::to_string(now_) + " or NaN");
-    if (size_ == capacity) [[unlikely]]
-      throw std::length_error("SmallEventQueue: more than 16 pending events in one round");
+    if (!(time >= now_) || size_ == capacity) [[unlikely]]
+      refuse(time);
     const std::uint64_t seq = next_seq_++;
     const Entry e{time, (std::uint64_t(priority) << 56) | seq, fn, context, arg};
     // Kept latest first, so the next event is the last entry: insertion shifts the few earlier
@@ -59,7 +56,7 @@ public:
   EventId schedule(double delay, Callback fn, void* context, std::uint64_t arg = 0,
                    int priority = 0) {
     if (!(delay >= 0.0)) [[unlikely]]
-      throw std::invalid_argument("SmallEventQueue::schedule: negative or NaN delay");
+      refuse(-1.0);
     return schedule_at(now_ + delay, fn, context, arg, priority);
   }
   template <auto Method, class T>
@@ -86,8 +83,7 @@ public:
     stop_requested_ = false;
     while (size_ > 0 && !stop_requested_) {
       if (events_run_ >= event_limit_) [[unlikely]]
-        throw HorizonError("simulation stopped: more than " + std::to_string(event_limit_) +
-                           " events (the model does not terminate, or the horizon is too small)");
+        stop_at_limit();
       const Entry e = entries_[--size_];
       now_ = e.time;
       ++events_run_;
@@ -109,6 +105,17 @@ private:
   }
   template <auto Method, class T> static void call_member(void* object, std::uint64_t arg) {
     (static_cast<T*>(object)->*Method)(arg);
+  }
+  // The error paths, out of line so that scheduling inlines into the work cell.
+  [[noreturn, gnu::cold, gnu::noinline]] void refuse(double time) const {
+    if (size_ == capacity)
+      throw std::length_error("SmallEventQueue: more than 16 pending events in one round");
+    throw std::invalid_argument("SmallEventQueue: time " + std::to_string(time) +
+                                " is before now " + std::to_string(now_) + ", or a NaN or negative delay");
+  }
+  [[noreturn, gnu::cold, gnu::noinline]] void stop_at_limit() const {
+    throw HorizonError("simulation stopped: more than " + std::to_string(event_limit_) +
+                       " events (the model does not terminate, or the horizon is too small)");
   }
 
   std::array<Entry, capacity> entries_{};
