@@ -2,6 +2,8 @@
 // It knows nothing about robots or cubes; models schedule plain callbacks on it.
 #pragma once
 
+#include "sim/detail/member_events.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -21,7 +23,7 @@ using EventId = std::uint64_t;
 /// event is one indirect call. `reset()` keeps the capacity, so one Simulation serves many
 /// replications without re-allocating. Not thread-safe: use one Simulation per thread.
 /// An exception thrown by an action propagates out of step()/run()/run_until() unchanged.
-class Simulation {
+class Simulation : public detail::MemberEvents<Simulation> {
 public:
   using Callback = void (*)(void* context, std::uint64_t arg);
 
@@ -42,15 +44,9 @@ public:
   EventId schedule_at(double time, Callback fn, void* context, std::uint64_t arg = 0,
                       int priority = 0);
 
-  /// Schedules `(object->*Method)(arg)`: a member function as an event without a wrapper object.
-  template <auto Method, class T>
-  EventId schedule(double delay, T* object, std::uint64_t arg = 0, int priority = 0) {
-    return schedule(delay, &call_member<Method, T>, object, arg, priority);
-  }
-  template <auto Method, class T>
-  EventId schedule_at(double time, T* object, std::uint64_t arg = 0, int priority = 0) {
-    return schedule_at(time, &call_member<Method, T>, object, arg, priority);
-  }
+  /// schedule<&T::method>(delay, object): a member function as an event without a wrapper object.
+  using detail::MemberEvents<Simulation>::schedule;
+  using detail::MemberEvents<Simulation>::schedule_at;
 
   /// Cancels a pending event. Returns false (and does nothing) if it already ran or was cancelled.
   bool cancel(EventId id);
@@ -109,9 +105,6 @@ private:
   static constexpr std::uint64_t max_seq = (std::uint64_t{1} << seq_bits) - 1;
   static constexpr std::size_t arity = 4; // 4-ary heap: half the depth of a binary heap
 
-  template <auto Method, class T> static void call_member(void* object, std::uint64_t arg) {
-    (static_cast<T*>(object)->*Method)(arg);
-  }
 
   static bool earlier(const Entry& a, const Entry& b) {
     return a.time < b.time || (a.time == b.time && a.key < b.key);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "sim/error.hpp"
+#include "sim/detail/member_events.hpp"
 #include "sim/simulation.hpp"
 
 #include <array>
@@ -18,7 +19,7 @@
 
 namespace hrcsim::sim {
 
-class SmallEventQueue {
+class SmallEventQueue : public detail::MemberEvents<SmallEventQueue> {
 public:
   using Callback = Simulation::Callback;
   static constexpr std::size_t capacity = 16;
@@ -59,14 +60,8 @@ public:
       refuse(-1.0);
     return schedule_at(now_ + delay, fn, context, arg, priority);
   }
-  template <auto Method, class T>
-  EventId schedule(double delay, T* object, std::uint64_t arg = 0, int priority = 0) {
-    return schedule(delay, &call_member<Method, T>, object, arg, priority);
-  }
-  template <auto Method, class T>
-  EventId schedule_at(double time, T* object, std::uint64_t arg = 0, int priority = 0) {
-    return schedule_at(time, &call_member<Method, T>, object, arg, priority);
-  }
+  using detail::MemberEvents<SmallEventQueue>::schedule;
+  using detail::MemberEvents<SmallEventQueue>::schedule_at;
 
   bool cancel(EventId id) {
     for (std::size_t i = 0; i < size_; ++i)
@@ -102,9 +97,6 @@ private:
   static constexpr std::uint64_t seq_mask = (std::uint64_t{1} << 56) - 1;
   static bool earlier(const Entry& a, const Entry& b) {
     return a.time < b.time || (a.time == b.time && a.key < b.key);
-  }
-  template <auto Method, class T> static void call_member(void* object, std::uint64_t arg) {
-    (static_cast<T*>(object)->*Method)(arg);
   }
   // The error paths, out of line so that scheduling inlines into the work cell.
   [[noreturn, gnu::cold, gnu::noinline]] void refuse(double time) const {
