@@ -60,7 +60,7 @@ std::string readable_type(const CLI::Option& option) {
   else if (base == "TEXT" && (name.find("dir") != std::string::npos || name == "tables"))
     word = "DIR";
   else if (base == "TEXT" &&
-           (name == "out" || name.size() > 4 && name.compare(name.size() - 4, 4, "-out") == 0 ||
+           (name == "out" || (name.size() > 4 && name.compare(name.size() - 4, 4, "-out") == 0) ||
             name == "scenario" || name == "targets" || name == "posterior" || name == "report" ||
             name == "particles" || name == "raw" || name == "make-targets"))
     word = "FILE";

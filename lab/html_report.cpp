@@ -148,18 +148,20 @@ std::string svg_line_chart(const LineChart& c) {
     << "\" text-anchor=\"middle\">" << escape(c.x_label) << "</text>";
   double key_y = top + 16;
   for (const auto& series : c.series) {
-    std::string band = "M", upper, line = "M";
+    std::ostringstream band, line;
+    band << 'M';
+    line << 'M';
     for (std::size_t i = 0; i < n; ++i) {
       const double l = std::isnan(series.low[i]) ? series.mean[i] : series.low[i];
-      band += (i ? "L" : "") + coord(x(xs[i])) + " " + coord(y(l));
-      line += (i ? "L" : "") + coord(x(xs[i])) + " " + coord(y(series.mean[i]));
+      band << (i ? "L" : "") << coord(x(xs[i])) << ' ' << coord(y(l));
+      line << (i ? "L" : "") << coord(x(xs[i])) << ' ' << coord(y(series.mean[i]));
     }
     for (std::size_t i = n; i-- > 0;) {
       const double h = std::isnan(series.high[i]) ? series.mean[i] : series.high[i];
-      band += "L" + coord(x(xs[i])) + " " + coord(y(h));
+      band << 'L' << coord(x(xs[i])) << ' ' << coord(y(h));
     }
-    s << "<path d=\"" << band << "Z\" fill=\"" << series.colour << "\" fill-opacity=\"0.2\"/>"
-      << "<path d=\"" << line << "\" fill=\"none\" stroke=\"" << series.colour
+    s << "<path d=\"" << band.str() << "Z\" fill=\"" << series.colour << "\" fill-opacity=\"0.2\"/>"
+      << "<path d=\"" << line.str() << "\" fill=\"none\" stroke=\"" << series.colour
       << "\" stroke-width=\"2\"/>";
     s << "<rect x=\"" << left + 10 << "\" y=\"" << key_y - 9 << "\" width=\"14\" height=\"10\" fill=\""
       << series.colour << "\"/><text x=\"" << left + 30 << "\" y=\"" << key_y << "\">"

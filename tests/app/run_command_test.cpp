@@ -98,9 +98,10 @@ TEST(Cli, EveryHelpHasAnExampleOfRealOptionsAndReadableTypes) {
         continue; // an example line; the rest of the footer names outputs
       std::istringstream words(line);
       for (std::string word; words >> word;)
-        if (word.rfind("--", 0) == 0)
+        if (word.rfind("--", 0) == 0) {
           EXPECT_NE(options.find(word.substr(0, word.find('='))), std::string::npos)
               << command << ": example uses " << word;
+        }
     }
     for (const char* cli11 : {"UINT", "INT:", "FLOAT", "[1 - "})
       EXPECT_EQ(options.find(cli11), std::string::npos) << command << ": " << cli11;

@@ -42,8 +42,9 @@ TEST(ScenarioCommand, ALayeredFileShowsTheCalibratedValuesAndItsBase) {
       EXPECT_EQ(k["value"], calibrated["population"]["cube_median_s"]);
       EXPECT_NE(k["from"].get<std::string>().find("data/calibrated.json"), std::string::npos);
     }
-    if (k["key"] == "adaptive.lead_s")
+    if (k["key"] == "adaptive.lead_s") {
       EXPECT_EQ(k["from"], "--set");
+    }
   }
   // The replication of that file states the same base.
   const auto rep = cli({"replicate", "--scenario", file, "--subjects", "6", "--json"});

@@ -50,9 +50,10 @@ void expect_same_round(const RoundResult& a, const RoundResult& b, const std::st
                         std::pair{p.predicted_end, q.predicted_end}})
       EXPECT_TRUE(same_bits(x, y)) << where << ": cycle " << c + 1 << " " << x << " vs " << y;
     ASSERT_EQ(p.weights.has_value(), q.weights.has_value()) << where;
-    if (p.weights)
+    if (p.weights) {
       EXPECT_TRUE(same_bits(p.weights->alpha, q.weights->alpha) && same_bits(p.weights->theta, q.weights->theta))
           << where << ": cycle " << c + 1 << " weights";
+    }
   }
 }
 

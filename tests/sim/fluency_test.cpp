@@ -217,8 +217,9 @@ TEST(Timeline, CubesBegunBesideTheHoldingRobotAreAStateOfTheirOwn) {
   }
   EXPECT_EQ(deliveries, (std::vector<std::pair<double, int>>{{0, 1}, {3, 1}, {7, 2}, {10, 2}}));
   for (const Interval& iv : t.timeline)
-    if (iv.actor == "robot" && (iv.state == "delivering" || iv.state == "holding"))
+    if (iv.actor == "robot" && (iv.state == "delivering" || iv.state == "holding")) {
       EXPECT_EQ(iv.cycle, iv.start < 5 ? 1 : 2);
+    }
 }
 
 TEST(Timeline, WithoutTheSlowdownNoCubeIsMarkedSlowed) {
