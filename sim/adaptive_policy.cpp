@@ -1,6 +1,7 @@
 #include "sim/adaptive_policy.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace hrcsim::sim {
 
@@ -118,9 +119,12 @@ void AdaptivePolicy::correct_weights(double end) {
 
 Decision AdaptivePolicy::decide(const Observation& o) {
   learn(o);
-  if (!o.robot_free || o.deliveries_started >= cycles_)
-    return Decision::secondary();
-  return plan_delivery_at(o.now, state_.ready_prediction - deliver_s_ - lead_s_, chunk_s_);
+  if (o.deliveries_started >= cycles_)
+    return Decision::secondary(std::numeric_limits<double>::infinity()); // no cube left
+  const double start = state_.ready_prediction - deliver_s_ - lead_s_;
+  if (!o.robot_free)
+    return Decision::secondary(start); // the prediction changes only at the human's events
+  return plan_delivery_at(o.now, start, chunk_s_);
 }
 
 } // namespace hrcsim::sim

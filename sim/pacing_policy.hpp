@@ -39,9 +39,17 @@ struct Decision {
   Action action = Action::wait;
   /// For wait: when to ask again (+infinity: at the next observation only).
   double wake_at = std::numeric_limits<double>::infinity();
+  /// A promise that spares the work cell one question per secondary chunk: until the next
+  /// observation, a robot that becomes free at a time t < chunks_until with
+  /// t + secondary_chunk_s <= chunks_until would be given a secondary chunk, and being asked
+  /// would change nothing in the policy. It holds whatever the action (also when the robot is
+  /// busy and the action is ignored). -infinity promises nothing: the cell asks at every chunk end.
+  double chunks_until = -std::numeric_limits<double>::infinity();
 
   static Decision deliver() { return {Action::deliver}; }
-  static Decision secondary() { return {Action::secondary}; }
+  static Decision secondary(double chunks_until = -std::numeric_limits<double>::infinity()) {
+    return {Action::secondary, std::numeric_limits<double>::infinity(), chunks_until};
+  }
   static Decision wait_until(double t) { return {Action::wait, t}; }
 };
 
@@ -51,7 +59,7 @@ inline Decision plan_delivery_at(double now, double start, double chunk_s) {
   if (now >= start)
     return Decision::deliver();
   if (now + chunk_s <= start)
-    return Decision::secondary();
+    return Decision::secondary(start); // and so at every free moment that fits before start
   return Decision::wait_until(start);
 }
 
@@ -69,10 +77,12 @@ public:
   virtual double predicted_ready() const { return std::numeric_limits<double>::quiet_NaN(); }
   /// The prediction weights in force (nullptr if the policy has none).
   virtual const AdaptiveWeights* weights() const { return nullptr; }
-  /// Whether decide() reads B-cube picks (Trigger::cube_picked, Observation::picks_in_cycle).
-  /// A policy that does not is not asked at picks, and an untraced round schedules no pick
-  /// events: its decisions there could only repeat the one in force (work_cell_impl.hpp).
-  virtual bool observes_picks() const { return false; }
+  /// Whether decide() reads the B pick number `pick` of a cycle (1-based; Trigger::cube_picked).
+  /// A policy is not asked at the picks it does not read, and an untraced round schedules no
+  /// event for them: its decisions there could only repeat the one in force, and it learns
+  /// nothing (work_cell_impl.hpp). Observation::picks_in_cycle then counts the observed picks
+  /// and those of the cubes already placed.
+  virtual bool observes_pick(int /*pick*/) const { return false; }
 };
 
 /// The policy for `model` with the scenario's parameters.

@@ -1,5 +1,7 @@
 #include "sim/sensor_policy.hpp"
 
+#include <limits>
+
 namespace hrcsim::sim {
 
 SensorPolicy::SensorPolicy(int trigger_pick, int cycles)
@@ -14,7 +16,9 @@ Decision SensorPolicy::decide(const Observation& o) {
                    o.deliveries_started == o.cycle;
   if (o.robot_free && due)
     return Decision::deliver();
-  return Decision::secondary();
+  // Not due: nothing but the trigger pick changes that, so every free moment gets a chunk.
+  return Decision::secondary(due ? -std::numeric_limits<double>::infinity()
+                                 : std::numeric_limits<double>::infinity());
 }
 
 } // namespace hrcsim::sim

@@ -17,7 +17,8 @@ public:
   SensorPolicy(int trigger_pick, int cycles);
   void reset() override { state_ = {}; }
   Decision decide(const Observation& observation) override;
-  bool observes_picks() const override { return true; }
+  /// Only the trigger pick calls for a cube.
+  bool observes_pick(int pick) const override { return pick == trigger_pick_; }
   const SensorState& state() const { return state_; }
 
 private:

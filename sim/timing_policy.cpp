@@ -1,5 +1,7 @@
 #include "sim/timing_policy.hpp"
 
+#include <limits>
+
 namespace hrcsim::sim {
 
 TimingPolicy::TimingPolicy(const TimingParams& timing, const RobotParams& robot, int cycles)
@@ -12,9 +14,13 @@ double TimingPolicy::next_start(const Observation& o) const {
 }
 
 Decision TimingPolicy::decide(const Observation& o) {
-  if (!o.robot_free || o.deliveries_started >= cycles_)
-    return Decision::secondary();
-  return plan_delivery_at(o.now, next_start(o), robot_.secondary_chunk_s);
+  constexpr double forever = std::numeric_limits<double>::infinity();
+  if (o.deliveries_started >= cycles_)
+    return Decision::secondary(forever); // no cube left: only secondary work
+  const double start = next_start(o);
+  if (!o.robot_free)
+    return Decision::secondary(start); // what it reads changes only when the robot moves
+  return plan_delivery_at(o.now, start, robot_.secondary_chunk_s);
 }
 
 } // namespace hrcsim::sim

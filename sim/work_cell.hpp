@@ -84,6 +84,13 @@ public:
   const RoundResult& run_round(PacingPolicy& policy, std::span<const double> cube_times,
                                TraceSink* trace = nullptr);
 
+  /// The two shortcuts (on by default) leave every result the same, bit for bit: picks the
+  /// policy does not read are not scheduled (PacingPolicy::observes_pick) unless a trace needs
+  /// them, and a chunk end the policy's last promise covers (Decision::chunks_until) starts the
+  /// next chunk without asking. Off, every pick is an event and every chunk end asks: the
+  /// reference the shortcuts are tested against (tests/sim/fast_path_test.cpp).
+  void set_shortcuts(bool enabled) { shortcuts_ = enabled; }
+
 private:
   enum Human { h_waiting, h_taking, h_attaching, h_cubes, h_done, human_states };
   enum Robot { r_delivering, r_holding, r_handover, r_returning, r_secondary, r_waiting,
@@ -108,6 +115,7 @@ private:
   void start_delivery();
   void begin_handover();
   void start_cube(int cube);
+  void start_chunk(double now);
   void robot_becomes_free(Trigger trigger);
   void ask(Trigger trigger);
   void act(const Decision& decision);
@@ -147,7 +155,9 @@ private:
   double last_cube_s_ = 0;
   EventId wake_ = 0;
   double wake_at_ = 0;        // when wake_ fires
-  bool schedule_picks_ = true; // a trace or a policy that reads picks wants pick events
+  bool shortcuts_ = true;
+  std::vector<char> pick_events_; // per pick of a cycle: scheduled (a trace or the policy reads it)
+  double chunks_until_ = 0;       // the last decision's Decision::chunks_until
   RoundResult result_;
 };
 

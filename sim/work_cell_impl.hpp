@@ -46,7 +46,11 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   cycle_ = picks_ = placed_ = deliveries_ = 0;
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
-  schedule_picks_ = trace != nullptr || policy.observes_picks();
+  chunks_until_ = -std::numeric_limits<double>::infinity();
+  pick_events_.resize(static_cast<std::size_t>(task.cubes_per_cycle));
+  for (int pick = 1; pick <= task.cubes_per_cycle; ++pick)
+    pick_events_[static_cast<std::size_t>(pick - 1)] =
+        !shortcuts_ || trace != nullptr || policy.observes_pick(pick);
   result_.secondary_chunks = 0;
   result_.cycles.clear();
 
@@ -157,22 +161,23 @@ template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
     d *= 1.0 + scenario_.human.proximity_slowdown;
   const double now = sim_.now();
   const double pick_at = now + scenario_.human.pick_fraction * d;
-  if (schedule_picks_)
+  const bool pick_event = pick_events_[static_cast<std::size_t>(cube - 1)] != 0;
+  if (pick_event)
     sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(pick_at, this, static_cast<std::uint64_t>(cube));
   sim_.template schedule_at<&BasicWorkCell::on_cube_placed>(now + d, this, static_cast<std::uint64_t>(cube));
   last_cube_s_ = d;
-  // Without the pick event, keep its one effect on a policy that ignores picks: the waiting
+  // Without the pick event, keep its one effect on a policy that ignores the pick: the waiting
   // robot's decision at the pick repeats the one in force (nothing it reads has changed), and
   // repeating it re-schedules the pending wake-up at the same time, after this placement. The
   // re-scheduling decides which runs first should the two fall at the very same time.
-  if (!schedule_picks_ && wake_ != 0 && wake_at_ > pick_at) {
+  if (!pick_event && wake_ != 0 && wake_at_ > pick_at) {
     sim_.cancel(wake_);
     wake_ = sim_.template schedule_at<&BasicWorkCell::on_wake>(wake_at_, this);
   }
 }
 
 template <class Engine> void BasicWorkCell<Engine>::on_cube_picked(std::uint64_t cube) {
-  ++picks_;
+  picks_ = static_cast<int>(cube); // cube k is picked after cube k - 1 was placed
   trace("human", "pick", static_cast<int>(cube));
   ask(Trigger::cube_picked);
 }
@@ -183,6 +188,7 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t
     throw HorizonError(scenario_.source + ": limits.horizon_s: round still running at t = " +
                        format_rounded(now) + " s; raise the horizon or check the durations");
   ++placed_;
+  picks_ = placed_; // its pick came first, scheduled or not
   trace("human", "place", static_cast<int>(cube));
   if (placed_ < scenario_.task.cubes_per_cycle) {
     ask(Trigger::cube_placed);
@@ -215,6 +221,14 @@ template <class Engine> void BasicWorkCell<Engine>::on_robot_returned(std::uint6
 template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t) {
   ++result_.secondary_chunks;
   trace("robot", "chunk_done");
+  const double now = sim_.now();
+  if (shortcuts_ && now < chunks_until_ && now + scenario_.robot.secondary_chunk_s <= chunks_until_) {
+    // The policy promised a chunk for this moment: the state changes of robot_becomes_free()
+    // and act(), without the question.
+    enter_robot(r_waiting, now);
+    start_chunk(now);
+    return;
+  }
   robot_becomes_free(Trigger::robot_free);
 }
 
@@ -240,6 +254,7 @@ template <class Engine> void BasicWorkCell<Engine>::ask(Trigger trigger) {
   o.last_cube_s = last_cube_s_;
   o.robot_free = robot_.state == r_waiting;
   const Decision decision = policy_->decide(o);
+  chunks_until_ = decision.chunks_until;
   if (o.robot_free && human_.state != h_done)
     act(decision);
 }
@@ -254,9 +269,7 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
     start_delivery();
     return;
   case Decision::Action::secondary:
-    enter_robot(r_secondary, sim_.now());
-    trace("robot", "chunk_start");
-    sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
+    start_chunk(sim_.now());
     return;
   case Decision::Action::wait:
     if (std::isfinite(decision.wake_at)) {
@@ -265,6 +278,12 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
     }
     return;
   }
+}
+
+template <class Engine> void BasicWorkCell<Engine>::start_chunk(double now) {
+  enter_robot(r_secondary, now);
+  trace("robot", "chunk_start");
+  sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
 }
 
 template <class Engine> void BasicWorkCell<Engine>::finish() {

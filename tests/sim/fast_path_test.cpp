@@ -1,6 +1,7 @@
-// The fast path against the fully traced one: an untraced round on the work cell's flat queue
-// (no pick events for policies that ignore picks) must give the same round, bit for bit, as the
-// same round traced (every event scheduled) and as the round on the general engine (a heap).
+// The fast path against the full one: an untraced round on the work cell's flat queue with its
+// shortcuts (no events for the picks a policy ignores, no question at a chunk end the policy's
+// promise covers) must give the same round, bit for bit, as the same round traced (every pick
+// scheduled), as the round without shortcuts, and as that round on the general engine (a heap).
 // A property test over many seeds and scenario variations, ties included: the deterministic
 // scenarios (CVs 0, binary-exact times) put events at the very same times.
 #include "sim/pacing_policy.hpp"
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,31 +59,65 @@ void expect_same_round(const RoundResult& a, const RoundResult& b, const std::st
   }
 }
 
-// One scenario variation: runs every model's rounds for `subjects` subjects three ways.
-void check_scenario(const Scenario& s, int subjects, const std::string& label) {
-  WorkCell fast(s), traced(s);
+// Counts the questions a policy is asked, passing each on.
+class CountingPolicy final : public PacingPolicy {
+public:
+  explicit CountingPolicy(std::unique_ptr<PacingPolicy> inner) : inner_(std::move(inner)) {}
+  void reset() override { inner_->reset(); }
+  Decision decide(const Observation& o) override {
+    ++asked;
+    return inner_->decide(o);
+  }
+  double predicted_ready() const override { return inner_->predicted_ready(); }
+  const AdaptiveWeights* weights() const override { return inner_->weights(); }
+  bool observes_pick(int pick) const override { return inner_->observes_pick(pick); }
+  std::uint64_t asked = 0;
+
+private:
+  std::unique_ptr<PacingPolicy> inner_;
+};
+
+// One scenario variation: runs every model's rounds for `subjects` subjects four ways.
+// Returns the questions the shortcuts saved.
+std::uint64_t check_scenario(const Scenario& s, int subjects, const std::string& label) {
+  WorkCell fast(s), traced(s), reference(s);
   BasicWorkCell<Simulation> heap(s);
+  reference.set_shortcuts(false);
+  heap.set_shortcuts(false);
   std::vector<double> cubes;
+  std::uint64_t saved = 0;
   for (int subject = 1; subject <= subjects; ++subject) {
     const SubjectProfile profile = draw_subject(s, 0, subject);
     for (std::size_t r = 0; r < profile.order.size(); ++r) {
       draw_cube_times(s, profile, 0, static_cast<int>(r) + 1, cubes);
       const Model model = profile.order[r];
-      auto p1 = make_policy(model, s), p2 = make_policy(model, s), p3 = make_policy(model, s);
+      CountingPolicy p1(make_policy(model, s)), p2(make_policy(model, s)), p3(make_policy(model, s)),
+          p4(make_policy(model, s));
       NullSink sink;
-      const RoundResult a = fast.run_round(*p1, cubes);
-      const RoundResult b = traced.run_round(*p2, cubes, &sink);
-      const RoundResult c = heap.run_round(*p3, cubes);
+      const RoundResult a = fast.run_round(p1, cubes);
+      const RoundResult b = traced.run_round(p2, cubes, &sink);
+      const RoundResult c = reference.run_round(p3, cubes);
+      const RoundResult d = heap.run_round(p4, cubes);
       const std::string where = label + ", subject " + std::to_string(subject) + ", " +
                                 std::string(to_string(model));
       expect_same_round(a, b, where + " (traced)");
-      expect_same_round(a, c, where + " (heap engine)");
+      expect_same_round(a, c, where + " (no shortcuts)");
+      expect_same_round(a, d, where + " (heap engine, no shortcuts)");
       EXPECT_GE(sink.events, b.events) << where; // some events trace twice (chunk_done + chunk_start)
-      // Only Sensor hears picks: the others' untraced rounds skip the N picks of each cycle.
-      const std::uint64_t picks = model == Model::sensor ? 0 : std::uint64_t(s.task.cycles * s.task.cubes_per_cycle);
-      EXPECT_EQ(a.events + picks, b.events) << where;
+      // Only Sensor hears picks, and only its trigger pick: the untraced round skips the others.
+      const int heard = model == Model::sensor ? 1 : 0;
+      const auto skipped = static_cast<std::uint64_t>(s.task.cycles * (s.task.cubes_per_cycle - heard));
+      EXPECT_EQ(a.events + skipped, b.events) << where;
+      EXPECT_EQ(b.events, c.events) << where;
+      EXPECT_EQ(c.events, d.events) << where;
+      // Every question saved is a skipped pick or a promised chunk, never more.
+      EXPECT_EQ(p3.asked, p4.asked) << where;
+      EXPECT_LE(p1.asked + skipped, p3.asked) << where;
+      EXPECT_LE(p3.asked - p1.asked, skipped + static_cast<std::uint64_t>(a.secondary_chunks)) << where;
+      saved += p3.asked - p1.asked - skipped;
     }
   }
+  return saved;
 }
 
 } // namespace
@@ -89,6 +125,7 @@ void check_scenario(const Scenario& s, int subjects, const std::string& label) {
 TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
   const Scenario paper = load_scenario(hrcsim::testing::source_path("scenarios/paper.json"));
   int variations = 0;
+  std::uint64_t chunks_promised = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed)
     for (const char* chunk : {"2.0167427702693668", "0.25", "9"})
       for (const char* anchor : {"task_start", "handover"})
@@ -100,11 +137,12 @@ TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
                "timing.interval=" + std::to_string(40 + 10 * seed), "human.pick_fraction=" +
                std::string(seed % 3 == 0 ? "0" : seed % 3 == 1 ? "1" : "0.37"),
                "adaptive.lead_s=" + std::to_string(seed % 2 ? 0.0 : 7.5)});
-          check_scenario(s, 3, "seed " + std::to_string(seed) + ", chunk " + chunk + ", " + anchor +
+          chunks_promised += check_scenario(s, 3, "seed " + std::to_string(seed) + ", chunk " + chunk + ", " + anchor +
                                    ", trigger " + std::to_string(trigger));
           ++variations;
         }
   EXPECT_EQ(variations, 108);
+  EXPECT_GT(chunks_promised, 1000u) << "the chunk shortcut is taken";
   EXPECT_GT(paper.human.proximity_slowdown, 0) << "the slowdown is exercised";
 }
 
@@ -112,6 +150,7 @@ TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
 // break those ties as the traced one does.
 TEST(FastPath, DeterministicScenariosWithTiesGiveTheTracedRounds) {
   int variations = 0;
+  std::uint64_t chunks_promised = 0;
   for (int trigger = 1; trigger <= 4; ++trigger)
     for (const char* chunk : {"0.5", "1", "2", "4", "8"})
       for (const char* interval : {"4", "6", "8", "10", "12"})
@@ -120,9 +159,10 @@ TEST(FastPath, DeterministicScenariosWithTiesGiveTheTracedRounds) {
               {"sensor.trigger_pick=" + std::to_string(trigger), std::string("robot.secondary_chunk_s=") + chunk,
                std::string("timing.interval=") + interval, std::string("adaptive.lead_s=") + lead,
                "human.proximity_slowdown=0.5"});
-          check_scenario(s, 1, std::string("deterministic: trigger ") + std::to_string(trigger) +
+          chunks_promised += check_scenario(s, 1, std::string("deterministic: trigger ") + std::to_string(trigger) +
                                    ", chunk " + chunk + ", interval " + interval + ", lead " + lead);
           ++variations;
         }
   EXPECT_EQ(variations, 300);
+  EXPECT_GT(chunks_promised, 100u) << "the chunk shortcut is taken";
 }
