@@ -73,6 +73,37 @@ public:
     return false;
   }
 
+  // An event the caller holds outside the list (the work cell's chain of secondary chunks) keeps
+  // its place in the order with these: take a sequence number when it is scheduled, ask whether
+  // it precedes the next listed event, and enter it (counted and limited as any other).
+
+  /// The sequence number an event scheduled now would get (priority 0).
+  EventId take_sequence() { return next_seq_++; }
+  /// Whether an event at `time` with sequence `id` (priority 0) runs before every listed one.
+  bool precedes_next(double time, EventId id) const {
+    return size_ == 0 || earlier(Entry{time, id, nullptr, nullptr, 0}, entries_[size_ - 1]);
+  }
+  /// Advances the clock to a held event's time, counting it (the event limit applies).
+  void enter(double time) {
+    if (events_run_ >= event_limit_) [[unlikely]]
+      stop_at_limit();
+    now_ = time;
+    ++events_run_;
+  }
+  bool stopped() const { return stop_requested_; }
+  /// Runs the next listed event; false when none is left or stop() was called.
+  bool run_one() {
+    if (size_ == 0 || stop_requested_)
+      return false;
+    if (events_run_ >= event_limit_) [[unlikely]]
+      stop_at_limit();
+    const Entry e = entries_[--size_];
+    now_ = e.time;
+    ++events_run_;
+    e.fn(e.context, e.arg);
+    return true;
+  }
+
   /// Runs events in (time, priority, sequence) order until none is left or stop() is called.
   void run() {
     stop_requested_ = false;

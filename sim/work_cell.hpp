@@ -116,6 +116,8 @@ private:
   void begin_handover();
   void start_cube(int cube);
   void start_chunk(double now);
+  void schedule_chunk_end();
+  void run_events();
   void robot_becomes_free(Trigger trigger);
   void ask(Trigger trigger);
   void act(const Decision& decision);
@@ -158,6 +160,11 @@ private:
   bool shortcuts_ = true;
   std::vector<char> pick_events_; // per pick of a cycle: scheduled (a trace or the policy reads it)
   double chunks_until_ = 0;       // the last decision's Decision::chunks_until
+  // The running chunk's end, held here rather than listed when the engine allows (its own
+  // place in the event order all the same): half a round's events are chunk ends.
+  bool chunk_held_ = false;
+  double chunk_end_ = 0;
+  EventId chunk_id_ = 0;
   RoundResult result_;
 };
 

@@ -16,7 +16,17 @@ namespace hrcsim::sim {
 
 namespace work_cell_detail {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-}
+
+/// An engine that lets its caller hold an event outside its list (SmallEventQueue).
+template <class E>
+concept HoldsEvents = requires(E& e, const E& c, double t, EventId id) {
+  e.take_sequence();
+  c.precedes_next(t, id);
+  e.enter(t);
+  e.run_one();
+  c.stopped();
+};
+} // namespace work_cell_detail
 
 template <class Engine>
 BasicWorkCell<Engine>::BasicWorkCell(const Scenario& scenario) : scenario_(scenario) {
@@ -46,6 +56,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   cycle_ = picks_ = placed_ = deliveries_ = 0;
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
+  chunk_held_ = false;
   chunks_until_ = -std::numeric_limits<double>::infinity();
   pick_events_.resize(static_cast<std::size_t>(task.cubes_per_cycle));
   for (int pick = 1; pick <= task.cubes_per_cycle; ++pick)
@@ -57,7 +68,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   // Every model has the first cube brought at task start: there is nothing to pace against yet.
   start_delivery();
   try {
-    sim_.run();
+    run_events();
   } catch (const HorizonError&) {
     if (sim_.events_run() < scenario_.limits.max_events_per_round)
       throw; // the time horizon, already named
@@ -71,6 +82,22 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
     throw std::logic_error("WorkCell: round ended with the human in state " +
                            std::to_string(human_.state) + " (a policy never delivered)");
   return result_;
+}
+
+template <class Engine> void BasicWorkCell<Engine>::run_events() {
+  if constexpr (work_cell_detail::HoldsEvents<Engine>) {
+    while (!sim_.stopped()) {
+      if (chunk_held_ && sim_.precedes_next(chunk_end_, chunk_id_)) {
+        chunk_held_ = false;
+        sim_.enter(chunk_end_);
+        on_chunk_done(0);
+      } else if (!sim_.run_one()) {
+        break;
+      }
+    }
+  } else {
+    sim_.run();
+  }
 }
 
 template <class Engine> void BasicWorkCell<Engine>::emit(std::string_view actor, std::string_view kind, int cube) {
@@ -223,9 +250,8 @@ template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t)
   trace("robot", "chunk_done");
   const double now = sim_.now();
   if (shortcuts_ && now < chunks_until_ && now + scenario_.robot.secondary_chunk_s <= chunks_until_) {
-    // The policy promised a chunk for this moment: the state changes of robot_becomes_free()
-    // and act(), without the question.
-    enter_robot(r_waiting, now);
+    // The policy promised a chunk for this moment: what robot_becomes_free() and act() would do,
+    // without the question. The robot's instant in r_waiting would add exactly 0 to its clock.
     start_chunk(now);
     return;
   }
@@ -283,6 +309,18 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
 template <class Engine> void BasicWorkCell<Engine>::start_chunk(double now) {
   enter_robot(r_secondary, now);
   trace("robot", "chunk_start");
+  schedule_chunk_end();
+}
+
+template <class Engine> void BasicWorkCell<Engine>::schedule_chunk_end() {
+  if constexpr (work_cell_detail::HoldsEvents<Engine>) {
+    if (shortcuts_) {
+      chunk_end_ = sim_.now() + scenario_.robot.secondary_chunk_s; // as schedule() computes it
+      chunk_id_ = sim_.take_sequence();
+      chunk_held_ = true;
+      return;
+    }
+  }
   sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
 }
 
