@@ -83,6 +83,11 @@ public:
   /// nothing (work_cell_impl.hpp). Observation::picks_in_cycle then counts the observed picks
   /// and those of the cubes already placed.
   virtual bool observes_pick(int /*pick*/) const { return false; }
+  /// Whether decide() learns from B placements (Trigger::cube_placed). A policy that does not
+  /// is asked at a placement only when the robot is free (its answer is acted on then); while
+  /// the robot is busy its answer would be ignored, and its Decision::chunks_until must not
+  /// depend on placements. The end of a cycle (Trigger::cycle_end) is always asked.
+  virtual bool observes_placements() const { return true; }
 };
 
 /// The policy for `model` with the scenario's parameters.

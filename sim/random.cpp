@@ -3,6 +3,7 @@
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_int_distribution.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace hrcsim::sim {
@@ -23,6 +24,16 @@ double LogNormal::operator()(Rng& rng) {
     return median_;
   boost::random::normal_distribution<double> normal(0.0, sigma_);
   return median_ * std::exp(normal(rng));
+}
+
+void LogNormal::fill(Rng& rng, std::span<double> out) const {
+  if (sigma_ == 0.0) {
+    std::fill(out.begin(), out.end(), median_);
+    return;
+  }
+  boost::random::normal_distribution<double> normal(0.0, sigma_); // stateless (ziggurat)
+  for (double& x : out)
+    x = median_ * std::exp(normal(rng));
 }
 
 double draw_lognormal(Rng& rng, double median, double cv) { return LogNormal(median, cv)(rng); }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include <Random123/conventional/Engine.hpp>
 #include <Random123/philox.h>
@@ -31,6 +32,8 @@ class LogNormal {
 public:
   LogNormal(double median, double cv);
   double operator()(Rng& rng);
+  /// out.size() draws in a row: the same values as that many calls, without a call each.
+  void fill(Rng& rng, std::span<double> out) const;
 
 private:
   double median_;

@@ -19,6 +19,7 @@ public:
   Decision decide(const Observation& observation) override;
   /// Only the trigger pick calls for a cube.
   bool observes_pick(int pick) const override { return pick == trigger_pick_; }
+  bool observes_placements() const override { return false; }
   const SensorState& state() const { return state_; }
 
 private:

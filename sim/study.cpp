@@ -25,7 +25,7 @@ void draw_cube_times(const Scenario& s, const SubjectProfile& profile, std::uint
   const int cycles = s.task.cycles;
   const int cubes = s.task.cubes_per_cycle;
   out.resize(static_cast<std::size_t>(cycles * cubes));
-  LogNormal cube_time(s.population.cube_median_s, s.population.cube_cv);
+  LogNormal(s.population.cube_median_s, s.population.cube_cv).fill(rng, out);
   for (int c = 0; c < cycles; ++c) {
     double factor = profile.speed_factor;
     if (s.population.learning_exponent > 0) {
@@ -33,8 +33,7 @@ void draw_cube_times(const Scenario& s, const SubjectProfile& profile, std::uint
       factor *= std::pow(practice, -s.population.learning_exponent);
     }
     for (int b = 0; b < cubes; ++b)
-      out[static_cast<std::size_t>(c * cubes + b)] =
-          factor * cube_time(rng);
+      out[static_cast<std::size_t>(c * cubes + b)] *= factor;
   }
 }
 

@@ -14,6 +14,8 @@ public:
   TimingPolicy(const TimingParams& timing, const RobotParams& robot, int cycles);
   void reset() override {}
   Decision decide(const Observation& observation) override;
+  /// The clock alone paces it.
+  bool observes_placements() const override { return false; }
   /// When delivery number `deliveries_started` (0-based) is due to start.
   double next_start(const Observation& observation) const;
 

@@ -159,6 +159,7 @@ private:
   double wake_at_ = 0;        // when wake_ fires
   bool shortcuts_ = true;
   std::vector<char> pick_events_; // per pick of a cycle: scheduled (a trace or the policy reads it)
+  bool ask_at_placements_ = true; // the policy learns from placements (or no shortcuts)
   double chunks_until_ = 0;       // the last decision's Decision::chunks_until
   // The running chunk's end, held here rather than listed when the engine allows (its own
   // place in the event order all the same): half a round's events are chunk ends.

@@ -57,6 +57,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
   chunk_held_ = false;
+  ask_at_placements_ = !shortcuts_ || policy.observes_placements();
   chunks_until_ = -std::numeric_limits<double>::infinity();
   pick_events_.resize(static_cast<std::size_t>(task.cubes_per_cycle));
   for (int pick = 1; pick <= task.cubes_per_cycle; ++pick)
@@ -218,7 +219,8 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t
   picks_ = placed_; // its pick came first, scheduled or not
   trace("human", "place", static_cast<int>(cube));
   if (placed_ < scenario_.task.cubes_per_cycle) {
-    ask(Trigger::cube_placed);
+    if (ask_at_placements_ || robot_.state == r_waiting)
+      ask(Trigger::cube_placed);
     start_cube(placed_ + 1);
     return;
   }

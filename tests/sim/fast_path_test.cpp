@@ -71,6 +71,7 @@ public:
   double predicted_ready() const override { return inner_->predicted_ready(); }
   const AdaptiveWeights* weights() const override { return inner_->weights(); }
   bool observes_pick(int pick) const override { return inner_->observes_pick(pick); }
+  bool observes_placements() const override { return inner_->observes_placements(); }
   std::uint64_t asked = 0;
 
 private:
@@ -110,10 +111,12 @@ std::uint64_t check_scenario(const Scenario& s, int subjects, const std::string&
       EXPECT_EQ(a.events + skipped, b.events) << where;
       EXPECT_EQ(b.events, c.events) << where;
       EXPECT_EQ(c.events, d.events) << where;
-      // Every question saved is a skipped pick or a promised chunk, never more.
+      // Every question saved is a skipped pick, a promised chunk or (Timing and Sensor, which
+      // do not learn from them) a placement but a cycle's last, never more.
       EXPECT_EQ(p3.asked, p4.asked) << where;
       EXPECT_LE(p1.asked + skipped, p3.asked) << where;
-      EXPECT_LE(p3.asked - p1.asked, skipped + static_cast<std::uint64_t>(a.secondary_chunks)) << where;
+      const auto placements = model == Model::adaptive ? 0 : static_cast<std::uint64_t>(s.task.cycles * (s.task.cubes_per_cycle - 1));
+      EXPECT_LE(p3.asked - p1.asked, skipped + placements + static_cast<std::uint64_t>(a.secondary_chunks)) << where;
       saved += p3.asked - p1.asked - skipped;
     }
   }
@@ -125,7 +128,7 @@ std::uint64_t check_scenario(const Scenario& s, int subjects, const std::string&
 TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
   const Scenario paper = load_scenario(hrcsim::testing::source_path("scenarios/paper.json"));
   int variations = 0;
-  std::uint64_t chunks_promised = 0;
+  std::uint64_t questions_saved = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed)
     for (const char* chunk : {"2.0167427702693668", "0.25", "9"})
       for (const char* anchor : {"task_start", "handover"})
@@ -137,12 +140,12 @@ TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
                "timing.interval=" + std::to_string(40 + 10 * seed), "human.pick_fraction=" +
                std::string(seed % 3 == 0 ? "0" : seed % 3 == 1 ? "1" : "0.37"),
                "adaptive.lead_s=" + std::to_string(seed % 2 ? 0.0 : 7.5)});
-          chunks_promised += check_scenario(s, 3, "seed " + std::to_string(seed) + ", chunk " + chunk + ", " + anchor +
+          questions_saved += check_scenario(s, 3, "seed " + std::to_string(seed) + ", chunk " + chunk + ", " + anchor +
                                    ", trigger " + std::to_string(trigger));
           ++variations;
         }
   EXPECT_EQ(variations, 108);
-  EXPECT_GT(chunks_promised, 1000u) << "the chunk shortcut is taken";
+  EXPECT_GT(questions_saved, 1000u) << "the shortcuts are taken";
   EXPECT_GT(paper.human.proximity_slowdown, 0) << "the slowdown is exercised";
 }
 
@@ -150,7 +153,7 @@ TEST(FastPath, RandomScenariosGiveTheTracedRoundsBitForBit) {
 // break those ties as the traced one does.
 TEST(FastPath, DeterministicScenariosWithTiesGiveTheTracedRounds) {
   int variations = 0;
-  std::uint64_t chunks_promised = 0;
+  std::uint64_t questions_saved = 0;
   for (int trigger = 1; trigger <= 4; ++trigger)
     for (const char* chunk : {"0.5", "1", "2", "4", "8"})
       for (const char* interval : {"4", "6", "8", "10", "12"})
@@ -159,10 +162,10 @@ TEST(FastPath, DeterministicScenariosWithTiesGiveTheTracedRounds) {
               {"sensor.trigger_pick=" + std::to_string(trigger), std::string("robot.secondary_chunk_s=") + chunk,
                std::string("timing.interval=") + interval, std::string("adaptive.lead_s=") + lead,
                "human.proximity_slowdown=0.5"});
-          chunks_promised += check_scenario(s, 1, std::string("deterministic: trigger ") + std::to_string(trigger) +
+          questions_saved += check_scenario(s, 1, std::string("deterministic: trigger ") + std::to_string(trigger) +
                                    ", chunk " + chunk + ", interval " + interval + ", lead " + lead);
           ++variations;
         }
   EXPECT_EQ(variations, 300);
-  EXPECT_GT(chunks_promised, 100u) << "the chunk shortcut is taken";
+  EXPECT_GT(questions_saved, 100u) << "the shortcuts are taken";
 }
