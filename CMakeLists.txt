@@ -33,6 +33,9 @@ endif()
 if(HRCSIM_PYTHON)
   # The static libraries are linked into the Python extension, a shared object.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Position-independent code alone would let the dynamic linker interpose any of our functions,
+  # so GCC would not inline across them: 2 % more instructions per study (callgrind).
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 endif()
 
 include(GNUInstallDirs)

@@ -116,7 +116,6 @@ private:
   void begin_handover();
   void start_cube(int cube);
   void start_chunk(double now);
-  void schedule_chunk_end();
   void run_events();
   void robot_becomes_free(Trigger trigger);
   void ask(Trigger trigger);
@@ -161,11 +160,16 @@ private:
   std::vector<char> pick_events_; // per pick of a cycle: scheduled (a trace or the policy reads it)
   bool ask_at_placements_ = true; // the policy learns from placements (or no shortcuts)
   double chunks_until_ = 0;       // the last decision's Decision::chunks_until
-  // The running chunk's end, held here rather than listed when the engine allows (its own
-  // place in the event order all the same): half a round's events are chunk ends.
-  bool chunk_held_ = false;
-  double chunk_end_ = 0;
-  EventId chunk_id_ = 0;
+  // The running chunk's end and the next B placement, held here rather than listed when the
+  // engine allows (each keeps its place in the event order): they are most of a round's events.
+  struct HeldEvent {
+    double time = 0;
+    EventId id = 0;
+    bool pending = false;
+  };
+  HeldEvent chunk_end_, placement_;
+  int placement_cube_ = 0;
+  template <auto Method> void hold_or_schedule(HeldEvent& held, double time, std::uint64_t arg = 0);
   RoundResult result_;
 };
 

@@ -56,7 +56,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   cycle_ = picks_ = placed_ = deliveries_ = 0;
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
-  chunk_held_ = false;
+  chunk_end_.pending = placement_.pending = false;
   ask_at_placements_ = !shortcuts_ || policy.observes_placements();
   chunks_until_ = -std::numeric_limits<double>::infinity();
   pick_events_.resize(static_cast<std::size_t>(task.cubes_per_cycle));
@@ -87,11 +87,20 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
 
 template <class Engine> void BasicWorkCell<Engine>::run_events() {
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
+    const auto before = [](const HeldEvent& a, const HeldEvent& b) {
+      return a.time < b.time || (a.time == b.time && a.id < b.id); // both of priority 0
+    };
     while (!sim_.stopped()) {
-      if (chunk_held_ && sim_.precedes_next(chunk_end_, chunk_id_)) {
-        chunk_held_ = false;
-        sim_.enter(chunk_end_);
-        on_chunk_done(0);
+      HeldEvent* next = chunk_end_.pending ? &chunk_end_ : nullptr;
+      if (placement_.pending && (next == nullptr || before(placement_, *next)))
+        next = &placement_;
+      if (next != nullptr && sim_.precedes_next(next->time, next->id)) {
+        next->pending = false;
+        sim_.enter(next->time);
+        if (next == &chunk_end_)
+          on_chunk_done(0);
+        else
+          on_cube_placed(static_cast<std::uint64_t>(placement_cube_));
       } else if (!sim_.run_one()) {
         break;
       }
@@ -192,7 +201,8 @@ template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
   const bool pick_event = pick_events_[static_cast<std::size_t>(cube - 1)] != 0;
   if (pick_event)
     sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(pick_at, this, static_cast<std::uint64_t>(cube));
-  sim_.template schedule_at<&BasicWorkCell::on_cube_placed>(now + d, this, static_cast<std::uint64_t>(cube));
+  placement_cube_ = cube;
+  hold_or_schedule<&BasicWorkCell::on_cube_placed>(placement_, now + d, static_cast<std::uint64_t>(cube));
   last_cube_s_ = d;
   // Without the pick event, keep its one effect on a policy that ignores the pick: the waiting
   // robot's decision at the pick repeats the one in force (nothing it reads has changed), and
@@ -311,19 +321,19 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
 template <class Engine> void BasicWorkCell<Engine>::start_chunk(double now) {
   enter_robot(r_secondary, now);
   trace("robot", "chunk_start");
-  schedule_chunk_end();
+  hold_or_schedule<&BasicWorkCell::on_chunk_done>(chunk_end_, now + scenario_.robot.secondary_chunk_s);
 }
 
-template <class Engine> void BasicWorkCell<Engine>::schedule_chunk_end() {
+template <class Engine>
+template <auto Method>
+void BasicWorkCell<Engine>::hold_or_schedule(HeldEvent& held, double time, std::uint64_t arg) {
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
     if (shortcuts_) {
-      chunk_end_ = sim_.now() + scenario_.robot.secondary_chunk_s; // as schedule() computes it
-      chunk_id_ = sim_.take_sequence();
-      chunk_held_ = true;
+      held = {time, sim_.take_sequence(), true};
       return;
     }
   }
-  sim_.template schedule<&BasicWorkCell::on_chunk_done>(scenario_.robot.secondary_chunk_s, this);
+  sim_.template schedule_at<Method>(time, this, arg);
 }
 
 template <class Engine> void BasicWorkCell<Engine>::finish() {
