@@ -145,6 +145,7 @@ private:
   Clock<human_states> human_;
   Clock<robot_states> robot_;
   double concurrent_ = 0;  ///< both agents active so far
+  bool human_active_ = false, robot_active_ = false; ///< of the current states (for concurrent_)
   double joint_since_ = 0; ///< last state change of either agent
   int cycle_ = 0;
   int picks_ = 0;

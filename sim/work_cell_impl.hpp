@@ -53,6 +53,7 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
   concurrent_ = joint_since_ = 0;
   human_.state = h_waiting;
   robot_.state = r_waiting;
+  human_active_ = robot_active_ = false;
   cycle_ = picks_ = placed_ = deliveries_ = 0;
   cycle_start_ = ready_time_ = arrival_time_ = last_cube_s_ = 0;
   wake_ = 0;
@@ -118,9 +119,7 @@ template <class Engine> void BasicWorkCell<Engine>::emit(std::string_view actor,
 }
 
 template <class Engine> void BasicWorkCell<Engine>::account_concurrency(double now) {
-  const bool human_active = human_.state == h_taking || human_.state == h_attaching || human_.state == h_cubes;
-  const bool robot_active = robot_.state != r_holding && robot_.state != r_waiting;
-  if (human_active && robot_active)
+  if (human_active_ && robot_active_)
     concurrent_ += now - joint_since_;
   joint_since_ = now;
 }
@@ -128,11 +127,13 @@ template <class Engine> void BasicWorkCell<Engine>::account_concurrency(double n
 template <class Engine> void BasicWorkCell<Engine>::enter_human(Human next, double now) {
   account_concurrency(now);
   human_.enter(next, now);
+  human_active_ = next == h_taking || next == h_attaching || next == h_cubes;
 }
 
 template <class Engine> void BasicWorkCell<Engine>::enter_robot(Robot next, double now) {
   account_concurrency(now);
   robot_.enter(next, now);
+  robot_active_ = next != r_holding && next != r_waiting;
 }
 
 template <class Engine> void BasicWorkCell<Engine>::start_delivery() {
