@@ -117,6 +117,10 @@ private:
   void start_cube(int cube);
   void start_chunk(double now);
   void run_events();
+  bool chunk_promised(double now) const {
+    return shortcuts_ && now < chunks_until_ &&
+           now + scenario_.robot.secondary_chunk_s <= chunks_until_;
+  }
   void robot_becomes_free(Trigger trigger);
   void ask(Trigger trigger);
   void act(const Decision& decision);
@@ -171,6 +175,16 @@ private:
   HeldEvent chunk_end_, placement_;
   int placement_cube_ = 0;
   template <auto Method> void hold_or_schedule(HeldEvent& held, double time, std::uint64_t arg = 0);
+  /// Whether `a` runs before `next` (a held event; null: the first listed event).
+  bool precedes(const HeldEvent& a, const HeldEvent* next) const {
+    if (next == nullptr) {
+      if constexpr (requires { sim_.precedes_next(a.time, a.id); })
+        return sim_.precedes_next(a.time, a.id);
+      return false;
+    }
+    return a.time < next->time || (a.time == next->time && a.id < next->id); // both priority 0
+  }
+  void run_chunk_ends(const HeldEvent* next);
   RoundResult result_;
 };
 

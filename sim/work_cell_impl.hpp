@@ -88,20 +88,17 @@ const RoundResult& BasicWorkCell<Engine>::run_round(PacingPolicy& policy, std::s
 
 template <class Engine> void BasicWorkCell<Engine>::run_events() {
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
-    const auto before = [](const HeldEvent& a, const HeldEvent& b) {
-      return a.time < b.time || (a.time == b.time && a.id < b.id); // both of priority 0
-    };
     while (!sim_.stopped()) {
-      HeldEvent* next = chunk_end_.pending ? &chunk_end_ : nullptr;
-      if (placement_.pending && (next == nullptr || before(placement_, *next)))
-        next = &placement_;
-      if (next != nullptr && sim_.precedes_next(next->time, next->id)) {
-        next->pending = false;
-        sim_.enter(next->time);
-        if (next == &chunk_end_)
-          on_chunk_done(0);
-        else
-          on_cube_placed(static_cast<std::uint64_t>(placement_cube_));
+      // The next event but chunk ends: the held placement, or the first listed event.
+      const bool placement_next =
+          placement_.pending && sim_.precedes_next(placement_.time, placement_.id);
+      const HeldEvent* next = placement_next ? &placement_ : nullptr;
+      if (chunk_end_.pending && precedes(chunk_end_, next)) {
+        run_chunk_ends(next);
+      } else if (placement_next) {
+        placement_.pending = false;
+        sim_.enter(placement_.time);
+        on_cube_placed(static_cast<std::uint64_t>(placement_cube_));
       } else if (!sim_.run_one()) {
         break;
       }
@@ -262,13 +259,34 @@ template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t)
   ++result_.secondary_chunks;
   trace("robot", "chunk_done");
   const double now = sim_.now();
-  if (shortcuts_ && now < chunks_until_ && now + scenario_.robot.secondary_chunk_s <= chunks_until_) {
+  if (chunk_promised(now)) {
     // The policy promised a chunk for this moment: what robot_becomes_free() and act() would do,
     // without the question. The robot's instant in r_waiting would add exactly 0 to its clock.
     start_chunk(now);
     return;
   }
   robot_becomes_free(Trigger::robot_free);
+}
+
+template <class Engine> void BasicWorkCell<Engine>::run_chunk_ends(const HeldEvent* next) {
+  if constexpr (work_cell_detail::HoldsEvents<Engine>) {
+    // on_chunk_done() and start_chunk() for each promised chunk end before `next`, in place:
+    // no trace, the robot stays in r_secondary, the human's state cannot change meanwhile.
+    const double chunk_s = scenario_.robot.secondary_chunk_s;
+    do {
+      const double now = chunk_end_.time;
+      chunk_end_.pending = false;
+      sim_.enter(now);
+      if (trace_ != nullptr || !chunk_promised(now)) {
+        on_chunk_done(0); // may schedule what comes next: the caller looks again
+        return;
+      }
+      ++result_.secondary_chunks;
+      account_concurrency(now);
+      robot_.enter(r_secondary, now);
+      chunk_end_ = {now + chunk_s, sim_.take_sequence(), true};
+    } while (precedes(chunk_end_, next));
+  }
 }
 
 template <class Engine> void BasicWorkCell<Engine>::on_wake(std::uint64_t) {
