@@ -76,6 +76,8 @@ public:
 /// set_event_limit and events_run, as Simulation does.
 template <class Engine> class BasicWorkCell {
 public:
+  /// Keeps a reference to `scenario`, which must outlive the cell; the values its events read
+  /// at every step are copied now, as the policies copy theirs.
   explicit BasicWorkCell(const Scenario& scenario);
 
   /// Simulates one round. `cube_times` holds the B cube durations, cycle by cycle
@@ -119,7 +121,7 @@ private:
   void run_events();
   bool chunk_promised(double now) const {
     return shortcuts_ && now < chunks_until_ &&
-           now + scenario_.robot.secondary_chunk_s <= chunks_until_;
+           now + chunk_s_ <= chunks_until_;
   }
   void robot_becomes_free(Trigger trigger);
   void ask(Trigger trigger);
@@ -141,10 +143,14 @@ private:
   void on_wake(std::uint64_t);
 
   const Scenario& scenario_;
+  // The values the per-event code reads, copied so that each is one load.
+  const int cycles_, cubes_per_cycle_;
+  const double pick_fraction_, slowed_factor_, horizon_s_, chunk_s_;
   Engine sim_;
   PacingPolicy* policy_ = nullptr;
   TraceSink* trace_ = nullptr;
   std::span<const double> cube_times_;
+  const double* cycle_cubes_ = nullptr; // the current cycle's B cube times
 
   Clock<human_states> human_;
   Clock<robot_states> robot_;

@@ -29,7 +29,11 @@ concept HoldsEvents = requires(E& e, const E& c, double t, EventId id) {
 } // namespace work_cell_detail
 
 template <class Engine>
-BasicWorkCell<Engine>::BasicWorkCell(const Scenario& scenario) : scenario_(scenario) {
+BasicWorkCell<Engine>::BasicWorkCell(const Scenario& scenario)
+    : scenario_(scenario), cycles_(scenario.task.cycles),
+      cubes_per_cycle_(scenario.task.cubes_per_cycle), pick_fraction_(scenario.human.pick_fraction),
+      slowed_factor_(1.0 + scenario.human.proximity_slowdown), horizon_s_(scenario.limits.horizon_s),
+      chunk_s_(scenario.robot.secondary_chunk_s) {
   sim_.reserve(16);
   result_.cycles.reserve(static_cast<std::size_t>(scenario.task.cycles));
 }
@@ -134,7 +138,7 @@ template <class Engine> void BasicWorkCell<Engine>::enter_robot(Robot next, doub
 }
 
 template <class Engine> void BasicWorkCell<Engine>::start_delivery() {
-  if (deliveries_ >= scenario_.task.cycles)
+  if (deliveries_ >= cycles_)
     throw std::logic_error("WorkCell: a policy asked for a delivery with no cube left");
   if (!result_.cycles.empty())
     result_.cycles.back().predicted_end = policy_->predicted_ready();
@@ -157,6 +161,7 @@ template <class Engine> void BasicWorkCell<Engine>::begin_handover() {
   enter_human(h_taking, now);
   enter_robot(r_handover, now);
   ++cycle_;
+  cycle_cubes_ = cube_times_.data() + static_cast<std::ptrdiff_t>(cycle_ - 1) * cubes_per_cycle_;
   picks_ = placed_ = 0;
   cycle_start_ = now;
   CycleRecord record;
@@ -190,12 +195,11 @@ template <class Engine> void BasicWorkCell<Engine>::on_attach_done(std::uint64_t
 }
 
 template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
-  double d = cube_times_[static_cast<std::size_t>((cycle_ - 1) * scenario_.task.cubes_per_cycle +
-                                                  (cube - 1))];
+  double d = cycle_cubes_[cube - 1];
   if (robot_.state == r_holding)
-    d *= 1.0 + scenario_.human.proximity_slowdown;
+    d *= slowed_factor_;
   const double now = sim_.now();
-  const double pick_at = now + scenario_.human.pick_fraction * d;
+  const double pick_at = now + pick_fraction_ * d;
   const bool pick_event = pick_events_[static_cast<std::size_t>(cube - 1)] != 0;
   if (pick_event)
     sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(pick_at, this, static_cast<std::uint64_t>(cube));
@@ -220,13 +224,13 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_picked(std::uint64_t
 
 template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t cube) {
   const double now = sim_.now();
-  if (now > scenario_.limits.horizon_s)
+  if (now > horizon_s_)
     throw HorizonError(scenario_.source + ": limits.horizon_s: round still running at t = " +
                        format_rounded(now) + " s; raise the horizon or check the durations");
   ++placed_;
   picks_ = placed_; // its pick came first, scheduled or not
   trace("human", "place", static_cast<int>(cube));
-  if (placed_ < scenario_.task.cubes_per_cycle) {
+  if (placed_ < cubes_per_cycle_) {
     if (ask_at_placements_ || robot_.state == r_waiting)
       ask(Trigger::cube_placed);
     start_cube(placed_ + 1);
@@ -234,7 +238,7 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t
   }
   CycleRecord& record = result_.cycles.back();
   record.end_time = now;
-  if (cycle_ == scenario_.task.cycles) {
+  if (cycle_ == cycles_) {
     ask(Trigger::cycle_end); // lets the policy score its last cycle
     if (const AdaptiveWeights* w = policy_->weights())
       record.weights = *w;
@@ -272,7 +276,7 @@ template <class Engine> void BasicWorkCell<Engine>::run_chunk_ends(const HeldEve
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
     // on_chunk_done() and start_chunk() for each promised chunk end before `next`, in place:
     // no trace, the robot stays in r_secondary, the human's state cannot change meanwhile.
-    const double chunk_s = scenario_.robot.secondary_chunk_s;
+    const double chunk_s = chunk_s_;
     do {
       const double now = chunk_end_.time;
       chunk_end_.pending = false;
@@ -340,7 +344,7 @@ template <class Engine> void BasicWorkCell<Engine>::act(const Decision& decision
 template <class Engine> void BasicWorkCell<Engine>::start_chunk(double now) {
   enter_robot(r_secondary, now);
   trace("robot", "chunk_start");
-  hold_or_schedule<&BasicWorkCell::on_chunk_done>(chunk_end_, now + scenario_.robot.secondary_chunk_s);
+  hold_or_schedule<&BasicWorkCell::on_chunk_done>(chunk_end_, now + chunk_s_);
 }
 
 template <class Engine>
