@@ -116,7 +116,8 @@ private:
   void account_concurrency(double now);
   void start_delivery();
   void begin_handover();
-  void start_cube(int cube);
+  [[gnu::always_inline]] inline void start_cube(int cube);
+  [[noreturn, gnu::cold, gnu::noinline]] void past_horizon(double now) const;
   void start_chunk(double now);
   void run_events();
   bool chunk_promised(double now) const {

@@ -224,9 +224,8 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_picked(std::uint64_t
 
 template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t cube) {
   const double now = sim_.now();
-  if (now > horizon_s_)
-    throw HorizonError(scenario_.source + ": limits.horizon_s: round still running at t = " +
-                       format_rounded(now) + " s; raise the horizon or check the durations");
+  if (now > horizon_s_) [[unlikely]]
+    past_horizon(now);
   ++placed_;
   picks_ = placed_; // its pick came first, scheduled or not
   trace("human", "place", static_cast<int>(cube));
@@ -254,6 +253,11 @@ template <class Engine> void BasicWorkCell<Engine>::on_cube_placed(std::uint64_t
     begin_handover();
 }
 
+template <class Engine> void BasicWorkCell<Engine>::past_horizon(double now) const {
+  throw HorizonError(scenario_.source + ": limits.horizon_s: round still running at t = " +
+                     format_rounded(now) + " s; raise the horizon or check the durations");
+}
+
 template <class Engine> void BasicWorkCell<Engine>::on_robot_returned(std::uint64_t) {
   trace("robot", "returned");
   robot_becomes_free(Trigger::robot_free);
@@ -275,20 +279,26 @@ template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t)
 template <class Engine> void BasicWorkCell<Engine>::run_chunk_ends(const HeldEvent* next) {
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
     // on_chunk_done() and start_chunk() for each promised chunk end before `next`, in place:
-    // no trace, the robot stays in r_secondary, the human's state cannot change meanwhile.
-    const double chunk_s = chunk_s_;
+    // no trace, the robot stays in r_secondary (active), nothing the loop reads can change but
+    // the robot's clock and the concurrency sum.
+    const bool quiet = trace_ == nullptr && shortcuts_;
+    const double until = chunks_until_;
+    const bool both_active = human_active_ && robot_active_;
     do {
       const double now = chunk_end_.time;
       chunk_end_.pending = false;
       sim_.enter(now);
-      if (trace_ != nullptr || !chunk_promised(now)) {
+      if (!quiet || !(now < until && now + chunk_s_ <= until)) { // chunk_promised(now)
         on_chunk_done(0); // may schedule what comes next: the caller looks again
         return;
       }
       ++result_.secondary_chunks;
-      account_concurrency(now);
-      robot_.enter(r_secondary, now);
-      chunk_end_ = {now + chunk_s, sim_.take_sequence(), true};
+      if (both_active)
+        concurrent_ += now - joint_since_; // account_concurrency(now)
+      joint_since_ = now;
+      robot_.total[r_secondary] += now - robot_.since; // robot_.enter(r_secondary, now)
+      robot_.since = now;
+      chunk_end_ = {now + chunk_s_, sim_.take_sequence(), true};
     } while (precedes(chunk_end_, next));
   }
 }
