@@ -26,7 +26,9 @@ double LogNormal::operator()(Rng& rng) {
   return median_ * std::exp(normal(rng));
 }
 
-void LogNormal::fill(Rng& rng, std::span<double> out) const {
+// Flattened: Boost's ziggurat and the Philox block inline into the loop (GCC keeps them a call
+// per draw otherwise), 2 % of a study's instructions.
+[[gnu::flatten]] void LogNormal::fill(Rng& rng, std::span<double> out) const {
   if (sigma_ == 0.0) {
     std::fill(out.begin(), out.end(), median_);
     return;
