@@ -95,11 +95,8 @@ public:
   bool run_one() {
     if (size_ == 0 || stop_requested_)
       return false;
-    if (events_run_ >= event_limit_) [[unlikely]]
-      stop_at_limit();
     const Entry e = entries_[--size_];
-    now_ = e.time;
-    ++events_run_;
+    enter(e.time);
     e.fn(e.context, e.arg);
     return true;
   }
@@ -107,13 +104,7 @@ public:
   /// Runs events in (time, priority, sequence) order until none is left or stop() is called.
   void run() {
     stop_requested_ = false;
-    while (size_ > 0 && !stop_requested_) {
-      if (events_run_ >= event_limit_) [[unlikely]]
-        stop_at_limit();
-      const Entry e = entries_[--size_];
-      now_ = e.time;
-      ++events_run_;
-      e.fn(e.context, e.arg);
+    while (run_one()) {
     }
   }
 
