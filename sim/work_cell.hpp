@@ -86,11 +86,14 @@ public:
   const RoundResult& run_round(PacingPolicy& policy, std::span<const double> cube_times,
                                TraceSink* trace = nullptr);
 
-  /// The two shortcuts (on by default) leave every result the same, bit for bit: picks the
-  /// policy does not read are not scheduled (PacingPolicy::observes_pick) unless a trace needs
-  /// them, and a chunk end the policy's last promise covers (Decision::chunks_until) starts the
-  /// next chunk without asking. Off, every pick is an event and every chunk end asks: the
-  /// reference the shortcuts are tested against (tests/sim/fast_path_test.cpp).
+  /// The shortcuts (on by default) leave every result the same, bit for bit: picks the policy
+  /// does not read are not scheduled (PacingPolicy::observes_pick) unless a trace needs them; a
+  /// placement asks a policy that does not learn from it only when the robot is free
+  /// (PacingPolicy::observes_placements); a chunk end the policy's last promise covers
+  /// (Decision::chunks_until) starts the next chunk without asking; and, on an engine that
+  /// allows it, the cell holds the chunk end and the next placement itself. Off, every pick is
+  /// an event, every event asks and everything is listed: the reference the shortcuts are
+  /// tested against (tests/sim/fast_path_test.cpp).
   void set_shortcuts(bool enabled) { shortcuts_ = enabled; }
 
 private:
