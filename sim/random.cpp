@@ -20,10 +20,9 @@ LogNormal::LogNormal(double median, double cv)
     : median_(median), sigma_(std::sqrt(std::log1p(cv * cv))) {}
 
 double LogNormal::operator()(Rng& rng) {
-  if (sigma_ == 0.0)
-    return median_;
-  boost::random::normal_distribution<double> normal(0.0, sigma_);
-  return median_ * std::exp(normal(rng));
+  double x;
+  fill(rng, {&x, 1});
+  return x;
 }
 
 // Flattened: Boost's ziggurat and the Philox block inline into the loop (GCC keeps them a call
