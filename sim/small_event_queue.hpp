@@ -1,9 +1,9 @@
 // SmallEventQueue: the future-event list of one work-cell round. A round never has more than a
 // handful of pending events (the human's next pick and placement, the robot's next motion or
 // chunk, a wake-up), so a flat array kept in order beats a heap with lazy cancellation: no
-// sifting, no slot pool, the next event is the last entry, a cancel removes its entry at once. The order is the
-// one of Simulation, (time, priority, insertion sequence), so a round runs the same events in
-// the same order on either engine (tests/sim/work_cell_test.cpp compares them).
+// sifting, no slot pool, the next event is the last entry, a cancel removes its entry at once.
+// The order is the one of Simulation, (time, priority, insertion sequence), so a round runs the
+// same events in the same order on either engine (tests/sim/work_cell_test.cpp compares them).
 #pragma once
 
 #include "sim/error.hpp"
@@ -79,9 +79,14 @@ public:
 
   /// The sequence number an event scheduled now would get (priority 0).
   EventId take_sequence() { return next_seq_++; }
+  /// The order of events: by time, then priority and sequence (`key`: the priority in the top
+  /// byte, so a priority-0 event's key is its sequence number).
+  static bool in_order(double time_a, std::uint64_t key_a, double time_b, std::uint64_t key_b) {
+    return time_a < time_b || (time_a == time_b && key_a < key_b);
+  }
   /// Whether an event at `time` with sequence `id` (priority 0) runs before every listed one.
   bool precedes_next(double time, EventId id) const {
-    return size_ == 0 || earlier(Entry{time, id, nullptr, nullptr, 0}, entries_[size_ - 1]);
+    return size_ == 0 || in_order(time, id, entries_[size_ - 1].time, entries_[size_ - 1].key);
   }
   /// Advances the clock to a held event's time, counting it (the event limit applies).
   void enter(double time) {
@@ -117,9 +122,7 @@ private:
     std::uint64_t arg;
   };
   static constexpr std::uint64_t seq_mask = (std::uint64_t{1} << 56) - 1;
-  static bool earlier(const Entry& a, const Entry& b) {
-    return a.time < b.time || (a.time == b.time && a.key < b.key);
-  }
+  static bool earlier(const Entry& a, const Entry& b) { return in_order(a.time, a.key, b.time, b.key); }
   // The error paths, out of line so that scheduling inlines into the work cell.
   [[noreturn, gnu::cold, gnu::noinline]] void refuse(double time) const {
     if (size_ == capacity)

@@ -184,17 +184,10 @@ private:
     bool pending = false;
   };
   HeldEvent chunk_end_, placement_;
-  int placement_cube_ = 0;
   template <auto Method> void hold_or_schedule(HeldEvent& held, double time, std::uint64_t arg = 0);
-  /// Whether `a` runs before `next` (a held event; null: the first listed event).
-  bool precedes(const HeldEvent& a, const HeldEvent* next) const {
-    if (next == nullptr) {
-      if constexpr (requires { sim_.precedes_next(a.time, a.id); })
-        return sim_.precedes_next(a.time, a.id);
-      return false;
-    }
-    return a.time < next->time || (a.time == next->time && a.id < next->id); // both priority 0
-  }
+  /// Whether `a` runs before `next` (a held event; null: the first listed event), in the
+  /// engine's own order.
+  bool precedes(const HeldEvent& a, const HeldEvent* next) const;
   void run_chunk_ends(const HeldEvent* next);
   RoundResult result_;
 };

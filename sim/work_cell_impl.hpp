@@ -22,6 +22,7 @@ template <class E>
 concept HoldsEvents = requires(E& e, const E& c, double t, EventId id) {
   e.take_sequence();
   c.precedes_next(t, id);
+  E::in_order(t, id, t, id);
   e.enter(t);
   e.run_one();
   c.stopped();
@@ -102,7 +103,7 @@ template <class Engine> void BasicWorkCell<Engine>::run_events() {
       } else if (placement_next) {
         placement_.pending = false;
         sim_.enter(placement_.time);
-        on_cube_placed(static_cast<std::uint64_t>(placement_cube_));
+        on_cube_placed(static_cast<std::uint64_t>(placed_ + 1)); // cubes are placed in order
       } else if (!sim_.run_one()) {
         break;
       }
@@ -203,7 +204,6 @@ template <class Engine> void BasicWorkCell<Engine>::start_cube(int cube) {
   const bool pick_event = pick_events_[static_cast<std::size_t>(cube - 1)] != 0;
   if (pick_event)
     sim_.template schedule_at<&BasicWorkCell::on_cube_picked>(pick_at, this, static_cast<std::uint64_t>(cube));
-  placement_cube_ = cube;
   hold_or_schedule<&BasicWorkCell::on_cube_placed>(placement_, now + d, static_cast<std::uint64_t>(cube));
   last_cube_s_ = d;
   // Without the pick event, keep its one effect on a policy that ignores the pick: the waiting
@@ -276,28 +276,30 @@ template <class Engine> void BasicWorkCell<Engine>::on_chunk_done(std::uint64_t)
   robot_becomes_free(Trigger::robot_free);
 }
 
+template <class Engine>
+bool BasicWorkCell<Engine>::precedes(const HeldEvent& a, const HeldEvent* next) const {
+  if constexpr (work_cell_detail::HoldsEvents<Engine>)
+    return next == nullptr ? sim_.precedes_next(a.time, a.id)
+                           : Engine::in_order(a.time, a.id, next->time, next->id);
+  else
+    return false; // an engine that holds nothing has no held event to order
+}
+
 template <class Engine> void BasicWorkCell<Engine>::run_chunk_ends(const HeldEvent* next) {
   if constexpr (work_cell_detail::HoldsEvents<Engine>) {
     // on_chunk_done() and start_chunk() for each promised chunk end before `next`, in place:
-    // no trace, the robot stays in r_secondary (active), nothing the loop reads can change but
-    // the robot's clock and the concurrency sum.
-    const bool quiet = trace_ == nullptr && shortcuts_;
-    const double until = chunks_until_;
-    const bool both_active = human_active_ && robot_active_;
+    // no trace, and the robot stays in r_secondary, so only its clock and the concurrency sum
+    // move.
     do {
       const double now = chunk_end_.time;
       chunk_end_.pending = false;
       sim_.enter(now);
-      if (!quiet || !(now < until && now + chunk_s_ <= until)) { // chunk_promised(now)
+      if (trace_ != nullptr || !chunk_promised(now)) {
         on_chunk_done(0); // may schedule what comes next: the caller looks again
         return;
       }
       ++result_.secondary_chunks;
-      if (both_active)
-        concurrent_ += now - joint_since_; // account_concurrency(now)
-      joint_since_ = now;
-      robot_.total[r_secondary] += now - robot_.since; // robot_.enter(r_secondary, now)
-      robot_.since = now;
+      enter_robot(r_secondary, now);
       chunk_end_ = {now + chunk_s_, sim_.take_sequence(), true};
     } while (precedes(chunk_end_, next));
   }
