@@ -140,6 +140,13 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
     if (a.design == "oneway") {
       a.between = between_subject_analysis(table, options.conf_level);
       a.notes.insert(a.notes.end(), a.between->notes.begin(), a.between->notes.end());
+      if (table.levels.size() == 2) {
+        std::vector<double> x, y;
+        for (std::size_t i = 0; i < table.size(); ++i)
+          (table.level_of[i] == 0 ? x : y).push_back(table.values[i]);
+        if (x.size() >= 2 && y.size() >= 2)
+          a.two_group = two_group_tests(table.levels[0], x, table.levels[1], y, options.conf_level);
+      }
     }
     const std::vector<double> residuals =
         a.design == "block" ? block_residuals(table) : one_way_residuals(table);

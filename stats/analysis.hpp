@@ -10,6 +10,7 @@
 #include "stats/repeated_measures.hpp"
 #include "stats/shapiro_wilk.hpp"
 #include "stats/tukey_hsd.hpp"
+#include "stats/two_groups.hpp"
 
 #include <optional>
 #include <string>
@@ -62,6 +63,8 @@ struct MeasureAnalysis {
   std::optional<BetweenSubjectAnalysis> between; ///< the one-way model (one value per subject, or forced)
   std::optional<ShapiroWilk> residual_normality; ///< of the residuals of the model Tukey used
   std::string residual_normality_note;           ///< why it is absent, when it is
+  /// The one-way model with two levels: Student and Welch t, Mann-Whitney, Cohen's d, Hedges' g.
+  std::optional<TwoGroupTests> two_group;
 };
 
 /// Runs the procedure. DataError for data the chosen design cannot use (see long_table.hpp and

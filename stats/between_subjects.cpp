@@ -22,26 +22,6 @@ FTest from_row(const AnovaTable& t) {
   return FTest{t.treatment().F, t.treatment().df, t.residual().df, t.treatment().p};
 }
 
-// Levene's test: the one-way ANOVA of |y - centre of its level|.
-FTest levene(const LongTable& table, bool median) {
-  std::vector<std::vector<double>> by_level(table.levels.size());
-  for (std::size_t i = 0; i < table.size(); ++i)
-    by_level[table.level_of[i]].push_back(table.values[i]);
-  std::vector<double> centre;
-  for (auto& values : by_level) {
-    if (median) {
-      std::sort(values.begin(), values.end());
-      centre.push_back(sorted_quantile(values, 0.5));
-    } else {
-      centre.push_back(summarize("", values).mean);
-    }
-  }
-  LongTable deviations = table;
-  for (std::size_t i = 0; i < table.size(); ++i)
-    deviations.values[i] = std::abs(table.values[i] - centre[table.level_of[i]]);
-  return from_row(one_way_anova(deviations));
-}
-
 FTest welch_anova(const std::vector<GroupSummary>& groups) {
   const auto k = static_cast<double>(groups.size());
   double total_weight = 0, weighted_mean = 0;
@@ -92,6 +72,26 @@ KruskalWallis kruskal_wallis(const LongTable& table) {
 
 } // namespace
 
+FTest levene_test(const LongTable& table, bool median) {
+  std::vector<std::vector<double>> by_level(table.levels.size());
+  for (std::size_t i = 0; i < table.size(); ++i)
+    by_level[table.level_of[i]].push_back(table.values[i]);
+  std::vector<double> centre;
+  for (auto& values : by_level) {
+    if (median) {
+      std::sort(values.begin(), values.end());
+      centre.push_back(sorted_quantile(values, 0.5));
+    } else {
+      centre.push_back(summarize("", values).mean);
+    }
+  }
+  LongTable deviations = table;
+  for (std::size_t i = 0; i < table.size(); ++i)
+    deviations.values[i] = std::abs(table.values[i] - centre[table.level_of[i]]);
+  return from_row(one_way_anova(deviations));
+}
+
+
 BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double conf_level) {
   BetweenSubjectAnalysis a;
   const AnovaTable classic = one_way_anova(table); // checks n >= 2 per level
@@ -104,8 +104,8 @@ BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double c
     a.welch = FTest{nan, static_cast<double>(groups.size()) - 1, nan, nan};
     a.notes.push_back("Welch's ANOVA and Games-Howell are undefined: a level has no variance");
   }
-  a.levene_mean = levene(table, false);
-  a.levene_median = levene(table, true);
+  a.levene_mean = levene_test(table, false);
+  a.levene_median = levene_test(table, true);
   a.kruskal = kruskal_wallis(table);
   const double ss_between = classic.treatment().ss, ss_within = classic.residual().ss;
   const double ms_within = classic.residual().ms;

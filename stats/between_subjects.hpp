@@ -37,6 +37,10 @@ struct BetweenSubjectAnalysis {
   std::vector<std::string> notes; ///< tests left undefined, and why
 };
 
+/// Levene's test: the one-way ANOVA of |y - the centre of its level| (the mean, or with
+/// `median` the median: Brown-Forsythe), as car::leveneTest.
+FTest levene_test(const LongTable& table, bool median);
+
 /// Runs every test on a one-way layout (each level needs at least 2 observations; DataError
 /// otherwise, as for the one-way ANOVA). `conf_level` sets the Games-Howell intervals.
 BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double conf_level);

@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -113,7 +114,92 @@ bool decimal_comma_number(const std::string& cell) {
   return parse_number(dotted, v) == NumberKind::finite;
 }
 
+// Digits grouped in threes by `group` (1,234 or 1.234.567), with an optional fraction after
+// `decimal`: a number written with a thousands separator.
+bool thousands_grouped(const std::string& cell, char group, char decimal) {
+  std::string t = trim(cell);
+  if (!t.empty() && (t[0] == '+' || t[0] == '-'))
+    t.erase(0, 1);
+  const auto point = t.find(decimal);
+  const std::string whole = t.substr(0, point);
+  if (point != std::string::npos) {
+    const std::string fraction = t.substr(point + 1);
+    if (!std::all_of(fraction.begin(), fraction.end(), [](unsigned char c) { return std::isdigit(c); }))
+      return false;
+  }
+  const auto first = whole.find(group);
+  if (first == std::string::npos || first == 0 || first > 3)
+    return false;
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    const bool at_group = i >= first && (i - first) % 4 == 0;
+    if (at_group ? whole[i] != group : !std::isdigit(static_cast<unsigned char>(whole[i])))
+      return false;
+  }
+  return (whole.size() - first) % 4 == 0;
+}
+
 } // namespace
+
+std::optional<double> number_cell(const CsvFile& csv, std::size_t r, std::size_t column) {
+  const std::string& cell = csv.rows[r][column];
+  const std::string& name = csv.header[column];
+  double value = 0;
+  switch (parse_number(cell, value, csv.decimal)) {
+  case NumberKind::finite:
+    return value;
+  case NumberKind::missing:
+    return std::nullopt;
+  case NumberKind::non_finite:
+    fail_at(csv.source, csv.lines[r], "column " + quoted(name) + ": expected a finite number, got " +
+                                          quoted(trim(cell)) + " (infinite)");
+  case NumberKind::not_a_number:
+    break;
+  }
+  const char group = csv.decimal == ',' ? '.' : ',';
+  std::string hint;
+  if (thousands_grouped(cell, group, csv.decimal))
+    hint = std::string(" (a thousands separator? write numbers without grouping, e.g. ") +
+           (csv.decimal == ',' ? "1234,5" : "1234.5") + ")";
+  else if (csv.decimal == '.' && decimal_comma_number(cell))
+    hint = " (a decimal comma? --decimal , reads them)";
+  fail_at(csv.source, csv.lines[r],
+          "column " + quoted(name) + ": expected a number, got " + quoted(trim(cell)) + hint);
+}
+
+std::vector<std::string> default_level_order(std::vector<std::string> levels) {
+  std::vector<double> numbers(levels.size());
+  bool numeric = true;
+  for (std::size_t i = 0; i < levels.size() && numeric; ++i)
+    numeric = parse_number(levels[i], numbers[i]) == NumberKind::finite;
+  if (numeric) {
+    std::vector<std::size_t> order(levels.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return numbers[a] != numbers[b] ? numbers[a] < numbers[b] : levels[a] < levels[b];
+    });
+    std::vector<std::string> sorted;
+    for (std::size_t i : order)
+      sorted.push_back(levels[i]);
+    return sorted;
+  }
+  std::sort(levels.begin(), levels.end(), [](const std::string& a, const std::string& b) {
+    std::string la = a, lb = b;
+    for (auto* s : {&la, &lb})
+      std::transform(s->begin(), s->end(), s->begin(),
+                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return la != lb ? la < lb : a > b; // R puts "a" before "A"
+  });
+  return levels;
+}
+
+std::vector<std::string> level_order_for(const std::vector<std::string>& levels,
+                                         const std::vector<std::string>& preferred) {
+  std::vector<std::string> ordered;
+  for (const auto& p : preferred)
+    if (std::find(levels.begin(), levels.end(), p) != levels.end())
+      ordered.push_back(p);
+  return ordered.size() == levels.size() && !levels.empty() ? ordered : default_level_order(levels);
+}
 
 bool is_missing(const std::string& cell) {
   const std::string t = trim(cell);
@@ -325,7 +411,7 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
   std::vector<Cell> cells;
   std::map<std::pair<std::size_t, std::size_t>, std::size_t> cell_of;
   std::unordered_map<std::string, std::size_t> level_line; // first line of each level
-  std::size_t missing = 0;
+  std::size_t missing = 0, missing_factor = 0;
   // Every row gives at most one value, so n is known up front. Squared deviations are at most
   // (2 max|v|)^2 and n of them are summed: beyond this bound a sum of squares overflows to
   // infinity and every F and p turns into NaN (found by fuzzing).
@@ -336,27 +422,18 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     const std::size_t line = csv.lines[r];
     const std::string s = has_subject ? trim(row[s_col]) : "row" + std::to_string(line);
     const std::string g = trim(row[t_col]);
-    if (s.empty())
-      fail_at(csv.source, line, "column " + quoted(subject) + ": empty subject");
-    if (g.empty())
-      fail_at(csv.source, line, "column " + quoted(treatment) + ": empty treatment level");
-    double value = 0;
-    switch (parse_number(row[m_col], value, csv.decimal)) {
-    case NumberKind::finite:
-      break;
-    case NumberKind::missing:
+    // A missing subject or level (empty, NA) is a missing row, as R's model frame drops it; never
+    // a level called "NA".
+    if ((has_subject && is_missing(s)) || is_missing(g)) {
+      ++missing_factor;
+      continue;
+    }
+    const std::optional<double> cell_value = number_cell(csv, r, m_col);
+    if (!cell_value) {
       ++missing;
       continue;
-    case NumberKind::non_finite:
-      fail_at(csv.source, line, "column " + quoted(measure) + ": expected a finite number, got " +
-                                    quoted(trim(row[m_col])) + " (infinite)");
-    case NumberKind::not_a_number:
-      fail_at(csv.source, line,
-              "column " + quoted(measure) + ": expected a number, got " + quoted(trim(row[m_col])) +
-                  (csv.decimal == '.' && decimal_comma_number(row[m_col])
-                       ? " (a decimal comma? --decimal , reads them)"
-                       : ""));
     }
+    const double value = *cell_value;
     if (std::abs(value) > bound)
       fail_at(csv.source, line,
               "column " + quoted(measure) + ": " + quoted(trim(row[m_col])) +
@@ -380,7 +457,10 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     cell.values.push_back(value);
   }
   if (t.levels.empty())
-    throw DataError(csv.source + ": column " + quoted(measure) + ": every value is missing");
+    throw DataError(csv.source + ": column " + quoted(measure) +
+                    (missing_factor > 0 ? ": no row with a subject, a level of " + quoted(treatment) +
+                                              " and a value"
+                                        : std::string(": every value is missing")));
   if (t.levels.size() < 2)
     throw DataError(csv.source + ": column " + quoted(treatment) + ": expected at least 2 levels, got " +
                     std::to_string(t.levels.size()) + " (" + t.levels.front() + ")");
@@ -401,7 +481,12 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
   // --levels: a permutation of the levels read.
   std::vector<std::size_t> new_index(t.levels.size());
   std::iota(new_index.begin(), new_index.end(), 0);
-  if (!options.level_order.empty()) {
+  if (options.level_order.empty() && options.sort_levels) {
+    const std::vector<std::string> order = level_order_for(t.levels, options.preferred);
+    for (std::size_t l = 0; l < order.size(); ++l)
+      new_index[level_index.at(order[l])] = l;
+    t.levels = order;
+  } else if (!options.level_order.empty()) {
     for (const auto& wanted : options.level_order)
       if (level_index.count(wanted) == 0) {
         std::string msg = csv.source + ": --levels: no level " + quoted(wanted) + " in column " +
@@ -440,6 +525,10 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     t.values.push_back(value);
     t.lines.push_back(cell.line);
   }
+  if (missing_factor > 0)
+    t.notes.push_back(std::to_string(missing_factor) + (missing_factor == 1 ? " row" : " rows") +
+                      " with a missing " + (has_subject ? subject + " or " : std::string()) +
+                      treatment + " dropped");
   if (missing > 0)
     t.notes.push_back(std::to_string(missing) + (missing == 1 ? " row" : " rows") +
                       " with a missing " + measure + " dropped");
@@ -447,7 +536,7 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     t.notes.push_back(std::string("repeated trials combined by their ") +
                       (options.aggregate == Aggregate::mean ? "mean" : "median") +
                       " per subject and level (--aggregate): " +
-                      std::to_string(csv.rows.size() - missing) + " rows into " +
+                      std::to_string(csv.rows.size() - missing - missing_factor) + " rows into " +
                       std::to_string(cells.size()) + " cells, " + std::to_string(combined) +
                       " of them from several rows");
   return t;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ CsvFile parse_csv(const std::string& text, const std::string& source, const CsvD
 /// True for the cells read as a missing value: empty, NA, NaN, na, nan, N/A.
 bool is_missing(const std::string& cell);
 
+/// The number in row `r`, column `column` (in the file's decimal mark), or nullopt for a missing
+/// cell (is_missing). DataError "file:line: column 'x': expected a number, got 'abc'", with a hint
+/// for a thousands separator (1,234 in a '.'-decimal file, 1.234,5 in a ','-decimal one) or a
+/// decimal comma, and for an infinite value: never a silent re-reading.
+std::optional<double> number_cell(const CsvFile& csv, std::size_t r, std::size_t column);
+
 /// Index of column `name`; DataError naming the file, the column and the nearest match if absent.
 std::size_t column_index(const CsvFile& csv, const std::string& name);
 
@@ -67,8 +74,23 @@ enum class Aggregate { none, mean, median };
 
 struct LongTableOptions {
   Aggregate aggregate = Aggregate::none;
-  std::vector<std::string> level_order; ///< every level, in the order wanted; empty: first seen
+  std::vector<std::string> level_order; ///< every level, in the order wanted; empty: see below
+  /// Without level_order: the levels in R's order (default_level_order), or, when every level
+  /// is one of `preferred`, in its order (hrcsim's own model column keeps the paper's order).
+  /// false keeps the order of first appearance.
+  bool sort_levels = false;
+  std::vector<std::string> preferred;
 };
+
+/// R's factor() order: numeric order when every level reads as a number (2 before 10), else
+/// sorted alphabetically ignoring case, lower case first (R's collation in an English locale
+/// for ASCII names: "a" < "A" < "b").
+std::vector<std::string> default_level_order(std::vector<std::string> levels);
+
+/// `preferred` restricted to `levels` when it lists every one of them, else
+/// default_level_order(levels).
+std::vector<std::string> level_order_for(const std::vector<std::string>& levels,
+                                         const std::vector<std::string>& preferred);
 
 /// Extracts a measure. An empty `subject` means the file has no subject column: every row is its
 /// own subject (a between-subject design). Rows whose measure is missing (is_missing) are dropped

@@ -2,6 +2,7 @@
 
 #include "common/format.hpp"
 #include "stats/anova.hpp"
+#include "stats/detail/sphericity.hpp"
 #include "stats/error.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -13,9 +14,11 @@
 
 namespace hrcsim::stats {
 
-namespace {
+namespace detail {
 
+namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+} // namespace
 
 double f_upper(double F, double df1, double df2) {
   if (!std::isfinite(F))
@@ -23,8 +26,6 @@ double f_upper(double F, double df1, double df2) {
   return boost::math::cdf(boost::math::complement(boost::math::fisher_f(df1, df2), F));
 }
 
-// An orthonormal basis of the contrasts (columns orthogonal to the ones vector): normalised
-// Helmert contrasts. Mauchly's W and the epsilons do not depend on which basis is used.
 Eigen::MatrixXd orthonormal_contrasts(Eigen::Index k) {
   Eigen::MatrixXd c = Eigen::MatrixXd::Zero(k, k - 1);
   for (Eigen::Index j = 1; j < k; ++j) {
@@ -35,12 +36,10 @@ Eigen::MatrixXd orthonormal_contrasts(Eigen::Index k) {
   return c;
 }
 
-// Mauchly's test as car's summary.Anova.mlm computes it (what afex and JASP print): W =
-// det(T) / (tr(T) / p)^p on the p x p contrast covariance T, and P(chi2 > z) with z = -n rho
-// log W, n the error df, plus the w2 second-order term. car's w2 has "3 k" where
-// stats::mauchly.test has "3 p" (k = p + 1 levels); we follow car, the reference users compare
+// car's w2 has "3 K", K the number of response columns (all within cells: k = p + 1 levels with
+// one factor), where stats::mauchly.test has "3 p"; we follow car, the reference users compare
 // with (the two p-values differ in the third digit on small samples).
-void mauchly(const Eigen::MatrixXd& t, double n, RmAnova& r) {
+void mauchly(const Eigen::MatrixXd& t, double n, double cells, RmAnova& r) {
   const auto p = static_cast<double>(t.rows());
   if (n < p)
     return;
@@ -50,7 +49,7 @@ void mauchly(const Eigen::MatrixXd& t, double n, RmAnova& r) {
     log_det = 2 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
   const double log_w = log_det - p * std::log(t.trace() / p);
   const double rho = 1 - (2 * p * p + p + 2) / (6 * p * n);
-  const double w2 = (p + 2) * (p - 1) * (p - 2) * (2 * p * p * p + 6 * p * p + 3 * (p + 1) + 2) /
+  const double w2 = (p + 2) * (p - 1) * (p - 2) * (2 * p * p * p + 6 * p * p + 3 * cells + 2) /
                     (288 * (n * p * rho) * (n * p * rho));
   const double z = -n * rho * log_w;
   const double f = p * (p + 1) / 2 - 1;
@@ -62,9 +61,33 @@ void mauchly(const Eigen::MatrixXd& t, double n, RmAnova& r) {
   const double pr1 = upper(f), pr2 = upper(f + 4);
   r.mauchly_W = std::exp(log_w);
   r.mauchly_p = pr1 + w2 * (pr2 - pr1);
+  r.mauchly_chi2 = z;
+  r.mauchly_df = f;
 }
 
+namespace {
 std::string number_text(double x) { return format_printf("%.3g", x); }
+} // namespace
+
+void sphericity(const Eigen::MatrixXd& t, double error_df, double cells, RmAnova& r) {
+  const auto p = static_cast<double>(t.rows());
+  if (!(t.trace() > 0)) { // no variation in any contrast: sphericity is undefined
+    r.gg_epsilon = r.hf_epsilon = nan;
+    return;
+  }
+  r.gg_epsilon = t.trace() * t.trace() / (p * (t * t).trace());
+  r.hf_epsilon = ((error_df + 1) * p * r.gg_epsilon - 2) / (p * (error_df - p * r.gg_epsilon));
+  mauchly(t, error_df, cells, r);
+}
+
+void apply_corrections(RmAnova& r) {
+  auto corrected = [&](double epsilon) {
+    const double e = std::min(1.0, epsilon);
+    return CorrectedDf{r.df1 * e, r.df2 * e, f_upper(r.F, r.df1 * e, r.df2 * e)};
+  };
+  r.gg = corrected(r.gg_epsilon);
+  r.hf = corrected(r.hf_epsilon);
+}
 
 void choose_correction(RmAnova& r, double alpha, SphericityCorrection choice, std::size_t levels) {
   switch (choice) {
@@ -123,6 +146,13 @@ void choose_correction(RmAnova& r, double alpha, SphericityCorrection choice, st
   }
 }
 
+} // namespace detail
+
+namespace {
+
+using detail::f_upper;
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
 RmAnova rm_anova(const Eigen::MatrixXd& y, double alpha, SphericityCorrection choice) {
   const auto n = static_cast<double>(y.rows());
   const auto k = static_cast<double>(y.cols());
@@ -148,24 +178,11 @@ RmAnova rm_anova(const Eigen::MatrixXd& y, double alpha, SphericityCorrection ch
   r.lb_epsilon = 1 / (k - 1);
   if (y.cols() > 2) {
     const Eigen::MatrixXd centred = y.rowwise() - level_means;
-    const Eigen::MatrixXd c = orthonormal_contrasts(y.cols());
-    const Eigen::MatrixXd t = c.transpose() * (centred.transpose() * centred / (n - 1)) * c;
-    const double p = k - 1;
-    if (!(t.trace() > 0)) { // no variation in any contrast: sphericity is undefined
-      r.gg_epsilon = r.hf_epsilon = nan;
-    } else {
-      r.gg_epsilon = t.trace() * t.trace() / (p * (t * t).trace());
-      r.hf_epsilon = (n * p * r.gg_epsilon - 2) / (p * (n - 1 - p * r.gg_epsilon));
-      mauchly(t, n - 1, r);
-    }
+    const Eigen::MatrixXd c = detail::orthonormal_contrasts(y.cols());
+    detail::sphericity(c.transpose() * (centred.transpose() * centred / (n - 1)) * c, n - 1, k, r);
   }
-  auto corrected = [&](double epsilon) {
-    const double e = std::min(1.0, epsilon);
-    return CorrectedDf{r.df1 * e, r.df2 * e, f_upper(r.F, r.df1 * e, r.df2 * e)};
-  };
-  r.gg = corrected(r.gg_epsilon);
-  r.hf = corrected(r.hf_epsilon);
-  choose_correction(r, alpha, choice, static_cast<std::size_t>(y.cols()));
+  detail::apply_corrections(r);
+  detail::choose_correction(r, alpha, choice, static_cast<std::size_t>(y.cols()));
   return r;
 }
 

@@ -35,6 +35,7 @@ struct RmAnova {
   /// Mauchly's W and p (R's chi-squared approximation with the second-order term); absent with
   /// 2 levels, or when there are fewer subjects than levels (the covariance is singular).
   std::optional<double> mauchly_W, mauchly_p;
+  double mauchly_chi2 = 0, mauchly_df = 0; ///< the chi-squared statistic -n rho log W and its df
   double gg_epsilon = 1, hf_epsilon = 1, lb_epsilon = 1; ///< hf unclipped (car's formula)
   CorrectedDf gg, hf;            ///< df x epsilon (min(1, epsilon) for hf) and the p-value on them
   std::string correction;        ///< "none", "gg" or "hf": the test a report should read

@@ -53,7 +53,11 @@ TEST(Csv, BadInputNamesFileLineAndColumn) {
       {head + "s1,a,1\ns2,a,2\n", "d.csv: column 'model': expected at least 2 levels, got 1 (a)"},
       {head + "s1,a,1\ns2,b,2\ns3,b,3\n", "d.csv: y: level 'a' has 1 observation; a one-way ANOVA needs at least 2 per level to estimate its variance"},
       {head + "s1,a,\"1\n", "d.csv:2: unterminated quoted field"},
-      {head + ",a,1\n", "d.csv:2: column 'subject': empty subject"},
+      // A missing subject or level is a missing row (as R drops it), never a level "NA".
+      {head + ",a,1\nNA,b,2\n", "d.csv: column 'y': no row with a subject, a level of 'model' and a value"},
+      {head + "s1,NA,1\ns1,b,2\ns2,b,3\n", "d.csv: column 'model': expected at least 2 levels, got 1 (b)"},
+      // A thousands separator is an error naming the line, never a re-reading.
+      {head + "s1,a,1\ns1,b,\"1,234\"\n", "d.csv:3: column 'y': expected a number, got '1,234' (a thousands separator? write numbers without grouping, e.g. 1234.5)"},
       {"subject,model,y,y\ns1,a,1,2\n", "d.csv:1: column 'y' appears twice in the header"},
   };
   for (const auto& c : cases)
