@@ -11,8 +11,13 @@ namespace {
 
 // Report numbers with significant digits, so data in small units keep theirs ("0.0001234",
 // "1235"); "NA" when undefined.
+// Plain notation for large numbers (800000, not 8e+05), as a table in a paper shows them.
 std::string sig(double x, int digits) {
-  return std::isfinite(x) ? format_printf(("%." + std::to_string(digits) + "g").c_str(), x) : "NA";
+  if (!std::isfinite(x))
+    return "NA";
+  if (std::abs(x) >= std::pow(10.0, digits) && std::abs(x) < 1e15)
+    return format_printf("%.0f", x);
+  return format_printf(("%." + std::to_string(digits) + "g").c_str(), x);
 }
 std::string g4(double x) { return sig(x, 4); }
 
@@ -132,7 +137,136 @@ void print_normality(std::ostream& out, const stats::MeasureAnalysis& a, double 
     out << "  -> no evidence against normal residuals\n";
 }
 
+
+void print_two_groups(std::ostream& out, const stats::TwoGroupTests& t) {
+  const std::string diff = t.a + " - " + t.b;
+  out << "Two groups (" << diff << "; n = " << t.n_a << ", " << t.n_b << ")\n";
+  for (const auto& [name, x] : {std::pair{"Student's t", t.student}, std::pair{"Welch's t  ", t.welch}})
+    out << "  " << name << ": t(" << g4(x.df) << ") = " << g4(x.t) << ", " << p_apa(x.p)
+        << "; difference " << g4(x.mean_diff) << ", 95 % CI [" << g4(x.ci_low) << ", "
+        << g4(x.ci_high) << "]\n";
+  out << "  Mann-Whitney: W = " << g4(t.mann_whitney.W) << ", " << p_apa(t.mann_whitney.p) << " ("
+      << t.mann_whitney.method << ")\n";
+  out << "  Cohen's d = " << g4(t.cohens_d.estimate) << " [" << g4(t.cohens_d.ci_low) << ", "
+      << g4(t.cohens_d.ci_high) << "], Hedges' g = " << g4(t.hedges_g.estimate) << " ["
+      << g4(t.hedges_g.ci_low) << ", " << g4(t.hedges_g.ci_high) << "]\n";
+}
+
+template <class... Args> std::string fmt(const char* format, Args... args) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, format, args...);
+  return buffer;
+}
+
+std::string joined(const std::vector<std::string>& parts, const char* sep) {
+  std::string s;
+  for (const auto& p : parts)
+    s += (s.empty() ? "" : sep) + p;
+  return s;
+}
 } // namespace
+
+void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a, double alpha) {
+  char line[240];
+  out << "== " << a.measure << " ==\n";
+  for (const auto& note : a.notes)
+    out << "note: " << note << '\n';
+  out << "Descriptives\n  ";
+  for (const auto& f : a.factors)
+    out << fmt("%-12s ", f.c_str());
+  out << fmt("%6s %12s %12s %12s %25s\n", "n", "mean", "sd", "SE", "95% CI");
+  for (const auto& c : a.cells) {
+    out << "  ";
+    for (const auto& l : c.levels)
+      out << fmt("%-12s ", l.c_str());
+    out << fmt("%6zu %12s %12s %12s %25s\n", c.n, sig(c.mean, 6).c_str(),
+                         sig(c.sd, 6).c_str(), sig(c.se, 6).c_str(),
+                         (std::string("[") + sig(c.ci_low, 6) + ", " + sig(c.ci_high, 6) + "]").c_str());
+  }
+  out << "ANOVA (type III sums of squares, as afex's aov_ez; ges = generalized eta squared)\n";
+  std::snprintf(line, sizeof line, "  %-28s %-18s %9s %9s %10s %9s %8s %8s\n", "effect", "sphericity",
+                "df1", "df2", "F", "p", "ges", "pes");
+  out << line;
+  for (const auto& e : a.anova.effects) {
+    const stats::RmAnova& r = e.test;
+    const bool corrections = e.is_within() && e.within_df > 1;
+    std::snprintf(line, sizeof line, "  %-28s %-18s %9s %9s %10s %9s %8s %8s\n", e.name.c_str(),
+                  corrections ? "None" : "", g4(r.df1).c_str(), g4(r.df2).c_str(), g4(r.F).c_str(),
+                  format_p_value(r.p).c_str(), g4(r.ges).c_str(), g4(r.pes).c_str());
+    out << line;
+    if (!corrections)
+      continue;
+    for (const auto& [name, c] : {std::pair{"Greenhouse-Geisser", r.gg}, std::pair{"Huynh-Feldt", r.hf}}) {
+      std::snprintf(line, sizeof line, "  %-28s %-18s %9s %9s %10s %9s %8s %8s\n", "", name,
+                    g4(c.df1).c_str(), g4(c.df2).c_str(), g4(r.F).c_str(),
+                    format_p_value(c.p).c_str(), "", "");
+      out << line;
+    }
+  }
+  bool any_mauchly = false;
+  for (const auto& e : a.anova.effects)
+    any_mauchly = any_mauchly || e.test.mauchly_W.has_value();
+  if (any_mauchly) {
+    out << "Mauchly's test of sphericity\n";
+    std::snprintf(line, sizeof line, "  %-28s %9s %10s %6s %9s %9s %9s\n", "effect", "W", "chi2", "df",
+                  "p", "GG eps", "HF eps");
+    out << line;
+    for (const auto& e : a.anova.effects)
+      if (e.test.mauchly_W) {
+        std::snprintf(line, sizeof line, "  %-28s %9s %10s %6s %9s %9s %9s\n", e.name.c_str(),
+                      g4(*e.test.mauchly_W).c_str(), g4(e.test.mauchly_chi2).c_str(),
+                      g4(e.test.mauchly_df).c_str(), format_p_value(*e.test.mauchly_p).c_str(),
+                      g4(e.test.gg_epsilon).c_str(), g4(e.test.hf_epsilon).c_str());
+        out << line;
+      }
+  }
+  out << "Test read per effect (alpha = " << g4(alpha) << ")\n";
+  for (const auto& e : a.anova.effects) {
+    const stats::RmAnova& r = e.test;
+    const double p = r.reported_p();
+    const double df1 = r.correction == "gg" ? r.gg.df1 : r.correction == "hf" ? r.hf.df1 : r.df1;
+    const double df2 = r.correction == "gg" ? r.gg.df2 : r.correction == "hf" ? r.hf.df2 : r.df2;
+    out << "  " << e.name << ": " << f_text(r.F, df1, df2, p) << " -> "
+        << (std::isnan(p) ? "undefined" : p < alpha ? "significant" : "not significant") << " ("
+        << r.correction_reason << ")\n";
+  }
+  if (!a.homogeneity.empty()) {
+    out << "Levene's test across the between groups (mean-centred; median-centred = Brown-Forsythe)\n";
+    for (const auto& h : a.homogeneity)
+      out << "  " << (h.cell.empty() ? std::string("all") : h.cell) << ": "
+          << f_text(h.levene_mean.F, h.levene_mean.df1, h.levene_mean.df2, h.levene_mean.p)
+          << "; Brown-Forsythe " << p_apa(h.levene_median.p) << '\n';
+  }
+  if (a.residual_normality)
+    out << "Residual normality (Shapiro-Wilk on y - cell mean): W = " << g4(a.residual_normality->W)
+        << ", " << p_apa(a.residual_normality->p) << '\n';
+  for (const auto& m : a.follow_ups) {
+    out << "Marginal means of " << m.effect << " (equal weights; the multivariate model, as emmeans on afex)\n";
+    for (const auto& e : m.means)
+      out << "  " << fmt("%-24s", joined(e.levels, " ").c_str())
+          << fmt(" %12s  SE %-10s df %-5s [%s, %s]\n", sig(e.emmean, 6).c_str(),
+                           g4(e.se).c_str(), g4(e.df).c_str(), sig(e.lower, 6).c_str(),
+                           sig(e.upper, 6).c_str());
+    std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %9s %9s %9s %8s\n", "contrast",
+                  "estimate", "SE", "df", "t", "p", "p holm", "d");
+    out << line;
+    for (const auto& p : m.pairs) {
+      std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %9s %9s %9s %8s\n", p.contrast.c_str(),
+                    g4(p.estimate).c_str(), g4(p.se).c_str(), g4(p.df).c_str(), g4(p.t).c_str(),
+                    format_p_value(p.p).c_str(), format_p_value(p.p_holm).c_str(), g4(p.d).c_str());
+      out << line;
+    }
+  }
+  if (!a.simple_effects.empty()) {
+    out << "Simple effects (joint tests at each level of one factor, as emmeans::joint_tests)\n";
+    for (const auto& t : a.simple_effects)
+      out << "  " << t.term << " at " << t.by << " = " << t.level << ": "
+          << f_text(t.F, t.df1, t.df2, t.p) << '\n';
+  }
+  if (a.two_group)
+    print_two_groups(out, *a.two_group);
+  out << "  (d of a contrast = estimate / pooled within-cell sd, sqrt of the mean residual variance)\n";
+}
 
 void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
                   const std::string& treatment, double alpha) {
@@ -152,8 +286,11 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
     out << "Randomized block ANOVA (" << a.measure << " ~ " << treatment << " + subject)\n";
     print_anova(out, *a.block_anova, treatment);
   }
-  out << "One-way ANOVA (" << a.measure << " ~ " << treatment << ")\n";
-  print_anova(out, a.oneway_anova, treatment);
+  // The one-way model beside a within-subject analysis is the wrong model: shown only when used.
+  if (a.design == "oneway") {
+    out << "One-way ANOVA (" << a.measure << " ~ " << treatment << ")\n";
+    print_anova(out, a.oneway_anova, treatment);
+  }
   out << "Design: " << a.design_reason << '\n';
   const auto& t = a.tukey;
   std::snprintf(line, sizeof line,
@@ -170,7 +307,7 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
     std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s\n", name.c_str(),
                   sig(p.diff, 6).c_str(), sig(p.lwr, 6).c_str(), sig(p.upr, 6).c_str(),
                   g4(p.q).c_str(), format_p_value(p.p_adj).c_str(),
-                  std::isnan(percent) ? "NA" : format_printf("%.2f%%", percent).c_str());
+                  std::isnan(percent) ? "NA" : fmt("%.2f%%", percent).c_str());
     out << line;
   }
   out << "  (percent = (mean_a - mean_b) / |mean_b|; NA when mean_b is 0 or the measure takes "
@@ -179,6 +316,8 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
     print_within(out, a, treatment, alpha);
   if (a.between)
     print_between(out, *a.between, alpha);
+  if (a.two_group)
+    print_two_groups(out, *a.two_group);
   print_normality(out, a, alpha);
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "stats/analysis.hpp"
+#include "stats/factorial_analysis.hpp"
 
 #include <ostream>
 
@@ -15,5 +16,11 @@ namespace hrcsim::app {
 /// a one-line plain reading at `alpha`.
 void print_report(std::ostream& out, const stats::MeasureAnalysis& analysis,
                   const std::string& treatment_name, double alpha);
+
+/// A declared factorial design, laid out as JASP does: descriptives per cell, the ANOVA with
+/// None / Greenhouse-Geisser / Huynh-Feldt rows per within effect, Mauchly's test, the test read
+/// per effect and why, Levene per within cell, Shapiro-Wilk, marginal means and Holm pairs of each
+/// significant effect, simple effects of each significant interaction, the two-group tests.
+void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& analysis, double alpha);
 
 } // namespace hrcsim::app

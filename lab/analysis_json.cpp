@@ -1,12 +1,25 @@
 #include "lab/analysis_json.hpp"
 
 #include <cmath>
+#include <tuple>
 
 namespace hrcsim::lab {
 
 using nlohmann::json;
 
 namespace {
+
+std::vector<std::string> split_effect(const std::string& effect) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto colon = effect.find(':', start);
+    parts.push_back(effect.substr(start, colon - start));
+    if (colon == std::string::npos)
+      return parts;
+    start = colon + 1;
+  }
+}
 
 json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
@@ -151,6 +164,158 @@ json to_json(const stats::MeasureAnalysis& a) {
     within_json(*a.within, j);
   if (a.between)
     between_json(*a.between, j);
+  if (a.residual_normality) {
+    json sw;
+    put(sw, "W", a.residual_normality->W);
+    put(sw, "p", a.residual_normality->p);
+    j["residual_normality"] = sw;
+  }
+  if (a.two_group)
+    j["two_group"] = to_json(*a.two_group);
+  return j;
+}
+
+
+json to_json(const stats::TwoGroupTests& t) {
+  json j = {{"a", t.a}, {"b", t.b}, {"n_a", t.n_a}, {"n_b", t.n_b}};
+  for (const auto& [key, test] : {std::pair{"student", t.student}, std::pair{"welch", t.welch}}) {
+    json x;
+    put(x, "mean_diff", test.mean_diff);
+    put(x, "t", test.t);
+    put(x, "df", test.df);
+    put(x, "p", test.p);
+    put(x, "ci_low", test.ci_low);
+    put(x, "ci_high", test.ci_high);
+    j[key] = x;
+  }
+  json mw;
+  put(mw, "W", t.mann_whitney.W);
+  put(mw, "p", t.mann_whitney.p);
+  mw["method"] = t.mann_whitney.method;
+  j["mann_whitney"] = mw;
+  for (const auto& [key, name, e] : {std::tuple{"cohens_d", "d", t.cohens_d}, std::tuple{"hedges_g", "g", t.hedges_g}}) {
+    json x;
+    put(x, name, e.estimate);
+    put(x, "ci_low", e.ci_low);
+    put(x, "ci_high", e.ci_high);
+    j[key] = x;
+  }
+  return j;
+}
+
+namespace {
+
+json corrected_json(const stats::CorrectedDf& c) {
+  json x;
+  put(x, "df1", c.df1);
+  put(x, "df2", c.df2);
+  put(x, "p", c.p);
+  return x;
+}
+
+json levels_json(const std::vector<std::string>& names, const std::vector<std::string>& levels,
+                 std::size_t offset = 0) {
+  json x = json::object();
+  for (std::size_t i = 0; i < levels.size(); ++i)
+    x[names[offset + i]] = levels[i];
+  return x;
+}
+
+} // namespace
+
+json to_json(const stats::FactorialAnalysis& a) {
+  json j;
+  j["design"] = "factorial";
+  j["factors"] = a.factors;
+  j["notes"] = a.notes;
+  json groups = json::array();
+  for (const auto& c : a.cells) {
+    json x = {{"levels", levels_json(a.factors, c.levels)}, {"n", c.n}};
+    put(x, "mean", c.mean);
+    put(x, "sd", c.sd);
+    put(x, "se", c.se);
+    put(x, "ci_low", c.ci_low);
+    put(x, "ci_high", c.ci_high);
+    groups.push_back(x);
+  }
+  j["groups"] = groups;
+  json anova = json::array();
+  for (const auto& e : a.anova.effects) {
+    const stats::RmAnova& r = e.test;
+    json x = {{"effect", e.name}};
+    put(x, "df1", r.df1);
+    put(x, "df2", r.df2);
+    put(x, "F", r.F);
+    put(x, "p", r.p);
+    put(x, "ges", r.ges);
+    put(x, "pes", r.pes);
+    put(x, "ss", r.ss_effect);
+    put(x, "ss_error", r.ss_error);
+    if (r.mauchly_W) {
+      put(x, "mauchly_W", *r.mauchly_W);
+      put(x, "mauchly_p", *r.mauchly_p);
+      put(x, "mauchly_chi2", r.mauchly_chi2);
+      put(x, "mauchly_df", r.mauchly_df);
+    }
+    if (e.is_within() && e.within_df > 1) {
+      put(x, "gg_epsilon", r.gg_epsilon);
+      put(x, "hf_epsilon", r.hf_epsilon);
+      x["gg"] = corrected_json(r.gg);
+      x["hf"] = corrected_json(r.hf);
+    }
+    x["correction"] = r.correction;
+    x["correction_reason"] = r.correction_reason;
+    anova.push_back(x);
+  }
+  j["anova"] = anova;
+  j["emmeans"] = json::object();
+  j["pairwise"] = json::object();
+  for (const auto& m : a.follow_ups) {
+    json means = json::array();
+    std::vector<std::string> names;
+    for (const auto& part : split_effect(m.effect))
+      names.push_back(part);
+    for (const auto& e : m.means) {
+      json x = {{"levels", levels_json(names, e.levels)}};
+      put(x, "emmean", e.emmean);
+      put(x, "se", e.se);
+      put(x, "df", e.df);
+      put(x, "lower", e.lower);
+      put(x, "upper", e.upper);
+      means.push_back(x);
+    }
+    j["emmeans"][m.effect] = means;
+    json pairs = json::array();
+    for (const auto& p : m.pairs) {
+      json x = {{"contrast", p.contrast}};
+      put(x, "estimate", p.estimate);
+      put(x, "se", p.se);
+      put(x, "df", p.df);
+      put(x, "t", p.t);
+      put(x, "p", p.p);
+      put(x, "p_holm", p.p_holm);
+      put(x, "d", p.d);
+      pairs.push_back(x);
+    }
+    j["pairwise"][m.effect] = pairs;
+  }
+  json simple = json::array();
+  for (const auto& t : a.simple_effects) {
+    json x = {{"by", t.by}, {"level", t.level}, {"effect", t.term}};
+    put(x, "df1", t.df1);
+    put(x, "df2", t.df2);
+    put(x, "F", t.F);
+    put(x, "p", t.p);
+    simple.push_back(x);
+  }
+  j["simple_effects"] = simple;
+  if (a.two_group)
+    j["two_group"] = to_json(*a.two_group);
+  json homogeneity = json::array();
+  for (const auto& h : a.homogeneity)
+    homogeneity.push_back({{"cell", h.cell}, {"levene_mean", f_test_json(h.levene_mean)},
+                           {"levene_median", f_test_json(h.levene_median)}});
+  j["homogeneity"] = homogeneity;
   if (a.residual_normality) {
     json sw;
     put(sw, "W", a.residual_normality->W);

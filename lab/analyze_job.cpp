@@ -2,6 +2,7 @@
 
 #include "lab/analysis_json.hpp"
 #include "lab/job.hpp"
+#include "lab/model_names.hpp"
 #include "stats/error.hpp"
 
 #include "common/format.hpp"
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 namespace hrcsim::lab {
@@ -19,13 +21,20 @@ nlohmann::json AnalyzeReport::to_json() const {
   j["hrcsim"] = provenance();
   j["file"] = file;
   j["subject"] = request.subject;
-  j["treatment"] = request.treatment;
+  if (request.declared()) {
+    j["within"] = request.within;
+    j["between"] = request.between;
+  } else {
+    j["treatment"] = request.treatment;
+  }
   j["alpha"] = request.analysis.alpha;
   j["notes"] = notes;
   j["skipped"] = nlohmann::json::array();
   for (const auto& k : skipped)
     j["skipped"].push_back({{"column", k.column}, {"reason", k.reason}});
   for (const auto& r : results)
+    j["measures"][r.measure] = lab::to_json(r);
+  for (const auto& r : factorial)
     j["measures"][r.measure] = lab::to_json(r);
   return j;
 }
@@ -94,14 +103,207 @@ std::string skip_reason(const stats::CsvFile& csv, std::size_t column, const std
                    "measure of the levels";
 }
 
+
+// Why a numeric column should not be analysed as a measure of a declared design, or "".
+std::string factorial_skip_reason(const stats::CsvFile& csv, std::size_t column, const std::string& subject) {
+  if (csv.header[column].empty())
+    return "empty column name (R's write.csv row names): not a measure";
+  std::map<std::string, double> first;
+  bool varies_within = false, repeated = false, integer = true;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, largest = 0;
+  const std::size_t s_col = subject.empty() ? 0 : stats::column_index(csv, subject);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto v = stats::number_cell(csv, r, column);
+    if (!v)
+      continue;
+    lo = std::min(lo, *v);
+    hi = std::max(hi, *v);
+    largest = std::max(largest, std::abs(*v));
+    integer = integer && *v == std::round(*v);
+    if (subject.empty())
+      continue;
+    const auto [it, fresh] = first.try_emplace(csv.rows[r][s_col], *v);
+    if (!fresh) {
+      repeated = true;
+      varies_within = varies_within || it->second != *v;
+    }
+  }
+  if (!(hi >= lo))
+    return "every value is missing";
+  if (hi - lo <= 1e-9 * largest)
+    return "no variation (every value is " + format_number(lo) + ")";
+  if (repeated && !varies_within)
+    return integer ? "integer and constant within each subject: an id, not a measure"
+                   : "constant within each subject: a subject attribute (a covariate), not a "
+                     "measure of the levels";
+  return "";
+}
+
+// --treatment alone: the design is inferred from how subjects cover the levels. Refuses data
+// that could mean two things, naming what was seen and the option that settles it.
+void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subject,
+                             const std::string& treatment, const std::vector<std::string>& measures,
+                             bool aggregating) {
+  const std::size_t s_col = stats::column_index(csv, subject);
+  const std::size_t t_col = stats::column_index(csv, treatment);
+  std::map<std::string, std::map<std::string, std::size_t>> rows_of; // subject -> level -> rows
+  std::vector<std::string> order;
+  for (const auto& row : csv.rows) {
+    if (stats::is_missing(row[s_col]) || stats::is_missing(row[t_col]))
+      continue;
+    auto [it, fresh] = rows_of.try_emplace(row[s_col]);
+    if (fresh)
+      order.push_back(row[s_col]);
+    ++it->second[row[t_col]];
+  }
+  std::vector<std::string> single, several;
+  for (const auto& s : order)
+    (rows_of[s].size() == 1 ? single : several).push_back(s);
+  const std::string settle = "declare the design: --within " + treatment +
+                             " (each subject sees every level) or --between " + treatment +
+                             " (each subject one level; --ids-restart when ids restart in each group)";
+  if (!single.empty() && !several.empty()) {
+    std::vector<std::string> shown(single.begin(), single.begin() + std::min<std::ptrdiff_t>(3, static_cast<std::ptrdiff_t>(single.size())));
+    throw stats::DataError(csv.source + ": " + std::to_string(single.size()) + " subject(s) (" +
+                           join_names(shown) + (single.size() > 3 ? ", ..." : "") +
+                           ") have rows under one level of '" + treatment + "' and " +
+                           std::to_string(several.size()) +
+                           " under several: a mixed design, ids that restart in each group, or "
+                           "missing rows? " + settle);
+  }
+  if (several.empty())
+    return; // one level per subject: between subjects, nothing to misread
+  // Without --aggregate a repeated cell is an error of its own, with its own hint.
+  for (const auto& s : aggregating ? several : std::vector<std::string>{}) {
+    const auto& levels = rows_of[s];
+    const auto [lo, hi] = std::minmax_element(levels.begin(), levels.end(),
+                                              [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (lo->second != hi->second)
+      throw stats::DataError(csv.source + ": subject '" + s + "' has " + std::to_string(hi->second) +
+                             " rows under " + treatment + " '" + hi->first + "' but " +
+                             std::to_string(lo->second) + " under '" + lo->first +
+                             "': ids that restart in each group, or unequal trials? " + settle);
+  }
+  // A text column constant within every subject is a between factor the one-factor analysis
+  // would silently ignore.
+  std::vector<std::string> numeric = stats::numeric_columns(csv, {});
+  for (std::size_t c = 0; c < csv.header.size(); ++c) {
+    const std::string& name = csv.header[c];
+    if (c == s_col || c == t_col || name.empty() ||
+        std::find(numeric.begin(), numeric.end(), name) != numeric.end() ||
+        std::find(measures.begin(), measures.end(), name) != measures.end())
+      continue;
+    std::map<std::string, std::string> value_of;
+    std::set<std::string> values;
+    bool constant = true;
+    for (const auto& row : csv.rows) {
+      if (stats::is_missing(row[s_col]) || stats::is_missing(row[c]))
+        continue;
+      const auto [it, fresh] = value_of.try_emplace(row[s_col], row[c]);
+      constant = constant && (fresh || it->second == row[c]);
+      values.insert(row[c]);
+    }
+    if (constant && values.size() >= 2) {
+      std::vector<std::string> shown(values.begin(), values.end());
+      if (shown.size() > 3)
+        shown.resize(3);
+      throw stats::DataError(csv.source + ": column '" + name + "' is constant within every subject (" +
+                             join_names(shown) + (values.size() > 3 ? ", ..." : "") +
+                             "): a between factor the one-factor analysis of '" + treatment +
+                             "' would ignore; --within " + treatment + " --between " + name +
+                             " analyses both, --within " + treatment + " alone ignores it");
+    }
+  }
+}
+
+// Declared factors: the factorial analysis of every measure.
+void analyze_declared(const stats::CsvFile& csv, const AnalyzeRequest& request, AnalyzeReport& report) {
+  std::string subject = request.subject;
+  const auto has = [&](const std::string& name) {
+    return std::find(csv.header.begin(), csv.header.end(), name) != csv.header.end();
+  };
+  if (!has(subject)) {
+    if (request.subject_given || !request.within.empty())
+      stats::column_index(csv, subject); // named (or needed) but absent: the usual message
+    report.notes.push_back("no '" + subject + "' column: each row is its own subject");
+    subject.clear();
+  }
+  stats::FactorialDesign design{subject, request.within, request.between};
+  stats::FactorialOptions options;
+  options.aggregate = request.aggregate == "mean"     ? stats::Aggregate::mean
+                      : request.aggregate == "median" ? stats::Aggregate::median
+                                                      : stats::Aggregate::none;
+  options.drop_incomplete = request.analysis.drop_incomplete;
+  options.ids_restart = request.ids_restart;
+  options.level_order = request.factor_levels;
+  options.preferred = paper_model_order();
+  std::vector<std::string> factors = request.within;
+  factors.insert(factors.end(), request.between.begin(), request.between.end());
+  if (!request.levels.empty()) {
+    if (factors.size() != 1)
+      throw stats::DataError("--levels: with several factors name the factor: --levels " +
+                             factors.front() + "=a,b,...");
+    options.level_order[factors.front()] = request.levels;
+  }
+  for (const auto& [factor, order] : options.level_order)
+    if (std::find(factors.begin(), factors.end(), factor) == factors.end())
+      throw stats::DataError("--levels: '" + factor + "' is not a declared factor (" +
+                             join_names(factors) + ")");
+  for (const auto& f : factors)
+    stats::column_index(csv, f);
+  std::vector<std::string> exclude = factors;
+  if (!subject.empty())
+    exclude.push_back(subject);
+  const bool named = !request.measures.empty();
+  std::vector<std::string> measures;
+  if (named) {
+    measures = request.measures;
+  } else {
+    for (const auto& m : stats::numeric_columns(csv, exclude)) {
+      const std::string reason = factorial_skip_reason(csv, stats::column_index(csv, m), subject);
+      if (reason.empty())
+        measures.push_back(m);
+      else
+        report.skipped.push_back({m, reason});
+    }
+  }
+  if (measures.empty()) {
+    std::string msg = csv.source + ": no numeric column besides the subject and the factors to "
+                                   "analyse (name one with --measure)";
+    for (const auto& k : report.skipped)
+      msg += "; '" + k.column + "' skipped: " + k.reason;
+    throw stats::DataError(msg);
+  }
+  stats::FactorialAnalysisOptions analysis;
+  analysis.alpha = request.analysis.alpha;
+  analysis.conf_level = request.analysis.conf_level;
+  analysis.correction = stats::parse_sphericity_correction(request.correction);
+  std::vector<stats::FactorialData> data; // every measure read before any is analysed
+  for (const auto& m : measures)
+    data.push_back(stats::factorial_data(csv, design, m, options));
+  for (const auto& d : data)
+    report.factorial.push_back(stats::analyze_factorial(d, analysis));
+}
+
 } // namespace
+
+std::vector<std::string> paper_model_order() {
+  std::vector<std::string> order;
+  for (Model m : {Model::timing, Model::sensor, Model::adaptive})
+    order.emplace_back(to_string(m));
+  return order;
+}
 
 AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& given) {
   AnalyzeRequest request = given;
   const stats::CsvFile csv = request.wide.empty() ? input : wide_to_long(input, request);
   if (!request.wide.empty() && request.measures.empty())
     request.measures = {"value"};
-  AnalyzeReport report{csv.source, request, input.rows.size(), {}, csv.notes, {}};
+  AnalyzeReport report;
+  report.file = csv.source;
+  report.request = request;
+  report.rows = input.rows.size();
+  report.notes = csv.notes;
   stats::AnalysisOptions options = request.analysis;
   if (request.design == "block")
     options.design = stats::DesignChoice::block;
@@ -120,12 +322,24 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
   }
   stats::LongTableOptions table_options;
   table_options.level_order = request.levels;
+  table_options.sort_levels = true;
+  table_options.preferred = paper_model_order();
   if (request.aggregate == "mean")
     table_options.aggregate = stats::Aggregate::mean;
   else if (request.aggregate == "median")
     table_options.aggregate = stats::Aggregate::median;
   else if (request.aggregate != "none")
     throw stats::DataError("aggregate: expected none, mean or median, got '" + request.aggregate + "'");
+  if (request.declared()) {
+    if (!request.wide.empty())
+      throw stats::DataError("--wide reads one factor: use --treatment, not --within/--between");
+    if (request.design != "auto")
+      throw stats::DataError("--design " + request.design +
+                             " chooses the one-factor model of --treatment; with --within/--between "
+                             "the declared design is analysed");
+    analyze_declared(csv, request, report);
+    return report;
+  }
   const auto has = [&](const std::string& name) {
     return std::find(csv.header.begin(), csv.header.end(), name) != csv.header.end();
   };
@@ -147,6 +361,9 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
                            "(a between-subject design)");
     subject.clear();
   }
+  if (!subject.empty())
+    refuse_ambiguous_design(csv, subject, request.treatment, request.measures,
+                            request.aggregate != "none");
   std::vector<std::string> exclude{request.treatment};
   if (!subject.empty())
     exclude.push_back(subject);

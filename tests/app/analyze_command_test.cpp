@@ -46,11 +46,13 @@ TEST(AnalyzeCommand, HumanReportShowsTablesDecisionAndPercentages) {
   ASSERT_EQ(r.code, 0) << r.err;
   // total_idle of this synthetic set has negative values: no percentages (NA).
   for (const char* part : {"== total_idle ==", "Descriptives", "Randomized block ANOVA",
-                           "One-way ANOVA", "Design: every subject has every level",
+                           "Design: every subject has every level",
                            "Tukey HSD on the block model (df=158", "adaptive - sensor",
                            "  NA\n"})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
   EXPECT_EQ(r.out.find("assembly_time"), std::string::npos);
+  // The one-way model is the wrong model for within-subject data: not printed beside it.
+  EXPECT_EQ(r.out.find("One-way ANOVA"), std::string::npos) << r.out;
 }
 
 TEST(AnalyzeCommand, OptionsRenameColumnsAndForceDesigns) {
@@ -69,10 +71,17 @@ TEST(AnalyzeCommand, DropIncompleteNamesWhatItDropped) {
   const std::string dir = fresh_dir("analyze_drop");
   const std::string f = write(dir, "inc.csv",
                               "subject,model,y\ns1,a,1\ns1,b,2\ns2,a,3\ns2,b,5\ns3,a,2\ns4,a,1\ns4,b,4\n");
-  const auto r = cli({"analyze", f, "--drop-incomplete", "--json"});
+  // Inferred from --treatment, a subject under one level beside subjects under several could be
+  // a mixed design or restarting ids: refused, even with --drop-incomplete (the trap).
+  const auto refused = cli({"analyze", f, "--drop-incomplete", "--json"});
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_TRUE(refused.out.empty());
+  EXPECT_NE(refused.err.find("declare the design: --within model"), std::string::npos) << refused.err;
+  // Declared within subjects, the incomplete subject is dropped and named.
+  const auto r = cli({"analyze", f, "--within", "model", "--drop-incomplete", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["measures"]["y"]["notes"][0], "dropped 1 subject(s) missing a treatment: s3; 3 of 4 subjects remain");
+  EXPECT_EQ(j["measures"]["y"]["notes"][0], "dropped 1 subject(s) missing a within cell: s3; 3 of 4 subjects remain");
   EXPECT_EQ(j["measures"]["y"]["groups"][0]["n"], 3);
 }
 

@@ -211,7 +211,7 @@ TEST(AnalyzeRealData, TablesAreTidyCsvsForAPaper) {
   const std::string p = read("pairwise.csv");
   EXPECT_EQ(p.substr(0, p.find('\n')),
             "measure,test,a,b,estimate,lwr,upr,statistic,df,p,p_adj,significant");
-  EXPECT_NE(p.find("value,paired_t,c175,c95,10.025,NA,NA,"), std::string::npos) << p;
+  EXPECT_NE(p.find("value,paired_t,c95,c175,-10.025,NA,NA,"), std::string::npos) << p;
   EXPECT_NE(p.find(",TRUE\n"), std::string::npos);
   EXPECT_NE(p.find(",FALSE\n"), std::string::npos); // c1000 - c350 under Tukey: p = 0.35
   // An unusable directory is one line and exit 2, and nothing half-written.

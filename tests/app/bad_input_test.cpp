@@ -135,7 +135,7 @@ std::vector<BadInput> cases() {
       {"analyze_one_level_named", {"analyze", "{in}/one_level.csv", "--measure", "y"}, 2, "expected at least 2 levels"},
       {"analyze_single_observation", {"analyze", "{in}/single.csv"}, 2, "level 'a' has 1 observation"},
       {"analyze_duplicate_cell", {"analyze", "{in}/dup.csv"}, 2, "dup.csv:4: subject 's1' already has a row for model 'a' (line 2): repeated trials? --aggregate mean|median combines them per subject and level"},
-      {"analyze_incomplete_blocks", {"analyze", "{in}/incomplete.csv"}, 2, "y: subject 's3' has no value for level 'b'; subjects missing a treatment: s3 (--drop-incomplete drops them)"},
+      {"analyze_incomplete_blocks", {"analyze", "{in}/incomplete.csv"}, 2, "incomplete.csv: 1 subject(s) (s3) have rows under one level of 'model' and 2 under several: a mixed design, ids that restart in each group, or missing rows? declare the design: --within model (each subject sees every level) or --between model (each subject one level; --ids-restart when ids restart in each group)"},
       {"analyze_misspelt_correction", {"analyze", study_csv, "--correction", "greenhouse"}, 2, "--correction: greenhouse not in {auto,none,gg,hf}"},
       {"analyze_ragged_row", {"analyze", "{in}/ragged.csv"}, 2, "ragged.csv:3: expected 3 fields as in the header, got 2"},
       {"analyze_open_quote", {"analyze", "{in}/open_quote.csv"}, 2, "open_quote.csv:2: unterminated quoted field"},
