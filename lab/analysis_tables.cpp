@@ -32,6 +32,7 @@ public:
     row(text);
   }
   std::string str() const { return out_.str(); }
+  void raw(const std::string& line) { out_ << line << '\n'; }
 
 private:
   void row(const std::vector<std::string>& cells) {
@@ -111,11 +112,61 @@ void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) 
         pairwise.add(a.measure, "games_howell", p.a, p.b, p.diff, p.lwr, p.upr, p.t, p.df, na,
                      p.p_adj, significant(p.p_adj, alpha));
   }
+  // Declared designs: one column per factor in the descriptives, one row per effect and
+  // correction in the ANOVA, the emmeans pairs and the simple effects.
+  std::vector<std::string> factors;
+  for (const auto& a : report.factorial)
+    factors = a.factors; // the same factors for every measure
+  std::vector<std::string> header{"measure"};
+  header.insert(header.end(), factors.begin(), factors.end());
+  for (const char* c : {"n", "mean", "sd", "se", "ci_low", "ci_high"})
+    header.emplace_back(c);
+  CsvText cells(header);
+  CsvText effects({"measure", "effect", "correction", "df1", "df2", "F", "p", "ges", "pes",
+                   "reported"});
+  CsvText contrasts({"measure", "effect", "contrast", "estimate", "se", "df", "t", "p", "p_holm",
+                     "d", "significant"});
+  CsvText simple({"measure", "by", "level", "effect", "df1", "df2", "F", "p", "significant"});
+  for (const auto& a : report.factorial) {
+    for (const auto& c : a.cells) {
+      std::ostringstream row;
+      row << cell(a.measure);
+      for (const auto& l : c.levels)
+        row << ',' << cell(l);
+      for (double x : {static_cast<double>(c.n), c.mean, c.sd, c.se, c.ci_low, c.ci_high})
+        row << ',' << cell(x);
+      cells.raw(row.str());
+    }
+    for (const auto& e : a.anova.effects) {
+      const auto& r = e.test;
+      effects.add(a.measure, e.name, std::string("none"), r.df1, r.df2, r.F, r.p, r.ges, r.pes,
+                  std::string(r.correction == "none" ? "TRUE" : "FALSE"));
+      if (e.is_within() && e.within_df > 1) {
+        effects.add(a.measure, e.name, std::string("gg"), r.gg.df1, r.gg.df2, r.F, r.gg.p, r.ges,
+                    r.pes, std::string(r.correction == "gg" ? "TRUE" : "FALSE"));
+        effects.add(a.measure, e.name, std::string("hf"), r.hf.df1, r.hf.df2, r.F, r.hf.p, r.ges,
+                    r.pes, std::string(r.correction == "hf" ? "TRUE" : "FALSE"));
+      }
+    }
+    for (const auto& m : a.follow_ups)
+      for (const auto& p : m.pairs)
+        contrasts.add(a.measure, m.effect, p.contrast, p.estimate, p.se, p.df, p.t, p.p, p.p_holm,
+                      p.d, significant(p.p_holm, alpha));
+    for (const auto& t : a.simple_effects)
+      simple.add(a.measure, t.by, t.level, t.term, t.df1, t.df2, t.F, t.p, significant(t.p, alpha));
+  }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir))
     throw OutputError("--tables " + dir + ": cannot create the directory" +
                       (ec ? " (" + ec.message() + ")" : std::string(" (a file is in the way)")));
+  if (!report.factorial.empty()) {
+    write_file_atomically(dir + "/descriptives.csv", cells.str());
+    write_file_atomically(dir + "/anova.csv", effects.str());
+    write_file_atomically(dir + "/pairwise.csv", contrasts.str());
+    write_file_atomically(dir + "/simple_effects.csv", simple.str());
+    return;
+  }
   write_file_atomically(dir + "/descriptives.csv", descriptives.str());
   write_file_atomically(dir + "/anova.csv", anova.str());
   write_file_atomically(dir + "/pairwise.csv", pairwise.str());

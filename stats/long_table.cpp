@@ -82,6 +82,27 @@ std::size_t count_fields(std::string_view line, char separator) {
   return fields;
 }
 
+// Every field of the line is a quoted string ("a","b").
+bool all_fields_quoted(std::string_view line, char separator) {
+  std::size_t start = 0;
+  bool quoted_now = false;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    if (i < line.size() && line[i] == '"')
+      quoted_now = !quoted_now;
+    if (i == line.size() || (line[i] == separator && !quoted_now)) {
+      std::string_view f = line.substr(start, i - start);
+      while (!f.empty() && (f.front() == ' ' || f.front() == '\t'))
+        f.remove_prefix(1);
+      while (!f.empty() && (f.back() == ' ' || f.back() == '\t'))
+        f.remove_suffix(1);
+      if (f.size() < 2 || f.front() != '"' || f.back() != '"')
+        return false;
+      start = i + 1;
+    }
+  }
+  return true;
+}
+
 std::string separator_name(char c) { return c == '\t' ? "tab" : std::string("'") + c + "'"; }
 
 // The first two non-blank lines of the text.
@@ -243,7 +264,16 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
     if (separator != ',')
       csv.notes.push_back("separator " + separator_name(separator) + " detected from the header");
   }
-  if (head.size() == 2 && count_fields(head[0], separator) < count_fields(head[1], separator)) {
+  // R's write.table(row.names = TRUE) writes a header one field short, every name quoted, and a
+  // row name first on each row: read as R's read.table reads it (the row names an unnamed first
+  // column). An unquoted shorter first line is a title, as before.
+  bool r_header = false;
+  if (head.size() == 2 && count_fields(head[0], separator) + 1 == count_fields(head[1], separator) &&
+      all_fields_quoted(head[0], separator)) {
+    r_header = true;
+    csv.notes.push_back("header one field short with quoted names (R's write.table): the first "
+                        "column is R's row names");
+  } else if (head.size() == 2 && count_fields(head[0], separator) < count_fields(head[1], separator)) {
     skip_title = true;
     csv.notes.push_back("first line " + quoted(trim(std::string(head[0]))) +
                         " skipped as a title above the header");
@@ -263,6 +293,8 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
         csv.header = fields;
         for (auto& h : csv.header)
           h = trim(h);
+        if (r_header)
+          csv.header.insert(csv.header.begin(), "");
         csv.lines.push_back(row_line); // header line, popped below
       } else {
         if (fields.size() != csv.header.size())
@@ -386,7 +418,10 @@ std::vector<std::string> numeric_columns(const CsvFile& csv,
       double v = 0;
       const NumberKind kind = parse_number(row[i], v, csv.decimal);
       any = any || kind == NumberKind::finite;
-      all = all && kind != NumberKind::not_a_number;
+      // A number with a thousands separator keeps its column a measure, so that reading it
+      // stops at its line instead of the column silently vanishing from the analysis.
+      all = all && (kind != NumberKind::not_a_number ||
+                    thousands_grouped(row[i], csv.decimal == ',' ? '.' : ',', csv.decimal));
     }
     if (any && all)
       names.push_back(csv.header[i]);
