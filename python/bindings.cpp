@@ -323,8 +323,14 @@ PYBIND11_MODULE(_hrcsim, m) {
          const std::string& source, const std::string& subject, const std::string& treatment,
          const std::vector<std::string>& measures, const std::string& design, double alpha,
          double conf, bool drop_incomplete, const std::string& correction, bool subject_given,
-         const std::string& aggregate, const std::vector<std::string>& levels) {
+         const std::string& aggregate, const std::vector<std::string>& levels,
+         const std::vector<std::string>& within, const std::vector<std::string>& between,
+         bool ids_restart, const std::map<std::string, std::vector<std::string>>& factor_levels) {
         lab::AnalyzeRequest r;
+        r.within = within;
+        r.between = between;
+        r.ids_restart = ids_restart;
+        r.factor_levels = factor_levels;
         r.correction = correction;
         r.subject_given = subject_given;
         r.aggregate = aggregate;
@@ -346,7 +352,9 @@ PYBIND11_MODULE(_hrcsim, m) {
       py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
       py::arg("conf"), py::arg("drop_incomplete"), py::arg("correction") = "auto",
       py::arg("subject_given") = true, py::arg("aggregate") = "none",
-      py::arg("levels") = std::vector<std::string>{});
+      py::arg("levels") = std::vector<std::string>{}, py::arg("within") = std::vector<std::string>{},
+      py::arg("between") = std::vector<std::string>{}, py::arg("ids_restart") = false,
+      py::arg("factor_levels") = std::map<std::string, std::vector<std::string>>{});
   m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
         py::arg("threads"), py::arg("targets"));
   m.def(

@@ -248,6 +248,31 @@ def run(
     return frames[names[0]] if single or len(names) == 1 else frames
 
 
+def _factor_text(series: pd.Series) -> list[str]:
+    """A factor column as text: a level keeps its text (1 stays "1", even in a float column that
+    pandas made float by a missing value); missing stays missing."""
+    if isinstance(series.dtype, pd.CategoricalDtype):
+        return ["NA" if pd.isna(v) else _level_text(v) for v in series.tolist()]
+    return ["NA" if pd.isna(v) else _level_text(v) for v in series.tolist()]
+
+
+def _level_text(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)) and float(v).is_integer():
+        return str(int(v))
+    return str(v)
+
+
+def _categorical_levels(series: pd.Series) -> list[str] | None:
+    """The level order of a pandas Categorical (as R keeps a factor's levels): its categories that
+    occur, in order; None for other columns."""
+    if not isinstance(series.dtype, pd.CategoricalDtype):
+        return None
+    present = set(series.dropna().tolist())
+    return [_level_text(c) for c in series.cat.categories if c in present]
+
+
 def _cell_text(series: pd.Series) -> list[str]:
     """A column as the text cells of a CSV, each number in a form that reads back exactly."""
     if pd.api.types.is_bool_dtype(series):
@@ -285,6 +310,54 @@ class AnalysisResult(dict):
         rows = [{"source": s, **{k: table[s].get(k) for k in ("df", "ss", "ms", "F", "p")}} for s in order]
         return pd.DataFrame(rows).astype({c: float for c in ("df", "ss", "ms", "F", "p")})
 
+    def effects_frame(self, measure: str) -> pd.DataFrame:
+        """The factorial ANOVA of a declared design, one row per effect: effect, df1, df2, F, p,
+        ges, pes, mauchly_W, mauchly_p, gg_epsilon, hf_epsilon, gg_df1, gg_df2, gg_p, hf_df1,
+        hf_df2, hf_p, correction (NaN where a value does not apply)."""
+        m = self._measure(measure)
+        if m.get("design") != "factorial":
+            raise KeyError(f"{measure!r}: not a declared design (within=/between=)")
+        rows = []
+        for e in m["anova"]:
+            row = {k: e.get(k, math.nan) for k in ("effect", "df1", "df2", "F", "p", "ges", "pes",
+                                                   "mauchly_W", "mauchly_p", "gg_epsilon", "hf_epsilon")}
+            for c in ("gg", "hf"):
+                for k in ("df1", "df2", "p"):
+                    row[f"{c}_{k}"] = e.get(c, {}).get(k, math.nan)
+            row["correction"] = e["correction"]
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+    def cells_frame(self, measure: str) -> pd.DataFrame:
+        """Descriptives of a declared design: one column per factor, n, mean, sd, se, ci_low, ci_high."""
+        m = self._measure(measure)
+        return pd.DataFrame([{**g["levels"], **{k: g.get(k, math.nan) for k in
+                                                ("n", "mean", "sd", "se", "ci_low", "ci_high")}}
+                             for g in m["groups"]])
+
+    def emmeans_frame(self, measure: str, effect: str) -> pd.DataFrame:
+        """Marginal means of a significant effect: one column per factor, emmean, se, df, lower, upper."""
+        m = self._measure(measure)
+        if effect not in m.get("emmeans", {}):
+            raise KeyError(f"{effect!r}: marginal means exist for the significant effects {list(m.get('emmeans', {}))}")
+        return pd.DataFrame([{**e["levels"], **{k: e[k] for k in ("emmean", "se", "df", "lower", "upper")}}
+                             for e in m["emmeans"][effect]])
+
+    def contrasts_frame(self, measure: str, effect: str) -> pd.DataFrame:
+        """Holm-adjusted pairs of a significant effect's marginal means: contrast, estimate, se,
+        df, t, p, p_holm, d."""
+        m = self._measure(measure)
+        if effect not in m.get("pairwise", {}) or m.get("design") != "factorial":
+            raise KeyError(f"{effect!r}: pairs exist for the significant effects {list(m.get('emmeans', {}))}")
+        return pd.DataFrame(m["pairwise"][effect]).reindex(
+            columns=["contrast", "estimate", "se", "df", "t", "p", "p_holm", "d"])
+
+    def simple_effects_frame(self, measure: str) -> pd.DataFrame:
+        """Joint tests of significant interactions: by, level, effect, df1, df2, F, p."""
+        m = self._measure(measure)
+        return pd.DataFrame(m.get("simple_effects", [])).reindex(
+            columns=["by", "level", "effect", "df1", "df2", "F", "p"])
+
     def pairwise_frame(self, measure: str) -> pd.DataFrame:
         """Paired comparisons of a within-subject measure: a, b, mean_diff, t, df, p, p_holm,
         p_bonferroni, d_z, wilcoxon_V, wilcoxon_p, wilcoxon_p_holm, wilcoxon_method (NaN where a
@@ -308,7 +381,10 @@ def analyze(
     drop_incomplete: bool = False,
     correction: str = "auto",
     aggregate: str = "none",
-    levels: Sequence[str] | None = None,
+    levels: Sequence[str] | Mapping[str, Sequence[str]] | None = None,
+    within: Sequence[str] | str | None = None,
+    between: Sequence[str] | str | None = None,
+    ids_restart: bool = False,
 ) -> AnalysisResult:
     """``hrcsim analyze`` on a tidy long table: block and one-way ANOVA and Tukey HSD, the
     repeated-measures ANOVA with sphericity corrections, paired and rank tests (within
@@ -339,8 +415,15 @@ def analyze(
         Sphericity correction of the repeated-measures F (``--correction``).
     aggregate : {"none", "mean", "median"}
         Combine repeated trials per subject x level (``--aggregate``).
-    levels : sequence of str, optional
-        The level order (``--levels``): pair order and percent baselines.
+    levels : sequence of str, or dict of factor to sequence, optional
+        The level order (``--levels``): pair order and percent baselines. A pandas Categorical
+        column keeps its categories' order; otherwise R's sorted order (numbers numerically).
+    within, between : sequence of str, optional
+        Declared within- and between-subject factors (``--within``, ``--between``): the
+        factorial ANOVA equal to afex's ``aov_ez``, with marginal means, Holm pairs and simple
+        effects; ``treatment`` is then not used.
+    ids_restart : bool
+        Subject ids restart in each between group (``--ids-restart``).
 
     Returns
     -------
@@ -358,14 +441,51 @@ def analyze(
     for name, level in (("alpha", alpha), ("conf", conf)):
         if not isinstance(level, numbers.Real) or not 0 < float(level) < 1:
             raise InputError(f"--{name}: expected a number strictly between 0 and 1, got {level!r}")
-    header = [str(c) for c in df.columns]
-    columns = [_cell_text(df.iloc[:, i]) for i in range(df.shape[1])]
-    measures = [] if measures is None else [str(m) for m in measures]
+    def names(arg: Sequence[str] | str | None, option: str) -> list[str]:
+        if arg is None:
+            return []
+        if isinstance(arg, str):
+            return [arg]
+        if not isinstance(arg, Iterable):
+            raise InputError(f"--{option}: expected column names, got {arg!r}")
+        return [str(a) for a in arg]
+
+    within_names, between_names = names(within, "within"), names(between, "between")
+    declared = bool(within_names or between_names)
+    factors = set(within_names + between_names) if declared else {treatment}
     subject_given = subject is not None
-    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject if subject_given else "subject",
+    subject_name = subject if subject_given else "subject"
+    header = [str(c) for c in df.columns]
+    columns = []
+    factor_levels: dict[str, list[str]] = {}
+    for i, name in enumerate(header):
+        series = df.iloc[:, i]
+        is_factor = name in factors or name == subject_name
+        columns.append(_factor_text(series) if is_factor else _cell_text(series))
+        order = _categorical_levels(series) if name in factors else None
+        if order is not None:
+            factor_levels[name] = order
+    plain_levels: list[str] = []
+    if isinstance(levels, Mapping):
+        given = {str(k): [_level_text(v) for v in vs] for k, vs in levels.items()}
+    else:
+        given = {}
+        plain_levels = [] if levels is None else [_level_text(v) for v in levels]
+    factor_levels.update(given)
+    if not declared:
+        # The one-factor form takes one list, for the treatment.
+        unknown = [k for k in given if k != treatment]
+        if unknown:
+            raise InputError(f"--levels: without within/between only the treatment {treatment!r} has levels to order")
+        if not plain_levels and treatment in factor_levels:
+            plain_levels = factor_levels[treatment]
+        factor_levels = {}
+    measures = [] if measures is None else [str(m) for m in measures]
+    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject_name,
                                  treatment, measures, design, float(alpha), float(conf),
                                  bool(drop_incomplete), correction, subject_given, aggregate,
-                                 [] if levels is None else [str(v) for v in levels])
+                                 plain_levels, within_names, between_names, bool(ids_restart),
+                                 factor_levels)
     return AnalysisResult(json.loads(text))
 
 

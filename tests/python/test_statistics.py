@@ -122,3 +122,45 @@ def test_srange_agrees_with_scipy_where_scipy_is_reliable():
                 ours = hrcsim.srange.cdf(q, k, df)
                 theirs = scipy_stats.studentized_range.cdf(q, k, df)
                 assert abs(ours - theirs) < 1e-7, (q, k, df, ours, theirs)
+
+
+REFERENCE = __import__("pathlib").Path(__file__).resolve().parents[2] / "data" / "reference" / "factorial"
+
+
+def test_declared_design_equals_the_cli_and_afex(cli):
+    csv = REFERENCE / "obk_mixed.csv"
+    args = ["--subject", "id", "--within", "phase", "--between", "treatment", "--aggregate", "mean",
+            "--measure", "value"]
+    expected = json.loads(cli("analyze", csv, *args, "--json").stdout)
+    ours = hrcsim.analyze(pd.read_csv(csv, float_precision="round_trip"), subject="id", within=["phase"],
+                          between=["treatment"], aggregate="mean", measures=["value"])
+    expected["file"] = ours["file"]
+    assert ours == expected
+    afex = json.loads((REFERENCE / "obk_mixed.expected.json").read_text())
+    effects = ours.effects_frame("value").set_index("effect")
+    for row in afex["anova"]:
+        assert effects.loc[row["effect"], "F"] == pytest.approx(row["F"], rel=1e-9)
+        assert effects.loc[row["effect"], "ges"] == pytest.approx(row["ges"], rel=1e-9)
+    means = ours.emmeans_frame("value", "phase")
+    assert list(means["phase"]) == ["fup", "post", "pre"]
+    assert list(means["emmean"]) == pytest.approx([m["emmean"] for m in afex["emmeans"]["phase"]], rel=1e-9)
+    assert len(ours.simple_effects_frame("value")) == 6
+
+
+def test_factor_levels_keep_their_text_and_a_categorical_its_order():
+    # A missing value makes pandas store the factor as float; its level 1 must stay "1".
+    df = pd.DataFrame({"subject": ["a", "a", "b", "b", "c", "c", "d", "d"],
+                       "dose": [1.0, 2.0, 1.0, 2.0, 1.0, 2.0, 1.0, None],
+                       "y": [1.0, 2.0, 2.0, 3.5, 1.0, 3.0, 2.0, 9.0]})
+    complete = df.iloc[:6]
+    assert complete["dose"].dtype == float
+    one = hrcsim.analyze(complete, treatment="dose", measures=["y"])
+    assert [g["level"] for g in one["measures"]["y"]["groups"]] == ["1", "2"]
+    # With d under one level only, --treatment could be misreading the design: refused.
+    with pytest.raises(hrcsim.InputError, match="declare the design: --within dose"):
+        hrcsim.analyze(df, treatment="dose", measures=["y"], drop_incomplete=True)
+    declared = hrcsim.analyze(df, within="dose", measures=["y"], drop_incomplete=True)
+    assert list(declared.cells_frame("y")["dose"]) == ["1", "2"]
+    df["dose"] = pd.Categorical(df["dose"].map({1.0: "low", 2.0: "high"}), ["low", "high"])
+    ordered = hrcsim.analyze(df, within="dose", measures=["y"], drop_incomplete=True)
+    assert list(ordered.cells_frame("y")["dose"]) == ["low", "high"]  # not R's sorted high, low
