@@ -108,14 +108,14 @@ void print_between(std::ostream& out, const stats::BetweenSubjectAnalysis& b, do
         << ")\n";
   out << "Games-Howell pairs\n";
   char line[200];
-  std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s\n", "comparison", "diff",
-                "lwr", "upr", "t", "df", "p adj");
+  std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s %8s\n", "comparison", "diff",
+                "lwr", "upr", "t", "df", "p adj", "d");
   out << line;
   for (const auto& p : b.games_howell) {
     const std::string name = p.a + " - " + p.b;
-    std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s\n", name.c_str(),
+    std::snprintf(line, sizeof line, "  %-24s %11s %11s %11s %9s %8s %9s %8s\n", name.c_str(),
                   g4(p.diff).c_str(), g4(p.lwr).c_str(), g4(p.upr).c_str(), g4(p.t).c_str(),
-                  g4(p.df).c_str(), format_p_value(p.p_adj).c_str());
+                  g4(p.df).c_str(), format_p_value(p.p_adj).c_str(), g4(p.d).c_str());
     out << line;
   }
   out << "Kruskal-Wallis: chi2(" << g4(b.kruskal.df) << ") = " << g4(b.kruskal.chi2) << ", "
@@ -297,21 +297,21 @@ void print_report(std::ostream& out, const stats::MeasureAnalysis& a,
                 "Tukey HSD on the %s model (df=%g, MSE=%s, q_crit(%g; k=%zu)=%.6f)\n",
                 t.design.c_str(), t.df, sig(t.mse, 7).c_str(), t.conf_level, a.groups.size(), t.q_crit);
   out << line;
-  std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s\n", "comparison", "diff",
-                "lwr", "upr", "q", "p adj", "percent");
+  std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s %8s\n", "comparison", "diff",
+                "lwr", "upr", "q", "p adj", "percent", "d");
   out << line;
   for (std::size_t i = 0; i < t.pairs.size(); ++i) {
     const auto& p = t.pairs[i];
     const std::string name = p.a + " - " + p.b;
     const double percent = a.percent_differences[i].percent;
-    std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s\n", name.c_str(),
+    std::snprintf(line, sizeof line, "  %-24s %12s %12s %12s %9s %9s %9s %8s\n", name.c_str(),
                   sig(p.diff, 6).c_str(), sig(p.lwr, 6).c_str(), sig(p.upr, 6).c_str(),
                   g4(p.q).c_str(), format_p_value(p.p_adj).c_str(),
-                  std::isnan(percent) ? "NA" : fmt("%.2f%%", percent).c_str());
+                  std::isnan(percent) ? "NA" : fmt("%.2f%%", percent).c_str(), g4(p.d).c_str());
     out << line;
   }
   out << "  (percent = (mean_a - mean_b) / |mean_b|; NA when mean_b is 0 or the measure takes "
-         "both signs)\n";
+         "both signs; d = diff / sqrt(MSE))\n";
   if (a.within)
     print_within(out, a, treatment, alpha);
   if (a.between)

@@ -113,6 +113,7 @@ void between_json(const stats::BetweenSubjectAnalysis& b, json& out) {
     put(x, "t", p.t);
     put(x, "df", p.df);
     put(x, "p_adj", p.p_adj);
+    put(x, "d", p.d);
     pairs.push_back(x);
   }
   out["games_howell"] = pairs;
@@ -148,7 +149,7 @@ json to_json(const stats::MeasureAnalysis& a) {
   for (const auto& p : a.tukey.pairs)
     pairs.push_back({{"a", p.a}, {"b", p.b}, {"diff", number(p.diff)}, {"lwr", number(p.lwr)},
                      {"upr", number(p.upr)}, {"q", number(p.q)}, {"p_adj", number(p.p_adj)},
-                     {"se", number(p.se)}});
+                     {"se", number(p.se)}, {"d", number(p.d)}});
   j["tukey"] = {{"design", a.tukey.design}, {"df", a.tukey.df}, {"mse", number(a.tukey.mse)},
                 {"conf_level", a.tukey.conf_level}, {"q_crit", number(a.tukey.q_crit)},
                 {"pairs", pairs}};

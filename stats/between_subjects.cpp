@@ -120,6 +120,8 @@ BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double c
       p.a = ga.level;
       p.b = gb.level;
       p.diff = ga.mean - gb.mean;
+      const double average_variance = (ga.sd * ga.sd + gb.sd * gb.sd) / 2;
+      p.d = average_variance > 0 ? p.diff / std::sqrt(average_variance) : nan;
       const double va = ga.sd * ga.sd / static_cast<double>(ga.n);
       const double vb = gb.sd * gb.sd / static_cast<double>(gb.n);
       const double s2 = va + vb;

@@ -20,6 +20,7 @@ struct FTest {
 struct GamesHowellPair {
   std::string a, b;
   double diff = 0, lwr = 0, upr = 0, t = 0, df = 0, p_adj = 0;
+  double d = 0; ///< diff / sqrt((sd_a^2 + sd_b^2) / 2): Cohen's d without the equal-variance pooling
 };
 
 struct KruskalWallis {

@@ -50,6 +50,7 @@ TukeyResult tukey_hsd(const std::vector<GroupSummary>& groups, double mse, doubl
       p.lwr = p.diff - r.q_crit * p.se;
       p.upr = p.diff + r.q_crit * p.se;
       p.q = std::abs(p.diff) / p.se;
+      p.d = mse > 0 ? p.diff / std::sqrt(mse) : std::numeric_limits<double>::quiet_NaN();
       if (!p_values)
         p.p_adj = std::numeric_limits<double>::quiet_NaN();
       else

@@ -16,6 +16,7 @@ struct TukeyPair {
   double lwr = 0, upr = 0; ///< simultaneous interval diff -/+ q_crit se
   double q = 0;       ///< |diff| / se
   double p_adj = 0;   ///< P(Q > q) for k means and df
+  double d = 0;       ///< diff / sqrt(MSE): Cohen's d on the model's residual sd (JASP's post hoc d)
 };
 
 struct TukeyResult {

@@ -296,7 +296,7 @@ class AnalysisResult(dict):
             raise KeyError(f"{measure!r}: analysed measures are {list(self['measures'])}") from None
 
     def tukey_frame(self, measure: str) -> pd.DataFrame:
-        """Tukey HSD pairs of a measure: a, b, diff, lwr, upr, q, p_adj, se, percent."""
+        """Tukey HSD pairs of a measure: a, b, diff, lwr, upr, q, p_adj, se, d (diff / sqrt(MSE)), percent."""
         m = self._measure(measure)
         frame = pd.DataFrame(m["tukey"]["pairs"])
         frame["percent"] = [d.get("percent", math.nan) for d in m["percent_differences"]]

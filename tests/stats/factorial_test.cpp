@@ -1,5 +1,6 @@
 // The factorial ANOVA, its follow-ups and the two-group tests against afex, car, emmeans and
 // effectsize (data/reference/factorial, made by scripts/make_reference_factorial.R).
+#include "stats/analysis.hpp"
 #include "stats/error.hpp"
 #include "stats/factorial_anova.hpp"
 #include "stats/factorial_data.hpp"
@@ -305,6 +306,27 @@ TEST(RankSum, ExactDistributionByHand) {
   EXPECT_DOUBLE_EQ(rank_sum_cdf(4, 2, 2), 1.0);
   // m = 1, n = 3: uniform on 0..3.
   EXPECT_DOUBLE_EQ(rank_sum_cdf(1, 1, 3), 0.5);
+}
+
+} // namespace
+} // namespace hrcsim::stats
+
+namespace hrcsim::stats {
+namespace {
+
+TEST(PairwiseEffectSizes, ByHandOnTwoSmallGroups) {
+  // a: 1, 2, 3 and b: 5, 6, 7 (one value per subject): both sds 1, so MSE = 1 and every d is
+  // (6 - 2) / 1 = 4 for b - a.
+  const LongTable t = long_table(parse_csv("subject,g,y\ns1,a,1\ns2,a,2\ns3,a,3\ns4,b,5\ns5,b,6\ns6,b,7\n", "t.csv"),
+                                 "subject", "g", "y");
+  AnalysisOptions options;
+  const MeasureAnalysis m = analyze_measure(t, options);
+  ASSERT_EQ(m.design, "oneway");
+  EXPECT_DOUBLE_EQ(m.tukey.pairs.at(0).d, 4.0);
+  EXPECT_DOUBLE_EQ(m.between->games_howell.at(0).d, 4.0);
+  ASSERT_TRUE(m.two_group.has_value());
+  EXPECT_DOUBLE_EQ(m.two_group->cohens_d.estimate, -4.0); // a - b, as t.test(x, y)
+  EXPECT_DOUBLE_EQ(m.two_group->student.t, -4.0 / std::sqrt(2.0 / 3.0));
 }
 
 } // namespace
