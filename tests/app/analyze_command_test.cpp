@@ -48,7 +48,7 @@ TEST(AnalyzeCommand, HumanReportShowsTablesDecisionAndPercentages) {
   for (const char* part : {"== total_idle ==", "Descriptives", "Randomized block ANOVA",
                            "Design: every subject has every level",
                            "Tukey HSD on the block model (df=158", "adaptive - sensor",
-                           "  NA\n"})
+                           "        NA "})
     EXPECT_NE(r.out.find(part), std::string::npos) << part << "\n" << r.out;
   EXPECT_EQ(r.out.find("assembly_time"), std::string::npos);
   // The one-way model is the wrong model for within-subject data: not printed beside it.
