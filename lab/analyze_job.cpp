@@ -57,8 +57,9 @@ stats::CsvFile wide_to_long(const stats::CsvFile& wide, const AnalyzeRequest& re
   csv.header = {request.subject, request.treatment, "value"};
   for (std::size_t r = 0; r < wide.rows.size(); ++r)
     for (std::size_t l = 0; l < level_columns.size(); ++l) {
-      csv.rows.push_back({has_subject ? wide.rows[r][s_col] : "row" + std::to_string(wide.lines[r]),
-                          request.wide[l], wide.rows[r][level_columns[l]]});
+      csv.rows.add_row(std::vector<std::string>{
+          has_subject ? std::string(wide.rows[r][s_col]) : "row" + std::to_string(wide.lines[r]),
+          request.wide[l], std::string(wide.rows[r][level_columns[l]])});
       csv.lines.push_back(wide.lines[r]);
     }
   csv.notes.push_back("wide file read as long (--wide): columns " + join_names(request.wide) +
@@ -122,7 +123,7 @@ std::string factorial_skip_reason(const stats::CsvFile& csv, std::size_t column,
     integer = integer && *v == std::round(*v);
     if (subject.empty())
       continue;
-    const auto [it, fresh] = first.try_emplace(csv.rows[r][s_col], *v);
+    const auto [it, fresh] = first.try_emplace(std::string(csv.rows[r][s_col]), *v);
     if (!fresh) {
       repeated = true;
       varies_within = varies_within || it->second != *v;
@@ -151,10 +152,10 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
   for (const auto& row : csv.rows) {
     if (stats::is_missing(row[s_col]) || stats::is_missing(row[t_col]))
       continue;
-    auto [it, fresh] = rows_of.try_emplace(row[s_col]);
+    auto [it, fresh] = rows_of.try_emplace(std::string(row[s_col]));
     if (fresh)
-      order.push_back(row[s_col]);
-    ++it->second[row[t_col]];
+      order.emplace_back(row[s_col]);
+    ++it->second[std::string(row[t_col])];
   }
   std::vector<std::string> single, several;
   for (const auto& s : order)
@@ -199,9 +200,9 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
     for (const auto& row : csv.rows) {
       if (stats::is_missing(row[s_col]) || stats::is_missing(row[c]))
         continue;
-      const auto [it, fresh] = value_of.try_emplace(row[s_col], row[c]);
+      const auto [it, fresh] = value_of.try_emplace(std::string(row[s_col]), row[c]);
       constant = constant && (fresh || it->second == row[c]);
-      values.insert(row[c]);
+      values.emplace(row[c]);
     }
     if (constant && values.size() >= 2) {
       std::vector<std::string> shown(values.begin(), values.end());
@@ -381,7 +382,7 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
       for (const auto& row : csv.rows)
         if (!stats::is_missing(row[m_col]) &&
             std::find(levels.begin(), levels.end(), row[t_col]) == levels.end())
-          levels.push_back(row[t_col]);
+          levels.emplace_back(row[t_col]);
       if (levels.size() < 2) {
         report.skipped.push_back({m, "values for one level only (" + join_names(levels) +
                                          "): nothing to compare"});

@@ -52,7 +52,7 @@ ParticleSet read_particles(const std::string& path, const Scenario& scenario) {
   if (csv.rows.empty())
     throw stats::DataError(path + ": no particles");
   const auto number = [&](std::size_t row, std::size_t c) {
-    const std::string& text = csv.rows[row][c];
+    const std::string text(csv.rows[row][c]);
     std::size_t used = 0;
     double x = std::numeric_limits<double>::quiet_NaN();
     try {

@@ -133,12 +133,14 @@ std::string analyze_cells(const std::vector<std::string>& header,
   csv.source = source;
   csv.header = header;
   const std::size_t rows = columns.empty() ? 0 : columns.front().size();
-  csv.rows.assign(rows, std::vector<std::string>(header.size()));
-  for (std::size_t c = 0; c < columns.size(); ++c) {
+  for (std::size_t c = 0; c < columns.size(); ++c)
     if (columns[c].size() != rows)
       throw stats::DataError(source + ": column '" + header[c] + "' has a different length");
-    for (std::size_t r = 0; r < rows; ++r)
-      csv.rows[r][c] = columns[c][r];
+  std::vector<std::string_view> row(columns.size());
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      row[c] = columns[c][r];
+    csv.rows.add_row(row);
   }
   for (std::size_t r = 0; r < rows; ++r)
     csv.lines.push_back(r + 2); // as in a CSV file: the header is line 1

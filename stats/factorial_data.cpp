@@ -22,13 +22,6 @@ namespace {
   throw DataError(source + ":" + std::to_string(line) + ": " + what);
 }
 
-std::string trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string::npos)
-    return "";
-  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
-}
-
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
 std::string lower(std::string s) {
@@ -233,15 +226,15 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
     }
     if (std::abs(*value) > bound)
       fail_at(csv.source, line,
-              "column " + quoted(measure) + ": " + quoted(trim(row[m_col])) +
+              "column " + quoted(measure) + ": " + quoted(trimmed(row[m_col])) +
                   " is too large to analyse: sums of squares overflow beyond |value| = " +
                   format_printf("%.3g", bound) + " (rescale the column)");
     for (std::size_t f = 0; f < n_factors; ++f)
-      levels[f] = factors[f].intern(trim(row[factors[f].column]), line);
+      levels[f] = factors[f].intern(trimmed(row[factors[f].column]), line);
     if (!has_subject) {
       key = "row" + std::to_string(line);
     } else {
-      key = trim(row[s_col]);
+      key = trimmed(row[s_col]);
       if (options.ids_restart)
         for (std::size_t f = n_within; f < n_factors; ++f)
           key += (f == n_within ? " (" : ", ") + factors[f].name + "=" +

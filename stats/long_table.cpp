@@ -17,6 +17,7 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace hrcsim::stats {
@@ -27,11 +28,11 @@ namespace {
   throw DataError(source + ":" + std::to_string(line) + ": " + what);
 }
 
-std::string trim(const std::string& s) {
+std::string trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string::npos)
     return "";
-  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+  return std::string(s.substr(first, s.find_last_not_of(" \t") - first + 1));
 }
 
 std::string quoted(const std::string& s) {
@@ -40,7 +41,7 @@ std::string quoted(const std::string& s) {
 
 enum class NumberKind { finite, non_finite, not_a_number, missing };
 
-NumberKind parse_number(const std::string& text, double& value, char decimal = '.') {
+NumberKind parse_number(std::string_view text, double& value, char decimal = '.') {
   if (is_missing(text))
     return NumberKind::missing;
   std::string t = trim(text);
@@ -106,7 +107,7 @@ bool all_fields_quoted(std::string_view line, char separator) {
 std::string separator_name(char c) { return c == '\t' ? "tab" : std::string("'") + c + "'"; }
 
 // The first two non-blank lines of the text.
-std::vector<std::string_view> first_lines(const std::string& text) {
+std::vector<std::string_view> first_lines(std::string_view text) {
   std::vector<std::string_view> lines;
   std::size_t start = 0;
   while (start < text.size() && lines.size() < 2) {
@@ -123,7 +124,7 @@ std::vector<std::string_view> first_lines(const std::string& text) {
   return lines;
 }
 
-bool decimal_comma_number(const std::string& cell) {
+bool decimal_comma_number(std::string_view cell) {
   const std::string t = trim(cell);
   const auto comma = t.find(',');
   if (comma == std::string::npos || t.find(',', comma + 1) != std::string::npos ||
@@ -137,7 +138,7 @@ bool decimal_comma_number(const std::string& cell) {
 
 // Digits grouped in threes by `group` (1,234 or 1.234.567), with an optional fraction after
 // `decimal`: a number written with a thousands separator.
-bool thousands_grouped(const std::string& cell, char group, char decimal) {
+bool thousands_grouped(std::string_view cell, char group, char decimal) {
   std::string t = trim(cell);
   if (!t.empty() && (t[0] == '+' || t[0] == '-'))
     t.erase(0, 1);
@@ -161,8 +162,33 @@ bool thousands_grouped(const std::string& cell, char group, char decimal) {
 
 } // namespace
 
+void CsvCells::start_row(std::size_t width) {
+  if (width_ == 0 && ends_.empty())
+    width_ = width;
+  else if (width != width_)
+    throw std::invalid_argument("CsvCells: a row of " + std::to_string(width) + " fields in a table of " +
+                                std::to_string(width_));
+}
+
+void CsvCells::erase_row(std::size_t r) {
+  CsvCells kept;
+  for (std::size_t i = 0; i < size(); ++i)
+    if (i != r) {
+      kept.start_row(width_);
+      for (std::size_t c = 0; c < width_; ++c)
+        kept.add_field(field(i, c));
+    }
+  kept.width_ = width_;
+  *this = std::move(kept);
+}
+
+void CsvCells::reserve(std::size_t rows, std::size_t bytes) {
+  ends_.reserve(rows * std::max<std::size_t>(width_, 1));
+  text_.reserve(bytes);
+}
+
 std::optional<double> number_cell(const CsvFile& csv, std::size_t r, std::size_t column) {
-  const std::string& cell = csv.rows[r][column];
+  const std::string_view cell = csv.rows[r][column];
   const std::string& name = csv.header[column];
   double value = 0;
   switch (parse_number(cell, value, csv.decimal)) {
@@ -222,7 +248,9 @@ std::vector<std::string> level_order_for(const std::vector<std::string>& levels,
   return ordered.size() == levels.size() && !levels.empty() ? ordered : default_level_order(levels);
 }
 
-bool is_missing(const std::string& cell) {
+std::string trimmed(std::string_view cell) { return trim(cell); }
+
+bool is_missing(std::string_view cell) {
   const std::string t = trim(cell);
   return t.empty() || t == "NA" || t == "NaN" || t == "na" || t == "nan" || t == "N/A";
 }
@@ -230,9 +258,9 @@ bool is_missing(const std::string& cell) {
 CsvFile parse_csv(const std::string& input, const std::string& source, const CsvDialect& dialect) {
   CsvFile csv;
   csv.source = source;
-  std::string text = input;
-  if (text.rfind("\xEF\xBB\xBF", 0) == 0)
-    text.erase(0, 3);
+  std::string_view text = input; // a view: the file is not copied
+  if (text.substr(0, 3) == "\xEF\xBB\xBF")
+    text.remove_prefix(3);
   // Names end up in JSON output, which must be UTF-8: refuse bad bytes here, where they are.
   if (const auto bad = first_invalid_utf8(text)) {
     const std::string_view before(text.data(), *bad);
@@ -303,7 +331,7 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
                       std::to_string(fields.size()) + " (separator " + separator_name(separator) +
                       (dialect.separator ? ", from --sep" : ", detected from the header") +
                       "; --sep , | ; | tab sets it)");
-        csv.rows.push_back(fields);
+        csv.rows.add_row(fields);
         csv.lines.push_back(row_line);
       }
     }
@@ -370,7 +398,8 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
     bool commas = false, points = false;
     if (separator != ',')
       for (const auto& row : csv.rows)
-        for (const auto& cell : row) {
+        for (std::size_t c = 0; c < row.size(); ++c) {
+          const std::string_view cell = row[c];
           commas = commas || decimal_comma_number(cell);
           double v = 0;
           points = points || (cell.find('.') != std::string::npos &&

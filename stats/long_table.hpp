@@ -4,7 +4,9 @@
 
 #include <cstddef>
 #include <optional>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace hrcsim::stats {
@@ -17,11 +19,78 @@ struct CsvDialect {
   char decimal = 0;   ///< '.', ',' or 0
 };
 
+/// The data rows of a CSV file, every field in one buffer (a million rows of six fields take
+/// 8 bytes a field beside the text, where a string each took 40 and a vector per row 40 more).
+/// A row is a view: its fields are string_views valid while the table lives and is not changed.
+class CsvCells {
+public:
+  class Row {
+  public:
+    Row(const CsvCells& cells, std::size_t r) : cells_(&cells), r_(r) {}
+    std::string_view operator[](std::size_t c) const { return cells_->field(r_, c); }
+    std::size_t size() const { return cells_->width_; }
+
+  private:
+    const CsvCells* cells_;
+    std::size_t r_;
+  };
+  class const_iterator {
+  public:
+    const_iterator(const CsvCells& cells, std::size_t r) : cells_(&cells), r_(r) {}
+    Row operator*() const { return Row(*cells_, r_); }
+    const_iterator& operator++() {
+      ++r_;
+      return *this;
+    }
+    bool operator!=(const const_iterator& o) const { return r_ != o.r_; }
+    bool operator==(const const_iterator& o) const { return r_ == o.r_; }
+
+  private:
+    const CsvCells* cells_;
+    std::size_t r_;
+  };
+
+  std::size_t size() const { return width_ == 0 ? 0 : ends_.size() / width_; }
+  bool empty() const { return ends_.empty(); }
+  Row operator[](std::size_t r) const { return Row(*this, r); }
+  const_iterator begin() const { return {*this, 0}; }
+  const_iterator end() const { return {*this, size()}; }
+  /// Appends a row; every row has the first row's width (std::invalid_argument otherwise).
+  template <class Fields> void add_row(const Fields& fields) {
+    start_row(fields.size());
+    for (const auto& f : fields)
+      add_field(f);
+  }
+  void add_row(std::initializer_list<std::string_view> fields) {
+    start_row(fields.size());
+    for (const auto& f : fields)
+      add_field(f);
+  }
+  /// Removes row r (for tests and small edits: moves the rows after it).
+  void erase_row(std::size_t r);
+  void reserve(std::size_t rows, std::size_t bytes);
+
+private:
+  std::string_view field(std::size_t r, std::size_t c) const {
+    const std::size_t i = r * width_ + c;
+    const std::size_t start = i == 0 ? 0 : ends_[i - 1];
+    return std::string_view(text_).substr(start, ends_[i] - start);
+  }
+  void start_row(std::size_t width);
+  void add_field(std::string_view f) {
+    text_.append(f);
+    ends_.push_back(text_.size());
+  }
+  std::string text_;
+  std::vector<std::size_t> ends_; ///< end offset of each field, row-major
+  std::size_t width_ = 0;
+};
+
 /// A parsed CSV file: header and rows of text fields, with each row's line number.
 struct CsvFile {
   std::string source;
   std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
+  CsvCells rows;
   std::vector<std::size_t> lines; ///< 1-based line of each row in the file
   char separator = ',';
   char decimal = '.';
@@ -37,7 +106,10 @@ CsvFile read_csv(const std::string& path, const CsvDialect& dialect = {});
 CsvFile parse_csv(const std::string& text, const std::string& source, const CsvDialect& dialect = {});
 
 /// True for the cells read as a missing value: empty, NA, NaN, na, nan, N/A.
-bool is_missing(const std::string& cell);
+bool is_missing(std::string_view cell);
+
+/// The cell without leading and trailing blanks and tabs.
+std::string trimmed(std::string_view cell);
 
 /// The number in row `r`, column `column` (in the file's decimal mark), or nullopt for a missing
 /// cell (is_missing). DataError "file:line: column 'x': expected a number, got 'abc'", with a hint

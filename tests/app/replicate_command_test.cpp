@@ -50,7 +50,7 @@ TEST(ReplicateCommand, OutDirWritesEveryFileTheyParseAndSameSeedIsIdentical) {
       int n = 0;
       for (const auto& row : csv.rows)
         if (row[model_col] == model) {
-          sum += std::stod(row[col]);
+          sum += std::stod(std::string(row[col]));
           ++n;
         }
       EXPECT_NEAR(replication["fluency"][metric][model].get<double>(), sum / n, 1e-12)

@@ -170,7 +170,7 @@ TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
   // Remove batch3's p8900 row: batch3 now lacks a treatment.
   for (std::size_t r = 0; r < csv.rows.size(); ++r)
     if (csv.rows[r][0] == "batch3" && csv.rows[r][1] == "p8900") {
-      csv.rows.erase(csv.rows.begin() + static_cast<long>(r));
+      csv.rows.erase_row(r);
       csv.lines.erase(csv.lines.begin() + static_cast<long>(r));
       break;
     }
