@@ -48,9 +48,9 @@ json f_test_json(const stats::FTest& f) {
   return j;
 }
 
-void within_json(const stats::WithinSubjectAnalysis& w, json& out) {
-  const stats::RmAnova& r = w.rm_anova;
-  json rm;
+// A repeated-measures F test: F, df, p, SS, ges, pes and, with `sphericity`, Mauchly's test,
+// the epsilons and the corrected tests; then the correction read and why.
+void put_rm_test(json& rm, const stats::RmAnova& r, bool sphericity) {
   put(rm, "F", r.F);
   put(rm, "df1", r.df1);
   put(rm, "df2", r.df2);
@@ -62,19 +62,29 @@ void within_json(const stats::WithinSubjectAnalysis& w, json& out) {
   if (r.mauchly_W) {
     put(rm, "mauchly_W", *r.mauchly_W);
     put(rm, "mauchly_p", *r.mauchly_p);
+    put(rm, "mauchly_chi2", r.mauchly_chi2);
+    put(rm, "mauchly_df", r.mauchly_df);
   }
-  put(rm, "gg_epsilon", r.gg_epsilon);
-  put(rm, "hf_epsilon", r.hf_epsilon);
-  put(rm, "lb_epsilon", r.lb_epsilon);
-  for (const auto& [key, c] : {std::pair{"gg", r.gg}, std::pair{"hf", r.hf}}) {
-    json corrected;
-    put(corrected, "df1", c.df1);
-    put(corrected, "df2", c.df2);
-    put(corrected, "p", c.p);
-    rm[key] = corrected;
+  if (sphericity) {
+    put(rm, "gg_epsilon", r.gg_epsilon);
+    put(rm, "hf_epsilon", r.hf_epsilon);
+    put(rm, "lb_epsilon", r.lb_epsilon);
+    for (const auto& [key, c] : {std::pair{"gg", r.gg}, std::pair{"hf", r.hf}}) {
+      json corrected;
+      put(corrected, "df1", c.df1);
+      put(corrected, "df2", c.df2);
+      put(corrected, "p", c.p);
+      rm[key] = corrected;
+    }
   }
   rm["correction"] = r.correction;
   rm["correction_reason"] = r.correction_reason;
+}
+
+void within_json(const stats::WithinSubjectAnalysis& w, json& out) {
+  const stats::RmAnova& r = w.rm_anova;
+  json rm;
+  put_rm_test(rm, r, true);
   out["rm_anova"] = rm;
   json friedman;
   put(friedman, "chi2", w.friedman.chi2);
@@ -206,14 +216,6 @@ json to_json(const stats::TwoGroupTests& t) {
 
 namespace {
 
-json corrected_json(const stats::CorrectedDf& c) {
-  json x;
-  put(x, "df1", c.df1);
-  put(x, "df2", c.df2);
-  put(x, "p", c.p);
-  return x;
-}
-
 json levels_json(const std::vector<std::string>& names, const std::vector<std::string>& levels,
                  std::size_t offset = 0) {
   json x = json::object();
@@ -242,30 +244,8 @@ json to_json(const stats::FactorialAnalysis& a) {
   j["groups"] = groups;
   json anova = json::array();
   for (const auto& e : a.anova.effects) {
-    const stats::RmAnova& r = e.test;
     json x = {{"effect", e.name}};
-    put(x, "df1", r.df1);
-    put(x, "df2", r.df2);
-    put(x, "F", r.F);
-    put(x, "p", r.p);
-    put(x, "ges", r.ges);
-    put(x, "pes", r.pes);
-    put(x, "ss", r.ss_effect);
-    put(x, "ss_error", r.ss_error);
-    if (r.mauchly_W) {
-      put(x, "mauchly_W", *r.mauchly_W);
-      put(x, "mauchly_p", *r.mauchly_p);
-      put(x, "mauchly_chi2", r.mauchly_chi2);
-      put(x, "mauchly_df", r.mauchly_df);
-    }
-    if (e.is_within() && e.within_df > 1) {
-      put(x, "gg_epsilon", r.gg_epsilon);
-      put(x, "hf_epsilon", r.hf_epsilon);
-      x["gg"] = corrected_json(r.gg);
-      x["hf"] = corrected_json(r.hf);
-    }
-    x["correction"] = r.correction;
-    x["correction_reason"] = r.correction_reason;
+    put_rm_test(x, e.test, e.is_within() && e.within_df > 1);
     anova.push_back(x);
   }
   j["anova"] = anova;

@@ -15,15 +15,6 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::vector<std::size_t> unflatten(std::size_t index, const std::vector<Factor>& factors) {
-  std::vector<std::size_t> levels(factors.size());
-  for (std::size_t f = factors.size(); f-- > 0;) {
-    levels[f] = index % factors[f].size();
-    index /= factors[f].size();
-  }
-  return levels;
-}
-
 std::string within_cell_name(const FactorialData& d, std::size_t w) {
   const std::vector<std::size_t> levels = unflatten(w, d.within);
   std::string name;

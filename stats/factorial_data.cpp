@@ -107,15 +107,6 @@ std::size_t flat_index(const std::vector<std::size_t>& levels, const std::vector
   return index;
 }
 
-std::vector<std::size_t> unflatten(std::size_t index, const std::vector<Factor>& factors) {
-  std::vector<std::size_t> levels(factors.size());
-  for (std::size_t f = factors.size(); f-- > 0;) {
-    levels[f] = index % factors[f].size();
-    index /= factors[f].size();
-  }
-  return levels;
-}
-
 std::string cell_text(const std::vector<Factor>& factors, const std::vector<std::size_t>& levels) {
   std::string text;
   for (std::size_t f = 0; f < factors.size(); ++f)
@@ -124,6 +115,15 @@ std::string cell_text(const std::vector<Factor>& factors, const std::vector<std:
 }
 
 } // namespace
+
+std::vector<std::size_t> unflatten(std::size_t index, const std::vector<Factor>& factors) {
+  std::vector<std::size_t> levels(factors.size());
+  for (std::size_t f = factors.size(); f-- > 0;) {
+    levels[f] = index % factors[f].size();
+    index /= factors[f].size();
+  }
+  return levels;
+}
 
 std::size_t FactorialData::between_cells() const {
   std::size_t cells = 1;

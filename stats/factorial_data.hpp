@@ -42,6 +42,10 @@ struct Factor {
   std::size_t size() const { return levels.size(); }
 };
 
+/// The level of each factor in cell `index` of their combinations, the first factor varying
+/// slowest (the layout of FactorialData's cells).
+std::vector<std::size_t> unflatten(std::size_t index, const std::vector<Factor>& factors);
+
 struct FactorialData {
   std::string source, measure;
   std::vector<Factor> within, between;

@@ -25,15 +25,6 @@ struct CellLevels {
   std::size_t of(FactorRef f) const { return f.within ? within[f.index] : between[f.index]; }
 };
 
-std::vector<std::size_t> unflatten(std::size_t index, const std::vector<Factor>& factors) {
-  std::vector<std::size_t> levels(factors.size());
-  for (std::size_t f = factors.size(); f-- > 0;) {
-    levels[f] = index % factors[f].size();
-    index /= factors[f].size();
-  }
-  return levels;
-}
-
 // Weights over the cells (between cells x within cells) of linear functions of the cell means,
 // and their estimates and covariance under the multivariate model.
 class CellFunctions {

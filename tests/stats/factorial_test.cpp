@@ -192,6 +192,11 @@ TEST(FactorialAnova, MixedDesignIsNotThePooledOneFactorAnalysis) {
   const Case c = load("obk_mixed");
   EXPECT_NEAR(effect_named(c.anova, "phase").test.F, 19.293949759254, 1e-9);
   EXPECT_NEAR(effect_named(c.anova, "treatment:phase").test.p, 0.00257810789313108, 1e-12);
+  // Mauchly's chi-square (JASP prints it; car only W and p): -n rho log W with n = 13 error df,
+  // p = 2 contrasts, rho = 1 - (2 p^2 + p + 2) / (6 p n) = 1 - 12 / 156, W from car.
+  const RmAnova& phase = effect_named(c.anova, "phase").test;
+  EXPECT_NEAR(phase.mauchly_chi2, -13 * (1 - 12.0 / 156) * std::log(0.851511891409344), 1e-12);
+  EXPECT_EQ(phase.mauchly_df, 2); // p (p + 1) / 2 - 1
 }
 
 TEST(FactorialAnova, SphericityInvariantsHold) {
