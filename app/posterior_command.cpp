@@ -9,6 +9,7 @@
 #include "common/format.hpp"
 #include "lab/cluster.hpp"
 #include "lab/posterior_job.hpp"
+#include "lab/posterior_verdict.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -106,6 +107,8 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
       << format_rounded(r.generations.back().ess, 4) << "\n";
   if (!o.job.out_dir.empty())
     out << "wrote " << o.job.out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
+  // Last, in words: whether the posterior can be used (exit 0 either way).
+  out << lab::judge_posterior(r).in_words() << "\n";
 }
 
 } // namespace

@@ -502,6 +502,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
                          static_cast<std::size_t>(o.max_simulations));
     }
     if (budget_spent) {
+      result.budget_exhausted = true;
       result.stopped = "the simulation budget (--max-simulations " + std::to_string(o.max_simulations) +
                        ") ran out in generation " + std::to_string(t) +
                        "; the result is generation " + std::to_string(t - 1);

@@ -91,6 +91,7 @@ struct AbcResult {
   std::vector<AbcGeneration> generations;
   std::uint64_t simulations = 0; ///< in all
   std::string stopped;           ///< why the sampler stopped, in words
+  bool budget_exhausted = false; ///< stopped by --max-simulations (not by its own rules)
 };
 
 /// OptionError for fewer than 10 particles, an empty or reversed bound, no parameter, or options

@@ -1,5 +1,7 @@
 #include "lab/posterior_job.hpp"
 
+#include "lab/posterior_verdict.hpp"
+
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
 #include "lab/calibrate_job.hpp"
@@ -229,6 +231,7 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   run.particles_csv = particles.str();
   run.generations_csv = generations.str();
   run.summary = weighted_summary(run);
+  run.summary["diagnostics"] = judge_posterior(run.result).to_json();
   run.summary["seed"] = seed;
   run.summary["hrcsim"] = provenance();
   run.summary["scenario_file"] = problem.source;

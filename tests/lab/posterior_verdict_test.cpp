@@ -1,0 +1,97 @@
+// The posterior's verdict: each rule fails on a population made to fail it, and a healthy one
+// passes; the numbers in the reasons are the population's own.
+#include "lab/posterior_verdict.hpp"
+
+#include "../support/cli.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hrcsim::lab {
+namespace {
+
+AbcResult population(std::vector<double> weights, std::vector<double> tolerances, bool budget = false) {
+  AbcResult r;
+  r.weights = std::move(weights);
+  r.particles.assign(r.weights.size(), {0.0});
+  for (std::size_t g = 0; g < tolerances.size(); ++g) {
+    AbcGeneration gen;
+    gen.index = static_cast<int>(g);
+    gen.tolerance = tolerances[g];
+    gen.acceptance_rate = 0.1;
+    r.generations.push_back(gen);
+  }
+  r.budget_exhausted = budget;
+  r.stopped = budget ? "the simulation budget ran out" : "the acceptance rate fell";
+  return r;
+}
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+TEST(PosteriorVerdict, EvenWeightsAndALevelledScheduleConverge) {
+  const PosteriorVerdict v = judge_posterior(population(std::vector<double>(500, 1.0 / 500), {inf, 10, 5, 4.9}));
+  EXPECT_TRUE(v.converged) << v.in_words();
+  EXPECT_NEAR(v.ess, 500, 1e-9);
+  EXPECT_NEAR(v.ess_fraction, 1, 1e-12);
+  EXPECT_NEAR(v.tolerance_trend, 0.1 / 5, 1e-12);
+  EXPECT_EQ(v.in_words().rfind("verdict: converged (ESS 500 of 500 particles", 0), 0u) << v.in_words();
+}
+
+TEST(PosteriorVerdict, OneHeavyParticleFailsTwoRules) {
+  // 200 particles, one with 54 % of the weight (the small-budget run).
+  std::vector<double> w(200, 0.46 / 199);
+  w[7] = 0.54;
+  const PosteriorVerdict v = judge_posterior(population(w, {inf, 50, 30, 20}));
+  EXPECT_FALSE(v.converged);
+  ASSERT_EQ(v.reasons.size(), 2u);
+  // ESS = 1 / (0.54^2 + 199 (0.46/199)^2) = 1 / (0.2916 + 0.00106) = 3.42
+  EXPECT_NEAR(v.ess, 1 / (0.54 * 0.54 + 0.46 * 0.46 / 199), 1e-9);
+  EXPECT_EQ(v.reasons[0], "ESS 3.42 of 200 particles is below 100 (20 % of the particles, and at least 100)");
+  EXPECT_EQ(v.reasons[1], "one particle holds 54 % of the weight (more than 5 %)");
+  EXPECT_NE(v.in_words().find("NOT converged"), std::string::npos);
+}
+
+TEST(PosteriorVerdict, ABudgetStopWhileTheToleranceFallsFails) {
+  std::vector<double> even(1000, 1.0 / 1000);
+  const PosteriorVerdict falling = judge_posterior(population(even, {inf, 20, 10, 8}, true));
+  EXPECT_FALSE(falling.converged);
+  EXPECT_NEAR(falling.tolerance_trend, 0.2, 1e-12);
+  EXPECT_EQ(falling.reasons.at(0), "the simulation budget ran out while the tolerance still fell by 20 % a "
+                                   "generation (more than 5 %): raise --max-simulations");
+  // The same schedule stopped by the sampler's own rule, or levelled off, passes.
+  EXPECT_TRUE(judge_posterior(population(even, {inf, 20, 10, 8}, false)).converged);
+  EXPECT_TRUE(judge_posterior(population(even, {inf, 20, 10, 9.8}, true)).converged);
+}
+
+TEST(PosteriorVerdict, FewGenerationsFail) {
+  const PosteriorVerdict v = judge_posterior(population(std::vector<double>(300, 1.0 / 300), {inf, 97}));
+  EXPECT_FALSE(v.converged);
+  EXPECT_EQ(v.reasons.at(0), "only 2 generation(s), fewer than 3: barely past the prior");
+  const auto j = v.to_json();
+  EXPECT_EQ(j["converged"], false);
+  EXPECT_EQ(j["rules"]["min_ess"], 100);
+  EXPECT_TRUE(j["tolerance_trend"].is_null()); // the prior's tolerance is infinite
+}
+
+TEST(PosteriorVerdict, ASmallBudgetRunSaysSoLastAndInItsJson) {
+  const std::string dir = hrcsim::testing::fresh_dir("posterior_verdict");
+  const auto r = hrcsim::testing::cli({"posterior", "--particles", "50", "--max-simulations", "600",
+                                       "--out", dir, "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err; // a verdict, not a failure
+  const std::string last = r.out.substr(r.out.rfind("verdict: "));
+  EXPECT_EQ(last.rfind("verdict: NOT converged: ESS ", 0), 0u) << r.out;
+  EXPECT_EQ(last.back(), '\n');
+  EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << "the verdict is the last line";
+  const auto j = nlohmann::json::parse(hrcsim::testing::slurp(dir + "/posterior.json"));
+  EXPECT_EQ(j["diagnostics"]["converged"], false);
+  EXPECT_EQ(j["diagnostics"]["particles"], 50);
+  EXPECT_GE(j["diagnostics"]["reasons"].size(), 1u);
+  EXPECT_NEAR(j["diagnostics"]["ess"].get<double>(), j["ess"].get<double>(), 1e-9);
+}
+
+} // namespace
+} // namespace hrcsim::lab
