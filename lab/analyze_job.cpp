@@ -9,9 +9,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <set>
+#include <string_view>
+#include <unordered_map>
+#include <numeric>
 #include <stdexcept>
 
 namespace hrcsim::lab {
@@ -147,64 +151,105 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
                              bool aggregating) {
   const std::size_t s_col = stats::column_index(csv, subject);
   const std::size_t t_col = stats::column_index(csv, treatment);
-  std::map<std::string, std::map<std::string, std::size_t>> rows_of; // subject -> level -> rows
-  std::vector<std::string> order;
+  // Rows per subject and level, keyed by views into the table (a million rows in well under a
+  // second; string keys took longer than the analysis).
+  std::unordered_map<std::string_view, std::size_t> subject_index, level_index;
+  std::vector<std::string_view> subjects, levels;
+  std::vector<std::vector<std::size_t>> rows_of;
   for (const auto& row : csv.rows) {
-    if (stats::is_missing(row[s_col]) || stats::is_missing(row[t_col]))
+    const std::string_view s = row[s_col], t = row[t_col];
+    if (stats::is_missing(s) || stats::is_missing(t))
       continue;
-    auto [it, fresh] = rows_of.try_emplace(std::string(row[s_col]));
-    if (fresh)
-      order.emplace_back(row[s_col]);
-    ++it->second[std::string(row[t_col])];
+    const auto [si, new_subject] = subject_index.try_emplace(s, subjects.size());
+    if (new_subject) {
+      subjects.push_back(s);
+      rows_of.emplace_back();
+    }
+    const auto [li, new_level] = level_index.try_emplace(t, levels.size());
+    if (new_level)
+      levels.push_back(t);
+    auto& counts = rows_of[si->second];
+    if (counts.size() < levels.size())
+      counts.resize(levels.size(), 0);
+    ++counts[li->second];
   }
-  std::vector<std::string> single, several;
-  for (const auto& s : order)
-    (rows_of[s].size() == 1 ? single : several).push_back(s);
+  const auto levels_seen = [](const std::vector<std::size_t>& counts) {
+    return static_cast<std::size_t>(std::count_if(counts.begin(), counts.end(), [](std::size_t c) { return c > 0; }));
+  };
+  std::vector<std::string> single;
+  std::size_t several = 0;
+  for (std::size_t s = 0; s < subjects.size(); ++s) {
+    if (levels_seen(rows_of[s]) == 1)
+      single.emplace_back(subjects[s]);
+    else
+      ++several;
+  }
   const std::string settle = "declare the design: --within " + treatment +
                              " (each subject sees every level) or --between " + treatment +
                              " (each subject one level; --ids-restart when ids restart in each group)";
-  if (!single.empty() && !several.empty()) {
+  if (!single.empty() && several > 0) {
     std::vector<std::string> shown(single.begin(), single.begin() + std::min<std::ptrdiff_t>(3, static_cast<std::ptrdiff_t>(single.size())));
     throw stats::DataError(csv.source + ": " + std::to_string(single.size()) + " subject(s) (" +
                            join_names(shown) + (single.size() > 3 ? ", ..." : "") +
                            ") have rows under one level of '" + treatment + "' and " +
-                           std::to_string(several.size()) +
+                           std::to_string(several) +
                            " under several: a mixed design, ids that restart in each group, or "
                            "missing rows? " + settle);
   }
-  if (several.empty())
+  if (several == 0)
     return; // one level per subject: between subjects, nothing to misread
   // Without --aggregate a repeated cell is an error of its own, with its own hint.
-  for (const auto& s : aggregating ? several : std::vector<std::string>{}) {
-    const auto& levels = rows_of[s];
-    const auto [lo, hi] = std::minmax_element(levels.begin(), levels.end(),
-                                              [](const auto& a, const auto& b) { return a.second < b.second; });
-    if (lo->second != hi->second)
-      throw stats::DataError(csv.source + ": subject '" + s + "' has " + std::to_string(hi->second) +
-                             " rows under " + treatment + " '" + hi->first + "' but " +
-                             std::to_string(lo->second) + " under '" + lo->first +
+  std::vector<std::size_t> by_name(levels.size());
+  std::iota(by_name.begin(), by_name.end(), std::size_t{0});
+  std::sort(by_name.begin(), by_name.end(), [&](std::size_t x, std::size_t y) { return levels[x] < levels[y]; });
+  for (std::size_t s = 0; aggregating && s < subjects.size(); ++s) {
+    const auto& counts = rows_of[s];
+    std::size_t lo = levels.size(), hi = levels.size();
+    for (std::size_t l : by_name) {
+      const std::size_t c = l < counts.size() ? counts[l] : 0;
+      if (c == 0)
+        continue;
+      if (lo == levels.size() || c < counts[lo])
+        lo = l;
+      if (hi == levels.size() || c >= counts[hi])
+        hi = l;
+    }
+    if (counts[lo] != counts[hi])
+      throw stats::DataError(csv.source + ": subject '" + std::string(subjects[s]) + "' has " +
+                             std::to_string(counts[hi]) + " rows under " + treatment + " '" +
+                             std::string(levels[hi]) + "' but " + std::to_string(counts[lo]) +
+                             " under '" + std::string(levels[lo]) +
                              "': ids that restart in each group, or unequal trials? " + settle);
   }
   // A text column constant within every subject is a between factor the one-factor analysis
   // would silently ignore.
-  std::vector<std::string> numeric = stats::numeric_columns(csv, {});
   for (std::size_t c = 0; c < csv.header.size(); ++c) {
     const std::string& name = csv.header[c];
     if (c == s_col || c == t_col || name.empty() ||
-        std::find(numeric.begin(), numeric.end(), name) != numeric.end() ||
         std::find(measures.begin(), measures.end(), name) != measures.end())
       continue;
-    std::map<std::string, std::string> value_of;
-    std::set<std::string> values;
+    std::unordered_map<std::string_view, std::string_view> value_of;
+    std::set<std::string_view> values;
     bool constant = true;
     for (const auto& row : csv.rows) {
+      if (!constant)
+        break;
       if (stats::is_missing(row[s_col]) || stats::is_missing(row[c]))
         continue;
-      const auto [it, fresh] = value_of.try_emplace(std::string(row[s_col]), row[c]);
-      constant = constant && (fresh || it->second == row[c]);
-      values.emplace(row[c]);
+      const auto [it, fresh] = value_of.try_emplace(row[s_col], row[c]);
+      constant = fresh || it->second == row[c];
+      values.insert(row[c]);
     }
-    if (constant && values.size() >= 2) {
+    // A numeric column constant within subjects is a covariate (speed_factor), not a factor.
+    const bool numeric = std::all_of(values.begin(), values.end(), [&](std::string_view v) {
+      std::string text(v);
+      if (csv.decimal == ',')
+        std::replace(text.begin(), text.end(), ',', '.');
+      char* end = nullptr;
+      std::strtod(text.c_str(), &end);
+      return !text.empty() && end == text.c_str() + text.size();
+    });
+    if (constant && values.size() >= 2 && !numeric) {
       std::vector<std::string> shown(values.begin(), values.end());
       if (shown.size() > 3)
         shown.resize(3);
