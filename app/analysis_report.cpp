@@ -247,12 +247,13 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
           << fmt(" %12s  SE %-10s df %-5s [%s, %s]\n", sig(e.emmean, 6).c_str(),
                            g4(e.se).c_str(), g4(e.df).c_str(), sig(e.lower, 6).c_str(),
                            sig(e.upper, 6).c_str());
-    std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %9s %9s %9s %8s\n", "contrast",
-                  "estimate", "SE", "df", "t", "p", "p holm", "d");
+    std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %23s %9s %9s %9s %8s\n", "contrast",
+                  "estimate", "SE", "df", "95% CI (unadjusted)", "t", "p", "p holm", "d");
     out << line;
     for (const auto& p : m.pairs) {
-      std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %9s %9s %9s %8s\n", p.contrast.c_str(),
-                    g4(p.estimate).c_str(), g4(p.se).c_str(), g4(p.df).c_str(), g4(p.t).c_str(),
+      std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %23s %9s %9s %9s %8s\n", p.contrast.c_str(),
+                    g4(p.estimate).c_str(), g4(p.se).c_str(), g4(p.df).c_str(),
+                    ("[" + g4(p.lower) + ", " + g4(p.upper) + "]").c_str(), g4(p.t).c_str(),
                     format_p_value(p.p).c_str(), format_p_value(p.p_holm).c_str(), g4(p.d).c_str());
       out << line;
     }

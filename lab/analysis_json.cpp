@@ -275,6 +275,8 @@ json to_json(const stats::FactorialAnalysis& a) {
       put(x, "t", p.t);
       put(x, "p", p.p);
       put(x, "p_holm", p.p_holm);
+      put(x, "lower", p.lower);
+      put(x, "upper", p.upper);
       put(x, "d", p.d);
       pairs.push_back(x);
     }

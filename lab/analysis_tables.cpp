@@ -124,8 +124,8 @@ void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) 
   CsvText cells(header);
   CsvText effects({"measure", "effect", "correction", "df1", "df2", "F", "p", "ges", "pes",
                    "reported"});
-  CsvText contrasts({"measure", "effect", "contrast", "estimate", "se", "df", "t", "p", "p_holm",
-                     "d", "significant"});
+  CsvText contrasts({"measure", "effect", "contrast", "estimate", "se", "df", "ci_low", "ci_high",
+                     "t", "p", "p_holm", "d", "significant"});
   CsvText simple({"measure", "by", "level", "effect", "df1", "df2", "F", "p", "significant"});
   for (const auto& a : report.factorial) {
     for (const auto& c : a.cells) {
@@ -150,8 +150,8 @@ void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) 
     }
     for (const auto& m : a.follow_ups)
       for (const auto& p : m.pairs)
-        contrasts.add(a.measure, m.effect, p.contrast, p.estimate, p.se, p.df, p.t, p.p, p.p_holm,
-                      p.d, significant(p.p_holm, alpha));
+        contrasts.add(a.measure, m.effect, p.contrast, p.estimate, p.se, p.df, p.lower, p.upper, p.t,
+                      p.p, p.p_holm, p.d, significant(p.p_holm, alpha));
     for (const auto& t : a.simple_effects)
       simple.add(a.measure, t.by, t.level, t.term, t.df1, t.df2, t.F, t.p, significant(t.p, alpha));
   }

@@ -17,7 +17,8 @@ namespace hrcsim::lab {
 ///   descriptives.csv  measure, one column per factor, n, mean, sd, se, ci_low, ci_high
 ///   anova.csv         measure, effect, correction (none / gg / hf), df1, df2, F, p, ges, pes,
 ///                     reported (TRUE on the row the correction rule chose)
-///   pairwise.csv      measure, effect, contrast, estimate, se, df, t, p, p_holm, d, significant
+///   pairwise.csv      measure, effect, contrast, estimate, se, df, ci_low, ci_high (unadjusted),
+///                     t, p, p_holm, d, significant
 ///   simple_effects.csv measure, by, level, effect, df1, df2, F, p, significant
 /// Numbers in shortest round-trip form, NA where a value does not apply; `significant` is
 /// TRUE / FALSE for p_adj < alpha. Every table is built before any is written, and each file is

@@ -82,10 +82,12 @@ follow_ups <- function(fit, name) {
                         se = es$SE[i], df = es$df[i], lower = es$lower.CL[i], upper = es$upper.CL[i])
     means[[effect]] <- unx(rows)
     pr <- as.data.frame(summary(pairs(em, adjust = "holm")))
+    ci <- as.data.frame(confint(pairs(em), adjust = "none"))
     prr <- list()
     for (i in seq_len(nrow(pr)))
       prr[[i]] <- list(contrast = as.character(pr$contrast[i]), estimate = pr$estimate[i],
-                       se = pr$SE[i], df = pr$df[i], t = pr$t.ratio[i], p_holm = pr$p.value[i])
+                       se = pr$SE[i], df = pr$df[i], t = pr$t.ratio[i], p_holm = pr$p.value[i],
+                       lower = ci$lower.CL[i], upper = ci$upper.CL[i])
     pairs_[[effect]] <- unx(prr)
     if (length(factors) > 1)
       for (by in factors) {
@@ -99,7 +101,7 @@ follow_ups <- function(fit, name) {
       }
   }
   calls <<- c(calls, sprintf(paste0("%s: for each effect E (factors A*B...): emmeans(fit, ~ A*B); ",
-                                    "pairs(em, adjust = \"holm\"); for each factor F of an ",
+                                    "pairs(em, adjust = \"holm\"); confint(pairs(em), adjust = \"none\"); for each factor F of an ",
                                     "interaction: joint_tests(fit, by = F) (multivariate model)"), name))
   list(emmeans = means, pairwise = pairs_, simple_effects = simple)
 }

@@ -29,7 +29,7 @@ struct CellLevels {
 // and their estimates and covariance under the multivariate model.
 class CellFunctions {
 public:
-  CellFunctions(const FactorialData& d, const FactorialAnova& a) : d_(d), a_(a) {
+  CellFunctions(const FactorialData& d, const FactorialAnova& a) : a_(a) {
     for (std::size_t g = 0; g < d.between_cells(); ++g)
       between_.push_back(unflatten(g, d.between));
     for (std::size_t w = 0; w < d.within_cells(); ++w)
@@ -57,7 +57,6 @@ public:
   }
 
 private:
-  const FactorialData& d_;
   const FactorialAnova& a_;
   std::vector<std::vector<std::size_t>> between_, within_;
 };
@@ -135,6 +134,8 @@ MarginalMeans marginal_means(const FactorialData& d, const FactorialAnova& a,
       pair.t = pair.se > 0 ? pair.estimate / pair.se : nan;
       pair.p = t_two_sided(pair.t, pair.df);
       pair.d = pooled_sd > 0 ? pair.estimate / pooled_sd : nan;
+      pair.lower = pair.estimate - q * pair.se;
+      pair.upper = pair.estimate + q * pair.se;
       p.push_back(pair.p);
       out.pairs.push_back(pair);
     }

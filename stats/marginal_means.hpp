@@ -28,6 +28,7 @@ struct MarginalMean {
 struct MarginalPair {
   std::string contrast;
   double estimate = 0, se = 0, df = 0, t = 0, p = 0, p_holm = 0;
+  double lower = 0, upper = 0; ///< the unadjusted conf interval, as confint(pairs(em), adjust = "none")
   /// estimate / sqrt(the average of the two means' residual variances): a standardized
   /// difference on the scale of one observation, as JASP reports beside post hoc tests.
   double d = 0;

@@ -345,12 +345,12 @@ class AnalysisResult(dict):
 
     def contrasts_frame(self, measure: str, effect: str) -> pd.DataFrame:
         """Holm-adjusted pairs of a significant effect's marginal means: contrast, estimate, se,
-        df, t, p, p_holm, d."""
+        df, lower, upper (unadjusted CI), t, p, p_holm, d."""
         m = self._measure(measure)
         if effect not in m.get("pairwise", {}) or m.get("design") != "factorial":
             raise KeyError(f"{effect!r}: pairs exist for the significant effects {list(m.get('emmeans', {}))}")
         return pd.DataFrame(m["pairwise"][effect]).reindex(
-            columns=["contrast", "estimate", "se", "df", "t", "p", "p_holm", "d"])
+            columns=["contrast", "estimate", "se", "df", "lower", "upper", "t", "p", "p_holm", "d"])
 
     def simple_effects_frame(self, measure: str) -> pd.DataFrame:
         """Joint tests of significant interactions: by, level, effect, df1, df2, F, p."""

@@ -138,6 +138,8 @@ void expect_follow_ups_equal(const Case& c, const std::string& name) {
       expect_rel(m.pairs[i].se, w["se"], tol, what + " SE");
       expect_close(m.pairs[i].t, w["t"], 1, what + " t");
       expect_rel(m.pairs[i].p_holm, w["p_holm"], tol, what + " Holm p");
+      expect_close(m.pairs[i].lower, w["lower"], m.pairs[i].se, what + " lower");
+      expect_close(m.pairs[i].upper, w["upper"], m.pairs[i].se, what + " upper");
     }
     if (e.between.size() + e.within.size() < 2)
       continue;
