@@ -165,12 +165,12 @@ std::vector<std::string> level_order_for(const std::vector<std::string>& levels,
                                          const std::vector<std::string>& preferred);
 
 /// Extracts a measure. An empty `subject` means the file has no subject column: every row is its
-/// own subject (a between-subject design). Rows whose measure is missing (is_missing) are dropped
-/// and counted in `notes`. DataError for a non-numeric or infinite value ("file:line: column
-/// 'x': expected a number, got 'abc'"), an empty subject or treatment, a repeated subject x level
-/// cell without options.aggregate, fewer than 2 levels, two levels that differ only in case, a
-/// level_order that does not list the levels, or a value so large that a sum of squares would
-/// overflow (|value| > sqrt(DBL_MAX / 4n) for n rows).
+/// own subject (a between-subject design). Rows whose subject, treatment or measure is missing
+/// (is_missing) are dropped and counted in `notes`, as R's model frame drops them. DataError for
+/// a non-numeric or infinite value ("file:line: column 'x': expected a number, got 'abc'"), a
+/// repeated subject x level cell without options.aggregate, fewer than 2 levels, two levels that
+/// differ only in case, a level_order that does not list the levels, or a value so large that a
+/// sum of squares would overflow (|value| > sqrt(DBL_MAX / 4n) for n rows).
 LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
                      const std::string& measure, const LongTableOptions& options = {});
 

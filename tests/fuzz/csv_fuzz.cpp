@@ -58,10 +58,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (csv.header.size() < 3)
       return 0;
     const LongTable table = long_table(csv, csv.header[0], csv.header[1], csv.header[2]);
-    // One value per row whose measure is not missing (NA, empty, ...): those are dropped.
+    // One value per row whose subject, level and measure are all present: a row with any of
+    // them missing (NA, empty, ...) is dropped, as R's model frame drops it. An empty subject
+    // name means no subject column (every row its own subject), so then no row lacks one.
+    const bool subject_column = !csv.header[0].empty();
     std::size_t present = 0;
     for (const auto& row : csv.rows)
-      present += is_missing(row[2]) ? 0 : 1;
+      present += (subject_column && is_missing(row[0])) || is_missing(row[1]) || is_missing(row[2]) ? 0 : 1;
     require(table.values.size() == present, "one value per row with a measure");
     const BlockStructure blocks = block_structure(table);
     summarize_groups(table);
