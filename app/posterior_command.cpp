@@ -94,12 +94,18 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
                   f["median"].get<double>(), f["q05"].get<double>(), f["q95"].get<double>());
     out << text;
   }
+  const lab::PosteriorVerdict verdict = lab::judge_posterior(r);
   if (run.summary.contains("models")) {
-    out << "model choice (equal priors):\n";
+    out << "model choice (equal priors; 95 % interval: Wilson's on the ESS):\n";
     for (const auto& m : run.summary["models"]) {
-      std::snprintf(text, sizeof text, "  %-50s P = %.4f (se %.4f), %d particles\n",
-                    m["name"].get<std::string>().c_str(), m["probability"].get<double>(),
-                    m["se"].get<double>(), m["particles"].get<int>());
+      // A degenerate population's shares are a few particles' weights: no probability at all.
+      const std::string p = verdict.converged
+                                ? format_printf("P = %.4f", m["probability"].get<double>()) +
+                                      format_printf(" [%.4f, ", m["probability_low"].get<double>()) +
+                                      format_printf("%.4f]", m["probability_high"].get<double>())
+                                : std::string("P not estimated (posterior not converged)");
+      std::snprintf(text, sizeof text, "  %-50s %s, %d particles\n",
+                    m["name"].get<std::string>().c_str(), p.c_str(), m["particles"].get<int>());
       out << text;
     }
   }
@@ -108,7 +114,7 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
   if (!o.job.out_dir.empty())
     out << "wrote " << o.job.out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
   // Last, in words: whether the posterior can be used (exit 0 either way).
-  out << lab::judge_posterior(r).in_words() << "\n";
+  out << verdict.in_words() << "\n";
 }
 
 } // namespace

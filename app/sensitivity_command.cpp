@@ -57,6 +57,8 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
   // (print_progress ends the bar's line itself once every point is done.)
   if (run.worker)
     return;
+  for (const auto& w : run.warnings)
+    ctx.err << "hrcsim: warning: " << w << '\n';
   const std::string text = o.json ? run.report.dump(2) + "\n" : run.csv;
   if (o.out.empty())
     ctx.out << text;
@@ -70,7 +72,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<SensitivityCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "sensitivity", "Global sensitivity of every finding: Sobol' indices or Morris screening");
-  cmd->footer("Example:\n  hrcsim sensitivity --vary robot.deliver_s=0.5:2 --vary human.proximity_slowdown=0:1 --samples 256 --out indices.csv\nColumns: method, kind, level, measure, input, then S1, S1_lwr, S1_upr, ST, ST_lwr, ST_upr, noise_share (sobol; S2.. with second order) or mu_star, mu, sigma, noise_share (morris)");
+  cmd->footer("Example:\n  hrcsim sensitivity --vary robot.deliver_s=0.5:2 --vary human.proximity_slowdown=0:1 --samples 256 --out indices.csv\nColumns: method, kind, level, measure, input, then S1, S1_lwr, S1_upr, ST, ST_lwr, ST_upr, noise_share (sobol; S2.. with second order) or mu_star, mu, sigma, noise_share (morris), then reliable (false: noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside [-0.05, 1.05])");
   o->scenario.add_to(*cmd);
   cmd->add_option("--method", o->job.method, "sobol (first and total indices) or morris (screening)")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include "lab/cluster.hpp"
 #include "lab/job.hpp"
 #include "sim/error.hpp"
+#include "stats/descriptive.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -91,9 +92,21 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
           members.push_back(i);
           member[i] = true;
         }
+      // The share's 95 % interval: Wilson's on the population's effective sample size. The
+      // plug-in standard error is 0 once one model has no particle left, which says nothing;
+      // Wilson's bound then is about 3.8 / ESS, the rule of three's kin.
+      const double ess = effective_sample_size(r.weights);
+      const double share = members.empty() ? 0.0
+                           : members.size() == r.particles.size()
+                               ? ess
+                               : std::clamp(last.model_probabilities[m] * ess, 0.0, ess);
+      const auto [low, high] = stats::wilson_interval(share, ess);
       nlohmann::json model = {{"name", run.models[m].name},
+                              {"label", run.model_labels[m]},
                               {"prior", run.models[m].prior / prior_total},
                               {"probability", last.model_probabilities[m]},
+                              {"probability_low", low},
+                              {"probability_high", high},
                               {"se", weighted_share_se(r.weights, member)},
                               {"particles", members.size()}};
       if (!members.empty())
@@ -104,8 +117,11 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
     summary["model_choice"] =
         "ABC-SMC over (model, parameters) jointly, Toni et al. (2009): a proposal keeps its parent's "
         "model with probability " + format_number(run.model_stay) +
-        "; a model's probability is its particles' total weight; se is the self-normalised "
-        "importance-sampling standard error sqrt(sum w^2 (1{model} - p)^2)";
+        "; a model's probability is its particles' total weight; probability_low/high are the "
+        "Wilson 95 % interval of that share on the population's effective sample size (never "
+        "degenerate, unlike se, the self-normalised importance-sampling standard error "
+        "sqrt(sum w^2 (1{model} - p)^2), which is 0 once a model has no particle left); read "
+        "neither unless diagnostics.converged";
   }
   return summary;
 }
@@ -178,18 +194,27 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
         fixed[k] = value;
     if (std::all_of(fixed.begin(), fixed.end(), [](double x) { return std::isnan(x); }))
       throw OptionError("--null-model " + o.null_model + ": " + path + " is not one of the --free parameters");
-    run.models = {{"null", fixed, 1},
+    run.model_labels = {"restricted", "free"};
+    run.models = {{"restricted", fixed, 1},
                   {"free", std::vector<double>(fixed.size(), std::numeric_limits<double>::quiet_NaN()), 1}};
-    run.models[0].name = "null (" + path + " = " + format_number(value) + ")";
+    run.models[0].name = "restricted (" + path + " = " + format_number(value) + ")";
     run.models[1].name = "free (" + path + " with its prior)";
   }
   run.worker = Cluster::world().rank() != 0;
+  // A folder made here is removed again if the run is interrupted: nothing at --out may look
+  // like a posterior that is not there.
+  bool made_out_dir = false;
   if (!o.out_dir.empty() && !run.worker) {
     std::error_code ec;
     if (!std::filesystem::is_directory(o.out_dir, ec))
-      std::filesystem::create_directories(o.out_dir, ec);
+      made_out_dir = std::filesystem::create_directories(o.out_dir, ec);
     check_writable(o.out_dir + "/posterior.json");
   }
+  const auto remove_made_dir = [&] {
+    std::error_code ec;
+    if (made_out_dir && std::filesystem::is_empty(o.out_dir, ec))
+      std::filesystem::remove(o.out_dir, ec);
+  };
   const std::uint64_t seed = base.study.seed;
   const AbcSimulator simulate = [&problem, seed](const std::vector<double>& theta, std::uint64_t simulation) {
     return target_distance(problem, targets_per_replication(problem, theta, seed, 1, simulation).front());
@@ -197,15 +222,22 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   AbcOptions abc = o.abc;
   abc.seed = seed; // one seed: the study's, which keys the sampler's streams and the studies'
   run.model_stay = abc.model_stay;
-  if (o.null_model.empty()) {
-    run.result = abc_smc(run.parameters, simulate, abc, control, on_generation);
-  } else {
-    run.result = abc_smc(
-        run.parameters, run.models,
-        [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
-          return simulate(theta, simulation); // theta already holds the model's fixed value
-        },
-        abc, control, on_generation);
+  try {
+    if (o.null_model.empty()) {
+      run.result = abc_smc(run.parameters, simulate, abc, control, on_generation);
+    } else {
+      run.result = abc_smc(
+          run.parameters, run.models,
+          [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
+            return simulate(theta, simulation); // theta already holds the model's fixed value
+          },
+          abc, control, on_generation);
+    }
+  } catch (const Interrupted& e) {
+    remove_made_dir();
+    // ABC-SMC keeps no journal: an interrupted posterior starts again from the prior.
+    throw Interrupted(std::string(e.what()) + (o.out_dir.empty() ? "" : " to " + o.out_dir) +
+                      "; rerun the command to start again (a posterior does not resume)");
   }
   const bool choice = run.models.size() > 1;
 
@@ -217,10 +249,10 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     for (double v : run.result.particles[i])
       particles << format_number(v) << ',';
     if (choice)
-      particles << (run.result.models[i] == 0 ? "null" : "free") << ',';
+      particles << run.model_labels[run.result.models[i]] << ',';
     particles << format_number(run.result.weights[i]) << ',' << format_number(run.result.distances[i]) << '\n';
   }
-  generations << "generation,tolerance,acceptance_rate,simulations,ess" << (choice ? ",p_null,p_free" : "") << '\n';
+  generations << "generation,tolerance,acceptance_rate,simulations,ess" << (choice ? ",p_restricted,p_free" : "") << '\n';
   for (const auto& g : run.result.generations) {
     generations << g.index << ',' << format_number(g.tolerance) << ',' << format_number(g.acceptance_rate)
                 << ',' << g.simulations << ',' << format_number(g.ess);

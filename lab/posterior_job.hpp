@@ -23,7 +23,7 @@ struct PosteriorOptions {
   std::vector<std::string> free;      ///< "key.path=lower:upper"; empty: the calibration's eight
   AbcOptions abc; ///< particles, stopping rules, threads (the seed is the scenario's study.seed)
   /// "key.path=value": ABC model choice (Toni et al. 2009) between the model that holds this free
-  /// parameter at the value ("null") and the one that leaves it free ("free"), equal priors.
+  /// parameter at the value ("restricted") and the one that leaves it free ("free"), equal priors.
   /// Empty: no model choice.
   std::string null_model;
   std::string out_dir;                ///< empty: write nothing (library and Python callers)
@@ -35,10 +35,13 @@ struct PosteriorRun {
   AbcResult result;
   nlohmann::json summary;       ///< posterior.json
   bool worker = false;          ///< an MPI worker rank: simulated its share, wrote nothing
-  std::vector<AbcModel> models; ///< with null_model: null, free
+  std::vector<AbcModel> models; ///< with null_model: the restricted model, the free one
+  /// Per model, its label in particles.csv and generations.csv: "restricted", "free" (words no
+  /// CSV reader takes for a missing value, as pandas and R take "null").
+  std::vector<std::string> model_labels;
   double model_stay = 0.7;      ///< the model kernel's probability of keeping the parent's model
   std::string particles_csv;    ///< the free paths, [model,] weight, distance; one row per particle
-  /// generation, tolerance, acceptance_rate, simulations, ess[, p_null, p_free]
+  /// generation, tolerance, acceptance_rate, simulations, ess[, p_restricted, p_free]
   std::string generations_csv;
 };
 
@@ -58,8 +61,8 @@ nlohmann::json simulated_targets_document(const PosteriorOptions& options);
 /// Runs ABC-SMC over the free parameters (uniform priors on their bounds), with model choice when
 /// options.null_model is set. Under mpirun the proposals' studies are farmed to the worker
 /// ranks, and rank 0 alone writes (the same bytes as one process).
-/// options.null_model is set (posterior.json then has "models": each one's posterior probability,
-/// its Monte Carlo standard error and its own parameter summary). ScenarioError for a free path
+/// options.null_model is set (posterior.json then has "models": each one's posterior probability
+/// with its Wilson 95 % interval on the ESS, and its own parameter summary). ScenarioError for a free path
 /// that is not a number in the scenario; OptionError for bad bounds or options or a null model
 /// whose path is not one of the free parameters;
 /// Interrupted (nothing written) when control.cancel is set.

@@ -56,21 +56,6 @@ ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
   return out;
 }
 
-namespace {
-
-// Wilson score interval for a binomial fraction (better than the normal one near 0 and 1).
-std::pair<double, double> wilson(double successes, double n) {
-  const double z = 1.959963984540054, p = successes / n;
-  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
-  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
-  // At 0 or n successes the bound on that side is exactly 0 or 1; the formula would leave
-  // rounding residue there.
-  return {successes == 0 ? 0.0 : std::max(0.0, centre - half),
-          successes == n ? 1.0 : std::min(1.0, centre + half)};
-}
-
-} // namespace
-
 std::vector<std::vector<ClaimCheck>> seed_checks(const Scenario& scenario,
                                                  const PaperTargets& targets,
                                                  const std::vector<ClaimRow>& rows,
@@ -101,10 +86,11 @@ std::vector<ClaimSummary> summarize_seeds(const std::vector<std::vector<ClaimChe
     std::sort(values.begin(), values.end());
     ClaimSummary& s = summary[i];
     s.mean_simulated = sum / seeds;
+    s.median_simulated = stats::sorted_quantile(values, 0.5);
     s.simulated_lo = stats::sorted_quantile(values, 0.025);
     s.simulated_hi = stats::sorted_quantile(values, 0.975);
     s.fraction_reproduced = reproduced / seeds;
-    std::tie(s.fraction_lo, s.fraction_hi) = wilson(reproduced, seeds);
+    std::tie(s.fraction_lo, s.fraction_hi) = stats::wilson_interval(reproduced, seeds);
   }
   return summary;
 }

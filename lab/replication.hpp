@@ -41,6 +41,9 @@ ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
 /// Per claim row, across seeds.
 struct ClaimSummary {
   double mean_simulated = 0;
+  /// The median over seeds: what a row of p-values reports (their mean is pulled by a few large
+  /// ones and is no p-value of any study).
+  double median_simulated = 0;
   double simulated_lo = 0, simulated_hi = 0; ///< central 95 % range over seeds
   double fraction_reproduced = 0;
   double fraction_lo = 0, fraction_hi = 0;   ///< Wilson 95 % interval of the fraction

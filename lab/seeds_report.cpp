@@ -67,6 +67,7 @@ json seeds_report(const json& report_template, const std::vector<lab::ClaimSumma
     const auto& s = summary[r];
     json& c = report["claims"][r];
     c["mean_simulated"] = s.mean_simulated;
+    c["median_simulated"] = s.median_simulated;
     c["simulated_95"] = {s.simulated_lo, s.simulated_hi};
     c["fraction_reproduced"] = s.fraction_reproduced;
     c["fraction_reproduced_95"] = {s.fraction_lo, s.fraction_hi};

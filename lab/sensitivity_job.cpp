@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace hrcsim::lab {
@@ -157,10 +158,43 @@ struct Point {
 
 std::string sensitivity_csv_header(const std::string& method, bool second_order) {
   if (method == "morris")
-    return "method,kind,level,measure,input,mu_star,mu,sigma,noise_share\n";
+    return "method,kind,level,measure,input,mu_star,mu,sigma,noise_share,reliable\n";
   return std::string("method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share") +
-         (second_order ? ",S2,S2_lwr,S2_upr\n" : "\n");
+         (second_order ? ",S2,S2_lwr,S2_upr,reliable\n" : ",reliable\n");
 }
+
+namespace {
+
+// One index with its bootstrap interval, as the reliability rules read it.
+struct IndexEstimate {
+  const char* name;
+  double value, lower, upper;
+};
+
+// Why a row's indices cannot be read as they stand (empty: they can). The study's own noise
+// swamps the inputs when noise_share >= 0.5; a bootstrap interval wider than 0.5 spans half the
+// unit range; an S1 or ST outside [-0.05, 1.05] is estimator error (the true indices are in
+// [0, 1]). SensitivityRules hold the thresholds.
+std::vector<std::string> unreliable_reasons(double noise_share, const std::vector<IndexEstimate>& indices,
+                                            bool bounded) {
+  const SensitivityRules rules;
+  std::vector<std::string> reasons;
+  if (noise_share >= rules.max_noise_share)
+    reasons.push_back("noise_share " + format_rounded(noise_share, 3) + " >= " + format_number(rules.max_noise_share));
+  for (const auto& x : indices) {
+    if (x.upper - x.lower > rules.max_interval_width)
+      reasons.push_back(std::string(x.name) + " interval [" + format_rounded(x.lower, 3) + ", " +
+                        format_rounded(x.upper, 3) + "] wider than " + format_number(rules.max_interval_width));
+    if (bounded && (x.value < rules.lowest_index || x.value > rules.highest_index))
+      reasons.push_back(std::string(x.name) + " " + format_rounded(x.value, 3) + " outside [" +
+                        format_number(rules.lowest_index) + ", " + format_number(rules.highest_index) + "]");
+  }
+  return reasons;
+}
+
+const char* csv_bool(bool b) { return b ? "true" : "false"; }
+
+} // namespace
 
 SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
   const Problem p = make_problem(o);
@@ -254,7 +288,18 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   run.evaluations = points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
                     noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
 
-  // Per output: the design's values, then the indices.
+  // Per output: the design's values, then the indices. Rows whose indices are noise are counted
+  // for one warning line.
+  std::size_t unreliable = 0, rows = 0;
+  std::map<std::string, std::size_t> reason_counts;
+  const auto note = [&](const Output&, const std::string&, const std::vector<std::string>& reasons) {
+    ++rows;
+    if (reasons.empty())
+      return;
+    ++unreliable;
+    for (const auto& r : reasons)
+      ++reason_counts[r.substr(0, r.find(' '))]; // by rule: noise_share, S1, ST, S2
+  };
   std::ostringstream csv;
   csv << sensitivity_csv_header(o.method, second);
   nlohmann::json outputs = nlohmann::json::array();
@@ -297,24 +342,35 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
       const stats::SobolIndices s = stats::sobol_indices(fa, fb, fab, o.bootstrap, 20161 + out);
       for (std::size_t i = 0; i < d; ++i) {
         const auto& x = s.inputs[i];
+        const auto reasons = unreliable_reasons(
+            noise_share, {{"S1", x.s1, x.s1_lower, x.s1_upper}, {"ST", x.st, x.st_lower, x.st_upper}}, true);
         csv << prefix << p.inputs[i].path << ',' << format_number(x.s1) << ',' << format_number(x.s1_lower) << ','
             << format_number(x.s1_upper) << ',' << format_number(x.st) << ',' << format_number(x.st_lower) << ','
-            << format_number(x.st_upper) << ',' << format_number(noise_share) << (second ? ",NA,NA,NA\n" : "\n");
+            << format_number(x.st_upper) << ',' << format_number(noise_share) << (second ? ",NA,NA,NA," : ",")
+            << csv_bool(reasons.empty()) << '\n';
+        note(name, p.inputs[i].path, reasons);
         indices.push_back({{"input", p.inputs[i].path},
                            {"S1", x.s1},
                            {"S1_ci", {x.s1_lower, x.s1_upper}},
                            {"ST", x.st},
-                           {"ST_ci", {x.st_lower, x.st_upper}}});
+                           {"ST_ci", {x.st_lower, x.st_upper}},
+                           {"reliable", reasons.empty()},
+                           {"unreliable_because", reasons}});
       }
       if (second) {
         nlohmann::json pairs = nlohmann::json::array();
         for (const auto& pair : stats::sobol_second_order(fa, fb, fab, fba, o.bootstrap, 20161 + out)) {
           const std::string pair_name = p.inputs[pair.i].path + ":" + p.inputs[pair.j].path;
+          const auto reasons = unreliable_reasons(noise_share, {{"S2", pair.s2, pair.lower, pair.upper}}, false);
           csv << prefix << pair_name << ",NA,NA,NA,NA,NA,NA," << format_number(noise_share) << ','
-              << format_number(pair.s2) << ',' << format_number(pair.lower) << ',' << format_number(pair.upper) << '\n';
+              << format_number(pair.s2) << ',' << format_number(pair.lower) << ',' << format_number(pair.upper)
+              << ',' << csv_bool(reasons.empty()) << '\n';
+          note(name, pair_name, reasons);
           pairs.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
                            {"S2", pair.s2},
-                           {"S2_ci", {pair.lower, pair.upper}}});
+                           {"S2_ci", {pair.lower, pair.upper}},
+                           {"reliable", reasons.empty()},
+                           {"unreliable_because", reasons}});
         }
         second_order_json = pairs;
       }
@@ -326,9 +382,14 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
           f[r].push_back(design_values[t++]);
       const auto m = stats::morris_indices(morris, f);
       for (std::size_t i = 0; i < d; ++i) {
+        const auto reasons = unreliable_reasons(noise_share, {}, false); // Morris has no intervals
         csv << prefix << p.inputs[i].path << ',' << format_number(m[i].mu_star) << ',' << format_number(m[i].mu)
-            << ',' << format_number(m[i].sigma) << ',' << format_number(noise_share) << '\n';
-        indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu}, {"sigma", m[i].sigma}});
+            << ',' << format_number(m[i].sigma) << ',' << format_number(noise_share) << ','
+            << csv_bool(reasons.empty()) << '\n';
+        note(name, p.inputs[i].path, reasons);
+        indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
+                           {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
+                           {"unreliable_because", reasons}});
       }
     }
     nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
@@ -369,6 +430,20 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   } else {
     run.report["function"] = o.function;
   }
+  if (unreliable > 0) {
+    std::string which;
+    for (const auto& [rule, count] : reason_counts)
+      which += (which.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
+    run.warnings.push_back(std::to_string(unreliable) + " of " + std::to_string(rows) +
+                           " index rows are not reliable (column reliable = false; by: " + which +
+                           "): noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside "
+                           "[-0.05, 1.05]; raise --samples or --reps");
+  }
+  run.report["reliability"] = {{"max_noise_share", SensitivityRules{}.max_noise_share},
+                               {"max_interval_width", SensitivityRules{}.max_interval_width},
+                               {"index_range", {SensitivityRules{}.lowest_index, SensitivityRules{}.highest_index}},
+                               {"unreliable_rows", unreliable},
+                               {"rows", rows}};
   run.csv = csv.str();
   return run;
 }

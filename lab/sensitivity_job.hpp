@@ -37,9 +37,21 @@ struct SensitivityOptions {
   int threads = 0; ///< 0: all cores
 };
 
+/// When an index row is marked reliable = false: the study's own noise is at least half the
+/// output's variance over the design (the inputs cannot be told from replication noise), a
+/// bootstrap interval spans more than half the unit range, or a first or total index lies
+/// outside [-0.05, 1.05] (true indices are in [0, 1]; beyond the margin is estimator error at
+/// this sample size).
+struct SensitivityRules {
+  double max_noise_share = 0.5;
+  double max_interval_width = 0.5;
+  double lowest_index = -0.05, highest_index = 1.05;
+};
+
 struct SensitivityRun {
   nlohmann::json report;  ///< the --json document
-  std::string csv;        ///< the tidy table
+  std::string csv;        ///< the tidy table (its last column: reliable, true or false)
+  std::vector<std::string> warnings; ///< one line when some index rows are not reliable
   std::size_t evaluations = 0;
   bool worker = false;    ///< an MPI worker rank: computed points, holds no result
 };

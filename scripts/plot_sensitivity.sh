@@ -2,7 +2,8 @@
 # Draws a `hrcsim sensitivity --out FILE.csv` table with gnuplot (Debian: gnuplot-nox, installed
 # here when missing), one panel per output: the Tukey comparisons' percent differences (or the
 # test function's f).
-#   Sobol':  PREFIX_sobol.{png,svg}: S1 and ST bars per input with their bootstrap intervals.
+#   Sobol':  PREFIX_sobol.{png,svg}: S1 and ST bars per input with their whole bootstrap
+#            intervals; an input whose row is not reliable (column reliable) is starred.
 #   Morris:  PREFIX_morris.{png,svg}: each input in the mu*-sigma plane.
 # Usage: scripts/plot_sensitivity.sh FILE.csv [PREFIX]   (PREFIX defaults to the CSV's name)
 set -euo pipefail
@@ -19,7 +20,8 @@ esac
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # One data file per output (kind comparison or function), in the table's order.
-awk -F, -v dir="$tmp" 'NR > 1 && ($2 == "comparison" || $2 == "function") {
+awk -F, -v OFS=, -v dir="$tmp" 'NR > 1 && ($2 == "comparison" || $2 == "function") {
+  if ($NF == "false") $5 = $5 " *"
   key = $3 " " $4
   if (!(key in file)) { file[key] = sprintf("%s/%02d.dat", dir, ++n); print key > (dir "/titles") }
   print > file[key] }' "$csv"
@@ -35,11 +37,13 @@ for term in png svg; do
     echo "set termoption noenhanced"
     echo "set grid ytics"
     if [ "$method" = sobol ]; then
-      echo "set multiplot layout $rows,$cols title 'Sobol indices: S1 (first order) and ST (total), 95% bootstrap intervals'"
+      echo "set multiplot layout $rows,$cols title 'Sobol indices: S1 (first order) and ST (total), 95% bootstrap intervals (* not reliable)'"
       echo "set style data histogram; set style histogram errorbars gap 1 lw 1; set style fill solid 0.6 border -1"
-      echo "set xtics rotate by -45 font ',7'; set yrange [-0.05:1.05]; set key top right font ',8'"
+      # Whole intervals, however far they reach (an interval cut at 1 hides how little is known),
+      # and the legend below the panel, off the bars.
+      echo "set xtics rotate by -45 font ',7'; set yrange [*:*]; set key outside below horizontal font ',8'"
     else
-      echo "set multiplot layout $rows,$cols title 'Morris screening: mu* against sigma'"
+      echo "set multiplot layout $rows,$cols title 'Morris screening: mu* against sigma (* not reliable)'"
       echo "set xlabel 'mu*'; set ylabel 'sigma'; unset key"
     fi
     k=0

@@ -83,4 +83,16 @@ std::vector<double> within_subject_half_widths(const std::vector<std::vector<dou
   return half_widths;
 }
 
+
+std::pair<double, double> wilson_interval(double successes, double n) {
+  if (!(n > 0) || successes < 0 || successes > n)
+    throw DataError("wilson_interval: expected 0 <= successes <= n and n > 0");
+  const double z = 1.959963984540054, p = successes / n;
+  const double centre = (p + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n);
+  // The formula leaves rounding residue at the ends.
+  return {successes == 0 ? 0.0 : std::max(0.0, centre - half),
+          successes == n ? 1.0 : std::min(1.0, centre + half)};
+}
+
 } // namespace hrcsim::stats

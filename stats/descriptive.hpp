@@ -4,6 +4,7 @@
 #include "stats/long_table.hpp"
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hrcsim::stats {
@@ -37,5 +38,12 @@ std::vector<double> within_subject_half_widths(const std::vector<std::vector<dou
 /// The p-quantile of values sorted ascending, by linear interpolation between order statistics
 /// (R's default, type 7). `sorted` must not be empty.
 double sorted_quantile(const std::vector<double>& sorted, double p);
+
+/// The Wilson score interval (95 %) of a binomial proportion successes / n: better than the
+/// normal one near 0 and 1, and never degenerate for n > 0. n need not be an integer: with the
+/// effective sample size of importance weights (Kish) it bounds a weighted share, where the
+/// plug-in standard error of a share that is 0 or 1 is 0 and says nothing. At 0 (or n)
+/// successes the bound on that side is exactly 0 (or 1).
+std::pair<double, double> wilson_interval(double successes, double n);
 
 } // namespace hrcsim::stats

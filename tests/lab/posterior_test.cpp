@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
@@ -121,7 +122,7 @@ TEST(Posterior, ModelChoiceWritesEachModelsProbabilityAndHoldsTheNullValue) {
   EXPECT_EQ(run.particles_csv.substr(0, run.particles_csv.find('\n')),
             "human.proximity_slowdown,robot.secondary_chunk_s,sensor.trigger_pick,model,weight,distance");
   EXPECT_EQ(run.generations_csv.substr(0, run.generations_csv.find('\n')),
-            "generation,tolerance,acceptance_rate,simulations,ess,p_null,p_free");
+            "generation,tolerance,acceptance_rate,simulations,ess,p_restricted,p_free");
   for (std::size_t i = 0; i < run.result.particles.size(); ++i)
     if (run.result.models[i] == 0) {
       EXPECT_EQ(run.result.particles[i][0], 0.0) << "the null model holds the slowdown at 0";
@@ -131,7 +132,23 @@ TEST(Posterior, ModelChoiceWritesEachModelsProbabilityAndHoldsTheNullValue) {
   EXPECT_NEAR(models[0]["probability"].get<double>() + models[1]["probability"].get<double>(), 1.0, 1e-12);
   EXPECT_EQ(models[0]["particles"].get<std::size_t>() + models[1]["particles"].get<std::size_t>(),
             run.result.particles.size());
-  EXPECT_EQ(models[0]["name"], "null (human.proximity_slowdown = 0)");
+  EXPECT_EQ(models[0]["name"], "restricted (human.proximity_slowdown = 0)");
+  // Labels no CSV reader takes for a missing value (pandas and R read "null" as NA).
+  EXPECT_EQ(models[0]["label"], "restricted");
+  EXPECT_EQ(models[1]["label"], "free");
+  EXPECT_EQ(run.particles_csv.find(",null,"), std::string::npos);
+  EXPECT_NE(run.particles_csv.find(",restricted,") == std::string::npos &&
+                run.particles_csv.find(",free,") == std::string::npos,
+            true);
+  // Each probability carries a Wilson interval on the ESS that contains it and is not a point,
+  // even for a model with no particle left.
+  for (const auto& m : models) {
+    const double p = m["probability"].get<double>(), lo = m["probability_low"].get<double>(),
+                 hi = m["probability_high"].get<double>();
+    EXPECT_LE(lo, p) << m.dump();
+    EXPECT_GE(hi, p) << m.dump();
+    EXPECT_GT(hi - lo, 0.0) << m.dump();
+  }
   PosteriorOptions one = o;
   one.abc.threads = 1;
   EXPECT_EQ(run_posterior(one).particles_csv, run.particles_csv);
@@ -143,4 +160,25 @@ TEST(Posterior, ModelChoiceRejectsANullPathThatIsNotFree) {
     o.null_model = bad;
     EXPECT_THROW(run_posterior(o), OptionError) << bad;
   }
+}
+
+// An interrupted posterior leaves nothing at --out, not even the folder it made, and says how to
+// go on (ABC-SMC keeps no journal).
+TEST(Posterior, AnInterruptLeavesNoFolderBehind) {
+  const std::string parent = hrcsim::testing::fresh_dir("posterior_interrupt");
+  PosteriorOptions o = small(1);
+  o.out_dir = parent + "/post";
+  std::atomic<bool> cancel{true};
+  JobControl control;
+  control.cancel = &cancel;
+  try {
+    run_posterior(o, control);
+    ADD_FAILURE() << "not interrupted";
+  } catch (const Interrupted& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing was written to " + o.out_dir +
+                                         "; rerun the command to start again"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir));
 }

@@ -93,5 +93,29 @@ TEST(PosteriorVerdict, ASmallBudgetRunSaysSoLastAndInItsJson) {
   EXPECT_NEAR(j["diagnostics"]["ess"].get<double>(), j["ess"].get<double>(), 1e-9);
 }
 
+// A model-choice run on a small budget: its shares are a few particles' weights, so the command
+// prints no probability (never "se 0.0000"), and the JSON's interval is not a point.
+TEST(PosteriorVerdict, AnUnconvergedModelChoiceGivesNoProbability) {
+  const std::string dir = hrcsim::testing::fresh_dir("posterior_verdict_models");
+  const auto r = hrcsim::testing::cli({"posterior", "--particles", "30", "--max-simulations", "300",
+                                       "--subjects", "12", "--compare-models", "--free",
+                                       "human.proximity_slowdown=0:1", "--free",
+                                       "population.cube_median_s=1.5:4", "--out", dir, "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("restricted (human.proximity_slowdown = 0)"), std::string::npos) << r.out;
+  std::size_t refusals = 0;
+  for (std::size_t at = 0; (at = r.out.find("P not estimated (posterior not converged)", at)) != std::string::npos; ++at)
+    ++refusals;
+  EXPECT_EQ(refusals, 2u) << r.out;
+  EXPECT_EQ(r.out.find("(se "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("P = "), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(hrcsim::testing::slurp(dir + "/posterior.json"));
+  EXPECT_EQ(j["diagnostics"]["converged"], false);
+  for (const auto& m : j["models"])
+    EXPECT_GT(m["probability_high"].get<double>() - m["probability_low"].get<double>(), 0.0) << m.dump();
+  const std::string particles = hrcsim::testing::slurp(dir + "/particles.csv");
+  EXPECT_EQ(particles.find(",null,"), std::string::npos);
+}
+
 } // namespace
 } // namespace hrcsim::lab

@@ -8,6 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
 
 using namespace hrcsim::lab;
 
@@ -55,7 +59,7 @@ TEST(Sensitivity, AnInputAModelNeverReadsGetsTotalIndexZeroOnCommonRandomNumbers
   }
   EXPECT_EQ(checked, 8); // every measure of the Timing model
   EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
-            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share");
+            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,reliable");
 }
 
 TEST(Sensitivity, SameBytesForOneAndTwoThreadsAndMorrisToo) {
@@ -66,7 +70,7 @@ TEST(Sensitivity, SameBytesForOneAndTwoThreadsAndMorrisToo) {
   const std::string one = run_sensitivity(m).csv;
   m.threads = 2;
   EXPECT_EQ(one, run_sensitivity(m).csv);
-  EXPECT_EQ(one.substr(0, one.find('\n')), "method,kind,level,measure,input,mu_star,mu,sigma,noise_share");
+  EXPECT_EQ(one.substr(0, one.find('\n')), "method,kind,level,measure,input,mu_star,mu,sigma,noise_share,reliable");
 }
 
 TEST(Sensitivity, RejectsBadInput) {
@@ -90,6 +94,47 @@ TEST(Sensitivity, RejectsBadInput) {
   EXPECT_THROW(run_sensitivity(o), OptionError);
 }
 
+// Every row's `reliable` is the rules applied to its own columns: noise_share < 0.5, intervals no
+// wider than 0.5, S1 and ST inside [-0.05, 1.05]; a small noisy design has unreliable rows and
+// says so in one warning line; the closed-form Ishigami at 4096 samples has none.
+TEST(Sensitivity, ReliableFollowsTheRulesRowByRowAndTheWarningCountsThem) {
+  const SensitivityRun noisy = run_sensitivity(small_study(2));
+  std::istringstream in(noisy.csv);
+  std::string line;
+  std::getline(in, line);
+  std::size_t rows = 0, unreliable = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');)
+      f.push_back(c);
+    ASSERT_EQ(f.size(), 13u) << line;
+    const auto num = [&](int i) { return f[i] == "NA" ? std::nan("") : std::stod(f[i]); };
+    const bool expected = !(num(11) >= 0.5) && !(num(7) - num(6) > 0.5) && !(num(10) - num(9) > 0.5) &&
+                          num(5) >= -0.05 && num(5) <= 1.05 && num(8) >= -0.05 && num(8) <= 1.05;
+    EXPECT_EQ(f[12], expected ? "true" : "false") << line;
+    ++rows;
+    unreliable += expected ? 0 : 1;
+  }
+  ASSERT_GT(unreliable, 0u) << "16 samples of a 12-subject study: some indices are noise";
+  ASSERT_EQ(noisy.warnings.size(), 1u);
+  EXPECT_EQ(noisy.warnings[0].rfind(std::to_string(unreliable) + " of " + std::to_string(rows) +
+                                        " index rows are not reliable",
+                                    0),
+            0u)
+      << noisy.warnings[0];
+  EXPECT_EQ(noisy.report["reliability"]["unreliable_rows"], unreliable);
+
+  SensitivityOptions o;
+  o.function = "ishigami";
+  o.samples = 4096;
+  o.bootstrap = 100;
+  const SensitivityRun clean = run_sensitivity(o);
+  EXPECT_TRUE(clean.warnings.empty()) << clean.warnings.front();
+  for (const auto& x : clean.report["outputs"][0]["indices"])
+    EXPECT_EQ(x["reliable"], true) << x.dump();
+}
+
 TEST(Sensitivity, SecondOrderAddsEveryPairAndFindsIshigamisOneInteraction) {
   SensitivityOptions o;
   o.function = "ishigami";
@@ -104,7 +149,7 @@ TEST(Sensitivity, SecondOrderAddsEveryPairAndFindsIshigamisOneInteraction) {
   EXPECT_NEAR(pairs[1]["S2"].get<double>(), 0.2437, 0.05);
   EXPECT_NEAR(pairs[0]["S2"].get<double>(), 0.0, 0.05);
   EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
-            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,S2,S2_lwr,S2_upr");
+            "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,S2,S2_lwr,S2_upr,reliable");
   EXPECT_NE(run.csv.find("sobol,function,ishigami,f,x1:x3,NA,NA,NA,NA,NA,NA,NA,"), std::string::npos);
 }
 
