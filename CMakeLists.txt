@@ -48,6 +48,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt 2.6 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto) # SHA-256 of the files answers are made from
 # Random123 (counter-based generators; Debian: librandom123-dev) is headers only, with no CMake
 # package: find the header and wrap it in a target. SYSTEM keeps our warning flags off its code.
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)

@@ -11,6 +11,8 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
+#include <string_view>
 #include <optional>
 #include <ostream>
 
@@ -100,8 +102,26 @@ void make_type_names_readable(CLI::App& app) {
 
 } // namespace
 
+namespace {
+// An argument as a POSIX shell reads it back: bare when it holds only safe characters, else in
+// single quotes (a quote inside written '\'').
+std::string shell_quoted(const std::string& arg) {
+  const bool safe = !arg.empty() && std::all_of(arg.begin(), arg.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("-_./=:,+@%").find(c) != std::string_view::npos;
+  });
+  if (safe)
+    return arg;
+  std::string q = "'";
+  for (char c : arg)
+    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+} // namespace
+
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  Context ctx{out, err};
+  Context ctx{out, err, "hrcsim"};
+  for (const auto& a : args)
+    ctx.command += " " + shell_quoted(a);
   CLI::App app{"hrcsim: discrete-event simulation and statistics for human-robot collaboration"};
   app.name("hrcsim");
   app.set_version_flag("--version", std::string("hrcsim ") + hrcsim_version() + " (source commit " +

@@ -1,7 +1,9 @@
-// What every subcommand needs from the outside world: its output streams.
+// What every subcommand needs from the outside world: its output streams and the command line
+// (which reports quote, so a reader can run it again).
 #pragma once
 
 #include <iosfwd>
+#include <string>
 
 namespace CLI {
 class App;
@@ -12,6 +14,7 @@ namespace hrcsim::app {
 struct Context {
   std::ostream& out;
   std::ostream& err;
+  std::string command; ///< "hrcsim replicate --seeds 200 ...", each argument shell-quoted as needed
 };
 
 void add_run_command(CLI::App& app, Context& context);

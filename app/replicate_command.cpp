@@ -13,9 +13,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <string>
 
 namespace hrcsim::app {
@@ -35,8 +37,10 @@ struct ReplicateOptions {
   int threads = 0;
   std::string posterior;
   int posterior_draws = 400;
+  bool allow_unconverged = false;
   std::string report;
 };
+
 
 std::string p_text(double p) { return p < 1e-4 ? "p<0.0001" : "p=" + format_printf("%.4f", p); }
 
@@ -118,14 +122,22 @@ void print_audit(std::ostream& out, const lab::Audit& audit) {
 
 void single(const ReplicateOptions& o, const sim::Scenario& scenario,
             const lab::ReplicationSetup& setup, Context& ctx) {
-  std::vector<lab::ClaimSummary> posterior;
-  if (!o.posterior.empty())
-    posterior = lab::posterior_predictive(scenario, setup, lab::read_particles(o.posterior, scenario),
-                                          o.posterior_draws, o.threads);
+  lab::PosteriorPredictive posterior;
+  std::string posterior_line;
+  if (!o.posterior.empty()) {
+    const lab::ParticleSet particles = lab::read_particles(o.posterior, scenario);
+    lab::refuse_overridden_draws(particles, o.scenario.sets);
+    lab::require_converged(particles, o.allow_unconverged);
+    if (!particles.provenance.converged)
+      ctx.err << "hrcsim: warning: using a posterior that did not converge (--allow-unconverged): "
+              << particles.provenance.in_words(static_cast<std::size_t>(o.posterior_draws)) << '\n';
+    posterior = lab::posterior_predictive(scenario, setup, particles, o.posterior_draws, o.threads);
+    posterior_line = particles.provenance.in_words(static_cast<std::size_t>(o.posterior_draws));
+  }
   const lab::StudyReplication rep =
       lab::replicate_study(scenario, setup, o.out_dir, o.posterior.empty() ? nullptr : &posterior);
   if (!o.report.empty())
-    write_file_atomically(o.report, lab::replication_report_html(scenario, rep));
+    write_file_atomically(o.report, lab::replication_report_html(scenario, rep, nullptr, ctx.command));
   const auto& rows = setup.rows;
   const auto& outcome = rep.outcome;
   const auto& targets = setup.targets;
@@ -149,14 +161,14 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
       << targets.percent_tolerance_pp << " pp)\n";
   char line[220];
   std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s%s\n", "claim", "paper", "simulated",
-                "reproduced", "satisfiable", posterior.empty() ? "" : "  posterior P(reproduced) [95%]");
+                "reproduced", "satisfiable", o.posterior.empty() ? "" : "  posterior P(reproduced) [95%]");
   out << line;
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    const std::string p = posterior.empty()
+    const std::string p = o.posterior.empty()
                               ? ""
-                              : format_printf("  %5.1f%%", 100 * posterior[r].fraction_reproduced) +
-                                    format_printf(" [%.1f, ", 100 * posterior[r].fraction_lo) +
-                                    format_printf("%.1f]", 100 * posterior[r].fraction_hi);
+                              : format_printf("  %5.1f%%", 100 * posterior.claims[r].fraction_reproduced) +
+                                    format_printf(" [%.1f, ", 100 * posterior.claims[r].fraction_lo) +
+                                    format_printf("%.1f]", 100 * posterior.claims[r].fraction_hi);
     std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s%s\n", rows[r].claim.c_str(),
                   paper_text(rows[r]).c_str(),
                   simulated_text(rows[r], outcome.checks[r].simulated).c_str(),
@@ -164,13 +176,25 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
                   p.c_str());
     out << line;
   }
-  if (!posterior.empty())
-    out << "  (posterior: " << o.posterior_draws << " studies with parameters drawn from " << o.posterior
-        << ")\n";
+  if (!o.posterior.empty()) {
+    out << "  all claims in one study: posterior P = "
+        << format_printf("%.1f%%", 100 * posterior.all_reproduced) << format_printf(" [%.1f, ", 100 * posterior.all_lo)
+        << format_printf("%.1f]", 100 * posterior.all_hi)
+        << "\n  (P(reproduced): the share of " << o.posterior_draws
+        << " studies, unknowns drawn from the posterior, that reproduce the claim; Wilson 95 %)\n"
+        << "  " << posterior_line << '\n';
+  }
   print_audit(out, setup.audit);
   out << "\nFigures: hrcsim replicate --out-dir DIR, then scripts/plot_replication.sh DIR\n";
   if (!o.out_dir.empty())
     out << "Wrote " << o.out_dir << "/{results.csv,cycles.csv,analysis.json,replication.json}\n";
+}
+
+// --seed, or --set study.seed=...
+bool seed_given(const ReplicateOptions& o) {
+  return o.scenario.seed || std::any_of(o.scenario.sets.begin(), o.scenario.sets.end(), [](const std::string& s) {
+           return s.rfind("study.seed=", 0) == 0;
+         });
 }
 
 void many(const ReplicateOptions& o, const sim::Scenario& scenario,
@@ -181,7 +205,8 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
     return;
   if (!o.report.empty()) // the report also shows replication 0 in full: one study more
     write_file_atomically(o.report, lab::replication_report_html(
-                                        scenario, lab::replicate_study(scenario, setup), &study.report));
+                                        scenario, lab::replicate_study(scenario, setup), &study.report,
+                                        ctx.command));
   if (o.json) {
     ctx.out << study.report.dump(2) << '\n';
     return;
@@ -194,11 +219,13 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
       << (study.mpi_workers > 0 ? std::to_string(study.mpi_workers) + " MPI worker rank(s)"
                                 : std::to_string(study.threads) + " thread(s)")
       << "\nscenario base: " << scenario.base << "\n";
+  if (const std::string note = lab::seed_study_sample_note(scenario, seed_given(o)); !note.empty())
+    out << note << '\n';
   out << "How often each claim reproduces: the power of the paper's design (" << scenario.study.subjects
       << " subjects) for each finding\n";
   char line[240];
   std::snprintf(line, sizeof line, "  %-62s %9s %10s %21s %10s %15s %11s\n", "claim", "paper",
-                "mean sim", "central 95%", "reproduced", "95% interval", "satisfiable");
+                "sim", "central 95%", "reproduced", "95% interval", "satisfiable");
   out << line;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const auto& s = summary[r];
@@ -207,14 +234,15 @@ void many(const ReplicateOptions& o, const sim::Scenario& scenario,
     const char* f = pvalue ? "%.3g" : "%.2f";
     std::snprintf(line, sizeof line, "  %-62s %9s %10s %21s %9.1f%% %15s %11s\n",
                   rows[r].claim.c_str(), paper_text(rows[r]).c_str(),
-                  format_printf(f, s.mean_simulated).c_str(),
+                  format_printf(f, pvalue ? s.median_simulated : s.mean_simulated).c_str(),
                   ("[" + format_printf(f, s.simulated_lo) + ", " + format_printf(f, s.simulated_hi) + "]").c_str(),
                   100 * s.fraction_reproduced,
                   ("[" + format_printf("%.1f", 100 * s.fraction_lo) + ", " + format_printf("%.1f", 100 * s.fraction_hi) + "]").c_str(),
                   setup.audit.satisfiable[r] ? "yes" : "no");
     out << line;
   }
-  out << "  (for significance and block rows the simulated value is the p-value)\n";
+  out << "  (sim: the mean over studies; for significance and block rows the simulated value is the "
+         "p-value and sim their median)\n";
   print_audit(out, setup.audit);
 }
 
@@ -228,7 +256,16 @@ void replicate(const ReplicateOptions& o, Context& ctx) {
     throw lab::OptionError("--report cannot be combined with --shard (merge the parts, then report)");
   if (!o.report.empty())
     check_writable(o.report);
-  const sim::Scenario scenario = o.scenario.load(ctx.err);
+  std::ostringstream warnings;
+  sim::Scenario scenario = o.scenario.load(warnings);
+  if (o.seeds > 0 && !seed_given(o) && lab::default_seed_study_seed(scenario) != scenario.study.seed) {
+    // Studies of the scenario's own seed are those the calibration was fitted on.
+    ScenarioOptions held_out = o.scenario;
+    held_out.seed = lab::default_seed_study_seed(scenario);
+    scenario = held_out.load(ctx.err);
+  } else {
+    ctx.err << warnings.str();
+  }
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
   if (o.seeds > 0 && !o.posterior.empty())
     throw lab::OptionError("--posterior goes with one replication, not --seeds (it draws its own studies)");
@@ -251,13 +288,16 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
                   "Write results.csv, cycles.csv, analysis.json, replication.json (or seeds.json)");
   cmd->add_flag("--json", o->json, "Print replication.json (or the seeds summary) on stdout");
   cmd->add_option("--seeds", o->seeds, "Run N independent replications and report how often each "
-                                       "claim reproduces")
+                                       "claim reproduces (without --seed, of seed 900001 when the "
+                                       "scenario's is 20161: the shipped calibration fitted that one)")
       ->check(integer_in(1, 100000));
   cmd->add_option("--shard", o->shard,
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
   cmd->add_option("--posterior", o->posterior,
                   "particles.csv of hrcsim posterior: also each claim's posterior predictive probability");
+  cmd->add_flag("--allow-unconverged", o->allow_unconverged,
+                "Use a --posterior that did not converge (its verdict is printed and kept in the outputs)");
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
       ->check(integer_in(1, 1000000))
       ->capture_default_str();

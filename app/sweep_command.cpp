@@ -33,6 +33,7 @@ void sweep(SweepOptions& o, Context& ctx) {
   lab::SweepJobOptions& job = o.job;
   job.scenario_file = o.scenario.file();
   job.overrides = o.scenario.overrides();
+  job.command = ctx.command;
   job.models.clear();
   std::stringstream names(o.models);
   for (std::string m; std::getline(names, m, ',');)
@@ -83,7 +84,9 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
                   "Also a self-contained HTML report (figures as inline SVG, the comparisons)");
   cmd->add_option("--posterior", o->job.posterior,
                   "particles.csv of hrcsim posterior: each replication draws the unknowns from it "
-                  "(adds q05, q95 and prob_less)");
+                  "(adds q05, q95 and prob_less, and a first line '# posterior: {provenance}')");
+  cmd->add_flag("--allow-unconverged", o->job.allow_unconverged,
+                "Use a --posterior that did not converge (its verdict goes into the CSV's first line)");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->add_option("--shard", o->job.shard,
                   "K/N: run the K-th of N shards of the grid into the part file --out "

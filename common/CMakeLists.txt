@@ -8,7 +8,8 @@ add_custom_target(hrcsim_source_commit
   BYPRODUCTS ${source_commit_cpp}
   COMMENT "Recording the source commit")
 add_library(hrcsim_common STATIC suggest.cpp format.cpp utf8.cpp text_file.cpp atomic_file.cpp
-  version.cpp ${source_commit_cpp})
+  version.cpp sha256.cpp ${source_commit_cpp})
 add_dependencies(hrcsim_common hrcsim_source_commit)
 target_include_directories(hrcsim_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hrcsim_common PRIVATE HRCSIM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(hrcsim_common PRIVATE OpenSSL::Crypto)

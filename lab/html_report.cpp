@@ -211,23 +211,72 @@ std::string cell(const nlohmann::json& v) {
   return escape(v.get<std::string>());
 }
 
+// The paper's side of a claim as the CLI prints it: "-7 %", "sig", "n.s. (p = 0.103)", "317 s".
+std::string paper_cell(const nlohmann::json& c) {
+  const std::string kind = c.value("kind", "");
+  if (kind == "significance" || kind == "block") {
+    const bool sig = c.value("paper_significant", false);
+    return std::string(sig ? "sig" : "n.s.") +
+           (c["paper"].is_number() ? " (p = " + num(c["paper"].get<double>(), 3) + ")" : "");
+  }
+  if (c["paper"].is_null())
+    return "not stated";
+  if (kind == "percent")
+    return num(c["paper"].get<double>(), 3) + " %";
+  if (kind == "mean_time")
+    return num(c["paper"].get<double>(), 4) + " s";
+  return cell(c["paper"]);
+}
+
+std::string percent_interval(const nlohmann::json& p, const nlohmann::json& interval) {
+  return num(100 * p.get<double>(), 3) + " % [" + num(100 * interval[0].get<double>(), 3) + ", " +
+         num(100 * interval[1].get<double>(), 3) + "]";
+}
+
 std::string claim_table(const nlohmann::json& claims) {
   std::ostringstream h;
   const bool posterior = !claims.empty() && claims[0].contains("posterior_probability");
   h << "<table id=\"claims\"><caption>Paper vs simulation</caption><thead><tr><th class=\"l\">claim</th>"
        "<th>paper</th><th>simulated</th><th>simulated p</th><th>reproduced</th><th>satisfiable</th>"
-    << (posterior ? "<th>posterior probability</th>" : "") << "</tr></thead><tbody>\n";
+    << (posterior ? "<th>posterior P(reproduced) [95 %]</th>" : "") << "</tr></thead><tbody>\n";
   for (const auto& c : claims) {
     h << "<tr" << (c["reproduced"].get<bool>() ? "" : " class=\"no\"") << "><td class=\"l\">"
-      << escape(c["claim"].get<std::string>()) << "</td><td>" << cell(c["paper"]) << "</td><td>"
+      << escape(c["claim"].get<std::string>()) << "</td><td>" << escape(paper_cell(c)) << "</td><td>"
       << cell(c["simulated"]) << "</td><td>"
       << (c["simulated_p"].is_number() ? escape(format_p_value(c["simulated_p"].get<double>())) : "NA")
       << "</td><td>" << cell(c["reproduced"]) << "</td><td>" << cell(c["satisfiable"]) << "</td>";
     if (posterior)
-      h << "<td>" << cell(c["posterior_probability"]) << "</td>";
+      h << "<td>" << escape(percent_interval(c["posterior_probability"], c["posterior_probability_95"])) << "</td>";
     h << "</tr>\n";
   }
   h << "</tbody></table>\n";
+  return h.str();
+}
+
+// What the claim table's words mean, from the replication's own settings.
+std::string claim_legend(const nlohmann::json& replication, bool seeds, bool posterior) {
+  std::ostringstream h;
+  const double alpha = replication.value("alpha", 0.05);
+  h << "<dl id=\"legend\">"
+    << "<dt>reproduced</dt><dd>A percent claim: the simulated percent difference, (mean_a - mean_b) / "
+       "mean_b, is within &plusmn;"
+    << num(replication.value("percent_tolerance_pp", 2.0)) << " pp of the paper's. A significance claim: the "
+       "same decision at alpha = " << num(alpha) << " (and, when significant, the same direction). A block "
+       "claim: the same decision about the subject (block) effect. The mean total time: within &plusmn;"
+    << num(replication.value("mean_total_time_tolerance_s", 10.0)) << " s.</dd>"
+    << "<dt>satisfiable</dt><dd>Whether a study of this size can reproduce the claim together with the "
+       "paper's other claims at all (the consistency audit below); a claim that is not satisfiable "
+       "cannot reproduce whatever the model.</dd>"
+    << "<dt>alpha</dt><dd>" << num(alpha) << ", the paper's significance level, for every test here.</dd>";
+  if (seeds || posterior)
+    h << "<dt>95 % interval of a share</dt><dd>Wilson's score interval for a binomial share: how far "
+         "the share of studies could move with more studies (Monte Carlo error), not the spread of "
+         "the figure itself.</dd>";
+  if (posterior)
+    h << "<dt>posterior P(reproduced)</dt><dd>The share of studies of the paper's size, each with its "
+         "unknowns drawn from the posterior, that reproduce the claim: the probability, given what "
+         "the paper's figures say about the unknowns, that a new study would.</dd>";
+  h << "</dl>\n";
   return h.str();
 }
 
@@ -313,23 +362,53 @@ std::string replication_figure(const sim::Scenario& s, const std::vector<RoundRo
 } // namespace
 
 std::string replication_report_html(const sim::Scenario& s, const StudyReplication& rep,
-                                    const nlohmann::json* seeds_report) {
+                                    const nlohmann::json* seeds_report, const std::string& command) {
   std::ostringstream b;
   b << scenario_block(s);
-  b << "<h2>Paper vs simulation</h2>\n"
-    << claim_table(rep.replication["claims"]) << "<h3>Consistency audit of the paper's claims</h3>\n"
-    << list("audit", rep.replication["audit"]);
+  if (!command.empty())
+    b << "<p class=\"meta\" id=\"command\">Made by <code>" << escape(command) << "</code></p>\n";
+  const bool posterior = rep.replication.contains("posterior");
+  b << "<h2>Paper vs simulation</h2>\n" << claim_table(rep.replication["claims"]);
+  if (posterior) {
+    const auto& post = rep.replication["posterior"];
+    const auto& p = post["provenance"];
+    b << "<p id=\"posterior\">Posterior <code>" << escape(p["file"].get<std::string>()) << "</code> (SHA-256 <code>"
+      << escape(p["sha256"].get<std::string>()) << "</code>): " << p["particles"].get<std::size_t>()
+      << " particles, ESS " << num(p["ess"].get<double>())
+      << (p["final_tolerance"].is_number() ? ", final tolerance " + num(p["final_tolerance"].get<double>()) : "")
+      << ", " << (p["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>");
+    if (!p["converged"].get<bool>()) {
+      std::string why;
+      for (const auto& r : p["reasons"])
+        why += (why.empty() ? "" : "; ") + r.get<std::string>();
+      b << " (" << escape(why) << ")";
+    }
+    b << "; " << post["draws"].get<int>() << " studies drawn from it. The probability that one such "
+      << "study reproduces every claim: <strong>"
+      << escape(percent_interval(post["all_claims_reproduced"], post["all_claims_reproduced_95"]))
+      << "</strong>.</p>\n";
+  }
+  b << claim_legend(rep.replication, seeds_report != nullptr, posterior)
+    << "<h3>Consistency audit of the paper's claims</h3>\n" << list("audit", rep.replication["audit"]);
   if (seeds_report) {
     b << "<h2>How often each claim reproduces</h2>\n<table id=\"seeds\"><caption>"
       << (*seeds_report)["seeds"].get<int>()
       << " independent studies (replications of the seed)</caption><thead><tr><th class=\"l\">claim</th>"
-         "<th>paper</th><th>mean simulated</th><th>reproduced</th><th>95 % CI</th></tr></thead><tbody>";
-    for (const auto& c : (*seeds_report)["claims"])
+         "<th>paper</th><th>simulated (mean; p-values: median)</th><th>reproduced</th><th>95 % interval</th>"
+         "</tr></thead><tbody>";
+    const auto& claims = (*seeds_report)["claims"];
+    for (std::size_t i = 0; i < claims.size(); ++i) {
+      const auto& c = claims[i];
+      const auto& row = rep.replication["claims"][i]; // the same rows in the same order
+      const std::string kind = row.value("kind", "");
+      const bool pvalue = kind == "significance" || kind == "block";
       b << "<tr><td class=\"l\">" << escape(c["claim"].get<std::string>()) << "</td><td>"
-        << cell(c["paper"]) << "</td><td>" << cell(c["mean_simulated"]) << "</td><td>"
-        << num(100 * c["fraction_reproduced"].get<double>(), 3) << " %</td><td>["
+        << escape(paper_cell(row)) << "</td><td>"
+        << cell(pvalue && c.contains("median_simulated") ? c["median_simulated"] : c["mean_simulated"])
+        << "</td><td>" << num(100 * c["fraction_reproduced"].get<double>(), 3) << " %</td><td>["
         << num(100 * c["fraction_reproduced_95"][0].get<double>(), 3) << ", "
         << num(100 * c["fraction_reproduced_95"][1].get<double>(), 3) << "] %</td></tr>";
+    }
     b << "</tbody></table>\n";
   }
   b << "<h2>Figures</h2>\n"
@@ -361,10 +440,17 @@ std::string replication_report_html(const sim::Scenario& s, const StudyReplicati
   return page("hrcsim replication report", b.str());
 }
 
-std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv, int reps) {
+std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv, int reps,
+                              const std::string& command) {
   std::istringstream in(summary_csv);
   std::string line;
-  std::getline(in, line);
+  // A posterior sweep's first line: "# posterior: {provenance}".
+  nlohmann::json posterior;
+  while (std::getline(in, line) && line.rfind('#', 0) == 0) {
+    const std::string marker = "# posterior: ";
+    if (line.rfind(marker, 0) == 0)
+      posterior = nlohmann::json::parse(line.substr(marker.size()));
+  }
   const auto split = [](const std::string& text) {
     std::vector<std::string> fields;
     std::stringstream s(text);
@@ -382,14 +468,36 @@ std::string sweep_report_html(const sim::Scenario& base, const std::string& summ
     if (!line.empty())
       rows.push_back(split(line));
 
+  const bool predictive = !posterior.is_null() && col.count("q05");
   std::ostringstream b;
   b << scenario_block(base);
+  if (!command.empty())
+    b << "<p class=\"meta\" id=\"command\">Made by <code>" << escape(command) << "</code></p>\n";
   std::string grid;
   for (std::size_t a = 0; a < axes; ++a)
     grid += (a ? " x " : "") + header[a];
   b << "<p id=\"grid\">Swept: " << escape(grid) << "; " << reps
     << " replications per point, on common random numbers (replication r of every point draws the "
        "same humans).</p>\n";
+  if (predictive) {
+    b << "<p id=\"posterior\">Each replication draws the unknowns from the posterior <code>"
+      << escape(posterior["file"].get<std::string>()) << "</code> (SHA-256 <code>"
+      << escape(posterior["sha256"].get<std::string>()) << "</code>; " << posterior["particles"].get<std::size_t>()
+      << " particles, ESS " << num(posterior["ess"].get<double>())
+      << (posterior["final_tolerance"].is_number() ? ", final tolerance " + num(posterior["final_tolerance"].get<double>()) : "")
+      << ", " << (posterior["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>")
+      << "): draw r at replication r of every point, so points are compared on common draws.";
+    std::string held;
+    for (const auto& h : posterior["held_at_grid_value"])
+      held += (held.empty() ? "" : ", ") + h.get<std::string>();
+    if (!held.empty())
+      b << " The swept " << escape(held) << " is held at its grid value; the other unknowns are drawn.";
+    b << " Two intervals are shown and they answer different questions: the <em>95 % CI of the mean</em> "
+         "is how well " << reps << " replications pin down the average over the posterior (Monte Carlo "
+         "precision); the <em>90 % predictive interval</em> (q05 to q95) is where one study's result "
+         "falls given what is known of the unknowns. <code>prob_less</code> is the share of replications in "
+         "which a's mean is below b's.</p>\n";
+  }
   b << "<h2>Figures</h2>\n";
   if (axes == 1) {
     std::vector<std::string> xs;
@@ -413,7 +521,8 @@ std::string sweep_report_html(const sim::Scenario& base, const std::string& summ
       chart.title = std::string(measure) + " vs " + header[0];
       chart.x_label = header[0];
       chart.y_label = std::string(measure) + " (s)";
-      chart.caption = "mean over " + std::to_string(reps) + " replications, 95% CI band";
+      chart.caption = "mean over " + std::to_string(reps) + " replications, band: 95% CI of the mean" +
+                      std::string(predictive ? " (Monte Carlo precision over the posterior)" : "");
       chart.x_labels = xs;
       chart.numeric_x = numeric;
       for (sim::Model m : base.study.models) {
@@ -434,6 +543,25 @@ std::string sweep_report_html(const sim::Scenario& base, const std::string& summ
       }
       b << "<figure>" << svg_line_chart(chart) << "<figcaption>" << escape(chart.title) << ": "
         << escape(chart.caption) << "; scenario base: " << escape(base.base) << ".</figcaption></figure>\n";
+      if (!predictive)
+        continue;
+      // The same means with the posterior predictive band: where one study would fall.
+      LineChart band = chart;
+      band.title = std::string(measure) + " vs " + header[0] + ", one study";
+      band.caption = "mean, band: 90% posterior predictive interval of one study (q05-q95)";
+      for (auto& series : band.series) {
+        series.low.clear();
+        series.high.clear();
+        for (const auto& x : xs)
+          for (const auto& r : rows)
+            if (r[0] == x && r[col["kind"]] == "model" && r[col["level"]] == series.name &&
+                r[col["measure"]] == measure) {
+              series.low.push_back(r[col["q05"]] == "NA" ? NAN : std::stod(r[col["q05"]]));
+              series.high.push_back(r[col["q95"]] == "NA" ? NAN : std::stod(r[col["q95"]]));
+            }
+      }
+      b << "<figure class=\"predictive\">" << svg_line_chart(band) << "<figcaption>" << escape(band.title) << ": "
+        << escape(band.caption) << "; unknowns drawn from the posterior.</figcaption></figure>\n";
     }
   } else {
     b << "<p>Figures are drawn for one swept parameter; a grid of " << axes
@@ -442,8 +570,9 @@ std::string sweep_report_html(const sim::Scenario& base, const std::string& summ
   b << "<h2>Comparisons at every point</h2>\n<table id=\"comparisons\"><thead><tr>";
   for (std::size_t a = 0; a < axes; ++a)
     b << "<th class=\"l\">" << escape(header[a]) << "</th>";
-  b << "<th class=\"l\">pair</th><th class=\"l\">measure</th><th>mean % difference</th><th>95 % CI</th>"
-       "<th>significant share</th></tr></thead><tbody>";
+  b << "<th class=\"l\">pair</th><th class=\"l\">measure</th><th>mean % difference</th><th>95 % CI of the mean</th>"
+       "<th>significant share</th>"
+    << (predictive ? "<th>90 % predictive interval</th><th>prob_less</th>" : "") << "</tr></thead><tbody>";
   for (const auto& r : rows) {
     if (r[col["kind"]] != "comparison")
       continue;
@@ -453,7 +582,11 @@ std::string sweep_report_html(const sim::Scenario& base, const std::string& summ
     b << "<td class=\"l\">" << escape(r[col["level"]]) << "</td><td class=\"l\">" << escape(r[col["measure"]])
       << "</td><td>" << text_number(r[col["mean"]]) << "</td><td>[" << text_number(r[col["ci_low"]])
       << ", " << text_number(r[col["ci_high"]]) << "]</td><td>" << text_number(r[col["significant_share"]])
-      << "</td></tr>";
+      << "</td>";
+    if (predictive)
+      b << "<td>[" << text_number(r[col["q05"]]) << ", " << text_number(r[col["q95"]]) << "]</td><td>"
+        << text_number(r[col["prob_less"]]) << "</td>";
+    b << "</tr>";
   }
   b << "</tbody></table>\n";
   return page("hrcsim sweep report", b.str());

@@ -40,12 +40,20 @@ std::string svg_line_chart(const LineChart& chart);
 /// audit, each measure's design decision, ANOVA and Tukey tables, the fluency table, the two
 /// figures with within-subject 95 % intervals, and with `seeds_report` (replicate --seeds) how
 /// often each claim reproduced.
+/// With a posterior (replicate --posterior) also its provenance, the draws, each claim's
+/// posterior probability with its interval and the joint probability that all claims reproduce.
+/// A legend defines reproduced, satisfiable, alpha and the intervals; `command` (when given) is
+/// the command line that made the report.
 std::string replication_report_html(const sim::Scenario& scenario, const StudyReplication& rep,
-                                    const nlohmann::json* seeds_report = nullptr);
+                                    const nlohmann::json* seeds_report = nullptr,
+                                    const std::string& command = "");
 
 /// The sweep report from the summary CSV a sweep wrote: scenario and base, the grid, a figure per
-/// measure (one swept parameter) and the comparison rows with their significant shares.
+/// measure (one swept parameter) and the comparison rows with their significant shares. A
+/// posterior sweep (first line "# posterior: {...}") also states the posterior's provenance,
+/// draws a second figure per measure with the 90 % predictive band beside the mean's 95 % CI,
+/// and tabulates q05-q95 and prob_less. `command`, when given, is the command line.
 std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv,
-                              int reps);
+                              int reps, const std::string& command = "");
 
 } // namespace hrcsim::lab

@@ -1,7 +1,12 @@
 #include "lab/particles.hpp"
 
 #include "common/format.hpp"
+#include "common/sha256.hpp"
+#include "common/text_file.hpp"
+#include "lab/abc.hpp"
 #include "lab/calibration.hpp"
+#include "lab/job.hpp"
+#include "lab/posterior_verdict.hpp"
 #include "sim/random.hpp"
 #include "stats/error.hpp"
 #include "stats/long_table.hpp"
@@ -10,6 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <numeric>
 
 namespace hrcsim::lab {
@@ -17,10 +24,109 @@ namespace hrcsim::lab {
 namespace {
 // Draws from a posterior use streams apart from the studies' (rounds 0..R) and the sampler's.
 constexpr std::uint64_t posterior_draw_round = (std::uint64_t{1} << 62) + 1;
+
+// The verdict of the posterior.json beside particles.csv, checked to be of these particles; or
+// the weights' own when there is no such file (or it predates diagnostics).
+void judge(ParticleSet& set, const std::string& bytes) {
+  PosteriorProvenance& p = set.provenance;
+  p.file = set.source;
+  p.sha256 = sha256_hex(bytes);
+  p.particles = set.weights.size();
+  p.ess = effective_sample_size(set.weights);
+  const std::string summary_path =
+      (std::filesystem::path(set.source).parent_path() / "posterior.json").string();
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(summary_path, ec)) {
+    std::string problem;
+    const auto text = read_text_file(summary_path, "posterior summary", problem);
+    if (!text)
+      throw stats::DataError(summary_path + ": " + problem);
+    nlohmann::json summary;
+    try {
+      summary = nlohmann::json::parse(*text);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw stats::DataError(summary_path + ": not JSON (" + std::string(e.what()) + ")");
+    }
+    if (summary.is_object() && summary.contains("diagnostics")) {
+      const nlohmann::json& d = summary["diagnostics"];
+      try {
+        const auto particles = d.at("particles").get<std::size_t>();
+        const double ess = d.at("ess").get<double>();
+        // The sampler's ESS is of these weights to rounding (format_number keeps 15 digits).
+        if (particles != p.particles || std::abs(ess - p.ess) > 1e-6 * p.ess)
+          throw stats::DataError(summary_path + " describes other particles than " + set.source + " (" +
+                                 std::to_string(particles) + " particles, ESS " + format_rounded(ess, 6) +
+                                 "; the file has " + std::to_string(p.particles) + ", ESS " +
+                                 format_rounded(p.ess, 6) + "): write both with one hrcsim posterior --out");
+        p.converged = d.at("converged").get<bool>();
+        p.reasons = d.at("reasons").get<std::vector<std::string>>();
+        p.final_tolerance = d.at("final_tolerance").is_null() ? std::numeric_limits<double>::infinity()
+                                                              : d.at("final_tolerance").get<double>();
+      } catch (const nlohmann::json::exception& e) {
+        throw stats::DataError(summary_path + ": diagnostics: expected hrcsim posterior's fields (" +
+                               std::string(e.what()) + ")");
+      }
+      p.judged_from = "posterior.json";
+      return;
+    }
+  }
+  const PosteriorVerdict v = judge_weights(set.weights);
+  p.converged = v.converged;
+  p.reasons = v.reasons;
+  p.final_tolerance = std::numeric_limits<double>::quiet_NaN();
+  p.judged_from = "weights only";
+}
 } // namespace
 
+nlohmann::json PosteriorProvenance::to_json(std::size_t draws) const {
+  return {{"file", file},
+          {"sha256", sha256},
+          {"particles", particles},
+          {"ess", ess},
+          {"final_tolerance", std::isfinite(final_tolerance) ? nlohmann::json(final_tolerance) : nlohmann::json(nullptr)},
+          {"converged", converged},
+          {"reasons", reasons},
+          {"judged_from", judged_from},
+          {"draws", draws}};
+}
+
+std::string PosteriorProvenance::in_words(std::size_t draws) const {
+  std::string s = "posterior " + file + " (sha256 " + sha256.substr(0, 12) + "), " +
+                  std::to_string(particles) + " particles, ESS " + format_rounded(ess, 4);
+  if (std::isfinite(final_tolerance))
+    s += ", final tolerance " + format_rounded(final_tolerance, 4);
+  if (converged) {
+    s += ", converged";
+  } else {
+    s += ", NOT converged (";
+    for (std::size_t i = 0; i < reasons.size(); ++i)
+      s += (i ? "; " : "") + reasons[i];
+    s += ")";
+  }
+  if (judged_from != "posterior.json")
+    s += " [judged from the weights only: no posterior.json beside it]";
+  return s + "; " + std::to_string(draws) + " draws";
+}
+
+void require_converged(const ParticleSet& set, bool allow_unconverged) {
+  const PosteriorProvenance& p = set.provenance;
+  if (p.converged || allow_unconverged)
+    return;
+  std::string why;
+  for (const auto& r : p.reasons)
+    why += (why.empty() ? "" : "; ") + r;
+  throw OptionError(p.file + ": the posterior did not converge (" + why +
+                    (p.judged_from == "posterior.json" ? "" : "; judged from the weights only") +
+                    "): rerun hrcsim posterior with a larger --max-simulations, or pass "
+                    "--allow-unconverged to use it anyway");
+}
+
 ParticleSet read_particles(const std::string& path, const Scenario& scenario) {
-  const stats::CsvFile csv = stats::read_csv(path);
+  std::string problem;
+  const std::optional<std::string> bytes = read_text_file(path, "particles file", problem);
+  if (!bytes)
+    throw stats::DataError(path + ": " + problem);
+  const stats::CsvFile csv = stats::parse_csv(*bytes, path);
   ParticleSet set;
   set.source = path;
   const auto column = [&](const std::string& name) -> std::ptrdiff_t {
@@ -82,7 +188,25 @@ ParticleSet read_particles(const std::string& path, const Scenario& scenario) {
     throw stats::DataError(path + ": every weight is zero");
   for (double& w : set.weights)
     w /= total;
+  judge(set, *bytes);
   return set;
+}
+
+void refuse_overridden_draws(const ParticleSet& set, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides) {
+    const std::string path = o.substr(0, o.find('='));
+    if (std::find(set.paths.begin(), set.paths.end(), path) != set.paths.end())
+      throw OptionError("--set " + o + " conflicts with --posterior " + set.source + ", which draws " +
+                        path + ": drop the --set, or make a posterior with " + path + " fixed");
+  }
+}
+
+std::vector<std::string> held_draws(const ParticleSet& set, const std::vector<std::string>& held) {
+  std::vector<std::string> out;
+  for (const auto& path : held)
+    if (std::find(set.paths.begin(), set.paths.end(), path) != set.paths.end())
+      out.push_back(path);
+  return out;
 }
 
 std::vector<std::string> draw_overrides(const ParticleSet& set, std::uint64_t seed, std::uint64_t draw) {

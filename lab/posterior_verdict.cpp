@@ -47,6 +47,19 @@ PosteriorVerdict judge_posterior(const AbcResult& r, const ConvergenceRules& rul
   return v;
 }
 
+PosteriorVerdict judge_weights(const std::vector<double>& weights, const ConvergenceRules& rules) {
+  AbcResult r;
+  r.weights = weights;
+  r.particles.assign(weights.size(), {});
+  ConvergenceRules weights_only = rules;
+  weights_only.min_generations = 0; // unknown without the schedule
+  PosteriorVerdict v = judge_posterior(r, weights_only);
+  v.final_tolerance = std::numeric_limits<double>::quiet_NaN();
+  v.generations = 0;
+  v.stopped = "unknown (no posterior.json)";
+  return v;
+}
+
 nlohmann::json PosteriorVerdict::to_json() const {
   const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
   return {{"converged", converged},

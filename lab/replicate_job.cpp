@@ -9,11 +9,14 @@
 #include "common/parallel.hpp"
 #include "lab/seeds_report.hpp"
 #include "lab/tables.hpp"
+#include "stats/descriptive.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 namespace hrcsim::lab {
 
@@ -68,7 +71,7 @@ std::string claim_kind_name(ClaimRow::Kind kind) {
 
 StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetup& setup,
                                  const std::string& out_dir,
-                                 const std::vector<ClaimSummary>* posterior) {
+                                 const PosteriorPredictive* posterior) {
   StudyRunner runner(scenario);
   Table cycles = cycles_table();
   const StudyRunner::Sink add_cycle_rows = [&](const SubjectRound& r) { add_cycles(cycles, r); };
@@ -88,7 +91,7 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
                       {"reproduced", c.reproduced},
                       {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])}});
     if (posterior) {
-      const ClaimSummary& p = (*posterior)[r];
+      const ClaimSummary& p = posterior->claims[r];
       claims.back()["posterior_probability"] = p.fraction_reproduced;
       claims.back()["posterior_probability_95"] = {p.fraction_lo, p.fraction_hi};
     }
@@ -100,10 +103,21 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
                      {"replication", 0},
                      {"targets_file", setup.targets.source},
                      {"alpha", setup.targets.alpha},
+                     {"percent_tolerance_pp", setup.targets.percent_tolerance_pp},
+                     {"mean_total_time_tolerance_s", setup.targets.mean_total_time_tolerance_s},
                      {"claims", claims},
                      {"fluency", fluency_json(rep.outcome)},
                      {"audit", setup.audit.findings},
                      {"scenario", scenario.resolved}};
+  if (posterior)
+    rep.replication["posterior"] = {
+        {"provenance", posterior->provenance},
+        {"draws", posterior->draws},
+        {"all_claims_reproduced", posterior->all_reproduced},
+        {"all_claims_reproduced_95", {posterior->all_lo, posterior->all_hi}},
+        {"meaning", "the posterior predictive probability that one study of the paper's size, its "
+                    "unknowns drawn from the posterior, reproduces the claim (all claims: every claim "
+                    "row in the same study); intervals: Wilson 95 % over the draws"}};
   rep.analysis["hrcsim"] = provenance();
   for (const auto& [measure, a] : rep.outcome.analyses)
     rep.analysis["measures"][measure] = to_json(a);
@@ -122,8 +136,8 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
   return rep;
 }
 
-std::vector<ClaimSummary> posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
-                                               const ParticleSet& particles, int draws, int threads) {
+PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
+                                         const ParticleSet& particles, int draws, int threads) {
   check_option_range("posterior-draws", draws, 1, 1000000);
   // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths.
   constexpr std::uint64_t first = std::uint64_t{1} << 61;
@@ -135,7 +149,32 @@ std::vector<ClaimSummary> posterior_predictive(const Scenario& scenario, const R
     checks[i] = replicate_once(runner, drawn, setup.targets, setup.rows, first + i).checks;
     return true;
   });
-  return summarize_seeds(checks);
+  PosteriorPredictive out;
+  out.claims = summarize_seeds(checks);
+  out.draws = draws;
+  const auto all = static_cast<double>(std::count_if(checks.begin(), checks.end(), [](const auto& study) {
+    return std::all_of(study.begin(), study.end(), [](const ClaimCheck& c) { return c.reproduced; });
+  }));
+  out.all_reproduced = all / draws;
+  std::tie(out.all_lo, out.all_hi) = stats::wilson_interval(all, draws);
+  out.provenance = particles.provenance.to_json(static_cast<std::size_t>(draws));
+  return out;
+}
+
+std::uint64_t default_seed_study_seed(const Scenario& scenario) {
+  return scenario.study.seed == calibration_fit_seed ? calibration_holdout_seed : scenario.study.seed;
+}
+
+std::string seed_study_sample_note(const Scenario& scenario, bool seed_given) {
+  if (scenario.study.seed == calibration_fit_seed)
+    return "in-sample: the shipped calibration was fitted on replications 0.." +
+           std::to_string(calibration_fit_replications - 1) + " of seed " + std::to_string(calibration_fit_seed) +
+           " (without --seed, seed studies run the held-out seed " + std::to_string(calibration_holdout_seed) + ")";
+  if (!seed_given && scenario.study.seed == calibration_holdout_seed)
+    return "seed " + std::to_string(scenario.study.seed) +
+           ": held out (the shipped calibration was fitted on seed " + std::to_string(calibration_fit_seed) +
+           "; --seed S for another)";
+  return "";
 }
 
 SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,

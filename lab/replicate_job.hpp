@@ -37,22 +37,48 @@ struct StudyReplication {
   nlohmann::json analysis;     ///< analysis.json: {"measures": {name: analysis}}
 };
 
+/// What one study of the paper's size would show with its unknowns drawn from a posterior.
+struct PosteriorPredictive {
+  /// Per claim row: the probability that it reproduces (fraction_reproduced) with its Wilson
+  /// 95 % interval (the Monte Carlo error of the draws).
+  std::vector<ClaimSummary> claims;
+  /// The probability that every claim row reproduces in the same study, with its Wilson 95 %.
+  double all_reproduced = 0, all_lo = 0, all_hi = 0;
+  int draws = 0;
+  nlohmann::json provenance; ///< PosteriorProvenance::to_json(draws)
+};
+
 /// Replication 0 of the scenario's seed. With `out_dir`, writes results.csv, cycles.csv,
-/// analysis.json and replication.json there (each atomically). With `posterior` (from
-/// posterior_predictive, one per claim row), each claim of replication.json also carries its
-/// "posterior_probability" and "posterior_probability_95".
+/// analysis.json and replication.json there (each atomically). With `posterior`, each claim of
+/// replication.json also carries its "posterior_probability" and "posterior_probability_95",
+/// and replication.json a "posterior" object: the provenance, the draws and the joint
+/// probability that all claims reproduce.
 StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetup& setup,
                                  const std::string& out_dir = "",
-                                 const std::vector<ClaimSummary>* posterior = nullptr);
+                                 const PosteriorPredictive* posterior = nullptr);
 
 struct ParticleSet;
 
 /// The posterior predictive probability that one study of the paper's size reproduces each
-/// claim: `draws` parameter vectors drawn from the weighted particles, one study each (on
-/// streams apart from every seed study's), every claim checked. Per claim row, in the summary's
-/// fraction_reproduced and its Wilson 95 % interval (the Monte Carlo error).
-std::vector<ClaimSummary> posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
-                                               const ParticleSet& particles, int draws, int threads);
+/// claim, and all of them: `draws` parameter vectors drawn from the weighted particles, one
+/// study each (on streams apart from every seed study's), every claim checked.
+PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
+                                         const ParticleSet& particles, int draws, int threads);
+
+/// The shipped calibration was fitted on replications 0..399 of the paper scenario's seed, 20161
+/// (data/calibrated.json): a seed study of that seed is in-sample.
+inline constexpr std::uint64_t calibration_fit_seed = 20161;
+inline constexpr int calibration_fit_replications = 400;
+/// The seed `calibrate` judges the fit on (never used by the fit).
+inline constexpr std::uint64_t calibration_holdout_seed = 900001;
+
+/// The seed a seed study runs when the user gave none: the held-out seed when the scenario's own
+/// is the one the calibration was fitted on, else the scenario's.
+std::uint64_t default_seed_study_seed(const Scenario& scenario);
+
+/// One line saying whether a seed study of `scenario` is in-sample for the shipped calibration:
+/// "in-sample: ..." (its seed is the fit's), "seed S: held out ..." (`seed_given` false) or "".
+std::string seed_study_sample_note(const Scenario& scenario, bool seed_given);
 
 struct SeedStudyOptions {
   int seeds = 0;       ///< replications 0..seeds-1

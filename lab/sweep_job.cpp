@@ -60,6 +60,19 @@ std::string hex_hash(const std::string& text) {
   return hash;
 }
 
+nlohmann::json posterior_provenance(const SweepProblem& p) {
+  if (!p.posterior)
+    return nullptr;
+  std::vector<std::string> swept;
+  for (const auto& a : p.axes)
+    swept.push_back(a.path);
+  nlohmann::json j = p.posterior->provenance.to_json(static_cast<std::size_t>(p.reps));
+  j["held_at_grid_value"] = held_draws(*p.posterior, swept);
+  j["draws_per_point"] = j["draws"];
+  j["common_draws"] = "replication r of every point uses draw r";
+  return j;
+}
+
 nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_header) {
   const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
   const std::string hash = hex_hash(base.resolved.dump());
@@ -78,6 +91,11 @@ nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_head
   return identity;
 }
 
+// The CSV's first line with a posterior: its provenance, as a comment every reader can skip.
+std::string posterior_preamble(const SweepProblem& p) {
+  return p.posterior ? "# posterior: " + posterior_provenance(p).dump() + "\n" : "";
+}
+
 std::size_t grid_size(const std::vector<SweepAxis>& axes) {
   std::size_t n = 1;
   for (const auto& a : axes)
@@ -92,8 +110,20 @@ SweepProblem make_problem(const SweepJobOptions& o) {
   if (o.vary.empty())
     throw OptionError("--vary: at least one axis is required (path=from:to:step or path=a,b,c)");
   SweepProblem problem;
-  for (const auto& v : o.vary)
-    problem.axes.push_back(parse_axis(v));
+  for (const auto& v : o.vary) {
+    SweepAxis axis = parse_axis(v);
+    for (const auto& earlier : problem.axes)
+      if (earlier.path == axis.path)
+        throw OptionError("--vary " + axis.path + " is given twice (" + earlier.path + "=" +
+                          [&] {
+                            std::string labels;
+                            for (const auto& l : earlier.labels)
+                              labels += (labels.empty() ? "" : ",") + l;
+                            return labels;
+                          }() +
+                          " and " + v + "): give one axis per path");
+    problem.axes.push_back(std::move(axis));
+  }
   problem.scenario = sim::read_scenario_document(o.scenario_file, default_scenario_base());
   problem.source = o.scenario_file;
   problem.base_dir = std::filesystem::path(o.scenario_file).parent_path().string();
@@ -103,11 +133,16 @@ SweepProblem make_problem(const SweepJobOptions& o) {
   problem.reps = o.reps;
   problem.threads = thread_count(o.threads);
   problem.alpha = o.alpha;
-  if (!o.posterior.empty())
-    problem.posterior = std::make_shared<const ParticleSet>(read_particles(
+  if (!o.posterior.empty()) {
+    auto particles = std::make_shared<const ParticleSet>(read_particles(
         o.posterior, sim::scenario_from_json(problem.scenario, problem.source, problem.overrides, problem.base_dir)));
+    refuse_overridden_draws(*particles, o.overrides);
+    require_converged(*particles, o.allow_unconverged);
+    problem.posterior = std::move(particles);
+  }
   return problem;
 }
+
 
 // The points an earlier run of the same sweep and shard journalled (--resume), or none.
 std::map<std::size_t, std::string> resumed_points(const SweepJobOptions& o,
@@ -146,7 +181,16 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
       check_writable(*path);
 
   const bool posterior = problem.posterior != nullptr;
-  const std::string csv_header = sweep_csv_header(problem.axes, posterior);
+  if (posterior && control.warning)
+    for (const auto& held : posterior_provenance(problem)["held_at_grid_value"].get<std::vector<std::string>>())
+      control.warning("--vary " + held + " is a path --posterior draws: it is held at the grid value at "
+                      "each point, the other unknowns drawn (stated in the CSV's first line)");
+  if (posterior && !problem.posterior->provenance.converged && control.warning)
+    control.warning("using a posterior that did not converge (--allow-unconverged): " +
+                    problem.posterior->provenance.in_words(static_cast<std::size_t>(problem.reps)));
+  // With a posterior the provenance line comes first; parts carry it in their header, so a
+  // merged sweep starts with it too.
+  const std::string csv_header = posterior_preamble(problem) + sweep_csv_header(problem.axes, posterior);
   const PartHeader header{sweep_identity(problem, csv_header), shard, grid_size(problem.axes)};
   const std::vector<std::size_t> wanted = header.shard.points(header.points_total);
   SweepJobResult result;
@@ -261,7 +305,8 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     if (complete)
       write_part_file(o.out, header, finished);
   } else if (!o.out.empty()) {
-    write_file_atomically(o.out, whole_csv());
+    if (complete) // an interrupted sweep's points are in the journal: --out is always whole
+      write_file_atomically(o.out, whole_csv());
   } else if (!streaming) {
     csv(whole_csv()); // under mpirun, all at the end
   } else if (!header_sent) {
@@ -274,13 +319,12 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
                                                                               problem.source,
                                                                               problem.overrides,
                                                                               problem.base_dir),
-                                                      whole_csv(), problem.reps));
+                                                      whole_csv(), problem.reps, o.command));
   result.points_kept = already + outcome.points_done;
   if (!complete)
     throw Interrupted("interrupted: kept the " + std::to_string(result.points_kept) + " of " +
                       std::to_string(wanted.size()) + " points finished" +
-                      (sharded ? " in " + journal_path
-                               : (o.out.empty() ? "" : " in " + o.out + " (a valid CSV)")) +
+                      (journal_path.empty() ? "" : " in " + journal_path + " (" + o.out + " is not written)") +
                       (journal_path.empty() ? "" : "; --resume continues"));
   return result;
 }

@@ -26,10 +26,15 @@ struct SweepJobOptions {
   std::string shard; ///< "K/N", or empty for the whole grid
   bool resume = false; ///< keep the points the journal `out`.journal holds
   /// particles.csv of `hrcsim posterior`: replication r of every point draws its unknowns from
-  /// it (draw r); the CSV gains q05, q95 (90 % posterior predictive interval) and prob_less.
+  /// it (draw r); the CSV gains q05, q95 (90 % posterior predictive interval) and prob_less, and
+  /// a first line "# posterior: {provenance JSON}" (read with comment='#' / comment.char='#').
+  /// A swept path the posterior draws is held at its grid value (the provenance lists it).
   std::string posterior;
+  /// Use a posterior that did not converge (else OptionError naming its reasons).
+  bool allow_unconverged = false;
   /// A self-contained HTML report of the finished sweep (lab/html_report.hpp); not with `shard`.
   std::string report;
+  std::string command; ///< the command line the report quotes (empty: none)
 };
 
 struct SweepJobResult {
@@ -44,10 +49,12 @@ std::string sweep_csv_header(const std::vector<SweepAxis>& axes, bool posterior 
 std::string sweep_csv_rows(const PointResult& point, bool posterior = false);
 
 /// Runs the job. Without `out`, the CSV goes to `csv` in pieces as points finish, in grid order
-/// (under MPI, whole at the end); with it, to the file, written atomically. Throws Interrupted
-/// when `control.cancel` is set, after keeping the finished points (a valid CSV, or the journal
-/// that `resume` continues); ScenarioError / PartError / OutputError for bad input, before any
-/// simulation where it can be known then.
+/// (under MPI, whole at the end); with it, to the file, written atomically when the sweep
+/// completes. Throws Interrupted when `control.cancel` is set, after keeping the finished points
+/// in the journal `out`.journal that `resume` continues (`out` itself is not written: a file
+/// there is always a whole sweep); OptionError for a --vary path given twice, an unconverged
+/// posterior, or a --set of a path the posterior draws; ScenarioError / PartError / OutputError
+/// for bad input, before any simulation where it can be known then.
 SweepJobResult run_sweep_job(const SweepJobOptions& options, const JobControl& control,
                              const std::function<void(const std::string&)>& csv);
 

@@ -148,9 +148,18 @@ std::string analyze_cells(const std::vector<std::string>& header,
 }
 
 std::string replicate_json(const std::string& path, const std::vector<std::string>& overrides,
-                           int seeds, int threads, const std::string& targets) {
+                           int seeds, int threads, const std::string& targets, bool seed_given) {
   py::gil_scoped_release release;
-  const sim::Scenario scenario = load(path, overrides);
+  sim::Scenario scenario = load(path, overrides);
+  seed_given = seed_given || std::any_of(overrides.begin(), overrides.end(), [](const std::string& o) {
+                 return o.rfind("study.seed=", 0) == 0;
+               });
+  if (seeds > 0 && !seed_given && lab::default_seed_study_seed(scenario) != scenario.study.seed) {
+    // As the CLI: a seed study never runs the replications the calibration was fitted on.
+    std::vector<std::string> held_out = overrides;
+    held_out.push_back("study.seed=" + std::to_string(lab::default_seed_study_seed(scenario)));
+    scenario = load(path, held_out);
+  }
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, targets);
   if (seeds > 0) {
     lab::SeedStudyOptions o;
@@ -358,14 +367,16 @@ PYBIND11_MODULE(_hrcsim, m) {
       py::arg("between") = std::vector<std::string>{}, py::arg("ids_restart") = false,
       py::arg("factor_levels") = std::map<std::string, std::vector<std::string>>{});
   m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
-        py::arg("threads"), py::arg("targets"));
+        py::arg("threads"), py::arg("targets"), py::arg("seed_given"));
   m.def(
       "sweep_csv",
       [](const std::string& path, const std::vector<std::string>& overrides,
          const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
-         double alpha, int threads, const std::string& posterior, const py::object& progress) {
+         double alpha, int threads, const std::string& posterior, bool allow_unconverged,
+         const py::object& progress) {
         lab::SweepJobOptions o;
         o.posterior = posterior;
+        o.allow_unconverged = allow_unconverged;
         o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
         o.overrides = overrides;
         o.vary = vary;
@@ -376,7 +387,8 @@ PYBIND11_MODULE(_hrcsim, m) {
         return sweep_csv(o, progress);
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
-      py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("progress"));
+      py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("allow_unconverged"),
+      py::arg("progress"));
   m.def(
       "sensitivity_csv",
       [](const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& vary,

@@ -500,7 +500,7 @@ class Replication(dict):
 
 def replicate(
     scenario: Scenario | str | None = None,
-    seed: int | None = 20161,
+    seed: int | None = None,
     seeds: int | None = None,
     threads: int | None = None,
     targets: str | None = None,
@@ -511,9 +511,11 @@ def replicate(
     ----------
     scenario : Scenario or str, optional
     seed : int, optional
-        Overrides ``study.seed``.
+        Overrides ``study.seed`` (default: the scenario's, 20161 for the shipped one).
     seeds : int, optional
         Run this many independent replications and report how often each claim reproduces.
+        Without ``seed``, a scenario whose seed is 20161 runs seed 900001 instead: the shipped
+        calibration was fitted on replications 0..399 of 20161 (as ``hrcsim replicate --seeds``).
     threads : int, optional
         Threads for ``seeds`` (all cores by default); the same report for any count.
     targets : str, optional
@@ -528,7 +530,8 @@ def replicate(
     n = 0 if seeds is None else _count("seeds", seeds, 1, 100_000)
     if targets is not None and not isinstance(targets, str):
         raise InputError(f"--targets: expected a file path, got {targets!r}")
-    text = _hrcsim.replicate_json(path, overrides, n, _count("threads", threads, 1, 1024), targets or "")
+    text = _hrcsim.replicate_json(path, overrides, n, _count("threads", threads, 1, 1024), targets or "",
+                                  seed is not None)
     return Replication(json.loads(text))
 
 
@@ -568,6 +571,7 @@ def sweep(
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     posterior: str | os.PathLike[str] | None = None,
+    allow_unconverged: bool = False,
 ) -> pd.DataFrame:
     """Replicate the study at every point of a parameter grid (``hrcsim sweep``).
 
@@ -590,7 +594,11 @@ def sweep(
         ``progress(done, total)`` in replications, called from this thread as they finish.
     posterior : path, optional
         ``particles.csv`` of ``hrcsim posterior``: replication r of every point draws the
-        unknowns from it (draw r, the same at every point); the swept path keeps its grid value.
+        unknowns from it (draw r, the same at every point); a swept path it draws is held at its
+        grid value. A posterior that did not converge (its ``posterior.json`` verdict, or its
+        weights when that file is absent) raises :class:`InputError` naming the reasons.
+    allow_unconverged : bool
+        Use such a posterior anyway; its verdict is in ``attrs["posterior"]``.
 
     Returns
     -------
@@ -599,7 +607,9 @@ def sweep(
         (point, Tukey comparison, measure) with ``kind == "comparison"``. With ``posterior``,
         also ``q05`` and ``q95`` (a 90 % posterior predictive interval for one study) and, for
         comparisons, ``prob_less`` (the posterior predictive probability that a's mean is below
-        b's).
+        b's), and ``attrs["posterior"]``: the posterior's provenance (file, sha256, particles,
+        ess, final_tolerance, converged, reasons, draws, held_at_grid_value), the CLI's
+        ``# posterior:`` line.
 
     Raises
     ------
@@ -620,9 +630,18 @@ def sweep(
         raise InputError("progress: expected a callable progress(done, total)")
     text = _hrcsim.sweep_csv(path, overrides, axes, _count("reps", reps, 1, 1_000_000, allow_none=False),
                              models or [], float(alpha), _count("threads", threads, 1, 1024),
-                             "" if posterior is None else os.fspath(posterior), progress)
+                             "" if posterior is None else os.fspath(posterior),
+                             bool(allow_unconverged), progress)
+    provenance = None
+    marker = "# posterior: "
+    if text.startswith(marker):
+        first, text = text.split("\n", 1)
+        provenance = json.loads(first[len(marker):])
     # round_trip: pandas' default float parser is off by an ulp on some values.
-    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+    frame = pd.read_csv(io.StringIO(text), float_precision="round_trip")
+    if provenance is not None:
+        frame.attrs["posterior"] = provenance
+    return frame
 
 
 def sensitivity(

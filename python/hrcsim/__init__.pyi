@@ -57,7 +57,8 @@ def replicate(scenario: Scenario | str | None = ..., seed: int | None = ..., see
 def sweep(vary: Mapping[str, Any], reps: int = ..., scenario: Scenario | str | None = ..., seed: int | None = ...,
           subjects: int | None = ..., models: Sequence[str] | None = ..., alpha: float = ...,
           threads: int | None = ..., progress: Callable[[int, int], None] | None = ...,
-          posterior: str | os.PathLike[str] | None = ...) -> pd.DataFrame: ...
+          posterior: str | os.PathLike[str] | None = ...,
+          allow_unconverged: bool = ...) -> pd.DataFrame: ...
 
 def sensitivity(vary: Mapping[str, tuple[float, float]] | None = ..., method: str = ..., samples: int = ...,
                 trajectories: int = ..., levels: int = ..., reps: int = ..., bootstrap: int = ...,

@@ -72,9 +72,17 @@ std::string write_inputs(const std::string& case_name) {
       {"particles_zero.csv", "human.proximity_slowdown,weight,distance\n0.5,0,3\n0.6,0,2\n"},
       {"particles_foreign.csv", "robot.speed,weight,distance\n1,1,1\n"},
       {"particles_text.csv", "human.proximity_slowdown,weight,distance\nhigh,1,3\n"},
+      // Two particles, one with 90 % of the weight: ESS 1.22, no posterior.json beside it.
+      {"particles_degenerate.csv", "human.proximity_slowdown,weight,distance\n0.5,0.9,3\n0.6,0.1,2\n"},
+      // A posterior.json of another run beside particles.csv.
+      {"mismatch/particles.csv", "human.proximity_slowdown,weight,distance\n0.5,0.5,3\n0.6,0.5,2\n"},
+      {"mismatch/posterior.json", "{\"diagnostics\": {\"particles\": 1000, \"ess\": 226, \"converged\": true, "
+                                  "\"reasons\": [], \"final_tolerance\": 2.5}}"},
   };
-  for (const auto& [name, text] : files)
+  for (const auto& [name, text] : files) {
+    std::filesystem::create_directories(std::filesystem::path(d + "/" + name).parent_path());
     std::ofstream(d + "/" + name, std::ios::binary) << text;
+  }
   return d;
 }
 
@@ -176,6 +184,12 @@ std::vector<BadInput> cases() {
       {"sweep_empty_list_value", {"sweep", s, p, "--vary", "timing.interval=60,,70"}, 2, "empty value in the list"},
       {"sweep_posterior_missing_column", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/particles_nocol.csv"}, 2, "particles_nocol.csv: expected the columns of hrcsim posterior's particles.csv (the free paths, then weight and distance); 'distance' is missing"},
       {"sweep_posterior_negative_weight", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/particles_negative.csv"}, 2, "particles_negative.csv:3: weight -1 is negative"},
+      {"sweep_posterior_unconverged", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/particles_degenerate.csv"}, 2, "particles_degenerate.csv: the posterior did not converge (ESS 1.22 of 2 particles is below 100 (20 % of the particles, and at least 100); one particle holds 90 % of the weight (more than 5 %); judged from the weights only): rerun hrcsim posterior with a larger --max-simulations, or pass --allow-unconverged to use it anyway", true},
+      {"replicate_posterior_unconverged", {"replicate", s, p, "--posterior", "{in}/particles_degenerate.csv"}, 2, "particles_degenerate.csv: the posterior did not converge (ESS 1.22 of 2 particles", true},
+      {"sweep_posterior_set_conflict", {"sweep", s, p, "--vary", "timing.interval=60,70", "--set", "human.proximity_slowdown=0.2", "--posterior", "{in}/particles_degenerate.csv"}, 2, "--set human.proximity_slowdown=0.2 conflicts with --posterior {in}/particles_degenerate.csv, which draws human.proximity_slowdown: drop the --set, or make a posterior with human.proximity_slowdown fixed", true},
+      {"replicate_posterior_set_conflict", {"replicate", s, p, "--set", "human.proximity_slowdown=0.2", "--posterior", "{in}/particles_degenerate.csv", "--allow-unconverged"}, 2, "--set human.proximity_slowdown=0.2 conflicts with --posterior", true},
+      {"sweep_posterior_foreign_summary", {"sweep", s, p, "--vary", "timing.interval=60,70", "--posterior", "{in}/mismatch/particles.csv"}, 2, "mismatch/posterior.json describes other particles than {in}/mismatch/particles.csv (1000 particles, ESS 226; the file has 2, ESS 2): write both with one hrcsim posterior --out", true},
+      {"sweep_vary_twice", {"sweep", s, p, "--vary", "timing.interval=60,70", "--vary", "timing.interval=80"}, 2, "--vary timing.interval is given twice (timing.interval=60,70 and timing.interval=80): give one axis per path", true},
       {"sweep_wrong_type", {"sweep", s, p, "--vary", "timing.interval=fast,slow"}, 2, "timing.interval: expected a number > 0, got \"fast\""},
       {"sweep_out_of_range_point", {"sweep", s, p, "--vary", "timing.interval=0,10"}, 2, "timing.interval: expected a number > 0, got 0", true},
       {"sweep_meaningless_point", {"sweep", s, p, "--set", "robot.deliver_s=6", "--vary", "timing.interval=5,60"}, 2, "timing.interval: expected at least robot.deliver_s = 6 s", true},
@@ -259,8 +273,11 @@ TEST_P(BadInputTable, OneLineExitCodeNoOutput) {
   else if (args[0] == "posterior" && !names_output && !c.to_stdout)
     args.insert(args.end(), {"--out", out + "/post", "--quiet"});
   const auto r = cli(args);
+  std::string fragment = c.fragment;
+  for (auto at = fragment.find("{in}"); at != std::string::npos; at = fragment.find("{in}"))
+    fragment.replace(at, 4, in);
   EXPECT_EQ(r.code, c.code);
-  EXPECT_NE(r.err.find(c.fragment), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_EQ(r.err.rfind("hrcsim: ", 0), 0u) << r.err;
   EXPECT_TRUE(r.out.empty()) << "stdout must stay empty (or valid JSON): " << r.out;

@@ -146,11 +146,18 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
     p << "human.proximity_slowdown,sensor.trigger_pick,weight,distance\n"
       << "0.5,13,0.75,3\n0,13,0.25,9\n"; // the slowdown on, mostly
   }
+  // Two particles are no converged posterior: refused without --allow-unconverged.
+  const auto refused = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
+                            "--posterior-draws", "24", "--json"});
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("the posterior did not converge"), std::string::npos) << refused.err;
+  EXPECT_TRUE(refused.out.empty());
   const auto one = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
-                        "--posterior-draws", "24", "--threads", "1", "--json"});
+                        "--posterior-draws", "24", "--threads", "1", "--json", "--allow-unconverged"});
   ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.err.find("warning: using a posterior that did not converge"), std::string::npos) << one.err;
   const auto two = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
-                        "--posterior-draws", "24", "--threads", "2", "--json"});
+                        "--posterior-draws", "24", "--threads", "2", "--json", "--allow-unconverged"});
   EXPECT_EQ(one.out, two.out);
   const auto with = nlohmann::json::parse(one.out);
   const auto without = nlohmann::json::parse(cli({"replicate", "--scenario", paper, "--json"}).out);
@@ -169,6 +176,46 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
   // The significance of adaptive vs timing assembly time holds in every draw (power ~100 %).
   EXPECT_EQ(with["claims"][3]["claim"], "assembly_time: adaptive vs timing significant");
   EXPECT_EQ(with["claims"][3]["posterior_probability"].get<double>(), 1.0);
+  // What the answer rests on, and the joint probability: no more than any one claim's.
+  const auto& post = with["posterior"];
+  EXPECT_EQ(post["draws"], 24);
+  EXPECT_EQ(post["provenance"]["file"], d + "/particles.csv");
+  EXPECT_EQ(post["provenance"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(post["provenance"]["particles"], 2);
+  EXPECT_NEAR(post["provenance"]["ess"].get<double>(), 1.6, 1e-12); // 1 / (0.75^2 + 0.25^2)
+  EXPECT_EQ(post["provenance"]["converged"], false);
+  const double all = post["all_claims_reproduced"].get<double>();
+  EXPECT_NEAR(all * 24, std::round(all * 24), 1e-9);
+  for (const auto& c : with["claims"])
+    EXPECT_LE(all, c["posterior_probability"].get<double>());
+  EXPECT_LE(post["all_claims_reproduced_95"][0].get<double>(), all);
+  EXPECT_GE(post["all_claims_reproduced_95"][1].get<double>(), all);
+}
+
+// The posterior.json beside particles.csv gives the verdict: a converged one is used without
+// --allow-unconverged, and its verdict and final tolerance travel into the output.
+TEST(ReplicateCommand, APosteriorJsonBesideTheParticlesGivesTheVerdict) {
+  const std::string d = fresh_dir("replicate_posterior_json");
+  const std::string paper = source_path("scenarios/paper.json");
+  std::ofstream(d + "/particles.csv") << "human.proximity_slowdown,sensor.trigger_pick,weight,distance\n"
+                                      << "0.5,13,0.75,3\n0,13,0.25,9\n";
+  std::ofstream(d + "/posterior.json")
+      << R"({"diagnostics": {"particles": 2, "ess": 1.6, "converged": true, "reasons": [], "final_tolerance": 2.5}})";
+  const auto r = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
+                      "--posterior-draws", "8", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const auto p = nlohmann::json::parse(r.out)["posterior"]["provenance"];
+  EXPECT_EQ(p["judged_from"], "posterior.json");
+  EXPECT_EQ(p["converged"], true);
+  EXPECT_EQ(p["final_tolerance"], 2.5);
+  // In words, in the text output.
+  const auto text = cli({"replicate", "--scenario", paper, "--posterior", d + "/particles.csv",
+                         "--posterior-draws", "8"});
+  EXPECT_NE(text.out.find("posterior " + d + "/particles.csv (sha256 "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("2 particles, ESS 1.6, final tolerance 2.5, converged; 8 draws"), std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find("all claims in one study: posterior P = "), std::string::npos) << text.out;
 }
 
 namespace {
@@ -198,8 +245,23 @@ TEST(ReplicateCommand, ReportIsOneSelfContainedFileWithEveryClaim) {
   EXPECT_NE(html.find(replication["scenario_base"].get<std::string>().substr(0, 7)), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
-  // The same seed gives the same report, byte for byte.
+  // It says what made it, defines its terms, and reads the paper's side as the CLI does.
+  EXPECT_NE(html.find("Made by <code>hrcsim replicate --subjects 10 --report " + dir + "/report.html --out-dir " +
+                      dir + "</code>"),
+            std::string::npos);
+  for (const char* term : {"<dt>reproduced</dt>", "<dt>satisfiable</dt>", "<dt>alpha</dt>", "&plusmn;2 pp",
+                           "&plusmn;10 s"})
+    EXPECT_NE(html.find(term), std::string::npos) << term;
+  EXPECT_NE(claims.find("<td>n.s. (p = 0.103)</td>"), std::string::npos);
+  EXPECT_NE(claims.find("<td>sig</td>"), std::string::npos);
+  EXPECT_EQ(claims.substr(0, claims.find("</table>")).find("<td>NA</td><td>"), claims.find("<td>NA</td><td>"))
+      << "NA only where the simulated p is undefined (the mean time row)";
+  // The same seed gives the same report, byte for byte, apart from the command line.
   const std::string again = fresh_dir("replicate_report_again");
-  ASSERT_EQ(cli({"replicate", "--subjects", "10", "--report", again + "/report.html"}).code, 0);
-  EXPECT_EQ(slurp(again + "/report.html"), html);
+  ASSERT_EQ(cli({"replicate", "--subjects", "10", "--report", again + "/report.html", "--out-dir", dir}).code, 0);
+  std::string second = slurp(again + "/report.html");
+  const auto at = second.find(again + "/report.html");
+  ASSERT_NE(at, std::string::npos);
+  second.replace(at, (again + "/report.html").size(), dir + "/report.html");
+  EXPECT_EQ(second, html);
 }

@@ -2,8 +2,10 @@
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -110,25 +112,26 @@ TEST(SweepCommand, ARangeWhoseStepMissesItsEndSaysSoOnce) {
   EXPECT_EQ(lines_starting(r.out, "68,").size(), 30u);
 }
 
-TEST(SweepCommand, InterruptKeepsAValidCsvOfFinishedPointsAndExits130) {
+TEST(SweepCommand, InterruptKeepsTheFinishedPointsInTheJournalNotAtOutAndExits130) {
   const std::string dir = fresh_dir("sweep_interrupt");
   const std::string out = dir + "/s.csv";
   const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=60:100:10", "--reps",
                       "2", "--subjects", "8", "--threads", "1", "--out", out, "--quiet",
                       "--stop-after-units", "5"});
   EXPECT_EQ(r.code, 130) << r.err;
-  EXPECT_NE(r.err.find("interrupted: kept the 2 of 5 points finished in " + out + " (a valid CSV)"),
+  EXPECT_NE(r.err.find("interrupted: kept the 2 of 5 points finished in " + out + ".journal (" + out +
+                       " is not written); --resume continues"),
             std::string::npos)
       << r.err;
-  const std::string csv = slurp(out);
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 30);
-  std::set<std::string> points;
-  for (const auto& line : lines_starting(csv, ""))
-    points.insert(line.substr(0, line.find(',')));
-  EXPECT_EQ(points, (std::set<std::string>{"timing.interval", "60", "70"}));
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 2)
-      << "the CSV and the journal of finished points, no temp file";
-  EXPECT_TRUE(std::filesystem::exists(out + ".journal"));
+  // Nothing at --out can be taken for a finished sweep.
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const std::string journal = slurp(out + ".journal");
+  std::set<std::size_t> points;
+  for (const auto& line : lines_starting(journal, "{\"point\""))
+    points.insert(nlohmann::json::parse(line)["point"].get<std::size_t>());
+  EXPECT_EQ(points, (std::set<std::size_t>{0, 1}));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1)
+      << "the journal of finished points alone, no temp file";
 }
 
 namespace {
@@ -231,3 +234,26 @@ TEST(SweepCommand, MergeRefusesAMissingDuplicatedOrForeignPart) {
   EXPECT_NE(cli({"merge", parts[0], foreign, parts[2]}).err.find("(seed differs)"), std::string::npos);
 }
 
+
+// A swept path the posterior draws is held at the grid value, said on stderr and in the CSV's
+// provenance line; an unconverged posterior is used only when allowed, and said so.
+TEST(SweepCommand, ASweptPathThePosteriorDrawsIsHeldAndSaid) {
+  const std::string dir = fresh_dir("sweep_held");
+  std::ofstream(dir + "/p.csv") << "human.proximity_slowdown,robot.deliver_s,weight,distance\n0.3,4.5,1,0.5\n";
+  const auto r = cli({"sweep", "--scenario", paper, "--vary", "human.proximity_slowdown=0,0.5", "--reps", "2",
+                      "--subjects", "4", "--quiet", "--posterior", dir + "/p.csv", "--allow-unconverged"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: --vary human.proximity_slowdown is a path --posterior draws: it is held at "
+                       "the grid value at each point"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("warning: using a posterior that did not converge (--allow-unconverged): posterior " +
+                       dir + "/p.csv (sha256 "),
+            std::string::npos)
+      << r.err;
+  ASSERT_EQ(r.out.rfind("# posterior: {", 0), 0u) << r.out.substr(0, 200);
+  const std::string first = r.out.substr(0, r.out.find('\n'));
+  const auto provenance = nlohmann::json::parse(first.substr(first.find('{')));
+  EXPECT_EQ(provenance["held_at_grid_value"], nlohmann::json::array({"human.proximity_slowdown"}));
+  EXPECT_EQ(provenance["converged"], false);
+}

@@ -6,6 +6,7 @@
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -141,15 +142,19 @@ std::string small_sweep(const std::string& posterior, std::vector<std::string> o
   o.reps = 4;
   o.threads = threads;
   o.posterior = posterior;
+  o.allow_unconverged = true; // one or two particles: never a converged posterior
   std::string csv;
   run_sweep_job(o, {}, [&csv](const std::string& text) { csv += text; });
   return csv;
 }
 
-// The rows without the three posterior columns (the last three of every row and the header).
+// The rows without the provenance line and the three posterior columns (the last three of every
+// row and the header).
 std::string without_posterior_columns(const std::string& csv) {
   std::string out, line;
   std::istringstream in(csv);
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("# posterior: ", 0), 0u) << line;
   while (std::getline(in, line)) {
     for (int k = 0; k < 3; ++k)
       line.erase(line.rfind(','));
@@ -166,7 +171,18 @@ TEST(SweepPosterior, OneParticleIsTheSameAsSettingItsValuesAndTheAxisWins) {
                                      "0.3,4.5,999,1,0.5\n";
   const std::string drawn = small_sweep(dir + "/one.csv", {});
   const std::string set = small_sweep("", {"human.proximity_slowdown=0.3", "robot.deliver_s=4.5"});
-  EXPECT_EQ(drawn.substr(0, drawn.find('\n')),
+  const std::string first = drawn.substr(0, drawn.find('\n'));
+  const auto provenance = nlohmann::json::parse(first.substr(first.find('{')));
+  // What the draws rest on: the file's SHA-256 (as sha256sum printed it), its verdict, the
+  // held axis.
+  EXPECT_EQ(provenance["sha256"], "4b15da82cc3aa3bfc9a881d3bc615b25f8ae91cb1e79999eb33954ec8be0526c");
+  EXPECT_EQ(provenance["particles"], 1);
+  EXPECT_EQ(provenance["converged"], false);
+  EXPECT_EQ(provenance["judged_from"], "weights only");
+  EXPECT_EQ(provenance["draws"], 4);
+  EXPECT_EQ(provenance["held_at_grid_value"], nlohmann::json::array({"timing.interval"}));
+  const std::string second = drawn.substr(first.size() + 1, drawn.find('\n', first.size() + 1) - first.size() - 1);
+  EXPECT_EQ(second,
             "timing.interval,kind,level,measure,n,mean,sd,ci_low,ci_high,significant_share,q05,q95,prob_less");
   EXPECT_EQ(without_posterior_columns(drawn), set);
   EXPECT_NE(set, small_sweep("", {})) << "the particle's values matter";
@@ -180,7 +196,8 @@ TEST(SweepPosterior, SameBytesForAnyThreadCountAndProbabilitiesAreShares) {
   EXPECT_EQ(two, small_sweep(dir + "/two.csv", {}, 1));
   std::istringstream in(two);
   std::string line;
-  std::getline(in, line);
+  std::getline(in, line); // the provenance
+  std::getline(in, line); // the header
   int comparisons = 0;
   while (std::getline(in, line)) {
     const double prob_less = std::stod(line.substr(line.rfind(',') + 1) == "NA" ? "-1" : line.substr(line.rfind(',') + 1));

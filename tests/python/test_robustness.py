@@ -1,5 +1,6 @@
 """Bad input raises hrcsim.InputError with the CLI's message; nothing crashes the interpreter; the
 GIL is released while the core works; a sweep equals the CLI's and stops cleanly on Ctrl-C."""
+import hashlib
 import io
 import json
 import math
@@ -146,11 +147,21 @@ def test_sweep_over_a_posterior_equals_the_cli_and_gains_its_columns(cli, tmp_pa
     particles = tmp_path / "particles.csv"
     particles.write_text("human.proximity_slowdown,robot.deliver_s,weight,distance\n"
                          "0.2,3,0.25,1\n0.6,8,0.75,2\n")
+    # Two particles are no converged posterior: refused unless allowed, as by the CLI.
+    with pytest.raises(hrcsim.InputError, match="the posterior did not converge .*--allow-unconverged"):
+        hrcsim.sweep({"timing.interval": [60, 80]}, reps=3, subjects=12, posterior=particles)
     expected = pd.read_csv(io.StringIO(cli("sweep", "--vary", "timing.interval=60,80", "--reps", 3, "--subjects", 12,
-                                           "--posterior", particles, "--quiet").stdout),
-                           float_precision="round_trip")
-    ours = hrcsim.sweep({"timing.interval": [60, 80]}, reps=3, subjects=12, posterior=particles)
+                                           "--posterior", particles, "--allow-unconverged", "--quiet").stdout),
+                           float_precision="round_trip", comment="#")
+    ours = hrcsim.sweep({"timing.interval": [60, 80]}, reps=3, subjects=12, posterior=particles,
+                        allow_unconverged=True)
     pd.testing.assert_frame_equal(ours, expected)
+    # What the draws rest on travels with the frame.
+    provenance = ours.attrs["posterior"]
+    assert provenance["file"] == str(particles)
+    assert provenance["sha256"] == hashlib.sha256(particles.read_bytes()).hexdigest()
+    assert provenance["converged"] is False and provenance["particles"] == 2
+    assert provenance["draws"] == 3
     assert list(ours.columns[-3:]) == ["q05", "q95", "prob_less"]
     comparisons = ours[ours.kind == "comparison"]
     assert comparisons.prob_less.between(0, 1).all()
