@@ -177,9 +177,13 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
     out << line;
   }
   if (!o.posterior.empty()) {
-    out << "  all claims in one study: posterior P = "
-        << format_printf("%.1f%%", 100 * posterior.all_reproduced) << format_printf(" [%.1f, ", 100 * posterior.all_lo)
-        << format_printf("%.1f]", 100 * posterior.all_hi)
+    const auto share = [](double p, double lo, double hi) {
+      return format_printf("%.1f%%", 100 * p) + format_printf(" [%.1f, ", 100 * lo) + format_printf("%.1f]", 100 * hi);
+    };
+    out << "  every claim in one study: posterior P = "
+        << share(posterior.all_reproduced, posterior.all_lo, posterior.all_hi)
+        << "; every satisfiable claim: "
+        << share(posterior.satisfiable_reproduced, posterior.satisfiable_lo, posterior.satisfiable_hi)
         << "\n  (P(reproduced): the share of " << o.posterior_draws
         << " studies, unknowns drawn from the posterior, that reproduce the claim; Wilson 95 %)\n"
         << "  " << posterior_line << '\n';

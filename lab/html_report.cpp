@@ -386,6 +386,8 @@ std::string replication_report_html(const sim::Scenario& s, const StudyReplicati
     b << "; " << post["draws"].get<int>() << " studies drawn from it. The probability that one such "
       << "study reproduces every claim: <strong>"
       << escape(percent_interval(post["all_claims_reproduced"], post["all_claims_reproduced_95"]))
+      << "</strong>; every claim the audit calls satisfiable: <strong>"
+      << escape(percent_interval(post["all_satisfiable_claims_reproduced"], post["all_satisfiable_claims_reproduced_95"]))
       << "</strong>.</p>\n";
   }
   b << claim_legend(rep.replication, seeds_report != nullptr, posterior)

@@ -115,9 +115,12 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
         {"draws", posterior->draws},
         {"all_claims_reproduced", posterior->all_reproduced},
         {"all_claims_reproduced_95", {posterior->all_lo, posterior->all_hi}},
+        {"all_satisfiable_claims_reproduced", posterior->satisfiable_reproduced},
+        {"all_satisfiable_claims_reproduced_95", {posterior->satisfiable_lo, posterior->satisfiable_hi}},
         {"meaning", "the posterior predictive probability that one study of the paper's size, its "
                     "unknowns drawn from the posterior, reproduces the claim (all claims: every claim "
-                    "row in the same study); intervals: Wilson 95 % over the draws"}};
+                    "row in the same study; all satisfiable claims: every row the audit calls "
+                    "satisfiable); intervals: Wilson 95 % over the draws"}};
   rep.analysis["hrcsim"] = provenance();
   for (const auto& [measure, a] : rep.outcome.analyses)
     rep.analysis["measures"][measure] = to_json(a);
@@ -157,6 +160,15 @@ PosteriorPredictive posterior_predictive(const Scenario& scenario, const Replica
   }));
   out.all_reproduced = all / draws;
   std::tie(out.all_lo, out.all_hi) = stats::wilson_interval(all, draws);
+  const auto& satisfiable = setup.audit.satisfiable;
+  const auto all_satisfiable = static_cast<double>(std::count_if(checks.begin(), checks.end(), [&](const auto& study) {
+    for (std::size_t r = 0; r < study.size(); ++r)
+      if (satisfiable[r] && !study[r].reproduced)
+        return false;
+    return true;
+  }));
+  out.satisfiable_reproduced = all_satisfiable / draws;
+  std::tie(out.satisfiable_lo, out.satisfiable_hi) = stats::wilson_interval(all_satisfiable, draws);
   out.provenance = particles.provenance.to_json(static_cast<std::size_t>(draws));
   return out;
 }

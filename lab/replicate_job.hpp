@@ -44,6 +44,9 @@ struct PosteriorPredictive {
   std::vector<ClaimSummary> claims;
   /// The probability that every claim row reproduces in the same study, with its Wilson 95 %.
   double all_reproduced = 0, all_lo = 0, all_hi = 0;
+  /// The same over the rows the audit calls satisfiable (a claim that cannot hold together with
+  /// the others makes the first 0 whatever the model).
+  double satisfiable_reproduced = 0, satisfiable_lo = 0, satisfiable_hi = 0;
   int draws = 0;
   nlohmann::json provenance; ///< PosteriorProvenance::to_json(draws)
 };

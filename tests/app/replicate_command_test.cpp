@@ -190,6 +190,12 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
     EXPECT_LE(all, c["posterior_probability"].get<double>());
   EXPECT_LE(post["all_claims_reproduced_95"][0].get<double>(), all);
   EXPECT_GE(post["all_claims_reproduced_95"][1].get<double>(), all);
+  // Leaving out the claims that cannot hold together can only raise it.
+  EXPECT_GE(post["all_satisfiable_claims_reproduced"].get<double>(), all);
+  for (std::size_t i = 0; i < with["claims"].size(); ++i)
+    if (with["claims"][i]["satisfiable"].get<bool>())
+      EXPECT_LE(post["all_satisfiable_claims_reproduced"].get<double>(),
+                with["claims"][i]["posterior_probability"].get<double>());
 }
 
 // The posterior.json beside particles.csv gives the verdict: a converged one is used without
@@ -215,7 +221,7 @@ TEST(ReplicateCommand, APosteriorJsonBesideTheParticlesGivesTheVerdict) {
   EXPECT_NE(text.out.find("posterior " + d + "/particles.csv (sha256 "), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("2 particles, ESS 1.6, final tolerance 2.5, converged; 8 draws"), std::string::npos)
       << text.out;
-  EXPECT_NE(text.out.find("all claims in one study: posterior P = "), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("every claim in one study: posterior P = "), std::string::npos) << text.out;
 }
 
 namespace {

@@ -45,7 +45,21 @@ def main() -> int:
     subprocess.run([hrcsim, "sweep", "--vary", "timing.interval=50:90:20", "--reps", "3",
                     "--subjects", "10", "--quiet", "--out", os.path.join(work, "s.csv"),
                     "--report", sweep], check=True, stdout=subprocess.DEVNULL)
-    for path in (replicate, sweep):
+    # Over a (two-particle, so unconverged) posterior: the reports show where the draws came from,
+    # the predictive bands beside the mean's CI, and each claim's probability.
+    particles = os.path.join(work, "particles.csv")
+    with open(particles, "w", encoding="utf-8") as f:
+        f.write("human.proximity_slowdown,robot.deliver_s,weight,distance\n0.2,3,0.25,1\n0.6,8,0.75,2\n")
+    sweep_post = os.path.join(work, "sweep_posterior.html")
+    replicate_post = os.path.join(work, "replicate_posterior.html")
+    subprocess.run([hrcsim, "sweep", "--vary", "timing.interval=50:90:20", "--reps", "3",
+                    "--subjects", "10", "--quiet", "--out", os.path.join(work, "sp.csv"),
+                    "--posterior", particles, "--allow-unconverged", "--report", sweep_post],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run([hrcsim, "replicate", "--subjects", "20", "--posterior", particles,
+                    "--posterior-draws", "6", "--allow-unconverged", "--report", replicate_post],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for path in (replicate, sweep, sweep_post, replicate_post):
         text = open(path, encoding="utf-8").read()
         for external in ("http://", "https://", "<script", "@import", "url("):
             if external in text.replace('xmlns="http://www.w3.org/2000/svg"', ""):
@@ -61,7 +75,9 @@ def main() -> int:
     driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
     try:
         for path, rows_id, least_rows, figures in ((replicate, "claims", 10, 2),
-                                                   (sweep, "comparisons", 6, 2)):
+                                                   (sweep, "comparisons", 6, 2),
+                                                   (sweep_post, "comparisons", 6, 4),
+                                                   (replicate_post, "claims", 10, 2)):
             driver.get("file://" + os.path.abspath(path))
             errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
             if errors:
@@ -88,6 +104,19 @@ def main() -> int:
             if path == replicate and not driver.find_elements(By.CSS_SELECTOR, "#seeds tbody tr"):
                 print(f"{path}: no reproduction rates although --seeds ran")
                 return 1
+            if path in (sweep_post, replicate_post):
+                said = driver.find_element(By.ID, "posterior").text
+                if "SHA-256" not in said or "NOT converged" not in said:
+                    print(f"{path}: the posterior's provenance is not shown: {said!r}")
+                    return 1
+                heads = [h.text for h in driver.find_elements(By.CSS_SELECTOR, f"#{rows_id} thead th")]
+                wanted = "prob_less" if path == sweep_post else "posterior P(reproduced) [95 %]"
+                if wanted not in heads:
+                    print(f"{path}: no {wanted!r} column in {heads}")
+                    return 1
+            if path.startswith(os.path.join(work, "replicate")) and not driver.find_elements(By.ID, "legend"):
+                print(f"{path}: no legend")
+                return 1
             shot = driver.get_screenshot_as_png()
             open(path + ".png", "wb").write(shot)
             if not png_pixels_vary(shot):
@@ -95,7 +124,7 @@ def main() -> int:
                 return 1
     finally:
         driver.quit()
-    print("report_browser_test: both reports load in Chromium with rows, figures and no errors")
+    print("report_browser_test: the four reports load in Chromium with rows, figures and no errors")
     return 0
 
 
