@@ -435,7 +435,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
     for (const auto& [rule, count] : reason_counts)
       which += (which.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
     run.warnings.push_back(std::to_string(unreliable) + " of " + std::to_string(rows) +
-                           " index rows are not reliable (column reliable = false; by: " + which +
+                           " index rows are not reliable (column reliable = false; reasons: " + which +
                            "): noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside "
                            "[-0.05, 1.05]; raise --samples or --reps");
   }

@@ -30,7 +30,20 @@ trap 'rm -rf "$tmp"' EXIT
 /usr/bin/python3 - "$csv" "$tmp" "$pair" <<'PY' || exit 2
 import csv, os, sys
 path, out, pair = sys.argv[1], sys.argv[2], sys.argv[3]
-rows = list(csv.reader(open(path)))
+lines = open(path).read().splitlines()
+# A posterior sweep's first line is "# posterior: {provenance}": it goes into every title.
+caption = ""
+while lines and lines[0].startswith("#"):
+    if lines[0].startswith("# posterior: "):
+        import json
+        p = json.loads(lines[0][len("# posterior: "):])
+        caption = (f"posterior {os.path.basename(p['file'])} (sha256 {p['sha256'][:12]}), "
+                   f"ESS {p['ess']:.4g}, {'converged' if p['converged'] else 'NOT converged'}; "
+                   f"{p['draws']} draws/point")
+    lines = lines[1:]
+with open(os.path.join(out, "caption"), "w") as f:
+    f.write(caption + "\n")
+rows = list(csv.reader(lines))
 header = rows[0]
 if "kind" not in header:
     sys.exit(f"plot_sweep: {path} has no 'kind' column: not a sweep file")
@@ -78,7 +91,9 @@ for measure in measures:
             with open(os.path.join(out, f"{m}_{measure}.dat"), "w") as f:
                 for r in records:
                     if r["kind"] == "model" and r["level"] == m and r["measure"] == measure:
-                        f.write(f'{positions[0][r[header[0]]]} {r["mean"]} {r["ci_low"]} {r["ci_high"]}\n')
+                        # q05 q95: the 90 % posterior predictive interval of one study (NA without)
+                        f.write(f'{positions[0][r[header[0]]]} {r["mean"]} {r["ci_low"]} {r["ci_high"]} '
+                                f'{r.get("q05", "NA")} {r.get("q95", "NA")}\n')
         continue
     cells = {}
     for r in records:
@@ -112,6 +127,7 @@ xtics=$(sed -n 2p "$tmp/axes")
 ytics=$(sed -n 3p "$tmp/axes")
 read -r nx ny < "$tmp/counts"
 models=$(cat "$tmp/models")
+caption=$(cat "$tmp/caption")
 declare -A colour=([timing]="#d95f02" [sensor]="#7570b3" [adaptive]="#1b9e77")
 
 for measure in assembly_time total_idle; do
@@ -121,6 +137,8 @@ for measure in assembly_time total_idle; do
       [ -s "$tmp/${m}_$measure.dat" ] || continue
       plots+="${plots:+, }'$tmp/${m}_$measure.dat' using 1:3:4 with filledcurves lc rgb '${colour[$m]}' notitle"
       plots+=", '' using 1:2 with linespoints lw 2 pt 7 ps 0.6 lc rgb '${colour[$m]}' title '$m'"
+      # Over a posterior: where one study would fall (thin lines), beside the mean's CI band.
+      [ -n "$caption" ] && plots+=", '' using 1:5 with lines lw 0.5 lc rgb '${colour[$m]}' title '$m: 90% predictive, one study', '' using 1:6 with lines lw 0.5 lc rgb '${colour[$m]}' notitle"
     done
     for term in png svg; do
       opts="size 1600,1067 font ',24' linewidth 2"
@@ -130,12 +148,12 @@ set terminal $term $opts
 set output "${prefix}_${measure}.$term"
 set datafile missing "NA"
 set termoption noenhanced
-set title "$measure vs $xname (mean over replications, 95% CI)"
+set title "$measure vs $xname (mean over replications, band: 95% CI of the mean)${caption:+\n$caption}"
 set xlabel "$xname"
 set ylabel "$measure (s)"
 ${xtics:+set xtics ($xtics)}
 ${xtics:+set xrange [-0.5:$nx - 0.5]}
-set key top left
+set key top left ${caption:+font ',16'}
 set grid
 set style fill transparent solid 0.25 noborder
 plot $plots
@@ -152,7 +170,7 @@ GP
 set terminal $term $opts
 set output "${prefix}_diff_${measure}.$term"
 set termoption noenhanced
-set title "$measure: percent difference, $what\n(letter: the lower model; x: significant in < 50% of replications)"
+set title "$measure: percent difference, $what\n(letter: the lower model; x: significant in < 50% of replications)${caption:+\n$caption}"
 set xlabel "$xname"
 set ylabel "$yname"
 set xtics ($xtics)

@@ -16,6 +16,13 @@ scripts/plot_sweep.sh "$work/one.csv" >/dev/null
   --quiet --out "$work/two.csv"
 scripts/plot_sweep.sh "$work/two.csv" >/dev/null
 scripts/plot_sweep.sh "$work/two.csv" "$work/pair" --pair sensor,timing >/dev/null
+# Over a posterior: the CSV starts with its provenance line, which the plot reads into its title.
+printf 'human.proximity_slowdown,robot.deliver_s,weight,distance\n0.2,3,0.25,1\n0.6,8,0.75,2\n' > "$work/particles.csv"
+"$hrcsim" sweep --vary timing.interval=50:90:20 --reps 3 --subjects 10 --quiet --out "$work/post_sweep.csv" \
+  --posterior "$work/particles.csv" --allow-unconverged 2>/dev/null
+scripts/plot_sweep.sh "$work/post_sweep.csv" >/dev/null
+grep -q "NOT converged; 3 draws/point" "$work/post_sweep_assembly_time.svg" ||
+  { echo "the posterior sweep's plot does not say what it was drawn from"; exit 1; }
 # A text-valued parameter, and a subset of the models: drawn, and without a word on stderr.
 "$hrcsim" sweep --vary timing.anchor=task_start,handover --models timing,adaptive --reps 2 \
   --subjects 6 --quiet --out "$work/anchor.csv"
@@ -48,7 +55,7 @@ for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_to
            anchor_assembly_time.png anchor_total_idle.png anchor2_diff_assembly_time.png run/gantt_s2.png \
            run/cycles_error.png run/cycles_weights.png post/posterior_marginals.png \
            post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png \
-           sens_sobol.png ish_morris.png; do
+           sens_sobol.png ish_morris.png post_sweep_assembly_time.png post_sweep_total_idle.png; do
   file="$work/$png"
   [ -s "$file" ] || { echo "missing $png"; exit 1; }
   head -c 8 "$file" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "$png is not a PNG"; exit 1; }
