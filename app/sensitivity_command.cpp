@@ -71,15 +71,23 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
 void add_sensitivity_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<SensitivityCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "sensitivity", "Global sensitivity of every finding: Sobol' indices or Morris screening");
-  cmd->footer("Example:\n  hrcsim sensitivity --vary robot.deliver_s=0.5:2 --vary human.proximity_slowdown=0:1 --samples 256 --out indices.csv\nColumns: method, kind, level, measure, input, then S1, S1_lwr, S1_upr, ST, ST_lwr, ST_upr, noise_share (sobol; S2.. with second order) or mu_star, mu, sigma, noise_share (morris), then reliable (false: noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside [-0.05, 1.05])");
+      "sensitivity", "Global sensitivity of every finding: Sobol' indices, Morris screening or Shapley effects");
+  cmd->footer("Example:\n  hrcsim sensitivity --vary robot.deliver_s=0.5:2 --vary human.proximity_slowdown=0:1 --samples 256 --out indices.csv\nColumns: method, kind, level, measure, input, then S1, S1_lwr, S1_upr, ST, ST_lwr, ST_upr, noise_share (sobol; S2.. with second order) or mu_star, mu, sigma, noise_share (morris) or shapley, shapley_low, shapley_high, noise_share (shapley), then reliable (false: noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside [-0.05, 1.05])");
   o->scenario.add_to(*cmd);
-  cmd->add_option("--method", o->job.method, "sobol (first and total indices) or morris (screening)")
+  cmd->add_option("--method", o->job.method,
+                  "sobol (first and total indices), morris (screening) or shapley (Shapley effects of "
+                  "dependent inputs: --posterior, or --function correlated-linear)")
       ->capture_default_str();
+  cmd->add_option("--posterior", o->job.posterior,
+                  "shapley: particles.csv of hrcsim posterior; its unknowns, with their correlations, are the inputs");
+  cmd->add_flag("--allow-unconverged", o->job.allow_unconverged, "Use a --posterior that did not converge");
+  cmd->add_option("--rho", o->job.rho, "--function correlated-linear: corr(x1, x2)")->capture_default_str();
   cmd->add_option("--vary", o->job.vary, "An input, uniform on key.path=lo:hi (repeatable)");
   cmd->add_option("--function", o->job.function,
-                  "Instead of the simulator: ishigami or sobol-g (closed-form indices, to check the estimators)");
-  cmd->add_option("--samples", o->job.samples, "Sobol' base samples N (a power of two; N (d + 2) evaluations)")
+                  "Instead of the simulator: ishigami, sobol-g or (shapley) correlated-linear (closed-form "
+                  "indices, to check the estimators)");
+  cmd->add_option("--samples", o->job.samples,
+                  "Sobol' base samples N (a power of two; N (d + 2) evaluations); shapley: the evaluations in all")
       ->capture_default_str();
   cmd->add_option("--trajectories", o->job.trajectories, "Morris trajectories r (r (d + 1) evaluations)")
       ->capture_default_str();

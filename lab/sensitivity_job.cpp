@@ -6,17 +6,23 @@
 #include "lab/cluster.hpp"
 #include "lab/experiment.hpp"
 #include "lab/job.hpp"
+#include "lab/particles.hpp"
 #include "lab/study_summary.hpp"
 #include "sim/error.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/morris.hpp"
+#include "stats/shapley.hpp"
 #include "stats/sobol_indices.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
+#include <memory>
+#include <numeric>
 #include <sstream>
 
 namespace hrcsim::lab {
@@ -42,6 +48,7 @@ struct Problem {
   int reps = 1;
   double alpha = 0.05;
   std::string function;
+  std::shared_ptr<const ParticleSet> posterior; ///< shapley's inputs (else independent --vary)
 };
 
 const std::vector<double> sobol_g_a = {0, 1, 4.5, 9, 99, 99, 99, 99};
@@ -53,15 +60,28 @@ double input_value(const FreeParameter& p, double u) {
   return std::min(hi, lo + std::floor(u * (hi - lo + 1)));
 }
 
+std::vector<double> evaluate_values(const Problem& p, const std::vector<double>& x, std::uint64_t first, int count);
+
 // The outputs at unit point u, averaged over the studies of replications first .. first + count - 1.
 std::vector<double> evaluate(const Problem& p, const std::vector<double>& u, std::uint64_t first, int count) {
   if (p.function == "ishigami")
     return {stats::ishigami(u)};
   if (p.function == "sobol-g")
     return {stats::sobol_g(u, sobol_g_a)};
+  std::vector<double> x;
+  for (std::size_t i = 0; i < p.inputs.size(); ++i)
+    x.push_back(input_value(p.inputs[i], u[i]));
+  return evaluate_values(p, x, first, count);
+}
+
+// The same at the inputs' values themselves (Shapley's points, drawn from their joint law).
+std::vector<double> evaluate_values(const Problem& p, const std::vector<double>& x, std::uint64_t first, int count) {
+  if (p.function == "correlated-linear")
+    return {stats::correlated_linear(x)};
   std::vector<std::string> overrides = p.overrides;
   for (std::size_t i = 0; i < p.inputs.size(); ++i)
-    overrides.push_back(value_override(p.inputs[i].path, input_value(p.inputs[i], u[i]), p.inputs[i].integer));
+    overrides.push_back(value_override(p.inputs[i].path, p.inputs[i].integer ? std::round(x[i]) : x[i],
+                                       p.inputs[i].integer));
   const Scenario s = sim::scenario_from_json(p.document, p.source, overrides, p.base_dir);
   StudyRunner runner(s);
   std::vector<double> total(p.outputs.size(), 0.0);
@@ -82,9 +102,43 @@ std::vector<double> evaluate(const Problem& p, const std::vector<double>& u, std
   return total;
 }
 
+// The simulator's outputs for the scenario's models: every (model, measure) mean, every Tukey
+// comparison's percent difference and its 0/1 significance.
+void add_simulator_outputs(Problem& p) {
+  const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
+  p.models = s.study.models;
+  p.comparisons = study_comparisons(p.models);
+  for (Model m : p.models)
+    for (const auto& measure : measure_names())
+      p.outputs.push_back({"model", std::string(to_string(m)), measure});
+  for (const auto& c : p.comparisons)
+    p.outputs.push_back({"comparison", c.a + "-" + c.b, c.measure});
+  for (const auto& c : p.comparisons)
+    p.outputs.push_back({"significant", c.a + "-" + c.b, c.measure});
+}
+
 Problem make_problem(const SensitivityOptions& o) {
-  if (o.method != "sobol" && o.method != "morris")
-    throw OptionError("--method: expected sobol or morris, got '" + o.method + "'");
+  if (o.method != "sobol" && o.method != "morris" && o.method != "shapley")
+    throw OptionError("--method: expected sobol, morris or shapley, got '" + o.method + "'");
+  if (o.method == "shapley") {
+    if (o.function.empty() && o.posterior.empty())
+      throw OptionError("--method shapley takes its dependent inputs from --posterior particles.csv (or "
+                        "--function correlated-linear); for independent --vary inputs use --method sobol");
+    if (!o.vary.empty())
+      throw OptionError("--method shapley: the inputs are the posterior's unknowns (or the function's); "
+                        "leave out --vary");
+    if (o.samples < 100 || o.samples > 100000000)
+      throw OptionError("--samples: expected an evaluation budget in [100, 100000000] for --method shapley, got " +
+                        std::to_string(o.samples));
+  } else if (!o.posterior.empty()) {
+    throw OptionError("--posterior goes with --method shapley (Sobol' and Morris assume independent inputs)");
+  }
+  if (o.function == "correlated-linear" && o.method != "shapley")
+    throw OptionError("--function correlated-linear has dependent inputs: use --method shapley");
+  if (o.method == "shapley" && !o.function.empty() && o.function != "correlated-linear")
+    throw OptionError("--method shapley --function: expected correlated-linear, got '" + o.function + "'");
+  if (!(o.rho > -1 && o.rho < 1))
+    throw OptionError("--rho: expected a correlation strictly between -1 and 1, got " + format_number(o.rho));
   check_option_range("reps", o.reps, 1, 100000);
   check_option_range("bootstrap", o.bootstrap, 0, 100000);
   check_option_range("trajectories", o.trajectories, 2, 10000000);
@@ -105,17 +159,43 @@ Problem make_problem(const SensitivityOptions& o) {
   p.reps = o.reps;
   p.alpha = o.alpha;
   if (!o.function.empty()) {
-    if (o.function != "ishigami" && o.function != "sobol-g")
-      throw OptionError("--function: expected ishigami or sobol-g, got '" + o.function + "'");
+    if (o.function != "ishigami" && o.function != "sobol-g" && o.function != "correlated-linear")
+      throw OptionError("--function: expected ishigami, sobol-g or correlated-linear, got '" + o.function + "'");
     if (!o.vary.empty())
       throw OptionError("--function " + o.function + " has its own inputs; leave out --vary");
-    const std::size_t d = o.function == "ishigami" ? 3 : sobol_g_a.size();
+    const std::size_t d = o.function == "sobol-g" ? sobol_g_a.size() : 3;
     for (std::size_t i = 0; i < d; ++i) {
       std::string input = "x"; // (not "x" + ...: GCC 12 warns falsely of an overlapping copy there)
       input += std::to_string(i + 1);
       p.inputs.push_back({input, 0, 1, false});
     }
     p.outputs.push_back({"function", o.function, "f"});
+    return p;
+  }
+  if (!o.posterior.empty()) { // shapley over the posterior's unknowns
+    const std::string file = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
+    p.document = sim::read_scenario_document(file, default_scenario_base());
+    p.source = file;
+    p.base_dir = std::filesystem::path(file).parent_path().string();
+    p.overrides = o.overrides;
+    if (!o.models.empty())
+      p.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
+    const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
+    auto particles = std::make_shared<ParticleSet>(read_particles(o.posterior, s));
+    refuse_overridden_draws(*particles, o.overrides);
+    require_converged(*particles, o.allow_unconverged);
+    for (std::size_t k = 0; k < particles->paths.size(); ++k) {
+      double lo = particles->values.front()[k], hi = lo;
+      for (const auto& v : particles->values) {
+        lo = std::min(lo, v[k]);
+        hi = std::max(hi, v[k]);
+      }
+      p.inputs.push_back({particles->paths[k], lo, hi, particles->integer[k]});
+    }
+    if (p.inputs.size() < 2)
+      throw OptionError("--method shapley: " + o.posterior + " has one unknown; Shapley effects share among two or more");
+    p.posterior = std::move(particles);
+    add_simulator_outputs(p);
     return p;
   }
   if (o.vary.empty())
@@ -129,16 +209,7 @@ Problem make_problem(const SensitivityOptions& o) {
   p.overrides = base.overrides;
   if (!o.models.empty())
     p.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
-  const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
-  p.models = s.study.models;
-  p.comparisons = study_comparisons(p.models);
-  for (Model m : p.models)
-    for (const auto& measure : measure_names())
-      p.outputs.push_back({"model", std::string(to_string(m)), measure});
-  for (const auto& c : p.comparisons)
-    p.outputs.push_back({"comparison", c.a + "-" + c.b, c.measure});
-  for (const auto& c : p.comparisons)
-    p.outputs.push_back({"significant", c.a + "-" + c.b, c.measure});
+  add_simulator_outputs(p);
   // Both corners of the box, so a range the scenario rejects fails before any simulation.
   for (double corner : {0.0, 1.0 - 1e-12}) {
     std::vector<std::string> overrides = p.overrides;
@@ -157,6 +228,8 @@ struct Point {
 } // namespace
 
 std::string sensitivity_csv_header(const std::string& method, bool second_order) {
+  if (method == "shapley")
+    return "method,kind,level,measure,input,shapley,shapley_low,shapley_high,noise_share,reliable\n";
   if (method == "morris")
     return "method,kind,level,measure,input,mu_star,mu,sigma,noise_share,reliable\n";
   return std::string("method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share") +
@@ -196,8 +269,228 @@ const char* csv_bool(bool b) { return b ? "true" : "false"; }
 
 } // namespace
 
+namespace {
+
+// Runs tasks 0..n-1 into `results`: on the threads, or farmed to the ranks under mpirun (false on
+// a worker rank, which holds no result). Interrupted when control.cancel is set.
+bool run_tasks(std::size_t tasks, const std::function<std::vector<double>(std::size_t)>& compute,
+               const std::function<std::size_t(std::size_t)>& width, int threads, const JobControl& control,
+               std::vector<std::vector<double>>& results) {
+  results.assign(tasks, {});
+  Cluster& cluster = Cluster::world();
+  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
+  if (cluster.distributed()) {
+    if (cluster.rank() != 0) {
+      cluster.farm({}, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, {});
+      return false;
+    }
+    std::vector<std::size_t> all(tasks);
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    std::size_t done = 0;
+    cluster.farm(all, {}, [&](std::size_t t, const std::string& text) {
+      results[t] = parse_exact_numbers(text, width(t));
+      if (control.progress)
+        control.progress(++done, tasks);
+    });
+    return true;
+  }
+  std::atomic<std::size_t> done{0};
+  parallel_for(tasks, threads, [&](std::size_t t) {
+    if (cancelled())
+      return false;
+    results[t] = compute(t);
+    if (control.progress)
+      control.progress(++done, tasks);
+    return true;
+  });
+  if (cancelled())
+    throw Interrupted("interrupted: nothing was written");
+  return true;
+}
+
+// noise_share of output `out`: the mean variance among the extra studies of the noise tasks
+// (from `first` on, `studies` studies of every output each) over the output's variance across
+// the design (1: the inputs explain nothing beyond the study's own noise); NaN without noise.
+double noise_share_of(const std::vector<std::vector<double>>& results, std::size_t first, std::size_t noise_points,
+                      int studies, std::size_t outputs, std::size_t out, const std::vector<double>& design_values) {
+  if (noise_points == 0)
+    return std::numeric_limits<double>::quiet_NaN();
+  double within = 0;
+  for (std::size_t k = 0; k < noise_points; ++k) {
+    std::vector<double> at_point; // this output in each extra study at noise point k
+    for (int st = 0; st < studies; ++st)
+      at_point.push_back(results[first + k][static_cast<std::size_t>(st) * outputs + out]);
+    const double sd = stats::summarize("", at_point).sd;
+    within += sd * sd / static_cast<double>(noise_points);
+  }
+  const double design_sd = stats::summarize("", design_values).sd;
+  const double total = design_sd * design_sd;
+  return total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
+}
+
+// Counts the index rows and the rules they fail, for one warning line.
+struct ReliabilityTally {
+  std::size_t rows = 0, unreliable = 0;
+  std::map<std::string, std::size_t> by_rule; ///< noise_share, S1, ST, S2, shapley
+
+  void note(const std::vector<std::string>& reasons) {
+    ++rows;
+    if (reasons.empty())
+      return;
+    ++unreliable;
+    for (const auto& r : reasons)
+      ++by_rule[r.substr(0, r.find(' '))];
+  }
+  void warn(std::vector<std::string>& warnings, const std::string& index_rule) const {
+    if (unreliable == 0)
+      return;
+    std::string which;
+    for (const auto& [rule, count] : by_rule)
+      which += (which.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
+    warnings.push_back(std::to_string(unreliable) + " of " + std::to_string(rows) +
+                       " index rows are not reliable (column reliable = false; reasons: " + which +
+                       "): noise_share >= 0.5, an interval wider than 0.5, or " + index_rule +
+                       " outside [-0.05, 1.05]; raise --samples or --reps");
+  }
+};
+
+// An output's name fields of the JSON: its model, or the comparison's a and b.
+void name_output(nlohmann::json& output, const Output& name) {
+  if (name.kind == "model" || name.kind == "function") {
+    output["model"] = name.level;
+  } else {
+    const auto dash = name.level.find('-');
+    output["a"] = name.level.substr(0, dash);
+    output["b"] = name.level.substr(dash + 1);
+  }
+}
+
+// Shapley effects of every output over the inputs' joint law. Common random numbers within each
+// outer sample: its inner points run the same studies, so their spread is the inputs' effect;
+// each joint draw and each outer sample has studies of its own. The study's own noise then
+// enters Var(Y) but no inner variance, and the permutations share it out equally among the
+// inputs (noise_share / d each): an input near that is indistinguishable from none.
+SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const JobControl& control) {
+  const std::size_t d = p.inputs.size();
+  const int threads = thread_count(o.threads);
+  const bool simulated = p.function.empty();
+  const stats::GaussianCopula inputs =
+      p.posterior ? stats::GaussianCopula::from_sample(p.posterior->values, p.posterior->weights)
+                  : stats::GaussianCopula::normal(stats::correlated_linear_correlation(o.rho));
+  // The budget: a tenth for Var(Y), the rest for permutations of (d - 1) prefixes x 3 inner
+  // points (N_O = 1, N_I = 3: Song, Nelson & Staum's recommendation).
+  const auto budget = static_cast<std::size_t>(o.samples);
+  const std::size_t variance_points = std::max<std::size_t>(2, budget / 10);
+  const std::size_t n_inner = 3, per_permutation = (d - 1) * n_inner;
+  const std::size_t permutations = std::max<std::size_t>(1, (budget - variance_points) / per_permutation);
+  const stats::ShapleyDesign design = stats::shapley_design(inputs, permutations, 1, n_inner, variance_points, 20161);
+  const auto reps = static_cast<std::uint64_t>(p.reps);
+  // Point i's studies: a joint draw's own, or its outer sample's (shared by its inner points).
+  const auto group_of = [&](std::size_t i) {
+    return i < variance_points ? i : variance_points + (i - variance_points) / n_inner;
+  };
+  const std::size_t noise_points = simulated ? std::min<std::size_t>(static_cast<std::size_t>(o.noise_points), variance_points) : 0;
+  const std::size_t tasks = design.points.size() + noise_points;
+  const auto compute = [&](std::size_t task) {
+    if (task < design.points.size())
+      return evaluate_values(p, design.points[task], group_of(task) * reps, p.reps);
+    const std::size_t k = task - design.points.size();
+    std::vector<double> all;
+    for (int st = 0; st < o.noise_studies; ++st) {
+      const auto v = evaluate_values(p, design.points[k],
+                                     noise_replication + (k * static_cast<std::uint64_t>(o.noise_studies) + st) * reps, p.reps);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    return all;
+  };
+  const auto width = [&](std::size_t task) {
+    return task < design.points.size() ? p.outputs.size() : p.outputs.size() * static_cast<std::size_t>(o.noise_studies);
+  };
+  std::vector<std::vector<double>> results;
+  SensitivityRun run;
+  if (!run_tasks(tasks, compute, width, threads, control, results)) {
+    run.worker = true;
+    return run;
+  }
+  run.evaluations = design.points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
+                    noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
+
+  std::ostringstream csv;
+  csv << sensitivity_csv_header("shapley", false);
+  nlohmann::json outputs = nlohmann::json::array();
+  ReliabilityTally tally;
+  for (std::size_t out = 0; out < p.outputs.size(); ++out) {
+    const Output& name = p.outputs[out];
+    std::vector<double> y;
+    for (std::size_t t = 0; t < design.points.size(); ++t)
+      y.push_back(results[t][out]);
+    const double noise_share = noise_share_of(results, design.points.size(), noise_points, o.noise_studies,
+                                              p.outputs.size(), out, y);
+    const stats::ShapleyEffects e = stats::shapley_effects(design, y, o.bootstrap, 20161 + out);
+    nlohmann::json indices = nlohmann::json::array();
+    const std::string prefix = "shapley," + name.kind + "," + name.level + "," + name.measure + ",";
+    for (std::size_t i = 0; i < d; ++i) {
+      const auto& x = e.inputs[i];
+      const auto reasons = unreliable_reasons(noise_share, {{"shapley", x.effect, x.lower, x.upper}}, true);
+      tally.note(reasons);
+      csv << prefix << p.inputs[i].path << ',' << format_number(x.effect) << ',' << format_number(x.lower) << ','
+          << format_number(x.upper) << ',' << format_number(noise_share) << ',' << csv_bool(reasons.empty()) << '\n';
+      indices.push_back({{"input", p.inputs[i].path},
+                         {"shapley", x.effect},
+                         {"shapley_low", std::isfinite(x.lower) ? nlohmann::json(x.lower) : nlohmann::json(nullptr)},
+                         {"shapley_high", std::isfinite(x.upper) ? nlohmann::json(x.upper) : nlohmann::json(nullptr)},
+                         {"reliable", reasons.empty()},
+                         {"unreliable_because", reasons}});
+    }
+    nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
+                             {"noise_share", std::isfinite(noise_share) ? nlohmann::json(noise_share) : nlohmann::json(nullptr)},
+                             {"variance", e.variance}};
+    name_output(output, name);
+    outputs.push_back(output);
+  }
+  nlohmann::json input_list = nlohmann::json::array();
+  for (std::size_t k = 0; k < d; ++k)
+    input_list.push_back({{"path", p.inputs[k].path}, {"lo", p.inputs[k].lower}, {"hi", p.inputs[k].upper},
+                          {"integer", p.inputs[k].integer}});
+  run.report = {{"hrcsim", provenance()},
+                {"method", "shapley"},
+                {"inputs", input_list},
+                {"correlation", inputs.correlation()},
+                {"outputs", outputs},
+                {"evaluations", run.evaluations},
+                {"samples", o.samples},
+                {"permutations", design.permutations},
+                {"variance_points", variance_points},
+                {"inner_points", n_inner},
+                {"bootstrap", o.bootstrap},
+                {"estimator", "Shapley effects (Owen 2014) by the random-permutation algorithm of Song, Nelson & "
+                              "Staum (2016), cost E[Var(Y | X_-J)], N_O = 1, N_I = 3; inputs from a Gaussian copula "
+                              "(marginals kept, correlation of normal scores); percentile bootstrap 95 % intervals "
+                              "over permutations and joint draws"}};
+  if (p.posterior)
+    run.report["posterior"] = p.posterior->provenance.to_json(variance_points);
+  if (simulated) {
+    run.report["reps"] = o.reps;
+    run.report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) + " extra studies at each of " +
+                          std::to_string(noise_points) + " joint draws, over the output's variance; the permutations share "
+                          "the noise out equally, noise_share / d per input";
+    run.report["scenario_file"] = p.source;
+  } else {
+    run.report["function"] = o.function;
+    run.report["rho"] = o.rho;
+    run.report["exact"] = stats::correlated_linear_effects(o.rho);
+  }
+  tally.warn(run.warnings, "an effect");
+  run.csv = csv.str();
+  return run;
+}
+
+} // namespace
+
 SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
   const Problem p = make_problem(o);
+  if (o.method == "shapley")
+    return run_shapley(o, p, control);
   const std::size_t d = p.inputs.size();
   if (o.method == "sobol" && d < 2)
     throw OptionError("--method sobol: at least 2 inputs are needed (Morris screens a single one)");
@@ -253,78 +546,28 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   const auto width = [&](std::size_t task) {
     return task < points.size() ? p.outputs.size() : p.outputs.size() * static_cast<std::size_t>(o.noise_studies);
   };
-  std::vector<std::vector<double>> results(tasks);
+  std::vector<std::vector<double>> results;
   SensitivityRun run;
-  Cluster& cluster = Cluster::world();
-  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
-  if (cluster.distributed()) {
-    if (cluster.rank() != 0) {
-      cluster.farm({}, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, {});
-      run.worker = true;
-      return run;
-    }
-    std::vector<std::size_t> all(tasks);
-    for (std::size_t t = 0; t < tasks; ++t)
-      all[t] = t;
-    std::size_t done = 0;
-    cluster.farm(all, {}, [&](std::size_t t, const std::string& text) {
-      results[t] = parse_exact_numbers(text, width(t));
-      if (control.progress)
-        control.progress(++done, tasks);
-    });
-  } else {
-    std::atomic<std::size_t> done{0};
-    parallel_for(tasks, threads, [&](std::size_t t) {
-      if (cancelled())
-        return false;
-      results[t] = compute(t);
-      if (control.progress)
-        control.progress(++done, tasks);
-      return true;
-    });
-    if (cancelled())
-      throw Interrupted("interrupted: nothing was written");
+  if (!run_tasks(tasks, compute, width, threads, control, results)) {
+    run.worker = true;
+    return run;
   }
   run.evaluations = points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
                     noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
 
   // Per output: the design's values, then the indices. Rows whose indices are noise are counted
   // for one warning line.
-  std::size_t unreliable = 0, rows = 0;
-  std::map<std::string, std::size_t> reason_counts;
-  const auto note = [&](const Output&, const std::string&, const std::vector<std::string>& reasons) {
-    ++rows;
-    if (reasons.empty())
-      return;
-    ++unreliable;
-    for (const auto& r : reasons)
-      ++reason_counts[r.substr(0, r.find(' '))]; // by rule: noise_share, S1, ST, S2
-  };
+  ReliabilityTally tally;
   std::ostringstream csv;
   csv << sensitivity_csv_header(o.method, second);
   nlohmann::json outputs = nlohmann::json::array();
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t out = 0; out < p.outputs.size(); ++out) {
     const Output& name = p.outputs[out];
     std::vector<double> design_values;
     for (std::size_t t = 0; t < points.size(); ++t)
       design_values.push_back(results[t][out]);
-    // noise_share: the mean within-point variance of the extra studies over the output's variance
-    // across the design (1: the inputs explain nothing beyond the study's own noise).
-    double noise_share = nan;
-    if (noise_points > 0) {
-      double within = 0;
-      for (std::size_t k = 0; k < noise_points; ++k) {
-        std::vector<double> studies; // this output in each extra study at noise point k
-        for (int s = 0; s < o.noise_studies; ++s)
-          studies.push_back(results[points.size() + k][static_cast<std::size_t>(s) * p.outputs.size() + out]);
-        const double sd = stats::summarize("", studies).sd;
-        within += sd * sd / static_cast<double>(noise_points);
-      }
-      const double design_sd = stats::summarize("", design_values).sd;
-      const double total = design_sd * design_sd;
-      noise_share = total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
-    }
+    const double noise_share = noise_share_of(results, points.size(), noise_points, o.noise_studies,
+                                              p.outputs.size(), out, design_values);
     nlohmann::json indices = nlohmann::json::array(), second_order_json;
     const std::string prefix = o.method + "," + name.kind + "," + name.level + "," + name.measure + ",";
     if (o.method == "sobol") {
@@ -348,7 +591,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
             << format_number(x.s1_upper) << ',' << format_number(x.st) << ',' << format_number(x.st_lower) << ','
             << format_number(x.st_upper) << ',' << format_number(noise_share) << (second ? ",NA,NA,NA," : ",")
             << csv_bool(reasons.empty()) << '\n';
-        note(name, p.inputs[i].path, reasons);
+        tally.note(reasons);
         indices.push_back({{"input", p.inputs[i].path},
                            {"S1", x.s1},
                            {"S1_ci", {x.s1_lower, x.s1_upper}},
@@ -365,7 +608,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
           csv << prefix << pair_name << ",NA,NA,NA,NA,NA,NA," << format_number(noise_share) << ','
               << format_number(pair.s2) << ',' << format_number(pair.lower) << ',' << format_number(pair.upper)
               << ',' << csv_bool(reasons.empty()) << '\n';
-          note(name, pair_name, reasons);
+          tally.note(reasons);
           pairs.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
                            {"S2", pair.s2},
                            {"S2_ci", {pair.lower, pair.upper}},
@@ -386,7 +629,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
         csv << prefix << p.inputs[i].path << ',' << format_number(m[i].mu_star) << ',' << format_number(m[i].mu)
             << ',' << format_number(m[i].sigma) << ',' << format_number(noise_share) << ','
             << csv_bool(reasons.empty()) << '\n';
-        note(name, p.inputs[i].path, reasons);
+        tally.note(reasons);
         indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
                            {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
                            {"unreliable_because", reasons}});
@@ -396,13 +639,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
                              {"noise_share", noise_share}};
     if (second)
       output["second_order"] = second_order_json;
-    if (name.kind == "model" || name.kind == "function") {
-      output["model"] = name.level;
-    } else {
-      const auto dash = name.level.find('-');
-      output["a"] = name.level.substr(0, dash);
-      output["b"] = name.level.substr(dash + 1);
-    }
+    name_output(output, name);
     outputs.push_back(output);
   }
   nlohmann::json inputs = nlohmann::json::array();
@@ -430,20 +667,12 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   } else {
     run.report["function"] = o.function;
   }
-  if (unreliable > 0) {
-    std::string which;
-    for (const auto& [rule, count] : reason_counts)
-      which += (which.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
-    run.warnings.push_back(std::to_string(unreliable) + " of " + std::to_string(rows) +
-                           " index rows are not reliable (column reliable = false; reasons: " + which +
-                           "): noise_share >= 0.5, an interval wider than 0.5, or S1/ST outside "
-                           "[-0.05, 1.05]; raise --samples or --reps");
-  }
+  tally.warn(run.warnings, "S1/ST");
   run.report["reliability"] = {{"max_noise_share", SensitivityRules{}.max_noise_share},
                                {"max_interval_width", SensitivityRules{}.max_interval_width},
                                {"index_range", {SensitivityRules{}.lowest_index, SensitivityRules{}.highest_index}},
-                               {"unreliable_rows", unreliable},
-                               {"rows", rows}};
+                               {"unreliable_rows", tally.unreliable},
+                               {"rows", tally.rows}};
   run.csv = csv.str();
   return run;
 }

@@ -19,12 +19,22 @@
 namespace hrcsim::lab {
 
 struct SensitivityOptions {
-  std::string method = "sobol";       ///< sobol or morris
-  std::string function;               ///< ishigami or sobol-g instead of the simulator; empty: it
+  /// sobol, morris, or shapley (Shapley effects of dependent inputs: stats/shapley.hpp, with the
+  /// inputs drawn from `posterior` or, for `function` correlated-linear, correlated normals)
+  std::string method = "sobol";
+  /// ishigami, sobol-g or correlated-linear instead of the simulator; empty: the simulator
+  std::string function;
+  double rho = 0.5;                   ///< correlated-linear: corr(x1, x2)
+  /// shapley: particles.csv of `hrcsim posterior`, whose unknowns are the inputs (a Gaussian
+  /// copula fitted to the weighted particles keeps their marginals and correlations)
+  std::string posterior;
+  bool allow_unconverged = false;     ///< use an unconverged posterior (else OptionError)
   std::string scenario_file;          ///< empty: the shipped scenarios/paper.json
   std::vector<std::string> overrides; ///< applied to every sample point first
   std::vector<std::string> vary;      ///< "key.path=lo:hi", uniform (integer keys: on the integers)
-  int samples = 1024;                 ///< Sobol' base samples N (a power of two)
+  /// Sobol' base samples N (a power of two); shapley: the evaluation budget (a tenth for the
+  /// output's variance, the rest for the permutations' inner points)
+  int samples = 1024;
   int trajectories = 50;              ///< Morris r
   int levels = 4;                     ///< Morris grid levels
   int reps = 1;                       ///< studies averaged per sample point

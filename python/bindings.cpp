@@ -394,8 +394,11 @@ PYBIND11_MODULE(_hrcsim, m) {
       [](const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& vary,
          const std::string& method, const std::string& function, int samples, int trajectories, int levels,
          int reps, int bootstrap, bool second_order, const std::vector<std::string>& models, double alpha,
-         int threads, const py::object& progress) {
+         int threads, const std::string& posterior, double rho, bool allow_unconverged, const py::object& progress) {
         lab::SensitivityOptions o;
+        o.posterior = posterior;
+        o.rho = rho;
+        o.allow_unconverged = allow_unconverged;
         o.scenario_file = path;
         o.overrides = overrides;
         o.vary = vary;
@@ -415,7 +418,8 @@ PYBIND11_MODULE(_hrcsim, m) {
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("method"), py::arg("function"),
       py::arg("samples"), py::arg("trajectories"), py::arg("levels"), py::arg("reps"), py::arg("bootstrap"),
-      py::arg("second_order"), py::arg("models"), py::arg("alpha"), py::arg("threads"), py::arg("progress"));
+      py::arg("second_order"), py::arg("models"), py::arg("alpha"), py::arg("threads"), py::arg("posterior"),
+      py::arg("rho"), py::arg("allow_unconverged"), py::arg("progress"));
   for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
                                 std::pair{"srange_sf", SrangeFunction::sf},
                                 std::pair{"srange_ppf", SrangeFunction::ppf}})

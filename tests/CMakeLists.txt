@@ -18,7 +18,7 @@ hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp app/
 hrcsim_test(common_tests common/utf8_test.cpp common/atomic_file_test.cpp common/sha256_test.cpp)
 hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.cpp stats/sobol_indices_test.cpp stats/morris_test.cpp
   stats/long_table_test.cpp stats/repeated_measures_test.cpp
-  stats/between_subjects_test.cpp stats/factorial_test.cpp stats/descriptive_test.cpp)
+  stats/between_subjects_test.cpp stats/factorial_test.cpp stats/descriptive_test.cpp stats/shapley_test.cpp)
 
 add_subdirectory(fuzz)
 

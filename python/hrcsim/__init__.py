@@ -661,6 +661,9 @@ def sensitivity(
     alpha: float = 0.05,
     threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    posterior: str | os.PathLike[str] | None = None,
+    rho: float = 0.5,
+    allow_unconverged: bool = False,
 ) -> pd.DataFrame:
     """Global sensitivity of every finding to the unknowns (``hrcsim sensitivity``).
 
@@ -669,14 +672,21 @@ def sensitivity(
     vary : mapping of str to (lo, hi)
         ``{"human.proximity_slowdown": (0.4, 0.75), ...}``: each input uniform on its range
         (integer keys on the integers in it). Leave out with ``function``.
-    method : {"sobol", "morris"}
-        Sobol' first and total indices (``samples`` base rows, a power of two) or Morris
-        screening (``trajectories`` on a ``levels``-level grid).
+    method : {"sobol", "morris", "shapley"}
+        Sobol' first and total indices (``samples`` base rows, a power of two), Morris
+        screening (``trajectories`` on a ``levels``-level grid), or Shapley effects of dependent
+        inputs (``samples`` evaluations in all), whose inputs are the unknowns of ``posterior``
+        (a Gaussian copula fitted to its particles keeps their marginals and correlations) or
+        the ``correlated-linear`` test function's.
     reps, bootstrap, second_order
         Studies averaged per sample point; bootstrap resamples of the Sobol' intervals; also the
         second-order index of every pair.
-    function : {"ishigami", "sobol-g"}, optional
-        A test function with closed-form indices instead of the simulator.
+    function : {"ishigami", "sobol-g", "correlated-linear"}, optional
+        A test function with closed-form indices instead of the simulator; correlated-linear
+        (Y = x1 + 2 x2 + 3 x3, corr(x1, x2) = ``rho``) goes with ``method="shapley"``.
+    posterior : path, optional
+        ``particles.csv`` of ``hrcsim posterior``, with ``method="shapley"``. An unconverged one
+        raises :class:`InputError` unless ``allow_unconverged``.
     scenario, seed, subjects, models, alpha, threads, progress
         As for :func:`sweep`.
 
@@ -684,7 +694,9 @@ def sensitivity(
     -------
     pandas.DataFrame
         The sensitivity CSV: one row per (output, input) with ``S1, S1_lwr, S1_upr, ST, ST_lwr,
-        ST_upr, noise_share`` (Sobol') or ``mu_star, mu, sigma, noise_share`` (Morris).
+        ST_upr, noise_share`` (Sobol'), ``mu_star, mu, sigma, noise_share`` (Morris) or
+        ``shapley, shapley_low, shapley_high, noise_share`` (Shapley), then ``reliable`` (False:
+        noise_share >= 0.5, an interval wider than 0.5, or an index outside [-0.05, 1.05]).
     """
     axes: list[str] = []
     if vary is not None:
@@ -707,7 +719,8 @@ def sensitivity(
         _count("trajectories", trajectories, 1, 10_000_000, allow_none=False),
         _count("levels", levels, 1, 1000, allow_none=False), _count("reps", reps, 1, 100_000, allow_none=False),
         _count("bootstrap", bootstrap, 0, 100_000, allow_none=False), bool(second_order), models or [],
-        float(alpha), _count("threads", threads, 1, 1024), progress)
+        float(alpha), _count("threads", threads, 1, 1024), "" if posterior is None else os.fspath(posterior),
+        float(rho), bool(allow_unconverged), progress)
     return pd.read_csv(io.StringIO(text), float_precision="round_trip")
 
 

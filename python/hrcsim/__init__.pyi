@@ -65,7 +65,9 @@ def sensitivity(vary: Mapping[str, tuple[float, float]] | None = ..., method: st
                 second_order: bool = ..., function: str | None = ..., scenario: Scenario | str | None = ...,
                 seed: int | None = ..., subjects: int | None = ..., models: Sequence[str] | None = ...,
                 alpha: float = ..., threads: int | None = ...,
-                progress: Callable[[int, int], None] | None = ...) -> pd.DataFrame: ...
+                progress: Callable[[int, int], None] | None = ...,
+                posterior: str | os.PathLike[str] | None = ..., rho: float = ...,
+                allow_unconverged: bool = ...) -> pd.DataFrame: ...
 
 _ArrayLike = float | npt.ArrayLike
 

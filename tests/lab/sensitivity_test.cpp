@@ -1,14 +1,17 @@
 #include "lab/sensitivity_job.hpp"
 
 #include "sim/error.hpp"
+#include "stats/shapley.hpp"
 #include "stats/sobol_indices.hpp"
 
+#include "../support/cli.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -165,4 +168,68 @@ TEST(Sensitivity, CancelStopsWithInterruptedAndKeepsNothing) {
   };
   EXPECT_THROW(run_sensitivity(small_study(2), control), Interrupted);
   EXPECT_GE(calls, 5u);
+}
+
+// Shapley effects through the job: the test function equals its closed form (within 0.02 at
+// 20 000 evaluations, the intervals holding it), and over a posterior the inputs are the
+// particles' unknowns, the bytes are the same for any thread count, and every output's effects
+// add up to 1.
+TEST(Sensitivity, ShapleyOnTheCorrelatedLinearFunctionEqualsTheClosedForm) {
+  SensitivityOptions o;
+  o.method = "shapley";
+  o.function = "correlated-linear";
+  o.rho = -0.6;
+  o.samples = 20000;
+  o.bootstrap = 100;
+  const SensitivityRun run = run_sensitivity(o);
+  const auto exact = hrcsim::stats::correlated_linear_effects(-0.6);
+  const auto& indices = run.report["outputs"][0]["indices"];
+  ASSERT_EQ(indices.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(indices[k]["input"], "x" + std::to_string(k + 1));
+    EXPECT_NEAR(indices[k]["shapley"].get<double>(), exact[k], 0.02) << indices[k].dump();
+    EXPECT_LE(indices[k]["shapley_low"].get<double>(), exact[k]) << indices[k].dump();
+    EXPECT_GE(indices[k]["shapley_high"].get<double>(), exact[k]) << indices[k].dump();
+  }
+  EXPECT_EQ(run.report["evaluations"], 20000);
+  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+            "method,kind,level,measure,input,shapley,shapley_low,shapley_high,noise_share,reliable");
+}
+
+TEST(Sensitivity, ShapleyOverAPosteriorSharesEachOutputAmongItsUnknowns) {
+  const std::string dir = hrcsim::testing::fresh_dir("sensitivity_shapley");
+  {
+    // Eight particles in which the slowdown and the trigger pick move together.
+    std::ofstream f(dir + "/particles.csv");
+    f << "human.proximity_slowdown,sensor.trigger_pick,weight,distance\n";
+    for (int i = 0; i < 8; ++i)
+      f << 0.1 * i << ',' << 9 + i << ",0.125,1\n";
+  }
+  SensitivityOptions o;
+  o.method = "shapley";
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=6"};
+  o.posterior = dir + "/particles.csv";
+  o.allow_unconverged = true; // eight particles
+  o.samples = 200;
+  o.bootstrap = 20;
+  o.noise_points = 2;
+  o.noise_studies = 2;
+  o.threads = 1;
+  const SensitivityRun one = run_sensitivity(o);
+  o.threads = 2;
+  EXPECT_EQ(run_sensitivity(o).csv, one.csv);
+  EXPECT_NEAR(one.report["correlation"][0][1].get<double>(), 1.0, 1e-5) << "the particles' rank correlation";
+  EXPECT_EQ(one.report["inputs"][0]["path"], "human.proximity_slowdown");
+  EXPECT_EQ(one.report["posterior"]["particles"], 8);
+  for (const auto& out : one.report["outputs"]) {
+    double sum = 0;
+    for (const auto& x : out["indices"])
+      sum += x["shapley"].get<double>();
+    if (out["variance"].get<double>() > 0) {
+      EXPECT_NEAR(sum, 1.0, 1e-9) << out.dump();
+    }
+  }
+  o.method = "sobol";
+  EXPECT_THROW(run_sensitivity(o), OptionError) << "--posterior goes with shapley";
 }

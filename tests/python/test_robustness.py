@@ -224,3 +224,21 @@ def test_a_file_without_include_layers_over_the_calibrated_scenario(tmp_path):
     none.write_text('{"base": "none"}')
     assert hrcsim.Scenario(str(none)).base.startswith("none")
     assert hrcsim.Scenario(str(none))["population.cube_median_s"] == 2.7
+
+
+def test_shapley_equals_the_cli_and_the_closed_form(cli, tmp_path):
+    expected = pd.read_csv(io.StringIO(cli("sensitivity", "--method", "shapley", "--function", "correlated-linear",
+                                           "--rho", 0.3, "--samples", 20000, "--bootstrap", 50).stdout),
+                           float_precision="round_trip")
+    ours = hrcsim.sensitivity(method="shapley", function="correlated-linear", rho=0.3, samples=20000, bootstrap=50)
+    pd.testing.assert_frame_equal(ours, expected)
+    rho = 0.3
+    variance = 14 + 4 * rho
+    exact = [(2 + 4 * rho + 3 * rho ** 2) / 2 / variance, (8 + 4 * rho - 3 * rho ** 2) / 2 / variance, 9 / variance]
+    assert np.allclose(ours.shapley, exact, atol=0.02)
+    assert ours.reliable.all()
+    # Over a posterior that did not converge: refused unless allowed.
+    particles = tmp_path / "particles.csv"
+    particles.write_text("human.proximity_slowdown,sensor.trigger_pick,weight,distance\n0.2,10,0.5,1\n0.6,14,0.5,2\n")
+    with pytest.raises(hrcsim.InputError, match="the posterior did not converge"):
+        hrcsim.sensitivity(method="shapley", posterior=particles, samples=100, subjects=4)
