@@ -55,13 +55,17 @@ void calibrate(const lab::CalibrateJobOptions& o, Context& ctx) {
     }
   }
   if (run.identifiability) {
-    ctx.out << "profile intervals (objective within " << run.identifiability->profile_margin
-            << " of the optimum, the others re-fitted)\n";
+    ctx.out << "profile intervals (from the fit outward until the objective rises by "
+            << run.identifiability->profile_margin << ", the others re-fitted)\n";
     for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
       const auto& pr = run.identifiability->profiles[i];
-      std::snprintf(line, sizeof line, "  %-32s %10.4g [%.4g, %.4g]%s\n",
-                    problem.parameters[i].path.c_str(), fit.values[i], pr.lower, pr.upper,
-                    pr.identified ? "" : "  not identified (spans its bounds)");
+      const std::string side = pr.lower_bounded && pr.upper_bounded ? " (both bounds)"
+                               : pr.lower_bounded                   ? " (lower bound)"
+                               : pr.upper_bounded                   ? " (upper bound)"
+                                                                    : "";
+      std::snprintf(line, sizeof line, "  %-32s %10.4g [%.4g, %.4g]  %s%s\n",
+                    problem.parameters[i].path.c_str(), fit.values[i], pr.lower, pr.upper, pr.status.c_str(),
+                    pr.status == "bounded by the prior" ? side.c_str() : "");
       ctx.out << line;
     }
     ctx.out << "singular values of the range-scaled Jacobian:";
@@ -121,7 +125,8 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_flag("--no-identifiability", [o](std::int64_t) { o->identifiability = false; },
                 "Leave the Jacobian, singular values and profile intervals out of --report");
-  cmd->add_option("--profile-points", o->profile_points, "Grid points of each profile interval")
+  cmd->add_option("--profile-points", o->profile_points,
+                  "Profile steps from a bound to the other (the walk's step: range / (points - 1))")
       ->check(integer_in(2, 1000))
       ->capture_default_str();
   cmd->add_option("--profile-evals", o->profile_evaluations,
@@ -130,6 +135,9 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Write the fitted partial scenario here (e.g. data/calibrated.json)");
   cmd->add_option("--report", o->report, "Write the fit's parameters and residuals here");
+  cmd->add_option("--posterior-summary", o->posterior_summary,
+                  "posterior.json of hrcsim posterior: the report's profiles also give each unknown's "
+                  "posterior 90 % width and its ratio to the prior's");
   cmd->callback([o, &ctx] { calibrate(*o, ctx); });
 }
 

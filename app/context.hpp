@@ -28,5 +28,6 @@ void add_bench_command(CLI::App& app, Context& context);
 void add_posterior_command(CLI::App& app, Context& context);
 void add_sensitivity_command(CLI::App& app, Context& context);
 void add_scenario_command(CLI::App& app, Context& context);
+void add_validate_command(CLI::App& app, Context& context);
 
 } // namespace hrcsim::app

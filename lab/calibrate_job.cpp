@@ -1,11 +1,14 @@
 #include "lab/calibrate_job.hpp"
 
 #include "common/atomic_file.hpp"
+#include "common/text_file.hpp"
 #include "lab/job.hpp"
 #include "sim/error.hpp"
+#include "stats/error.hpp"
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 namespace hrcsim::lab {
 
@@ -52,6 +55,26 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
   }
   return problem;
 }
+
+namespace {
+// Per unknown, q95 - q05 of a posterior.json ("free": [{path, q05, q95}, ...]).
+std::map<std::string, double> posterior_widths_90(const std::string& path) {
+  std::string problem;
+  const auto text = read_text_file(path, "posterior summary", problem);
+  if (!text)
+    throw stats::DataError(path + ": " + problem);
+  std::map<std::string, double> widths;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(*text);
+    for (const auto& f : j.at("free"))
+      widths[f.at("path").get<std::string>()] = f.at("q95").get<double>() - f.at("q05").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw stats::DataError(path + ": expected hrcsim posterior's posterior.json with free[].path, q05, q95 (" +
+                           std::string(e.what()) + ")");
+  }
+  return widths;
+}
+} // namespace
 
 CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   for (const std::string* path : {&o.out, &o.report})
@@ -128,6 +151,9 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
                          {"targets", targets}};
   }
   if (o.identifiability && !o.report.empty()) {
+    std::map<std::string, double> posterior_widths;
+    if (!o.posterior_summary.empty())
+      posterior_widths = posterior_widths_90(o.posterior_summary);
     run.identifiability =
         identifiability(problem, fit, o.profile_points, o.profile_evaluations);
     const Identifiability& id = *run.identifiability;
@@ -153,17 +179,36 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
         j["weakly_identified"].push_back({{"singular_value", id.singular_values[k]}, {"per_unit", direction}});
       }
     j["profile_margin"] = id.profile_margin;
+    j["profile_method"] = "from the fit outward in steps of range / (profile_points - 1), the others re-fitted at each "
+                          "point, until the objective exceeds the fit's by the margin, then 4 bisections and linear "
+                          "interpolation; status: identified, bounded by the prior, or not moved (no probe but the "
+                          "fit within the margin)";
+    if (!o.posterior_summary.empty())
+      j["posterior_summary"] = o.posterior_summary;
     j["profile_points"] = id.profile_points;
     j["profile_evaluations"] = id.profile_evaluations;
     for (std::size_t k = 0; k < id.profiles.size(); ++k) {
       const auto& pr = id.profiles[k];
-      j["profiles"].push_back({{"path", problem.parameters[k].path},
-                               {"fitted", fit.values[k]},
-                               {"lower", pr.lower},
-                               {"upper", pr.upper},
-                               {"identified", pr.identified},
-                               {"grid", pr.grid},
-                               {"objective", pr.objective}});
+      const auto& fp = problem.parameters[k];
+      nlohmann::json row = {{"path", fp.path},
+                            {"fitted", fit.values[k]},
+                            {"lower", pr.lower},
+                            {"upper", pr.upper},
+                            {"status", pr.status},
+                            {"identified", pr.identified},
+                            {"lower_bounded", pr.lower_bounded},
+                            {"upper_bounded", pr.upper_bounded},
+                            {"prior_width", fp.upper - fp.lower},
+                            {"profile_width", pr.upper - pr.lower},
+                            {"grid", pr.grid},
+                            {"objective", pr.objective}};
+      // What the posterior (the paper's evidence, one study) leaves: its 90 % width against the
+      // prior's.
+      if (posterior_widths.count(fp.path)) {
+        row["posterior_width_90"] = posterior_widths.at(fp.path);
+        row["posterior_to_prior"] = posterior_widths.at(fp.path) / (fp.upper - fp.lower);
+      }
+      j["profiles"].push_back(row);
     }
     report["identifiability"] = j;
   }

@@ -34,6 +34,9 @@ struct CalibrateJobOptions {
   int profile_evaluations = 24;
   std::string out;    ///< the fitted partial scenario (e.g. data/calibrated.json)
   std::string report; ///< the fit's report (e.g. data/calibration_report.json)
+  /// posterior.json of `hrcsim posterior`: the report's profiles then give, per unknown, the
+  /// posterior's 90 % width and its ratio to the prior's width.
+  std::string posterior_summary;
 };
 
 struct CalibrationRun {

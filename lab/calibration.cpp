@@ -310,6 +310,74 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
   return fit;
 }
 
+ProfileInterval profile_interval(const std::function<double(double)>& at, double fitted, double lower,
+                                 double upper, double step, double threshold, double fitted_objective,
+                                 int refine) {
+  ProfileInterval out;
+  std::vector<std::pair<double, double>> visited{{fitted, fitted_objective}};
+  // One side: returns where it ends and whether a probe other than the fit stayed within the
+  // margin; sets `bounded` when the bound came first.
+  const auto side = [&](double direction, double bound, bool& bounded, bool& moved) {
+    double inside = fitted, inside_objective = fitted_objective;
+    bounded = false;
+    moved = false;
+    if (fitted == bound) {
+      bounded = true;
+      return bound;
+    }
+    double outside = 0, outside_objective = 0;
+    for (;;) {
+      double next = inside + direction * step;
+      if (direction < 0 ? next <= bound : next >= bound)
+        next = bound;
+      const double f = at(next);
+      visited.push_back({next, f});
+      if (f > threshold) {
+        outside = next;
+        outside_objective = f;
+        break;
+      }
+      inside = next;
+      inside_objective = f;
+      moved = true;
+      if (next == bound) {
+        bounded = true;
+        return bound;
+      }
+    }
+    for (int r = 0; r < refine; ++r) {
+      const double mid = 0.5 * (inside + outside);
+      const double f = at(mid);
+      visited.push_back({mid, f});
+      if (f > threshold) {
+        outside = mid;
+        outside_objective = f;
+      } else {
+        inside = mid;
+        inside_objective = f;
+        moved = true;
+      }
+    }
+    return inside + (outside - inside) * (threshold - inside_objective) / (outside_objective - inside_objective);
+  };
+  bool lower_moved = false, upper_moved = false;
+  out.lower = side(-1, lower, out.lower_bounded, lower_moved);
+  out.upper = side(+1, upper, out.upper_bounded, upper_moved);
+  std::sort(visited.begin(), visited.end());
+  for (const auto& [value, objective] : visited) {
+    out.grid.push_back(value);
+    out.objective.push_back(objective);
+  }
+  if (!lower_moved && !upper_moved && !out.lower_bounded && !out.upper_bounded)
+    out.status = "not moved"; // no probe but the fit itself within the margin
+  else if (out.lower_bounded || out.upper_bounded)
+    out.status = "bounded by the prior";
+  else
+    out.status = "identified";
+  out.identified = out.status == "identified";
+  return out;
+}
+
 Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
                                 int profile_points, int profile_evaluations, double margin) {
   const std::size_t n = p.parameters.size(), m = p.targets.size();
@@ -358,9 +426,9 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
   const double at_fit = fit.replications == p.replications ? fit.objective : objective_at(p, fit.values);
   for (std::size_t j = 0; j < n; ++j) {
     const auto& fp = p.parameters[j];
-    Identifiability::Profile profile;
-    for (int g = 0; g < profile_points; ++g) {
-      const double value = fp.lower + (fp.upper - fp.lower) * g / std::max(1, profile_points - 1);
+    // The profile objective at `value`: the others re-fitted by a short Subplex search from the
+    // optimum.
+    const auto at = [&](double value) {
       std::vector<double> others, lower, upper, step;
       for (std::size_t k = 0; k < n; ++k)
         if (k != j) {
@@ -379,60 +447,32 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
         v.insert(v.begin() + static_cast<std::ptrdiff_t>(f.index), f.value);
         return v;
       };
+      if (others.empty())
+        return objective_at(p, {value});
       double best = 0;
-      if (others.empty()) {
-        best = objective_at(p, {value});
-      } else {
-        nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
-        opt.set_lower_bounds(lower);
-        opt.set_upper_bounds(upper);
-        opt.set_initial_step(step);
-        opt.set_maxeval(profile_evaluations);
-        auto f = [](const std::vector<double>& rest, std::vector<double>&, void* data) {
-          const auto* fx = static_cast<const Fixed*>(data);
-          std::vector<double> v(rest.begin(), rest.end());
-          v.insert(v.begin() + static_cast<std::ptrdiff_t>(fx->index), fx->value);
-          return objective_at(*fx->problem, v);
-        };
-        opt.set_min_objective(f, &fixed);
-        try {
-          opt.optimize(others, best);
-        } catch (const nlopt::roundoff_limited&) {
-          best = opt.last_optimum_value();
-        }
-        best = std::min(best, objective_at(p, full(fixed, others)));
+      nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
+      opt.set_lower_bounds(lower);
+      opt.set_upper_bounds(upper);
+      opt.set_initial_step(step);
+      opt.set_maxeval(profile_evaluations);
+      auto f = [](const std::vector<double>& rest, std::vector<double>&, void* data) {
+        const auto* fx = static_cast<const Fixed*>(data);
+        std::vector<double> v(rest.begin(), rest.end());
+        v.insert(v.begin() + static_cast<std::ptrdiff_t>(fx->index), fx->value);
+        return objective_at(*fx->problem, v);
+      };
+      opt.set_min_objective(f, &fixed);
+      try {
+        opt.optimize(others, best);
+      } catch (const nlopt::roundoff_limited&) {
+        best = opt.last_optimum_value();
       }
-      profile.grid.push_back(value);
-      profile.objective.push_back(best);
-    }
-    // The interval: the in-margin grid points, widened to where the objective crosses the
-    // margin by linear interpolation to the neighbouring point outside it.
-    // The margin counts from the best objective over these replications: a polished fit was
-    // judged over more of them (fit.objective), and a profile point may beat it here.
-    const double threshold = std::min(at_fit, *std::min_element(profile.objective.begin(), profile.objective.end())) + margin;
-    const auto& g = profile.grid;
-    const auto& o = profile.objective;
-    std::ptrdiff_t first = -1, last = -1;
-    for (std::size_t k = 0; k < g.size(); ++k)
-      if (o[k] <= threshold) {
-        if (first < 0)
-          first = static_cast<std::ptrdiff_t>(k);
-        last = static_cast<std::ptrdiff_t>(k);
-      }
-    const auto cross = [&](std::size_t in, std::size_t out) {
-      return g[in] + (g[out] - g[in]) * (threshold - o[in]) / (o[out] - o[in]);
+      return std::min(best, objective_at(p, full(fixed, others)));
     };
-    if (first < 0) { // no grid point within the margin: the fit's own value
-      profile.lower = profile.upper = fit.values[j];
-    } else {
-      const auto f = static_cast<std::size_t>(first), l = static_cast<std::size_t>(last);
-      profile.lower = f > 0 ? cross(f, f - 1) : g[f];
-      profile.upper = l + 1 < g.size() ? cross(l, l + 1) : g[l];
-      profile.lower = std::min(profile.lower, fit.values[j]);
-      profile.upper = std::max(profile.upper, fit.values[j]);
-    }
-    profile.identified = !(profile.lower <= fp.lower && profile.upper >= fp.upper);
-    id.profiles.push_back(profile);
+    // The margin counts from the fit's objective over these replications (a polished fit was
+    // judged over more of them).
+    const double step = (fp.upper - fp.lower) / std::max(1, profile_points - 1);
+    id.profiles.push_back(profile_interval(at, fit.values[j], fp.lower, fp.upper, step, at_fit + margin, at_fit));
   }
   return id;
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -110,6 +111,28 @@ struct Holdout {
 Holdout holdout_check(const CalibrationProblem& problem, const std::vector<double>& values,
                       std::uint64_t seed, int replications);
 
+/// A profile interval: from the fit, outward on each side in steps, until the profile objective
+/// (the others re-fitted) rises by the margin above the best found, then bisected to the
+/// crossing; a side that reaches its bound first ends there.
+struct ProfileInterval {
+  std::vector<double> grid, objective; ///< every point visited, in increasing value
+  double lower = 0, upper = 0;
+  bool lower_bounded = false, upper_bounded = false; ///< the side ended at the prior's bound
+  /// "identified" (both sides crossed the margin, a positive width), "bounded by the prior"
+  /// (a side reached its bound still within the margin), or "not moved" (a width of zero: the
+  /// objective jumps at the fit, so the interval says nothing). Only "identified" pins it down.
+  std::string status;
+  bool identified = false; ///< status == "identified"
+};
+
+/// The walk and bisection of ProfileInterval on a profile objective `at(value)`: `fitted` in
+/// [lower, upper] with objective `fitted_objective`, steps of `step`, `threshold` the objective
+/// that ends a side, `refine` bisections of the last step that crossed it. The crossing is then
+/// interpolated linearly in the final bracket.
+ProfileInterval profile_interval(const std::function<double(double)>& at, double fitted, double lower,
+                                 double upper, double step, double threshold, double fitted_objective,
+                                 int refine = 4);
+
 /// What the targets pin down at the fit (Jacobian, its singular values, the weakly identified
 /// directions, and a profile interval per parameter).
 struct Identifiability {
@@ -122,13 +145,9 @@ struct Identifiability {
   /// The right singular vectors in the same order, in each parameter's own units per range.
   std::vector<std::vector<double>> directions;
   double profile_margin = 1;     ///< objective rise that bounds a profile interval
-  int profile_points = 0;        ///< grid points per parameter
-  int profile_evaluations = 0;   ///< per grid point (the re-fit of the others)
-  struct Profile {
-    std::vector<double> grid, objective;
-    double lower = 0, upper = 0; ///< the grid range whose objective is within the margin
-    bool identified = true;      ///< false: the interval spans the whole bound
-  };
+  int profile_points = 0;        ///< steps from the fit to a bound: the walk's step is range / (points - 1)
+  int profile_evaluations = 0;   ///< per profile point (the re-fit of the others)
+  using Profile = ProfileInterval;
   std::vector<Profile> profiles; ///< one per parameter
 };
 Identifiability identifiability(const CalibrationProblem& problem, const CalibrationFit& fit,

@@ -141,6 +141,15 @@ CalibrationProblem posterior_problem(const PosteriorOptions& o, std::string& tar
       calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, targets_path);
   problem.replications = 1;
   problem.threads = 1; // ABC runs the particles in parallel, each study on one thread
+  for (const auto& name : o.leave_out) {
+    const auto it = std::find_if(problem.targets.begin(), problem.targets.end(),
+                                 [&](const CalibrationTarget& t) { return t.name == name; });
+    if (it == problem.targets.end())
+      throw OptionError("leave out '" + name + "': not one of the targets");
+    problem.targets.erase(it);
+  }
+  if (problem.targets.empty())
+    throw OptionError("every target is left out: the posterior would be the prior");
   return problem;
 }
 } // namespace

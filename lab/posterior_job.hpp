@@ -27,6 +27,9 @@ struct PosteriorOptions {
   /// Empty: no model choice.
   std::string null_model;
   std::string out_dir;                ///< empty: write nothing (library and Python callers)
+  /// Target names (CalibrationTarget::name) the distance leaves out: the posterior given the
+  /// other figures (validate --leave-one-out). OptionError for a name that is not a target.
+  std::vector<std::string> leave_out;
 };
 
 struct PosteriorRun {

@@ -1,0 +1,173 @@
+#include "lab/validate_job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/parallel.hpp"
+#include "lab/calibrate_job.hpp"
+#include "lab/calibration.hpp"
+#include "lab/particles.hpp"
+#include "lab/posterior_verdict.hpp"
+#include "lab/replicate_job.hpp"
+#include "stats/descriptive.hpp"
+
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/uniform_01.hpp>
+
+#include <algorithm>
+#include <filesystem>
+
+namespace hrcsim::lab {
+
+namespace {
+
+// Left-out figure t's predictive studies simulate replications 2^61 + 2^50 (t + 1) + i: apart
+// from every seed study, ABC proposal, truth and replicate --posterior draw.
+std::uint64_t predictive_replication(std::size_t target, std::size_t draw) {
+  return (std::uint64_t{1} << 61) + (std::uint64_t{1} << 50) * (target + 1) + draw;
+}
+
+// Particle i of `run` with probability its weight, for draw `draw` of stream `key`.
+std::size_t draw_particle(const AbcResult& r, std::uint64_t key, std::size_t draw) {
+  boost::random::mt19937_64 rng(key * 1000003 + draw);
+  const double u = boost::random::uniform_01<double>()(rng);
+  double cumulative = 0;
+  for (std::size_t i = 0; i < r.weights.size(); ++i) {
+    cumulative += r.weights[i];
+    if (u < cumulative)
+      return i;
+  }
+  return r.weights.size() - 1;
+}
+
+// A posterior run as the particle set replicate --posterior draws from.
+ParticleSet particles_of(const PosteriorRun& run) {
+  ParticleSet set;
+  set.source = "(the posterior given every figure, in memory)";
+  for (const auto& p : run.parameters) {
+    set.paths.push_back(p.name);
+    set.integer.push_back(p.integer);
+  }
+  set.values = run.result.particles;
+  set.weights = run.result.weights;
+  const PosteriorVerdict v = judge_posterior(run.result);
+  set.provenance = {set.source, "", set.weights.size(), v.ess, v.final_tolerance, v.converged, v.reasons,
+                    "posterior.json"};
+  return set;
+}
+
+nlohmann::json verdict_json(const PosteriorRun& run) {
+  const PosteriorVerdict v = judge_posterior(run.result);
+  return {{"converged", v.converged}, {"reasons", v.reasons}, {"ess", v.ess},
+          {"final_tolerance", v.final_tolerance}, {"simulations", v.simulations}};
+}
+
+} // namespace
+
+ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& control,
+                              const std::function<void(const std::string&)>& on_stage) {
+  check_option_range("draws", o.draws, 10, 1000000);
+  if (!o.out_dir.empty()) { // a new folder is made at the end, so an interrupted run leaves none
+    std::error_code ec;
+    check_writable(std::filesystem::is_directory(o.out_dir, ec) ? o.out_dir + "/loo.json" : o.out_dir);
+  }
+  PosteriorOptions base = o.posterior;
+  base.out_dir.clear();
+  base.null_model.clear();
+  // The targets, from a posterior problem built as the sampler builds it.
+  std::string targets_path;
+  const CalibrationProblem full =
+      calibration_problem(base.scenario_file, base.overrides, base.targets_file, base.free, targets_path);
+  const std::size_t n = full.targets.size();
+  if (n < 2)
+    throw OptionError("validate --leave-one-out: " + targets_path + " has " + std::to_string(n) +
+                      " calibration target(s); leaving one out needs at least 2");
+  const Scenario scenario = sim::scenario_from_json(full.scenario, full.source, full.overrides, full.base_dir);
+  const auto draws = static_cast<std::size_t>(o.draws);
+  const int threads = thread_count(base.abc.threads);
+
+  ValidateRun out;
+  nlohmann::json rows = nlohmann::json::array();
+  std::size_t inside = 0;
+  bool all_converged = true;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (on_stage)
+      on_stage("posterior without " + full.targets[t].name + " (" + std::to_string(t + 1) + " of " +
+               std::to_string(n + 1) + ")");
+    PosteriorOptions loo = base;
+    loo.leave_out = {full.targets[t].name};
+    const PosteriorRun run = run_posterior(loo, control);
+    if (run.worker) {
+      out.worker = true;
+      continue;
+    }
+    // The left-out figure in `draws` studies of the paper's size, the unknowns drawn from it.
+    CalibrationProblem predict = full;
+    predict.replications = 1;
+    predict.threads = 1;
+    std::vector<double> figure(draws);
+    parallel_for(draws, threads, [&](std::size_t i) {
+      const std::vector<double>& theta = run.result.particles[draw_particle(run.result, t + 1, i)];
+      figure[i] = targets_per_replication(predict, theta, scenario.study.seed, 1, predictive_replication(t, i))
+                      .front()[t];
+      return true;
+    });
+    std::sort(figure.begin(), figure.end());
+    const double q05 = stats::sorted_quantile(figure, 0.05), q50 = stats::sorted_quantile(figure, 0.5),
+                 q95 = stats::sorted_quantile(figure, 0.95);
+    const double paper = full.targets[t].value;
+    const bool in = paper >= q05 && paper <= q95;
+    inside += in ? 1 : 0;
+    const nlohmann::json verdict = verdict_json(run);
+    all_converged = all_converged && verdict["converged"].get<bool>();
+    rows.push_back({{"target", full.targets[t].name}, {"paper", paper}, {"q05", q05}, {"q50", q50},
+                    {"q95", q95}, {"inside_90", in}, {"posterior", verdict}});
+  }
+  if (on_stage)
+    on_stage("posterior given every figure (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + ")");
+  const PosteriorRun all = run_posterior(base, control);
+  if (all.worker || out.worker) {
+    out.worker = true;
+    return out;
+  }
+  // The statements that are no calibration target: every significance and block decision.
+  const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
+  const PosteriorPredictive predictive =
+      posterior_predictive(scenario, setup, particles_of(all), o.draws, base.abc.threads);
+  nlohmann::json statements = nlohmann::json::array();
+  for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+    const ClaimRow& row = setup.rows[r];
+    if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
+      continue;
+    const auto& c = predictive.claims[r];
+    statements.push_back({{"claim", row.claim},
+                          {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
+                                                          : nlohmann::json(row.paper)},
+                          {"paper_significant", row.paper_significant},
+                          {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
+                          {"probability", c.fraction_reproduced},
+                          {"probability_95", {c.fraction_lo, c.fraction_hi}}});
+  }
+  const nlohmann::json all_verdict = verdict_json(all);
+  all_converged = all_converged && all_verdict["converged"].get<bool>();
+  out.report = {{"hrcsim", provenance()},
+                {"scenario_file", full.source},
+                {"targets_file", targets_path},
+                {"method", "for each calibration target, ABC-SMC given the other figures, then the left-out "
+                           "figure in `draws` studies of the paper's size with the unknowns drawn from that "
+                           "posterior; inside_90: the paper's figure within the predictive q05..q95"},
+                {"targets", rows},
+                {"coverage", {{"inside", inside}, {"of", n}, {"share", static_cast<double>(inside) / static_cast<double>(n)}}},
+                {"statements", statements},
+                {"posterior_given_all", all_verdict},
+                {"all_converged", all_converged},
+                {"draws", o.draws},
+                {"particles", base.abc.particles},
+                {"max_simulations", base.abc.max_simulations}};
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    write_file_atomically(o.out_dir + "/loo.json", out.report.dump(2) + "\n");
+  }
+  return out;
+}
+
+} // namespace hrcsim::lab

@@ -1,0 +1,75 @@
+// validate --leave-one-out on a small budget: one row per calibration target with an ordered
+// predictive interval and the inside flag its numbers imply, the coverage that counts them, the
+// non-target statements, the verdicts, and the same bytes for one and two threads.
+#include "lab/validate_job.hpp"
+
+#include "../support/cli.hpp"
+#include "../support/scenarios.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace hrcsim::lab {
+namespace {
+
+ValidateOptions small(int threads) {
+  ValidateOptions o;
+  o.posterior.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.posterior.overrides = {"study.subjects=12"};
+  o.posterior.free = {"human.proximity_slowdown=0:1", "population.cube_median_s=1.5:4"};
+  o.posterior.abc.particles = 20;
+  o.posterior.abc.max_simulations = 200;
+  o.posterior.abc.threads = threads;
+  o.draws = 30;
+  return o;
+}
+
+TEST(Validate, LeaveOneOutReportsEveryTargetWithItsPredictiveInterval) {
+  const std::string dir = hrcsim::testing::fresh_dir("validate_loo");
+  ValidateOptions o = small(2);
+  o.out_dir = dir + "/loo";
+  const ValidateRun run = run_leave_one_out(o);
+  const auto& r = run.report;
+  ASSERT_EQ(r["targets"].size(), 6u); // five stated percentages and the mean time
+  std::size_t inside = 0;
+  for (const auto& t : r["targets"]) {
+    const double q05 = t["q05"], q50 = t["q50"], q95 = t["q95"], paper = t["paper"];
+    EXPECT_LE(q05, q50) << t.dump();
+    EXPECT_LE(q50, q95) << t.dump();
+    EXPECT_EQ(t["inside_90"].get<bool>(), paper >= q05 && paper <= q95) << t.dump();
+    inside += t["inside_90"].get<bool>() ? 1 : 0;
+    EXPECT_TRUE(t["posterior"].contains("converged"));
+  }
+  EXPECT_EQ(r["targets"][0]["target"], "assembly_time: adaptive vs sensor (%)");
+  EXPECT_EQ(r["targets"][5]["target"], "mean total assembly time (s)");
+  EXPECT_EQ(r["coverage"]["inside"], inside);
+  EXPECT_EQ(r["coverage"]["of"], 6);
+  EXPECT_EQ(r["all_converged"], false) << "20 particles and 200 studies are no converged posterior";
+  // The paper's two non-significant statements are among those predicted.
+  int found = 0;
+  for (const auto& s : r["statements"]) {
+    const std::string claim = s["claim"];
+    found += claim.find("block (subject) effect not significant (p = 0.192)") != std::string::npos ||
+             claim.find("timing vs sensor not significant (p = 0.103)") != std::string::npos;
+    EXPECT_LE(s["probability_95"][0].get<double>(), s["probability"].get<double>());
+  }
+  EXPECT_EQ(found, 2);
+  EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/loo.json"));
+  // The same bytes on one thread.
+  ValidateOptions one = small(1);
+  EXPECT_EQ(run_leave_one_out(one).report.dump(), r.dump());
+}
+
+TEST(Validate, RejectsTooFewTargetsAndFewDraws) {
+  ValidateOptions o = small(1);
+  o.draws = 5;
+  EXPECT_THROW(run_leave_one_out(o), OptionError);
+  PosteriorOptions p = small(1).posterior;
+  p.leave_out = {"no such target"};
+  EXPECT_THROW(run_posterior(p), OptionError);
+}
+
+} // namespace
+} // namespace hrcsim::lab
