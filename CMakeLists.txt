@@ -76,6 +76,8 @@ install(FILES data/calibrated.json data/calibration_start.json data/calibration_
               data/paper_targets.json data/README.md
         DESTINATION ${hrcsim_share}/data)
 install(FILES data/examples/pilot_study.csv DESTINATION ${hrcsim_share}/data/examples)
+install(FILES data/posterior/particles.csv data/posterior/generations.csv data/posterior/posterior.json
+        DESTINATION ${hrcsim_share}/data/posterior)
 file(GLOB hrcsim_plot_scripts CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/plot_*.sh)
 install(PROGRAMS ${hrcsim_plot_scripts} scripts/install_packages.sh scripts/simpy_workcell.py
         DESTINATION ${hrcsim_share}/scripts)
