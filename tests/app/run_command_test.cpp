@@ -77,8 +77,8 @@ TEST(Cli, MisspeltCommandSuggestsTheNearest) {
   const auto r = cli({"replcate"});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "hrcsim: unknown command 'replcate' (did you mean 'replicate'?); commands: run, "
-                   "analyze, srange, replicate, calibrate, posterior, sweep, sensitivity, scenario, merge, "
-                   "bench\n");
+                   "analyze, srange, replicate, calibrate, posterior, validate, sweep, sensitivity, scenario, "
+                   "merge, bench\n");
   EXPECT_EQ(cli({"--help"}).code, 0);
 }
 
