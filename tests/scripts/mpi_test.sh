@@ -62,3 +62,10 @@ sens=(sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick
 "${mpirun[@]}" -np 3 "$mpi_hrcsim" "${sens[@]}" --out "$work/sens_np3.csv"
 cmp "$work/sens_single.csv" "$work/sens_np3.csv"
 echo "sensitivity under mpirun -np 3: identical table"
+# Shapley effects under MPI: the permutations' points are farmed; the same table as one process.
+shap=(sensitivity --method shapley --posterior "$work/post_single/particles.csv" --allow-unconverged
+      --samples 200 --subjects 6 --quiet)
+"$plain_hrcsim" "${shap[@]}" --out "$work/shap_single.csv" 2>/dev/null
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${shap[@]}" --out "$work/shap_np3.csv" 2>/dev/null
+cmp "$work/shap_single.csv" "$work/shap_np3.csv"
+echo "sensitivity --method shapley under mpirun -np 3: identical table"
