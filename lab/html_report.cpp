@@ -2,6 +2,7 @@
 
 #include "common/format.hpp"
 #include "lab/job.hpp"
+#include "lab/posterior_verdict.hpp"
 #include "stats/descriptive.hpp"
 
 #include <algorithm>
@@ -377,12 +378,8 @@ std::string replication_report_html(const sim::Scenario& s, const StudyReplicati
       << " particles, ESS " << num(p["ess"].get<double>())
       << (p["final_tolerance"].is_number() ? ", final tolerance " + num(p["final_tolerance"].get<double>()) : "")
       << ", " << (p["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>");
-    if (!p["converged"].get<bool>()) {
-      std::string why;
-      for (const auto& r : p["reasons"])
-        why += (why.empty() ? "" : "; ") + r.get<std::string>();
-      b << " (" << escape(why) << ")";
-    }
+    if (!p["converged"].get<bool>())
+      b << " (" << escape(reasons_text(p["reasons"].get<std::vector<std::string>>())) << ")";
     b << "; " << post["draws"].get<int>() << " studies drawn from it. The probability that one such "
       << "study reproduces every claim: <strong>"
       << escape(percent_interval(post["all_claims_reproduced"], post["all_claims_reproduced_95"]))

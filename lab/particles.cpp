@@ -98,10 +98,7 @@ std::string PosteriorProvenance::in_words(std::size_t draws) const {
   if (converged) {
     s += ", converged";
   } else {
-    s += ", NOT converged (";
-    for (std::size_t i = 0; i < reasons.size(); ++i)
-      s += (i ? "; " : "") + reasons[i];
-    s += ")";
+    s += ", NOT converged (" + reasons_text(reasons) + ")";
   }
   if (judged_from != "posterior.json")
     s += " [judged from the weights only: no posterior.json beside it]";
@@ -112,10 +109,7 @@ void require_converged(const ParticleSet& set, bool allow_unconverged) {
   const PosteriorProvenance& p = set.provenance;
   if (p.converged || allow_unconverged)
     return;
-  std::string why;
-  for (const auto& r : p.reasons)
-    why += (why.empty() ? "" : "; ") + r;
-  throw OptionError(p.file + ": the posterior did not converge (" + why +
+  throw OptionError(p.file + ": the posterior did not converge (" + reasons_text(p.reasons) +
                     (p.judged_from == "posterior.json" ? "" : "; judged from the weights only") +
                     "): rerun hrcsim posterior with a larger --max-simulations, or pass "
                     "--allow-unconverged to use it anyway");

@@ -47,6 +47,13 @@ PosteriorVerdict judge_posterior(const AbcResult& r, const ConvergenceRules& rul
   return v;
 }
 
+std::string reasons_text(const std::vector<std::string>& reasons) {
+  std::string text;
+  for (const auto& reason : reasons)
+    text += (text.empty() ? "" : "; ") + reason;
+  return text;
+}
+
 PosteriorVerdict judge_weights(const std::vector<double>& weights, const ConvergenceRules& rules) {
   AbcResult r;
   r.weights = weights;
@@ -90,10 +97,7 @@ std::string PosteriorVerdict::in_words() const {
                             format_rounded(final_tolerance, 4);
   if (converged)
     return "verdict: converged (" + facts + ")";
-  std::string why;
-  for (const auto& reason : reasons)
-    why += (why.empty() ? "" : "; ") + reason;
-  return "verdict: NOT converged: " + why + " (" + facts +
+  return "verdict: NOT converged: " + reasons_text(reasons) + " (" + facts +
          "); its intervals and probabilities are not to be used as they are";
 }
 

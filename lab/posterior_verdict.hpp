@@ -51,6 +51,9 @@ struct PosteriorVerdict {
 
 PosteriorVerdict judge_posterior(const AbcResult& result, const ConvergenceRules& rules = {});
 
+/// The reasons of a verdict as one clause: "reason; reason; ...".
+std::string reasons_text(const std::vector<std::string>& reasons);
+
 /// The rules that weights alone can judge (ESS, largest weight), for a particles.csv without its
 /// posterior.json: generations, tolerances and the budget are unknown and left out.
 PosteriorVerdict judge_weights(const std::vector<double>& weights, const ConvergenceRules& rules = {});
