@@ -196,9 +196,7 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
 
 // --seed, or --set study.seed=...
 bool seed_given(const ReplicateOptions& o) {
-  return o.scenario.seed || std::any_of(o.scenario.sets.begin(), o.scenario.sets.end(), [](const std::string& s) {
-           return s.rfind("study.seed=", 0) == 0;
-         });
+  return o.scenario.seed || lab::overrides_set_seed(o.scenario.sets);
 }
 
 void many(const ReplicateOptions& o, const sim::Scenario& scenario,

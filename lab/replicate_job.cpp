@@ -173,6 +173,11 @@ PosteriorPredictive posterior_predictive(const Scenario& scenario, const Replica
   return out;
 }
 
+bool overrides_set_seed(const std::vector<std::string>& overrides) {
+  return std::any_of(overrides.begin(), overrides.end(),
+                     [](const std::string& o) { return o.rfind("study.seed=", 0) == 0; });
+}
+
 std::uint64_t default_seed_study_seed(const Scenario& scenario) {
   return scenario.study.seed == calibration_fit_seed ? calibration_holdout_seed : scenario.study.seed;
 }

@@ -75,6 +75,9 @@ inline constexpr int calibration_fit_replications = 400;
 /// The seed `calibrate` judges the fit on (never used by the fit).
 inline constexpr std::uint64_t calibration_holdout_seed = 900001;
 
+/// Whether overrides ("key.path=value") set study.seed: a seed the user gave.
+bool overrides_set_seed(const std::vector<std::string>& overrides);
+
 /// The seed a seed study runs when the user gave none: the held-out seed when the scenario's own
 /// is the one the calibration was fitted on, else the scenario's.
 std::uint64_t default_seed_study_seed(const Scenario& scenario);

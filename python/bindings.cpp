@@ -151,9 +151,7 @@ std::string replicate_json(const std::string& path, const std::vector<std::strin
                            int seeds, int threads, const std::string& targets, bool seed_given) {
   py::gil_scoped_release release;
   sim::Scenario scenario = load(path, overrides);
-  seed_given = seed_given || std::any_of(overrides.begin(), overrides.end(), [](const std::string& o) {
-                 return o.rfind("study.seed=", 0) == 0;
-               });
+  seed_given = seed_given || lab::overrides_set_seed(overrides);
   if (seeds > 0 && !seed_given && lab::default_seed_study_seed(scenario) != scenario.study.seed) {
     // As the CLI: a seed study never runs the replications the calibration was fitted on.
     std::vector<std::string> held_out = overrides;
