@@ -39,6 +39,7 @@ if(HRCSIM_PYTHON)
 endif()
 
 include(GNUInstallDirs)
+include(cmake/precompiled_headers.cmake)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 

@@ -7,6 +7,7 @@ add_library(hrcsim_cli STATIC
   sensitivity_command.cpp scenario_command.cpp)
 target_include_directories(hrcsim_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrcsim_cli PUBLIC hrcsim::lab CLI11::CLI11)
+hrcsim_precompile(hrcsim_cli <memory> <sstream> <string> <vector> <CLI/CLI.hpp> <nlohmann/json.hpp>)
 
 add_executable(hrcsim main.cpp)
 target_link_libraries(hrcsim PRIVATE hrcsim_cli)

@@ -15,6 +15,7 @@ target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURC
 add_library(hrcsim::lab ALIAS hrcsim_lab)
 target_include_directories(hrcsim_lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrcsim_lab PUBLIC hrcsim::sim hrcsim::stats PRIVATE NLopt::nlopt Threads::Threads)
+hrcsim_precompile(hrcsim_lab <algorithm> <filesystem> <map> <memory> <sstream> <string> <vector> <nlohmann/json.hpp>)
 if(HRCSIM_MPI)
   target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_MPI)
   target_link_libraries(hrcsim_lab PUBLIC Boost::mpi Boost::serialization MPI::MPI_CXX)

@@ -6,3 +6,5 @@ add_library(hrcsim_stats STATIC
 add_library(hrcsim::stats ALIAS hrcsim_stats)
 target_include_directories(hrcsim_stats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrcsim_stats PUBLIC hrcsim_common Boost::headers Eigen3::Eigen PRIVATE Threads::Threads)
+hrcsim_precompile(hrcsim_stats <algorithm> <limits> <string> <vector> <Eigen/Dense>
+                  <boost/math/distributions/normal.hpp> <boost/math/distributions/students_t.hpp>)

@@ -22,7 +22,7 @@ namespace {
   throw DataError(source + ":" + std::to_string(line) + ": " + what);
 }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quote_name(const std::string& s) { return "'" + s + "'"; }
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
@@ -58,13 +58,13 @@ std::vector<std::size_t> order_levels(const std::string& source, const FactorRea
     const auto [it, fresh] = by_lower.try_emplace(lower(f.levels[l]), l);
     if (!fresh)
       fail_at(source, f.first_line[l],
-              "column " + quoted(f.name) + ": level " + quoted(f.levels[l]) +
-                  " differs only in case from " + quoted(f.levels[it->second]) + " (line " +
+              "column " + quote_name(f.name) + ": level " + quote_name(f.levels[l]) +
+                  " differs only in case from " + quote_name(f.levels[it->second]) + " (line " +
                   std::to_string(f.first_line[it->second]) +
                   "); levels are case-sensitive: correct the spelling");
   }
   if (f.levels.size() < 2)
-    throw DataError(source + ": column " + quoted(f.name) + ": a factor needs at least 2 levels, got " +
+    throw DataError(source + ": column " + quote_name(f.name) + ": a factor needs at least 2 levels, got " +
                     std::to_string(f.levels.size()) +
                     (f.levels.empty() ? std::string() : " (" + f.levels.front() + ")"));
   out.name = f.name;
@@ -75,9 +75,9 @@ std::vector<std::size_t> order_levels(const std::string& source, const FactorRea
     const std::vector<std::string>& wanted = given->second;
     for (const auto& w : wanted)
       if (f.index.count(w) == 0) {
-        std::string msg = source + ": levels of " + quoted(f.name) + ": no level " + quoted(w);
+        std::string msg = source + ": levels of " + quote_name(f.name) + ": no level " + quote_name(w);
         if (auto best = nearest(w, f.levels))
-          msg += " (did you mean " + quoted(*best) + "?)";
+          msg += " (did you mean " + quote_name(*best) + "?)";
         throw DataError(msg + "; levels are: " + join_names(f.levels));
       }
     const std::set<std::string> listed(wanted.begin(), wanted.end());
@@ -86,7 +86,7 @@ std::vector<std::size_t> order_levels(const std::string& source, const FactorRea
       for (const auto& level : f.levels)
         if (listed.count(level) == 0)
           unlisted.push_back(level);
-      throw DataError(source + ": levels of " + quoted(f.name) + ": expected every level once" +
+      throw DataError(source + ": levels of " + quote_name(f.name) + ": expected every level once" +
                       (unlisted.empty() ? " (a level is listed twice)"
                                         : "; missing: " + join_names(unlisted)));
     }
@@ -173,7 +173,7 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
   auto claim = [&](const std::string& column, const std::string& as) {
     const auto [it, fresh] = role.try_emplace(column, as);
     if (!fresh)
-      throw DataError(csv.source + ": column " + quoted(column) + " is named as " + it->second +
+      throw DataError(csv.source + ": column " + quote_name(column) + " is named as " + it->second +
                       " and as " + as + ": each column has one role");
   };
   if (!design.subject.empty())
@@ -226,7 +226,7 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
     }
     if (std::abs(*value) > bound)
       fail_at(csv.source, line,
-              "column " + quoted(measure) + ": " + quoted(trimmed(row[m_col])) +
+              "column " + quote_name(measure) + ": " + quote_name(trimmed(row[m_col])) +
                   " is too large to analyse: sums of squares overflow beyond |value| = " +
                   format_printf("%.3g", bound) + " (rescale the column)");
     for (std::size_t f = 0; f < n_factors; ++f)
@@ -249,7 +249,7 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
     levels_read.insert(levels_read.end(), levels.begin(), levels.end());
   }
   if (rows.empty())
-    throw DataError(csv.source + ": column " + quoted(measure) +
+    throw DataError(csv.source + ": column " + quote_name(measure) +
                     ": no row with a value and every factor given");
 
   FactorialData d;
@@ -284,9 +284,9 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
       while (was[f] == row_levels[n_within + f])
         ++f;
       fail_at(csv.source, rows[i].line,
-              "subject " + quoted(subjects[s]) + " has " + d.between[f].name + " " +
-                  quoted(d.between[f].levels[row_levels[n_within + f]]) + " here but " +
-                  quoted(d.between[f].levels[was[f]]) + " on line " + std::to_string(group_line[s]) +
+              "subject " + quote_name(subjects[s]) + " has " + d.between[f].name + " " +
+                  quote_name(d.between[f].levels[row_levels[n_within + f]]) + " here but " +
+                  quote_name(d.between[f].levels[was[f]]) + " on line " + std::to_string(group_line[s]) +
                   ": a subject belongs to one level of a between factor; ids that restart in each "
                   "group? --ids-restart reads a subject as its id within its group (or declare " +
                   d.between[f].name + " with --within)");
@@ -306,7 +306,7 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
     const std::size_t c = rows[i].subject * cells + flat_index(row_levels, d.within, 0);
     if (count[c] > 0 && options.aggregate == Aggregate::none)
       fail_at(csv.source, rows[i].line,
-              "subject " + quoted(subjects[rows[i].subject]) + " already has a row for " +
+              "subject " + quote_name(subjects[rows[i].subject]) + " already has a row for " +
                   (n_within ? cell_text(d.within, row_levels) : std::string("its group")) +
                   " (line " + std::to_string(first_line[c]) +
                   "): repeated trials? --aggregate mean|median combines them per subject and cell" +
@@ -327,7 +327,7 @@ FactorialData factorial_data(const CsvFile& csv, const FactorialDesign& design,
       if (count[s * cells + c] == 0) {
         if (!options.drop_incomplete)
           fail_at(csv.source, subject_line[s],
-                  "subject " + quoted(subjects[s]) + " has no value for " +
+                  "subject " + quote_name(subjects[s]) + " has no value for " +
                       cell_text(d.within, unflatten(c, d.within)) +
                       "; a within-subject analysis needs every subject in every cell "
                       "(--drop-incomplete drops such subjects)");

@@ -35,7 +35,7 @@ std::string trim(std::string_view s) {
   return std::string(s.substr(first, s.find_last_not_of(" \t") - first + 1));
 }
 
-std::string quoted(const std::string& s) {
+std::string quote_name(const std::string& s) {
   return "'" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "'";
 }
 
@@ -197,8 +197,8 @@ std::optional<double> number_cell(const CsvFile& csv, std::size_t r, std::size_t
   case NumberKind::missing:
     return std::nullopt;
   case NumberKind::non_finite:
-    fail_at(csv.source, csv.lines[r], "column " + quoted(name) + ": expected a finite number, got " +
-                                          quoted(trim(cell)) + " (infinite)");
+    fail_at(csv.source, csv.lines[r], "column " + quote_name(name) + ": expected a finite number, got " +
+                                          quote_name(trim(cell)) + " (infinite)");
   case NumberKind::not_a_number:
     break;
   }
@@ -210,7 +210,7 @@ std::optional<double> number_cell(const CsvFile& csv, std::size_t r, std::size_t
   else if (csv.decimal == '.' && decimal_comma_number(cell))
     hint = " (a decimal comma? --decimal , reads them)";
   fail_at(csv.source, csv.lines[r],
-          "column " + quoted(name) + ": expected a number, got " + quoted(trim(cell)) + hint);
+          "column " + quote_name(name) + ": expected a number, got " + quote_name(trim(cell)) + hint);
 }
 
 std::vector<std::string> default_level_order(std::vector<std::string> levels) {
@@ -303,7 +303,7 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
                         "column is R's row names");
   } else if (head.size() == 2 && count_fields(head[0], separator) < count_fields(head[1], separator)) {
     skip_title = true;
-    csv.notes.push_back("first line " + quoted(trim(std::string(head[0]))) +
+    csv.notes.push_back("first line " + quote_name(trim(std::string(head[0]))) +
                         " skipped as a title above the header");
   }
   csv.separator = separator;
@@ -391,7 +391,7 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
   std::set<std::string> seen;
   for (const auto& h : csv.header)
     if (!seen.insert(h).second)
-      fail_at(source, 1, "column " + quoted(h) + " appears twice in the header");
+      fail_at(source, 1, "column " + quote_name(h) + " appears twice in the header");
   csv.decimal = dialect.decimal;
   if (csv.decimal == 0) {
     // Decimal commas only where the separator leaves commas free and the numbers use them.
@@ -424,9 +424,9 @@ std::size_t column_index(const CsvFile& csv, const std::string& name) {
   for (std::size_t i = 0; i < csv.header.size(); ++i)
     if (csv.header[i] == name)
       return i;
-  std::string msg = csv.source + ": no column " + quoted(name);
+  std::string msg = csv.source + ": no column " + quote_name(name);
   if (auto best = nearest(name, csv.header))
-    msg += " (did you mean " + quoted(*best) + "?)";
+    msg += " (did you mean " + quote_name(*best) + "?)";
   msg += "; columns are:";
   for (const auto& h : csv.header)
     msg += " " + h;
@@ -500,7 +500,7 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     const double value = *cell_value;
     if (std::abs(value) > bound)
       fail_at(csv.source, line,
-              "column " + quoted(measure) + ": " + quoted(trim(row[m_col])) +
+              "column " + quote_name(measure) + ": " + quote_name(trim(row[m_col])) +
                   " is too large to analyse: with " + std::to_string(csv.rows.size()) +
                   " rows, sums of squares overflow beyond |value| = " + format_printf("%.3g", bound) +
                   " (rescale the column)");
@@ -515,18 +515,18 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     Cell& cell = cells[it->second];
     if (options.aggregate == Aggregate::none)
       fail_at(csv.source, line,
-              "subject " + quoted(s) + " already has a row for " + treatment + " " + quoted(g) +
+              "subject " + quote_name(s) + " already has a row for " + treatment + " " + quote_name(g) +
                   " (line " + std::to_string(cell.line) +
                   "): repeated trials? --aggregate mean|median combines them per subject and level");
     cell.values.push_back(value);
   }
   if (t.levels.empty())
-    throw DataError(csv.source + ": column " + quoted(measure) +
-                    (missing_factor > 0 ? ": no row with a subject, a level of " + quoted(treatment) +
+    throw DataError(csv.source + ": column " + quote_name(measure) +
+                    (missing_factor > 0 ? ": no row with a subject, a level of " + quote_name(treatment) +
                                               " and a value"
                                         : std::string(": every value is missing")));
   if (t.levels.size() < 2)
-    throw DataError(csv.source + ": column " + quoted(treatment) + ": expected at least 2 levels, got " +
+    throw DataError(csv.source + ": column " + quote_name(treatment) + ": expected at least 2 levels, got " +
                     std::to_string(t.levels.size()) + " (" + t.levels.front() + ")");
   // Levels that differ only in case are almost always one level misspelt.
   std::map<std::string, std::string> by_lower;
@@ -537,8 +537,8 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     const auto [it, fresh] = by_lower.try_emplace(lower, level);
     if (!fresh)
       fail_at(csv.source, level_line.at(level),
-              "column " + quoted(treatment) + ": level " + quoted(level) +
-                  " differs only in case from " + quoted(it->second) +
+              "column " + quote_name(treatment) + ": level " + quote_name(level) +
+                  " differs only in case from " + quote_name(it->second) +
                   " (line " + std::to_string(level_line.at(it->second)) +
                   "); levels are case-sensitive: correct the spelling");
   }
@@ -553,10 +553,10 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
   } else if (!options.level_order.empty()) {
     for (const auto& wanted : options.level_order)
       if (level_index.count(wanted) == 0) {
-        std::string msg = csv.source + ": --levels: no level " + quoted(wanted) + " in column " +
-                          quoted(treatment);
+        std::string msg = csv.source + ": --levels: no level " + quote_name(wanted) + " in column " +
+                          quote_name(treatment);
         if (auto best = nearest(wanted, t.levels))
-          msg += " (did you mean " + quoted(*best) + "?)";
+          msg += " (did you mean " + quote_name(*best) + "?)";
         throw DataError(msg + "; levels are: " + join_names(t.levels));
       }
     std::set<std::string> listed(options.level_order.begin(), options.level_order.end());
@@ -565,7 +565,7 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
       for (const auto& level : t.levels)
         if (listed.count(level) == 0)
           unlisted.push_back(level);
-      throw DataError(csv.source + ": --levels: expected every level of " + quoted(treatment) +
+      throw DataError(csv.source + ": --levels: expected every level of " + quote_name(treatment) +
                       " once" + (unlisted.empty() ? " (a level is listed twice)" : "; missing: " + join_names(unlisted)));
     }
     for (std::size_t l = 0; l < options.level_order.size(); ++l)

@@ -4,6 +4,7 @@ function(hrcsim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hrcsim_cli GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  hrcsim_precompile(${name} <fstream> <sstream> <string> <vector> <gtest/gtest.h> <nlohmann/json.hpp>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
