@@ -10,6 +10,7 @@ const KeyProse* key_prose(const std::string& path) {
     {"study.subjects", {"-", "virtual subjects", "\"Eighty undergraduate students ... participated\""}},
     {"study.seed", {"-", "seed of every random stream", "reproducibility (not in the paper)"}},
     {"study.models", {"-", "models each subject uses, one round each, order shuffled per subject", "\"three rounds ... Each time a different algorithm was selected randomly\""}},
+    {"study.order", {"-", "how each subject's rounds are ordered: `random` (a uniformly random order per subject) or `latin` (counterbalanced: subject i takes row (i - 1) mod k of the cyclic Latin square of the k models, so every model comes equally often in each position)", "\"Each time a different algorithm was selected randomly\" (random); latin is a design lever for planning, not the paper's"}},
     {"task.cycles", {"-", "cubes A per tower (one handover each)", "\"fetching 5 bigger cubes (A) from the robot in 5 different cycles\""}},
     {"task.cubes_per_cycle", {"-", "B cubes picked and placed after each A", "\"fetching 20 cubes of size (B)\"; `(20-n)` in the prediction formula"}},
     {"population.cube_median_s", {"s", "median pick+place time of one B cube at speed factor 1", "fitted: \"The total cycle time was 317 seconds (average)\""}},

@@ -159,6 +159,11 @@ const std::vector<Field>& schema() {
                           a.push_back(std::string(to_string(m)));
                         return a;
                       }});
+    f.push_back(Field{"study.order", Field::Kind::string, 0, 0, false, {"random", "latin"}, false,
+                      [](Scenario& s, const json& v) {
+                        s.study.order = v.get<std::string>() == "latin" ? ModelOrder::latin : ModelOrder::random;
+                      },
+                      [](const Scenario& s) { return json(s.study.order == ModelOrder::latin ? "latin" : "random"); }});
     f.push_back(integer("task.cycles", 1, 1000, INT(task, cycles)));
     f.push_back(integer("task.cubes_per_cycle", 1, 10000, INT(task, cubes_per_cycle)));
     f.push_back(positive("population.cube_median_s", NUM(population, cube_median_s)));
@@ -579,6 +584,19 @@ double expected_round_s(const Scenario& s) {
   return std::max(human_paced, clock_paced);
 }
 
+json overridable_document(const Scenario& scenario) {
+  json doc = scenario.resolved;
+  for (const auto& path : scenario.derived) {
+    const std::size_t dot = path.rfind('.');
+    json* parent = &doc;
+    std::size_t start = 0;
+    for (std::size_t next; (next = path.find('.', start)) != std::string::npos && next <= dot; start = next + 1)
+      parent = &(*parent)[path.substr(start, next - start)];
+    parent->erase(path.substr(dot + 1));
+  }
+  return doc;
+}
+
 const json* numeric_value(const Scenario& scenario, const std::string& dotted_path) {
   const json* v = lookup(scenario.resolved, dotted_path);
   return v && v->is_number() ? v : nullptr;
@@ -676,8 +694,10 @@ Scenario resolve(json doc, const std::string& source, const std::vector<std::str
   auto& w = s.adaptive.weights;
   normalise(w.alpha, w.beta, w.gamma, source, "adaptive.weights (alpha, beta, gamma)");
   normalise(w.delta, w.epsilon, w.theta, source, "adaptive.weights (delta, epsilon, theta)");
-  if (!lookup(doc, "adaptive.population_mean_s"))
+  if (!lookup(doc, "adaptive.population_mean_s")) {
     s.adaptive.population_mean_s = population_mean_cube_s(s.population);
+    s.derived.push_back("adaptive.population_mean_s");
+  }
   check_meaningful(s);
 
   s.resolved = json::object();

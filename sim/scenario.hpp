@@ -26,10 +26,17 @@ enum class TimingAnchor {
   handover    ///< each cube reaches the handover point `interval` after the previous handover
 };
 
+/// How each subject's rounds are ordered.
+enum class ModelOrder {
+  random, ///< a uniformly random order per subject (the paper's "selected randomly")
+  latin   ///< counterbalanced: the cyclic Latin square of the models, subject i takes row i mod k
+};
+
 struct StudyParams {
   int subjects = 80;
   std::uint64_t seed = 20161;
   std::vector<Model> models{Model::timing, Model::sensor, Model::adaptive}; ///< one round each
+  ModelOrder order = ModelOrder::random;
 };
 
 struct TaskParams {
@@ -123,7 +130,16 @@ struct Scenario {
   /// prints them; they never change what is simulated).
   std::vector<ScenarioWarning> warnings;
   nlohmann::json resolved; ///< the complete, validated document (includes merged, defaults filled)
+  /// The keys of `resolved` whose values were derived from others because the document did not
+  /// set them (adaptive.population_mean_s from the population).
+  std::vector<std::string> derived;
 };
+
+/// `resolved` without its derived values: the document to layer further overrides on (a
+/// posterior draw, a number of subjects). A derived value then follows the overrides, as it does
+/// when a file is loaded with them; `resolved` itself would keep the value derived before them
+/// (a drawn population with the Adaptive model's D_T of another).
+nlohmann::json overridable_document(const Scenario& scenario);
 
 /// Mean per-cube time of the population: median x sqrt(1 + cv^2) for the cube x the mean of the
 /// subject factor sqrt(1 + subject_cv^2) (both log-normal). The Adaptive model's default D_T.

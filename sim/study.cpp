@@ -9,9 +9,18 @@ SubjectProfile draw_subject(const Scenario& s, std::uint64_t replication, int su
   SubjectProfile p;
   p.subject = subject;
   p.speed_factor = draw_lognormal(rng, 1.0, s.population.subject_cv);
+  p.order = s.study.models;
+  if (s.study.order == ModelOrder::latin) {
+    // Row (subject - 1) mod k of the cyclic Latin square: over every k subjects in turn, each model
+    // comes once in each position. The draws below are skipped, and the cube times have streams
+    // of their own, so the subjects' speeds and cube times are those of the random order.
+    const std::size_t k = p.order.size(), row = static_cast<std::size_t>(subject - 1) % k;
+    for (std::size_t j = 0; j < k; ++j)
+      p.order[j] = s.study.models[(row + j) % k];
+    return p;
+  }
   // Fisher-Yates with a portable index draw: every order is equally likely ("each time a
   // different algorithm was selected randomly", paper section II.B).
-  p.order = s.study.models;
   for (int i = static_cast<int>(p.order.size()) - 1; i > 0; --i)
     std::swap(p.order[static_cast<std::size_t>(i)],
               p.order[static_cast<std::size_t>(draw_index(rng, i + 1))]);

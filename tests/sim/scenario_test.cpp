@@ -66,6 +66,25 @@ TEST(Scenario, WeightGroupsAreNormalisedAndDtDerived) {
   EXPECT_DOUBLE_EQ(s.adaptive.population_mean_s, 2.0); // median 2, both CVs 0
 }
 
+// Overrides layered on a loaded scenario (a posterior draw, a number of subjects) must give what
+// loading the file with them gives: the derived D_T follows a drawn population. The resolved
+// document holds the D_T derived before them (median 2 -> 2 s, where median 3 gives 3 s).
+TEST(Scenario, OverridesOnTheOverridableDocumentRederiveDt) {
+  const Scenario base = deterministic();
+  ASSERT_EQ(base.derived, std::vector<std::string>{"adaptive.population_mean_s"});
+  const Scenario again = scenario_from_json(overridable_document(base), "t", {"population.cube_median_s=3"}, "");
+  EXPECT_DOUBLE_EQ(again.adaptive.population_mean_s, 3.0);
+  EXPECT_EQ(again.adaptive.population_mean_s, deterministic({"population.cube_median_s=3"}).adaptive.population_mean_s);
+  const Scenario stale = scenario_from_json(base.resolved, "t", {"population.cube_median_s=3"}, "");
+  EXPECT_DOUBLE_EQ(stale.adaptive.population_mean_s, 2.0) << "the trap overridable_document avoids";
+  // A D_T the document sets is kept, not re-derived.
+  const Scenario fixed = deterministic({"adaptive.population_mean_s=2.5"});
+  EXPECT_TRUE(fixed.derived.empty());
+  EXPECT_DOUBLE_EQ(
+      scenario_from_json(overridable_document(fixed), "t", {"population.cube_median_s=3"}, "").adaptive.population_mean_s,
+      2.5);
+}
+
 TEST(Scenario, UnknownKeySuggestsTheNearestOne) {
   auto doc = deterministic_document();
   doc["task"]["cubes_per_cylce"] = 20;

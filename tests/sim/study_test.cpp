@@ -143,6 +143,25 @@ TEST(Study, ModelOrdersAreUniformPermutations) {
   }
 }
 
+// study.order=latin: subjects 1, 2, 3, 4 take rows 0, 1, 2, 0 of the cyclic Latin square (by
+// hand: T S A, S A T, A T S, T S A), so over each 3 subjects every model is once in every position;
+// the subjects' speeds are those of the random order.
+TEST(Study, LatinOrderCountersBalancesPositionsAndKeepsTheSubjects) {
+  const Scenario random = hrcsim::testing::deterministic({"population.subject_cv=0.2"});
+  const Scenario latin = hrcsim::testing::deterministic({"population.subject_cv=0.2", "study.order=latin"});
+  using M = Model;
+  const std::vector<std::vector<Model>> expected = {{M::timing, M::sensor, M::adaptive},
+                                                    {M::sensor, M::adaptive, M::timing},
+                                                    {M::adaptive, M::timing, M::sensor},
+                                                    {M::timing, M::sensor, M::adaptive}};
+  for (int subject = 1; subject <= 4; ++subject) {
+    const SubjectProfile p = draw_subject(latin, 5, subject);
+    EXPECT_EQ(p.order, expected[static_cast<std::size_t>(subject - 1)]) << subject;
+    EXPECT_EQ(p.speed_factor, draw_subject(random, 5, subject).speed_factor) << subject;
+  }
+  EXPECT_THROW(hrcsim::testing::deterministic({"study.order=williams"}), ScenarioError);
+}
+
 TEST(Study, CubeTimesHaveTheRequestedMedianAndCv) {
   const Scenario s = hrcsim::testing::deterministic(
       {"population.cube_median_s=2.5", "population.cube_cv=0.3", "task.cubes_per_cycle=1000",
