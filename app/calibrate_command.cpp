@@ -140,6 +140,9 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--posterior-summary", o->posterior_summary,
                   "posterior.json of hrcsim posterior: the report's profiles also give each unknown's "
                   "posterior 90 % width and its ratio to the prior's");
+  cmd->add_option("--inside-posterior", o->inside_posterior,
+                  "posterior.json of hrcsim posterior: search each unknown only inside its posterior 90 % "
+                  "interval, so the fitted point is a credible one (also the --posterior-summary unless given)");
   cmd->callback([o, &ctx] { calibrate(*o, ctx); });
 }
 

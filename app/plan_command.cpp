@@ -7,10 +7,12 @@
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
+#include "lab/html_report.hpp"
 #include "lab/plan_job.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -23,6 +25,7 @@ struct PlanCommandOptions {
   ScenarioOptions scenario;
   lab::PlanOptions job;
   std::string out;
+  std::string report;
   bool json = false;
 };
 
@@ -39,14 +42,17 @@ void plan(PlanCommandOptions& o, Context& ctx) {
     o.job.seed = *o.scenario.seed;
     o.job.seed_given = true;
   }
-  if (!o.out.empty())
-    check_writable(o.out);
+  for (const std::string* path : {&o.out, &o.report})
+    if (!path->empty())
+      check_writable(*path);
   SigintScope sigint;
   lab::JobControl control;
   control.cancel = &SigintScope::flag();
   const lab::PlanRun run = lab::run_plan(o.job, control);
   if (!o.out.empty())
     write_file_atomically(o.out, run.csv);
+  if (!o.report.empty())
+    write_file_atomically(o.report, lab::plan_report_html(run, ctx.command));
   auto& out = ctx.out;
   if (o.json) {
     out << run.report.dump(2) << '\n';
@@ -60,13 +66,20 @@ void plan(PlanCommandOptions& o, Context& ctx) {
         << run.posterior["sha256"].get<std::string>().substr(0, 12) << "), "
         << (run.posterior["converged"].get<bool>() ? "converged" : "NOT converged") << "\n";
   char line[260];
-  std::snprintf(line, sizeof line, "  %-62s %8s  %s\n", "claim", "subjects", "P(reproduced) [Wilson 95 %]");
+  std::snprintf(line, sizeof line, "  %-62s %8s  %-28s %s\n", "claim", "subjects", "P(reproduced) [Wilson 95 %]",
+                "95 % CI half-width");
   out << line;
   for (const auto& r : run.rows) {
-    std::snprintf(line, sizeof line, "  %-62s %8d  %5.1f%% [%.1f, %.1f]\n", r.claim.c_str(), r.subjects,
-                  100 * r.probability, 100 * r.low, 100 * r.high);
+    const std::string probability = format_printf("%5.1f%%", 100 * r.probability) +
+                                    format_printf(" [%.1f, ", 100 * r.low) + format_printf("%.1f]", 100 * r.high);
+    const std::string width = std::isnan(r.ci_half_width_pp) ? "" : format_printf("+-%.2f pp", r.ci_half_width_pp);
+    std::snprintf(line, sizeof line, "  %-62s %8d  %-28s %s\n", r.claim.c_str(), r.subjects, probability.c_str(),
+                  width.c_str());
     out << line;
   }
+  if (std::any_of(run.rows.begin(), run.rows.end(), [](const lab::PlanRow& r) { return !std::isnan(r.ci_half_width_pp); }))
+    out << "(95 % CI half-width: the mean over the studies of Tukey's simultaneous interval for the difference, "
+           "in pp of the reference model's mean)\n";
   out << "subjects needed (interpolated; interval: where the Wilson bounds cross)\n";
   for (const auto& t : run.report["n_for"]) {
     // Reached at the smallest number tried: that number is an upper bound, not a crossing.
@@ -79,6 +92,8 @@ void plan(PlanCommandOptions& o, Context& ctx) {
   }
   if (!o.out.empty())
     out << "wrote " << o.out << '\n';
+  if (!o.report.empty())
+    out << "wrote " << o.report << '\n';
 }
 
 } // namespace
@@ -88,7 +103,8 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   auto* cmd = app.add_subcommand(
       "plan", "How many subjects a study needs: each claim's probability of reproducing, per number of subjects");
   cmd->footer("Example:\n  hrcsim plan --subjects 20:120:20 --reps 200 --out plan.csv\n"
-              "Columns of --out: subjects, claim, probability, low, high, reps, mode (assurance or power)");
+              "Columns of --out: subjects, claim, probability, low, high, reps, mode (assurance or power), "
+              "ci_half_width_pp (percent claims: the expected half-width of their 95 % interval)");
   // --scenario, --seed and --set as everywhere; --subjects is the axis here, not one number.
   cmd->add_option("--scenario", o->scenario.path, "Scenario JSON (default: scenarios/paper.json)");
   cmd->add_option("--seed", o->scenario.seed,
@@ -113,6 +129,8 @@ void add_plan_command(CLI::App& app, Context& ctx) {
       ->check(integer_in(1, 1024));
   cmd->add_option("--out", o->out, "The table as CSV");
   cmd->add_flag("--json", o->json, "The table and the subjects needed as JSON");
+  cmd->add_option("--report", o->report,
+                  "Also a self-contained HTML report: the subjects needed, a figure per claim, the table and the command");
   cmd->callback([o, &ctx] { plan(*o, ctx); });
 }
 

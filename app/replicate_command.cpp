@@ -36,6 +36,7 @@ struct ReplicateOptions {
   std::string out;
   int threads = 0;
   std::string posterior;
+  bool point = false;
   int posterior_draws = 400;
   bool allow_unconverged = false;
   std::string report;
@@ -120,22 +121,29 @@ void print_audit(std::ostream& out, const lab::Audit& audit) {
     out << "  - " << f << '\n';
 }
 
+lab::StudyPosteriorOptions study_posterior_options(const ReplicateOptions& o) {
+  lab::StudyPosteriorOptions po;
+  po.posterior = o.posterior;
+  po.point = o.point;
+  po.scenario_file = o.scenario.path;
+  po.overrides = o.scenario.sets;
+  po.draws = o.posterior_draws;
+  po.allow_unconverged = o.allow_unconverged;
+  po.threads = o.threads;
+  return po;
+}
+
 void single(const ReplicateOptions& o, const sim::Scenario& scenario,
             const lab::ReplicationSetup& setup, Context& ctx) {
-  lab::PosteriorPredictive posterior;
-  std::string posterior_line;
-  if (!o.posterior.empty()) {
-    const lab::ParticleSet particles = lab::read_particles(o.posterior, scenario);
-    lab::refuse_overridden_draws(particles, o.scenario.sets);
-    lab::require_converged(particles, o.allow_unconverged);
-    if (!particles.provenance.converged)
-      ctx.err << "hrcsim: warning: using a posterior that did not converge (--allow-unconverged): "
-              << particles.provenance.in_words(static_cast<std::size_t>(o.posterior_draws)) << '\n';
-    posterior = lab::posterior_predictive(scenario, setup, particles, o.posterior_draws, o.threads);
-    posterior_line = particles.provenance.in_words(static_cast<std::size_t>(o.posterior_draws));
-  }
-  const lab::StudyReplication rep =
-      lab::replicate_study(scenario, setup, o.out_dir, o.posterior.empty() ? nullptr : &posterior);
+  const lab::StudyPosteriorOptions po = study_posterior_options(o);
+  const lab::StudyWithPosterior answer = lab::replicate_study_with_posterior(scenario, setup, po, o.out_dir);
+  const bool with_posterior = answer.with_posterior;
+  const lab::PosteriorPredictive& posterior = answer.posterior;
+  const std::string& posterior_line = answer.posterior_line;
+  if (with_posterior && !answer.converged)
+    ctx.err << "hrcsim: warning: using a posterior that did not converge (--allow-unconverged): "
+            << posterior_line << '\n';
+  const lab::StudyReplication& rep = answer.study;
   if (!o.report.empty())
     write_file_atomically(o.report, lab::replication_report_html(scenario, rep, nullptr, ctx.command));
   const auto& rows = setup.rows;
@@ -161,10 +169,10 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
       << targets.percent_tolerance_pp << " pp)\n";
   char line[220];
   std::snprintf(line, sizeof line, "  %-62s %13s %13s %10s %11s%s\n", "claim", "paper", "simulated",
-                "reproduced", "satisfiable", o.posterior.empty() ? "" : "  posterior P(reproduced) [95%]  pred. p");
+                "reproduced", "satisfiable", with_posterior ? "  posterior P(reproduced) [95%]  pred. p" : "");
   out << line;
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    const std::string p = o.posterior.empty()
+    const std::string p = !with_posterior
                               ? ""
                               : format_printf("  %5.1f%%", 100 * posterior.claims[r].fraction_reproduced) +
                                     format_printf(" [%.1f, ", 100 * posterior.claims[r].fraction_lo) +
@@ -179,7 +187,7 @@ void single(const ReplicateOptions& o, const sim::Scenario& scenario,
                   p.c_str());
     out << line;
   }
-  if (!o.posterior.empty()) {
+  if (with_posterior) {
     const auto share = [](double p, double lo, double hi) {
       return format_printf("%.1f%%", 100 * p) + format_printf(" [%.1f, ", 100 * lo) + format_printf("%.1f]", 100 * hi);
     };
@@ -278,8 +286,7 @@ void replicate(const ReplicateOptions& o, Context& ctx) {
     ctx.err << warnings.str();
   }
   const lab::ReplicationSetup setup = lab::prepare_replication(scenario, o.targets, o.out_dir);
-  if (o.seeds > 0 && !o.posterior.empty())
-    throw lab::OptionError("--posterior goes with one replication, not --seeds (it draws its own studies)");
+  lab::check_seed_study_posterior(o.seeds, study_posterior_options(o));
   if (o.seeds > 0)
     many(o, scenario, setup, ctx);
   else
@@ -306,7 +313,11 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
   cmd->add_option("--posterior", o->posterior,
-                  "particles.csv of hrcsim posterior: also each claim's posterior predictive probability");
+                  "particles.csv of hrcsim posterior: each claim's posterior predictive probability beside the study "
+                  "(default for the shipped scenario: data/posterior/particles.csv)");
+  cmd->add_flag("--point", o->point,
+                "One study at the scenario's values only: no posterior column (the shipped scenario has "
+                "one by default, from data/posterior/)");
   cmd->add_flag("--allow-unconverged", o->allow_unconverged,
                 "Use a --posterior that did not converge (its verdict is printed and kept in the outputs)");
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")

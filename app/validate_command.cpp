@@ -35,6 +35,7 @@ void validate(ValidateCommandOptions& o, Context& ctx) {
   SigintScope sigint;
   lab::JobControl control;
   control.cancel = &SigintScope::flag();
+  control.warning = [&ctx](const std::string& w) { ctx.err << "hrcsim: warning: " << w << '\n'; };
   const bool say = !o.quiet && ::isatty(STDERR_FILENO);
   const lab::ValidateRun run = lab::run_leave_one_out(o.job, control, [&](const std::string& stage) {
     if (say)
@@ -106,6 +107,8 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--threads", o->job.posterior.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->job.out_dir, "The folder of loo.json");
   cmd->add_flag("--quiet", o->quiet, "No stage lines");
+  cmd->add_flag("--resume", o->job.resume,
+                "Keep the stages an interrupted run of the same validation finished (DIR.journal)");
   cmd->callback([o, &ctx] { validate(*o, ctx); });
 }
 

@@ -69,22 +69,48 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
 }
 
 namespace {
-// Per unknown, q95 - q05 of a posterior.json ("free": [{path, q05, q95}, ...]).
-std::map<std::string, double> posterior_widths_90(const std::string& path) {
+struct Interval90 {
+  double q05 = 0, q95 = 0;
+};
+
+// Per unknown, [q05, q95] of a posterior.json ("free": [{path, q05, q95}, ...]).
+std::map<std::string, Interval90> posterior_intervals_90(const std::string& path) {
   std::string problem;
   const auto text = read_text_file(path, "posterior summary", problem);
   if (!text)
     throw stats::DataError(path + ": " + problem);
-  std::map<std::string, double> widths;
+  std::map<std::string, Interval90> intervals;
   try {
     const nlohmann::json j = nlohmann::json::parse(*text);
     for (const auto& f : j.at("free"))
-      widths[f.at("path").get<std::string>()] = f.at("q95").get<double>() - f.at("q05").get<double>();
+      intervals[f.at("path").get<std::string>()] = {f.at("q05").get<double>(), f.at("q95").get<double>()};
   } catch (const nlohmann::json::exception& e) {
     throw stats::DataError(path + ": expected hrcsim posterior's posterior.json with free[].path, q05, q95 (" +
                            std::string(e.what()) + ")");
   }
-  return widths;
+  return intervals;
+}
+
+// The problem whose search box is each unknown's posterior 90 % interval cut to its support.
+// An unknown the posterior does not cover, or an interval that misses the support, is an error:
+// the fit would otherwise search a box nobody asked for.
+CalibrationProblem inside_intervals(const CalibrationProblem& problem, const std::string& path,
+                                    const std::map<std::string, Interval90>& intervals) {
+  CalibrationProblem box = problem;
+  for (auto& fp : box.parameters) {
+    const auto it = intervals.find(fp.path);
+    if (it == intervals.end())
+      throw stats::DataError(path + ": no posterior interval for " + fp.path +
+                             "; --inside-posterior needs a posterior over the unknowns the fit moves");
+    const double lower = std::max(fp.lower, it->second.q05), upper = std::min(fp.upper, it->second.q95);
+    if (!(lower < upper))
+      throw stats::DataError(path + ": " + fp.path + ": its 90 % interval [" + std::to_string(it->second.q05) +
+                             ", " + std::to_string(it->second.q95) + "] leaves nothing of the support [" +
+                             std::to_string(fp.lower) + ", " + std::to_string(fp.upper) + "]");
+    fp.lower = lower;
+    fp.upper = upper;
+  }
+  return box;
 }
 } // namespace
 
@@ -117,7 +143,16 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
     throw OptionError("--holdout-seed: " + std::to_string(o.holdout_seed) +
                       " is the scenario's seed, whose replications the fit uses; choose another");
 
-  run.fit = calibrate(problem);
+  const std::string& summary_file = o.posterior_summary.empty() ? o.inside_posterior : o.posterior_summary;
+  std::map<std::string, Interval90> intervals;
+  if (!summary_file.empty())
+    intervals = posterior_intervals_90(summary_file);
+  std::optional<CalibrationProblem> box;
+  if (!o.inside_posterior.empty())
+    box = inside_intervals(problem,
+                           o.inside_posterior,
+                           o.inside_posterior == summary_file ? intervals : posterior_intervals_90(o.inside_posterior));
+  run.fit = calibrate(box ? *box : problem);
   const CalibrationFit& fit = run.fit;
   run.fitted = calibrated_document(problem, fit);
   nlohmann::json& report = run.report;
@@ -138,12 +173,28 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
     report["polish_replications"] = o.polish_replications;
     report["polish_evaluations"] = o.polish_evaluations;
   }
-  for (std::size_t i = 0; i < problem.parameters.size(); ++i)
-    report["parameters"].push_back({{"path", problem.parameters[i].path},
-                                    {"lower", problem.parameters[i].lower},
-                                    {"upper", problem.parameters[i].upper},
-                                    {"start", fit.start[i]},
-                                    {"fitted", fit.values[i]}});
+  if (box)
+    report["search"] = {{"inside_posterior", o.inside_posterior},
+                        {"meaning", "each unknown searched only inside its posterior 90 % interval [q05, q95], cut to "
+                                    "the prior's support (search_lower, search_upper)"}};
+  for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
+    nlohmann::json row = {{"path", problem.parameters[i].path},
+                          {"lower", problem.parameters[i].lower},
+                          {"upper", problem.parameters[i].upper},
+                          {"start", fit.start[i]},
+                          {"fitted", fit.values[i]}};
+    if (box) {
+      const FreeParameter& searched = box->parameters[i];
+      row["search_lower"] = searched.lower;
+      row["search_upper"] = searched.upper;
+      // A fit on an edge of the box wanted to leave it: the paper's figures pull beyond what the
+      // posterior finds credible there.
+      row["at_search_edge"] = fit.values[i] <= searched.lower ? "lower"
+                              : fit.values[i] >= searched.upper ? "upper"
+                                                                : "no";
+    }
+    report["parameters"].push_back(row);
+  }
   for (std::size_t i = 0; i < problem.targets.size(); ++i)
     report["targets"].push_back({{"name", problem.targets[i].name},
                                  {"target", problem.targets[i].value},
@@ -164,8 +215,8 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   }
   if (o.identifiability && !o.report.empty()) {
     std::map<std::string, double> posterior_widths;
-    if (!o.posterior_summary.empty())
-      posterior_widths = posterior_widths_90(o.posterior_summary);
+    for (const auto& [path, interval] : intervals)
+      posterior_widths[path] = interval.q95 - interval.q05;
     run.identifiability =
         identifiability(problem, fit, o.profile_points, o.profile_evaluations);
     const Identifiability& id = *run.identifiability;
@@ -195,8 +246,8 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
                           "point, until the objective exceeds the fit's by the margin, then 4 bisections and linear "
                           "interpolation; status: identified, bounded by the prior, or not moved (no probe but the "
                           "fit within the margin)";
-    if (!o.posterior_summary.empty())
-      j["posterior_summary"] = o.posterior_summary;
+    if (!summary_file.empty())
+      j["posterior_summary"] = summary_file;
     j["profile_points"] = id.profile_points;
     j["profile_evaluations"] = id.profile_evaluations;
     for (std::size_t k = 0; k < id.profiles.size(); ++k) {

@@ -38,6 +38,11 @@ struct CalibrateJobOptions {
   /// posterior.json of `hrcsim posterior`: the report's profiles then give, per unknown, the
   /// posterior's 90 % width and its ratio to the prior's width.
   std::string posterior_summary;
+  /// posterior.json of `hrcsim posterior` over the same unknowns: the fit then searches only each
+  /// unknown's central 90 % posterior interval [q05, q95] (cut to the prior's support), so the
+  /// fitted point is one the posterior finds credible. The profiles still walk the prior's
+  /// support, and the file also serves as `posterior_summary` when that is empty.
+  std::string inside_posterior;
 };
 
 struct CalibrationRun {

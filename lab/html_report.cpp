@@ -2,6 +2,7 @@
 
 #include "common/format.hpp"
 #include "lab/job.hpp"
+#include "lab/plan_job.hpp"
 #include "lab/posterior_verdict.hpp"
 #include "stats/descriptive.hpp"
 
@@ -437,6 +438,72 @@ std::string replication_report_html(const sim::Scenario& s, const StudyReplicati
   }
   b << "</tbody></table>\n";
   return page("hrcsim replication report", b.str());
+}
+
+std::string plan_report_html(const PlanRun& run, const std::string& command) {
+  std::ostringstream b;
+  const int reps = run.rows.empty() ? 0 : run.rows.front().reps;
+  b << "<p class=\"meta\">Written by " << escape(provenance_line()) << ".</p>\n";
+  if (!command.empty())
+    b << "<p class=\"meta\" id=\"command\">Made by <code>" << escape(command) << "</code></p>\n";
+  b << "<p id=\"mode\">" << reps << " simulated studies per number of subjects (seed " << run.seed
+    << "), each analysed as the paper did and judged by its claims; study r at every number of subjects "
+       "shares its first subjects (common random numbers). ";
+  if (run.mode == "assurance")
+    b << "<strong>Assurance</strong>: each study draws its unknowns from the posterior <code>"
+      << escape(run.posterior["file"].get<std::string>()) << "</code> (SHA-256 <code>"
+      << escape(run.posterior["sha256"].get<std::string>()) << "</code>, "
+      << (run.posterior["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>")
+      << "), so a probability includes what is not known about the human and the robot.";
+  else
+    b << "<strong>Power at one parameter point</strong>: every study uses the same values of the unknowns, so "
+         "a probability leaves out what is not known about them.";
+  b << "</p>\n<h2>Subjects needed</h2>\n<table id=\"n_for\"><thead><tr><th class=\"l\">claim</th>"
+       "<th>P &ge; 0.8</th><th>P &ge; 0.9</th></tr></thead><tbody>\n";
+  const auto bound = [](double x) { return std::isnan(x) ? std::string("beyond the range") : num(x, 3); };
+  const auto needed = [&](const PlanTarget& t) {
+    if (std::isnan(t.subjects))
+      return std::string("not within the range");
+    return (t.at_smallest ? "&le; " : "") + num(t.subjects, 3) + " (" + bound(t.low) + " to " + bound(t.high) + ")";
+  };
+  for (std::size_t i = 0; i + 1 < run.n_for.size(); i += 2)
+    b << "<tr><td class=\"l\">" << escape(run.n_for[i].claim) << "</td><td>" << needed(run.n_for[i]) << "</td><td>"
+      << needed(run.n_for[i + 1]) << "</td></tr>\n";
+  b << "</tbody></table>\n<p class=\"meta\">Interpolated between the numbers tried; in brackets, where the "
+       "Wilson 95 % bounds cross the target.</p>\n<h2>Figures</h2>\n";
+  std::vector<std::string> claims;
+  for (const auto& r : run.rows)
+    if (std::find(claims.begin(), claims.end(), r.claim) == claims.end())
+      claims.push_back(r.claim);
+  for (const auto& claim : claims) {
+    LineChart chart;
+    chart.title = claim;
+    chart.x_label = "subjects";
+    chart.y_label = "P(reproduced)";
+    LineChart::Series series{run.mode, "#4878a8", {}, {}, {}};
+    for (const auto& r : run.rows)
+      if (r.claim == claim) {
+        chart.x_labels.push_back(std::to_string(r.subjects));
+        series.mean.push_back(r.probability);
+        series.low.push_back(r.low);
+        series.high.push_back(r.high);
+      }
+    chart.series.push_back(series);
+    chart.caption = std::to_string(reps) + " studies per point; band: Wilson 95 %";
+    b << "<figure>" << svg_line_chart(chart) << "<figcaption>" << escape(claim)
+      << ": the probability that one study reproduces it, with its Wilson 95 % band</figcaption></figure>\n";
+  }
+  b << "<h2>Table</h2>\n<table id=\"plan\"><thead><tr><th>subjects</th><th class=\"l\">claim</th>"
+       "<th>P(reproduced) [Wilson 95 %]</th><th>expected 95 % CI half-width</th></tr></thead><tbody>\n";
+  for (const auto& r : run.rows)
+    b << "<tr><td>" << r.subjects << "</td><td class=\"l\">" << escape(r.claim) << "</td><td>"
+      << num(100 * r.probability, 3) << " % [" << num(100 * r.low, 3) << ", " << num(100 * r.high, 3) << "]</td><td>"
+      << (std::isnan(r.ci_half_width_pp) ? std::string() : "&plusmn;" + num(r.ci_half_width_pp, 3) + " pp")
+      << "</td></tr>\n";
+  b << "</tbody></table>\n<p class=\"meta\">Expected 95 % CI half-width: for a percent claim, the mean over "
+       "the studies of Tukey's simultaneous 95 % interval for the difference, in percentage points of the "
+       "reference model's mean.</p>\n";
+  return page("hrcsim plan: how many subjects", b.str());
 }
 
 std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv, int reps,

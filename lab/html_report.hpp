@@ -56,4 +56,12 @@ std::string replication_report_html(const sim::Scenario& scenario, const StudyRe
 std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv,
                               int reps, const std::string& command = "");
 
+struct PlanRun;
+
+/// The plan report: how it was made (mode, studies per number of subjects, seed, the posterior's
+/// provenance or "power at one point"), the subjects each claim needs for 0.8 and 0.9, one figure
+/// per claim (probability against subjects with its Wilson 95 % band) and the whole table with the
+/// percent claims' expected CI half-widths. `command`, when given, is the command line.
+std::string plan_report_html(const PlanRun& run, const std::string& command = "");
+
 } // namespace hrcsim::lab

@@ -226,6 +226,29 @@ AnswerPosterior answer_posterior(const std::string& posterior, bool point, const
   return out;
 }
 
+ParticleSet without_held_paths(const ParticleSet& set, const std::vector<std::string>& held) {
+  std::vector<bool> keep(set.paths.size(), true);
+  for (const auto& h : held)
+    for (std::size_t k = 0; k < set.paths.size(); ++k)
+      if (set.paths[k] == h.substr(0, h.find('=')))
+        keep[k] = false;
+  ParticleSet out = set;
+  out.paths.clear();
+  out.integer.clear();
+  for (std::size_t k = 0; k < set.paths.size(); ++k)
+    if (keep[k]) {
+      out.paths.push_back(set.paths[k]);
+      out.integer.push_back(set.integer[k]);
+    }
+  for (std::size_t i = 0; i < set.values.size(); ++i) {
+    out.values[i].clear();
+    for (std::size_t k = 0; k < set.paths.size(); ++k)
+      if (keep[k])
+        out.values[i].push_back(set.values[i][k]);
+  }
+  return out;
+}
+
 std::vector<std::string> held_draws(const ParticleSet& set, const std::vector<std::string>& held) {
   std::vector<std::string> out;
   for (const auto& path : held)

@@ -87,6 +87,10 @@ AnswerPosterior answer_posterior(const std::string& posterior, bool point, const
                                  const Scenario& scenario, const std::vector<std::string>& overrides,
                                  bool allow_unconverged);
 
+/// The particles without the columns of the paths `held` ("path=value" overrides) sets: the
+/// marginal posterior of the rest, what an answer that holds those paths draws from.
+ParticleSet without_held_paths(const ParticleSet& particles, const std::vector<std::string>& held);
+
 /// The paths among `held` (a sweep's axes) that the posterior draws: held at the grid value at
 /// each point, the rest drawn; the output says so.
 std::vector<std::string> held_draws(const ParticleSet& particles, const std::vector<std::string>& held);

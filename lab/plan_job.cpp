@@ -45,6 +45,27 @@ std::vector<int> subject_counts(const std::string& spec) {
 
 // Per study, per claim: reproduced or not.
 using Outcomes = std::vector<std::vector<bool>>;
+// Per study, per claim: the half-width of its percentage's 95 % interval in pp (NaN: no percentage).
+using HalfWidths = std::vector<std::vector<double>>;
+
+// The half-width, in percentage points, of Tukey's simultaneous 95 % interval for the difference
+// of a percent claim, over the reference model's mean: what a study of this size would report
+// as the precision of that percentage (the reference mean's own noise left out). NaN for a claim
+// without a percentage.
+double percent_half_width(const ReplicationOutcome& outcome, const PaperTargets& targets, const ClaimRow& row) {
+  if (row.kind != ClaimRow::Kind::percent)
+    return nan;
+  const DifferenceClaim& d = targets.differences[row.source];
+  const stats::MeasureAnalysis& a = outcome.analyses.at(d.measure);
+  double reference = nan;
+  for (const auto& g : a.groups)
+    if (g.level == d.b)
+      reference = g.mean;
+  for (const auto& p : a.tukey.pairs)
+    if ((p.a == d.a && p.b == d.b) || (p.a == d.b && p.b == d.a))
+      return (p.upr - p.lwr) / 2 / std::abs(reference) * 100;
+  return nan;
+}
 
 std::vector<bool> paired_t_study(const PlanOptions& o, int n, std::uint64_t study) {
   // Study r draws its differences from one stream, so the first n of a larger study are the
@@ -90,6 +111,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   std::vector<bool> satisfiable; // per claim, the audit's word (empty: all are)
   // outcomes[k][r]: the claims of study r at counts[k].
   std::vector<Outcomes> outcomes(counts.size(), Outcomes(static_cast<std::size_t>(o.reps)));
+  std::vector<HalfWidths> half_widths(counts.size(), HalfWidths(static_cast<std::size_t>(o.reps)));
   const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
   if (!o.function.empty()) {
     if (o.function != "paired-t")
@@ -107,6 +129,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
     parallel_for(counts.size() * outcomes[0].size(), threads, [&](std::size_t unit) {
       const std::size_t k = unit / outcomes[0].size(), r = unit % outcomes[0].size();
       outcomes[k][r] = paired_t_study(o, counts[k], r);
+      half_widths[k][r] = {nan};
       return !cancelled();
     });
   } else {
@@ -133,6 +156,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
     // One scenario per (subjects, study): the draw beneath the --set values that hold, then the
     // number of subjects. Study r is replication r of the seed at every number of subjects, so
     // its first subjects are the same people.
+    const nlohmann::json document = sim::overridable_document(base);
     parallel_for(counts.size() * outcomes[0].size(), threads, [&](std::size_t unit) {
       const std::size_t k = unit / outcomes[0].size(), r = unit % outcomes[0].size();
       std::vector<std::string> layers = overrides;
@@ -141,13 +165,17 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
           layers.push_back(std::move(d));
       layers.insert(layers.end(), held.begin(), held.end());
       layers.push_back("study.subjects=" + std::to_string(counts[k]));
-      const Scenario s = sim::scenario_from_json(base.resolved, base.source, layers, "");
+      const Scenario s = sim::scenario_from_json(document, base.source, layers, "");
       StudyRunner runner(s);
-      const auto checks = replicate_once(runner, s, setup.targets, setup.rows, r).checks;
+      const ReplicationOutcome outcome = replicate_once(runner, s, setup.targets, setup.rows, r);
       std::vector<bool> reproduced;
-      for (const auto& c : checks)
-        reproduced.push_back(c.reproduced);
+      std::vector<double> widths;
+      for (std::size_t c = 0; c < outcome.checks.size(); ++c) {
+        reproduced.push_back(outcome.checks[c].reproduced);
+        widths.push_back(percent_half_width(outcome, setup.targets, setup.rows[c]));
+      }
       outcomes[k][r] = std::move(reproduced);
+      half_widths[k][r] = std::move(widths);
       return !cancelled();
     });
   }
@@ -156,7 +184,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   run.seed = o.seed;
 
   std::ostringstream csv;
-  csv << "subjects,claim,probability,low,high,reps,mode\n";
+  csv << "subjects,claim,probability,low,high,reps,mode,ci_half_width_pp\n";
   nlohmann::json rows = nlohmann::json::array();
   // The joint rows: every claim, and (when the audit finds some that cannot hold together) every
   // satisfiable claim, whose probability is the one a design can raise.
@@ -174,8 +202,8 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   // Per curve (each claim, then each joint row), over the numbers of subjects: the estimate and
   // its Wilson bounds, for the crossings below.
   std::vector<std::vector<double>> curves(curve_count), lows(curve_count), highs(curve_count);
-  const auto add = [&](int n, std::size_t curve, const std::string& claim, double hits) {
-    PlanRow row{n, claim, hits / o.reps, 0, 0, o.reps};
+  const auto add = [&](int n, std::size_t curve, const std::string& claim, double hits, double half_width) {
+    PlanRow row{n, claim, hits / o.reps, 0, 0, o.reps, half_width};
     std::tie(row.low, row.high) = stats::wilson_interval(hits, o.reps);
     run.rows.push_back(row);
     curves[curve].push_back(row.probability);
@@ -185,16 +213,22 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
                                    ? claim
                                    : "\"" + claim + "\""; // claims hold no quote; a comma is quoted
     csv << n << ',' << quoted << ',' << format_number(row.probability) << ',' << format_number(row.low) << ','
-        << format_number(row.high) << ',' << o.reps << ',' << run.mode << '\n';
+        << format_number(row.high) << ',' << o.reps << ',' << run.mode << ','
+        << (std::isnan(half_width) ? std::string() : format_number(half_width)) << '\n';
     rows.push_back({{"subjects", n}, {"claim", claim}, {"probability", row.probability}, {"low", row.low},
-                    {"high", row.high}, {"reps", o.reps}, {"mode", run.mode}});
+                    {"high", row.high}, {"reps", o.reps}, {"mode", run.mode},
+                    {"ci_half_width_pp", std::isnan(half_width) ? nlohmann::json() : nlohmann::json(half_width)}});
   };
   for (std::size_t k = 0; k < counts.size(); ++k) {
     for (std::size_t c = 0; c < claims.size(); ++c) {
       double hits = 0;
       for (const auto& study : outcomes[k])
         hits += study[c] ? 1 : 0;
-      add(counts[k], c, claims[c], hits);
+      // The expected half-width: its mean over the studies (NaN for a claim without a percentage).
+      double width = 0;
+      for (const auto& study : half_widths[k])
+        width += study[c];
+      add(counts[k], c, claims[c], hits, width / o.reps);
     }
     for (std::size_t j = 0; j < joint_names.size(); ++j) {
       double all = 0;
@@ -204,7 +238,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
           every = every && (!joint_masks[j][c] || study[c]);
         all += every ? 1 : 0;
       }
-      add(counts[k], claims.size() + j, joint_names[j], all);
+      add(counts[k], claims.size() + j, joint_names[j], all, nan);
     }
   }
   nlohmann::json n_for = nlohmann::json::array();

@@ -41,6 +41,10 @@ struct PlanRow {
   std::string claim;
   double probability = 0, low = 0, high = 0; ///< the share of studies, Wilson 95 %
   int reps = 0;
+  /// A percent claim: the mean over the studies of its Tukey 95 % interval's half-width, in
+  /// percentage points of the reference model's mean (how precisely a study of this size would
+  /// state the percentage); NaN for other claims.
+  double ci_half_width_pp = 0;
 };
 
 /// The smallest number of subjects at which a claim's probability reaches `target`: linear
@@ -59,7 +63,7 @@ struct PlanRun {
   std::vector<PlanRow> rows;        ///< per (subjects, claim), then "all claims" per subjects
   std::vector<PlanTarget> n_for;    ///< per claim and target 0.8, 0.9
   nlohmann::json posterior;         ///< its provenance (null in power mode)
-  std::string csv;                  ///< subjects,claim,probability,low,high,reps,mode
+  std::string csv;                  ///< subjects,claim,probability,low,high,reps,mode,ci_half_width_pp
   nlohmann::json report;            ///< {rows, n_for, posterior, mode, seed, hrcsim}
   std::uint64_t seed = 0;
 };

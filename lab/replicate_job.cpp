@@ -202,14 +202,17 @@ double joint_predictive_p_value(const std::vector<std::vector<double>>& figures,
 } // namespace
 
 PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
-                                         const ParticleSet& particles, int draws, int threads) {
+                                         const ParticleSet& particles, int draws, int threads,
+                                         const std::vector<std::string>& held) {
   check_option_range("posterior-draws", draws, 1, 1000000);
   // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths.
   constexpr std::uint64_t first = std::uint64_t{1} << 61;
   std::vector<std::vector<ClaimCheck>> checks(static_cast<std::size_t>(draws));
+  const nlohmann::json document = sim::overridable_document(scenario);
   parallel_for(checks.size(), thread_count(threads), [&](std::size_t i) {
-    const Scenario drawn = sim::scenario_from_json(
-        scenario.resolved, scenario.source, draw_overrides(particles, scenario.study.seed, i), "");
+    std::vector<std::string> overrides = draw_overrides(particles, scenario.study.seed, i);
+    overrides.insert(overrides.end(), held.begin(), held.end());
+    const Scenario drawn = sim::scenario_from_json(document, scenario.source, overrides, "");
     StudyRunner runner(drawn);
     checks[i] = replicate_once(runner, drawn, setup.targets, setup.rows, first + i).checks;
     return true;
@@ -243,6 +246,35 @@ PosteriorPredictive posterior_predictive(const Scenario& scenario, const Replica
   out.joint_predictive_p = joint_predictive_p_value(figures, setup.rows, out.joint_rows);
   std::tie(out.satisfiable_lo, out.satisfiable_hi) = stats::wilson_interval(all_satisfiable, draws);
   out.provenance = particles.provenance.to_json(static_cast<std::size_t>(draws));
+  return out;
+}
+
+void check_seed_study_posterior(int seeds, const StudyPosteriorOptions& o) {
+  if (seeds > 0 && !o.posterior.empty())
+    throw OptionError("--posterior goes with one replication, not --seeds (it draws its own studies)");
+  if (seeds > 0 && o.point)
+    throw OptionError("--point goes with one replication: --seeds always runs at the scenario's values");
+}
+
+StudyWithPosterior replicate_study_with_posterior(const Scenario& scenario, const ReplicationSetup& setup,
+                                                  const StudyPosteriorOptions& o, const std::string& out_dir) {
+  const AnswerPosterior answer =
+      answer_posterior(o.posterior, o.point, o.scenario_file, scenario, o.overrides, o.allow_unconverged);
+  StudyWithPosterior out;
+  out.with_posterior = answer.particles != nullptr;
+  if (out.with_posterior) {
+    const ParticleSet& particles = *answer.particles;
+    out.converged = particles.provenance.converged;
+    out.posterior = posterior_predictive(scenario, setup, particles, o.draws, o.threads, answer.held_overrides);
+    out.posterior_line = particles.provenance.in_words(static_cast<std::size_t>(o.draws));
+    if (o.posterior.empty())
+      out.posterior_line += "\n  (the shipped posterior, by default for the shipped scenario; --point leaves it out)";
+    for (const auto& held : answer.held_overrides)
+      out.posterior_line += "\n  held at the value set, not drawn: " + held;
+    if (!answer.held_overrides.empty())
+      out.posterior.provenance["held"] = answer.held_overrides;
+  }
+  out.study = replicate_study(scenario, setup, out_dir, out.with_posterior ? &out.posterior : nullptr);
   return out;
 }
 

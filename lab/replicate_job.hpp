@@ -78,8 +78,40 @@ struct ParticleSet;
 /// observation or no draws.
 double predictive_p_value(const std::vector<double>& draws, double observed);
 
+/// `held` ("path=value"): overrides applied after each draw (a path the posterior draws, held at
+/// the value set).
 PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
-                                         const ParticleSet& particles, int draws, int threads);
+                                         const ParticleSet& particles, int draws, int threads,
+                                         const std::vector<std::string>& held = {});
+
+/// Which posterior one study is judged beside, and how many draws.
+struct StudyPosteriorOptions {
+  std::string posterior;                 ///< particles.csv; empty: the shipped one for the shipped scenario
+  bool point = false;                    ///< no posterior: the study at the scenario's values only
+  std::string scenario_file;             ///< as given (empty: the shipped scenario)
+  std::vector<std::string> overrides;    ///< the user's --set: a drawn path is held (default) or refused
+  int draws = 400;
+  bool allow_unconverged = false;
+  int threads = 0;
+};
+
+struct StudyWithPosterior {
+  StudyReplication study;
+  bool with_posterior = false;
+  PosteriorPredictive posterior; ///< when with_posterior
+  std::string posterior_line;    ///< its provenance in words, and what was held or chosen by default
+  bool converged = true;
+};
+
+/// OptionError for a posterior option with a seed study (`seeds` > 0), which runs at the point.
+void check_seed_study_posterior(int seeds, const StudyPosteriorOptions& options);
+
+/// `replicate` without --seeds: the one study at the scenario's values (the paper's procedure) and,
+/// beside it, each claim's posterior predictive probability from the posterior answer_posterior
+/// picks (the shipped one by default for the shipped scenario; none with `point`).
+StudyWithPosterior replicate_study_with_posterior(const Scenario& scenario, const ReplicationSetup& setup,
+                                                  const StudyPosteriorOptions& options,
+                                                  const std::string& out_dir = "");
 
 /// The shipped calibration was fitted on replications 0..399 of the paper scenario's seed, 20161
 /// (data/calibrated.json): a seed study of that seed is in-sample.

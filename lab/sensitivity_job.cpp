@@ -49,6 +49,7 @@ struct Problem {
   double alpha = 0.05;
   std::string function;
   std::shared_ptr<const ParticleSet> posterior; ///< shapley's inputs (else independent --vary)
+  std::vector<std::string> held_overrides;      ///< --set of a path the shipped posterior draws
 };
 
 const std::vector<double> sobol_g_a = {0, 1, 4.5, 9, 99, 99, 99, 99};
@@ -122,8 +123,9 @@ Problem make_problem(const SensitivityOptions& o) {
     throw OptionError("--method: expected sobol, morris or shapley, got '" + o.method + "'");
   // Shapley over the simulator takes its dependent inputs from a posterior: the shipped one for
   // the shipped scenario unless --posterior names another.
+  const bool shapley_over_posterior = o.method == "shapley" && o.function.empty();
   const std::string posterior =
-      o.method == "shapley" && o.function.empty() && o.posterior.empty() && is_shipped_paper_scenario(o.scenario_file)
+      shapley_over_posterior && o.posterior.empty() && is_shipped_paper_scenario(o.scenario_file)
           ? shipped_posterior_file()
           : o.posterior;
   if (o.method == "shapley") {
@@ -188,9 +190,11 @@ Problem make_problem(const SensitivityOptions& o) {
     if (!o.models.empty())
       p.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
     const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
-    auto particles = std::make_shared<ParticleSet>(read_particles(posterior, s));
-    refuse_overridden_draws(*particles, o.overrides);
-    require_converged(*particles, o.allow_unconverged);
+    // The shipped posterior holds a --set of a path it draws at the value set (that path is then
+    // no input: the others keep their joint posterior), as sweep and plan do; a named one refuses.
+    AnswerPosterior answer = answer_posterior(o.posterior, false, o.scenario_file, s, o.overrides, o.allow_unconverged);
+    auto particles = std::make_shared<ParticleSet>(without_held_paths(*answer.particles, answer.held_overrides));
+    p.held_overrides = answer.held_overrides;
     for (std::size_t k = 0; k < particles->paths.size(); ++k) {
       double lo = particles->values.front()[k], hi = lo;
       for (const auto& v : particles->values) {
@@ -474,8 +478,11 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
                               "Staum (2016), cost E[Var(Y | X_-J)], N_O = 1, N_I = 3; inputs from a Gaussian copula "
                               "(marginals kept, correlation of normal scores); percentile bootstrap 95 % intervals "
                               "over permutations and joint draws"}};
-  if (p.posterior)
+  if (p.posterior) {
     run.report["posterior"] = p.posterior->provenance.to_json(variance_points);
+    if (!p.held_overrides.empty())
+      run.report["posterior"]["held_at_set_value"] = p.held_overrides;
+  }
   if (simulated) {
     run.report["reps"] = o.reps;
     run.report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) + " extra studies at each of " +

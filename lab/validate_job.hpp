@@ -20,6 +20,10 @@ struct ValidateOptions {
   PosteriorOptions posterior; ///< scenario, targets, free parameters, sampler budget (out_dir unused)
   int draws = 400;            ///< predictive studies per left-out figure and for the statements
   std::string out_dir;        ///< writes loo.json there (atomically, at the end)
+  /// Each finished stage (a left-out figure's row, then the statements) goes to the journal
+  /// `out_dir`.journal as it completes; with `resume` the stages it holds for the same validation
+  /// are kept instead of rerun (the same loo.json as an uninterrupted run), else it is discarded.
+  bool resume = false;
 };
 
 struct ValidateRun {
@@ -31,7 +35,9 @@ struct ValidateRun {
 };
 
 /// Runs len(targets) + 1 posteriors (each left-out one, then all) and their predictive draws.
-/// Interrupted (nothing written) when control.cancel is set; the errors of run_posterior.
+/// Interrupted when control.cancel is set (loo.json not written; the finished stages stay in the
+/// journal); the errors of run_posterior; PartError for a journal of another validation with
+/// `resume`.
 ValidateRun run_leave_one_out(const ValidateOptions& options, const JobControl& control = {},
                               const std::function<void(const std::string&)>& on_stage = {});
 

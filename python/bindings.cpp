@@ -149,8 +149,19 @@ std::string analyze_cells(const std::vector<std::string>& header,
 }
 
 std::string replicate_json(const std::string& path, const std::vector<std::string>& overrides,
-                           int seeds, int threads, const std::string& targets, bool seed_given) {
+                           int seeds, int threads, const std::string& targets, bool seed_given,
+                           const std::string& posterior, bool point, int posterior_draws,
+                           bool allow_unconverged) {
   py::gil_scoped_release release;
+  lab::StudyPosteriorOptions po;
+  po.posterior = posterior;
+  po.point = point;
+  po.scenario_file = path;
+  po.overrides = overrides;
+  po.draws = posterior_draws;
+  po.allow_unconverged = allow_unconverged;
+  po.threads = threads;
+  lab::check_seed_study_posterior(seeds, po);
   sim::Scenario scenario = load(path, overrides);
   seed_given = seed_given || lab::overrides_set_seed(overrides);
   if (seeds > 0 && !seed_given && lab::default_seed_study_seed(scenario) != scenario.study.seed) {
@@ -166,7 +177,7 @@ std::string replicate_json(const std::string& path, const std::vector<std::strin
     o.threads = threads;
     return lab::replicate_seed_study(scenario, setup, o).report.dump();
   }
-  return lab::replicate_study(scenario, setup).replication.dump();
+  return lab::replicate_study_with_posterior(scenario, setup, po).study.replication.dump();
 }
 
 // Runs a job (`run(control)` returns its CSV) on a thread of its own while this (the
@@ -366,7 +377,8 @@ PYBIND11_MODULE(_hrcsim, m) {
       py::arg("between") = std::vector<std::string>{}, py::arg("ids_restart") = false,
       py::arg("factor_levels") = std::map<std::string, std::vector<std::string>>{});
   m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
-        py::arg("threads"), py::arg("targets"), py::arg("seed_given"));
+        py::arg("threads"), py::arg("targets"), py::arg("seed_given"), py::arg("posterior"), py::arg("point"),
+        py::arg("posterior_draws"), py::arg("allow_unconverged"));
   m.def(
       "sweep_csv",
       [](const std::string& path, const std::vector<std::string>& overrides,

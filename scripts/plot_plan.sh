@@ -8,8 +8,8 @@ set -euo pipefail
 csv=${1:?usage: scripts/plot_plan.sh FILE.csv [PREFIX]}
 prefix=${2:-${csv%.csv}}
 [ -f "$csv" ] || { echo "plot_plan: $csv not found" >&2; exit 2; }
-[ "$(head -1 "$csv")" = "subjects,claim,probability,low,high,reps,mode" ] ||
-  { echo "plot_plan: $csv is not a hrcsim plan table (first line: subjects,claim,probability,low,high,reps,mode)" >&2; exit 2; }
+[ "$(head -1 "$csv")" = "subjects,claim,probability,low,high,reps,mode,ci_half_width_pp" ] ||
+  { echo "plot_plan: $csv is not a hrcsim plan table (first line: subjects,claim,probability,low,high,reps,mode,ci_half_width_pp)" >&2; exit 2; }
 "$(dirname "$0")/require_gnuplot.sh" plot_plan || exit 2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -506,6 +506,10 @@ def replicate(
     seeds: int | None = None,
     threads: int | None = None,
     targets: str | None = None,
+    posterior: str | os.PathLike[str] | None = None,
+    point: bool = False,
+    posterior_draws: int = 400,
+    allow_unconverged: bool = False,
 ) -> Replication:
     """Replicate the paper's study (``hrcsim replicate``, or ``--seeds N``).
 
@@ -522,6 +526,16 @@ def replicate(
         Threads for ``seeds`` (all cores by default); the same report for any count.
     targets : str, optional
         The paper's claims (default: the shipped ``data/paper_targets.json``).
+    posterior : str, optional
+        ``particles.csv`` of ``hrcsim posterior``: beside the one study, each claim's posterior
+        predictive probability (``posterior_probability``) over ``posterior_draws`` studies. The
+        shipped scenario uses the shipped posterior by default, as the CLI does.
+    point : bool
+        The one study at the scenario's values only, without the posterior's probabilities.
+    posterior_draws : int
+        Studies drawn from the posterior (400).
+    allow_unconverged : bool
+        Use a ``posterior`` that did not converge (its verdict is kept in the output).
 
     Returns
     -------
@@ -532,8 +546,12 @@ def replicate(
     n = 0 if seeds is None else _count("seeds", seeds, 1, 100_000)
     if targets is not None and not isinstance(targets, str):
         raise InputError(f"--targets: expected a file path, got {targets!r}")
+    if posterior is not None and not isinstance(posterior, (str, os.PathLike)):
+        raise InputError(f"posterior: expected a particles.csv path, got {posterior!r}")
     text = _hrcsim.replicate_json(path, overrides, n, _count("threads", threads, 1, 1024), targets or "",
-                                  seed is not None)
+                                  seed is not None, os.fspath(posterior) if posterior is not None else "",
+                                  bool(point), _count("posterior-draws", posterior_draws, 1, 1_000_000),
+                                  bool(allow_unconverged))
     return Replication(json.loads(text))
 
 
@@ -695,8 +713,9 @@ def plan(
     Returns
     -------
     pandas.DataFrame
-        ``subjects, claim, probability, low, high, reps, mode``, one row per (subjects, claim)
-        and the joint rows; ``attrs["n_for"]`` holds, per claim and target 0.8 and 0.9, the
+        ``subjects, claim, probability, low, high, reps, mode, ci_half_width_pp``, one row per
+        (subjects, claim) and the joint rows (``ci_half_width_pp``: for a percent claim, the
+        expected half-width of its Tukey 95 % interval in percentage points; NaN otherwise); ``attrs["n_for"]`` holds, per claim and target 0.8 and 0.9, the
         subjects needed with their interval, ``attrs["posterior"]`` the posterior's provenance.
     """
     # The numbers are checked by the library, as for the CLI's --subjects (one rule, one message).
@@ -717,7 +736,9 @@ def plan(
         "" if targets is None else os.fspath(targets), function or "", float(effect), float(sd), float(alpha),
         0 if seed is None else _count("seed", seed, 0, 2**64 - 1), seed is not None,
         _count("threads", threads, 1, 1024)))
-    frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode"])
+    frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode",
+                                                  "ci_half_width_pp"])
+    frame["ci_half_width_pp"] = frame["ci_half_width_pp"].astype(float)  # null (no percentage): NaN
     frame.attrs["n_for"] = report["n_for"]
     frame.attrs["posterior"] = report["posterior"]
     return frame

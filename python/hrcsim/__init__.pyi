@@ -53,7 +53,9 @@ def analyze(df: pd.DataFrame, subject: str | None = ..., treatment: str = ..., m
             within: Sequence[str] | str | None = ..., between: Sequence[str] | str | None = ...,
             ids_restart: bool = ...) -> AnalysisResult: ...
 def replicate(scenario: Scenario | str | None = ..., seed: int | None = ..., seeds: int | None = ...,
-              threads: int | None = ..., targets: str | None = ...) -> Replication: ...
+              threads: int | None = ..., targets: str | None = ...,
+              posterior: str | os.PathLike[str] | None = ..., point: bool = ..., posterior_draws: int = ...,
+              allow_unconverged: bool = ...) -> Replication: ...
 def sweep(vary: Mapping[str, Any], reps: int = ..., scenario: Scenario | str | None = ..., seed: int | None = ...,
           subjects: int | None = ..., models: Sequence[str] | None = ..., alpha: float = ...,
           threads: int | None = ..., progress: Callable[[int, int], None] | None = ...,

@@ -78,6 +78,41 @@ TEST(Plan, AtThePointItIsReplicateSeedsStudies) {
   }
 }
 
+// A percent claim's expected CI half-width: at one study it is that study's Tukey interval over
+// the reference model's mean (read back from replicate's analysis of the same replication), and
+// with four times the subjects it is about half (1 / sqrt(4), times the ratio of the
+// studentized range quantiles at df 38 and 158); a significance claim has none.
+TEST(Plan, PercentClaimsCarryTheirIntervalHalfWidth) {
+  PlanOptions o = paper_plan("20,80", 1);
+  o.point = true;
+  const PlanRun run = run_plan(o);
+  const auto scenario = hrcsim::sim::load_scenario(o.scenario_file, {"study.seed=900001"},
+                                                   hrcsim::testing::source_path("scenarios/paper.json"));
+  const ReplicationSetup setup = prepare_replication(scenario, "");
+  const StudyReplication rep = replicate_study(scenario, setup);
+  const auto& analysis = rep.analysis["measures"]["assembly_time"];
+  double sensor = 0;
+  for (const auto& g : analysis["groups"])
+    if (g["level"] == "sensor")
+      sensor = g["mean"];
+  double half = 0;
+  for (const auto& p : analysis["tukey"]["pairs"])
+    if ((p["a"] == "adaptive" && p["b"] == "sensor") || (p["a"] == "sensor" && p["b"] == "adaptive"))
+      half = (p["upr"].get<double>() - p["lwr"].get<double>()) / 2 / sensor * 100;
+  ASSERT_GT(half, 0);
+  const std::size_t per_count = run.rows.size() / 2;
+  const PlanRow& at80 = run.rows[per_count];
+  ASSERT_EQ(at80.subjects, 80);
+  ASSERT_EQ(at80.claim.rfind("assembly_time: adaptive vs sensor = -7%", 0), 0u) << at80.claim;
+  EXPECT_NEAR(at80.ci_half_width_pp, half, 1e-9 * half);
+  EXPECT_TRUE(std::isnan(run.rows[per_count + 1].ci_half_width_pp)) << run.rows[per_count + 1].claim;
+  o.reps = 12;
+  const PlanRun many = run_plan(o);
+  const double ratio = many.rows[0].ci_half_width_pp / many.rows[per_count].ci_half_width_pp;
+  EXPECT_GT(ratio, 1.7);
+  EXPECT_LT(ratio, 2.5);
+}
+
 // Over the shipped posterior by default; the same bytes for 1 and 2 threads; a significance
 // claim's probability does not fall as subjects are added beyond its Monte Carlo error.
 TEST(Plan, AssuranceByDefaultIdenticalForAnyThreadCountAndSignificanceRisesWithSubjects) {
@@ -90,7 +125,7 @@ TEST(Plan, AssuranceByDefaultIdenticalForAnyThreadCountAndSignificanceRisesWithS
   EXPECT_EQ(one.csv, two.csv);
   EXPECT_EQ(two.mode, "assurance");
   EXPECT_EQ(two.posterior["converged"], true);
-  EXPECT_EQ(two.csv.substr(0, two.csv.find('\n')), "subjects,claim,probability,low,high,reps,mode");
+  EXPECT_EQ(two.csv.substr(0, two.csv.find('\n')), "subjects,claim,probability,low,high,reps,mode,ci_half_width_pp");
   std::map<std::string, std::vector<double>> curves;
   for (const auto& r : two.rows)
     curves[r.claim].push_back(r.probability);

@@ -1,10 +1,12 @@
 #include "lab/calibrate_job.hpp"
 #include "lab/job.hpp"
 #include "lab/priors.hpp"
+#include "sim/scenario.hpp"
 
 #include "../support/cli.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
@@ -57,6 +59,23 @@ TEST(Priors, TheShippedFileGivesEveryCalibratedUnknownAPriorWithASource) {
   EXPECT_EQ(problem.parameters[3].shape.kind, hrcsim::stats::PriorShape::Kind::lognormal);
   EXPECT_NEAR(problem.parameters[3].shape.location, std::log(6.0), 1e-15);
   EXPECT_NE(problem.priors_file.find("priors.json"), std::string::npos);
+}
+
+// The shipped default point (data/calibrated.json, which scenarios/paper.json includes) lies inside
+// the shipped posterior's central 90 % for every unknown: the answers at the point (--point,
+// replicate's one study) are at a point the posterior finds credible.
+TEST(Priors, TheShippedCalibratedPointLiesInsideTheShippedPosteriorsNinetyPercent) {
+  const auto scenario = hrcsim::sim::load_scenario(shipped_file("scenarios/paper.json"), {});
+  std::ifstream in(shipped_file("data/posterior/posterior.json"));
+  const auto posterior = nlohmann::json::parse(in);
+  ASSERT_EQ(posterior["free"].size(), 8u);
+  for (const auto& f : posterior["free"]) {
+    const std::string path = f["path"];
+    const nlohmann::json* value = hrcsim::sim::numeric_value(scenario, path);
+    ASSERT_NE(value, nullptr) << path;
+    EXPECT_GE(value->get<double>(), f["q05"].get<double>()) << path;
+    EXPECT_LE(value->get<double>(), f["q95"].get<double>()) << path;
+  }
 }
 
 TEST(Priors, FreeBoxesAreUniformAndExcludeAPriorsFile) {

@@ -107,5 +107,56 @@ TEST(ProfileInterval, TheCalibrationReportStatesStatusAndWidths) {
   EXPECT_THROW(run_calibration(o), hrcsim::stats::DataError);
 }
 
+// --inside-posterior: the fit searches each unknown's posterior 90 % interval only (cut to the
+// prior's support), says so per parameter, and the profiles still walk the whole support.
+TEST(ProfileInterval, InsidePosteriorKeepsTheFitInsideTheNinetyPercentIntervals) {
+  const std::string dir = hrcsim::testing::fresh_dir("inside_posterior");
+  std::ofstream(dir + "/posterior.json")
+      << R"({"free": [{"path": "human.proximity_slowdown", "q05": 0.6, "q95": 0.7},
+                      {"path": "robot.return_s", "q05": 0.5, "q95": 3}]})";
+  CalibrateJobOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=12"};
+  o.free = {"human.proximity_slowdown=0:1", "robot.return_s=1:15"};
+  o.starts = 1;
+  o.max_evaluations = 12;
+  o.replications = 2;
+  o.holdout = 0;
+  o.profile_points = 3;
+  o.profile_evaluations = 3;
+  o.threads = 2;
+  o.report = dir + "/report.json";
+  o.inside_posterior = dir + "/posterior.json";
+  const CalibrationRun run = run_calibration(o);
+  ASSERT_EQ(run.fit.values.size(), 2u);
+  EXPECT_GE(run.fit.values[0], 0.6);
+  EXPECT_LE(run.fit.values[0], 0.7);
+  EXPECT_GE(run.fit.values[1], 1.0) << "the support's lower bound, above the posterior's q05";
+  EXPECT_LE(run.fit.values[1], 3.0);
+  std::ifstream in(o.report);
+  const auto report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["search"]["inside_posterior"], o.inside_posterior);
+  const auto& parameters = report["parameters"];
+  EXPECT_EQ(parameters[0]["search_lower"], 0.6);
+  EXPECT_EQ(parameters[0]["search_upper"], 0.7);
+  EXPECT_EQ(parameters[1]["search_lower"], 1.0);
+  EXPECT_EQ(parameters[1]["lower"], 1.0);
+  EXPECT_EQ(parameters[1]["upper"], 15.0) << "the prior's support is still reported as such";
+  // The profiles walk the prior's support and read the widths from the same file.
+  const auto& profiles = report["identifiability"]["profiles"];
+  EXPECT_EQ(profiles[0]["prior_width"], 1.0);
+  EXPECT_NEAR(profiles[0]["posterior_width_90"].get<double>(), 0.1, 1e-12);
+  // A posterior that lacks an unknown the fit moves: refused before any simulation.
+  std::ofstream(dir + "/other.json") << R"({"free": [{"path": "robot.return_s", "q05": 2, "q95": 3}]})";
+  o.inside_posterior = dir + "/other.json";
+  try {
+    run_calibration(o);
+    ADD_FAILURE() << "expected a DataError";
+  } catch (const hrcsim::stats::DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("no posterior interval for human.proximity_slowdown"), std::string::npos)
+        << e.what();
+  }
+}
+
 } // namespace
 } // namespace hrcsim::lab

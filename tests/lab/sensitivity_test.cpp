@@ -230,6 +230,27 @@ TEST(Sensitivity, ShapleyOverAPosteriorSharesEachOutputAmongItsUnknowns) {
       EXPECT_NEAR(sum, 1.0, 1e-9) << out.dump();
     }
   }
+  o.overrides.push_back("human.proximity_slowdown=0.3");
+  EXPECT_THROW(run_sensitivity(o), OptionError) << "a named posterior refuses a --set of a path it draws";
+  o.overrides.pop_back();
   o.method = "sobol";
   EXPECT_THROW(run_sensitivity(o), OptionError) << "--posterior goes with shapley";
+}
+
+// Over the shipped posterior (the default), a --set of a path it draws holds that path at the
+// value set, as sweep and plan do: it is no input, and the report says so.
+TEST(Sensitivity, ShapleyOverTheShippedPosteriorHoldsASetPath) {
+  SensitivityOptions o;
+  o.method = "shapley";
+  o.overrides = {"study.subjects=6", "robot.deliver_s=8"};
+  o.samples = 100;
+  o.bootstrap = 10;
+  o.noise_points = 2;
+  o.noise_studies = 2;
+  o.threads = 2;
+  const SensitivityRun run = run_sensitivity(o);
+  ASSERT_EQ(run.report["inputs"].size(), 7u);
+  for (const auto& in : run.report["inputs"])
+    EXPECT_NE(in["path"], "robot.deliver_s");
+  EXPECT_EQ(run.report["posterior"]["held_at_set_value"], nlohmann::json::array({"robot.deliver_s=8"}));
 }

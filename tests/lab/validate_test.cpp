@@ -3,13 +3,18 @@
 // non-target statements, the verdicts, and the same bytes for one and two threads.
 #include "lab/validate_job.hpp"
 
+#include "lab/parts.hpp"
+
 #include "../support/cli.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace hrcsim::lab {
 namespace {
@@ -60,6 +65,70 @@ TEST(Validate, LeaveOneOutReportsEveryTargetWithItsPredictiveInterval) {
   // The same bytes on one thread.
   ValidateOptions one = small(1);
   EXPECT_EQ(run_leave_one_out(one).report.dump(), r.dump());
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Stopped as the third stage starts (as Ctrl-C would), the journal keeps the two finished stages;
+// --resume runs only the rest and writes the bytes of an uninterrupted run, then drops the journal.
+// A journal of another validation is refused with --resume, discarded with a warning without.
+TEST(Validate, ResumeKeepsFinishedStagesAndGivesTheUninterruptedBytes) {
+  const std::string dir = hrcsim::testing::fresh_dir("validate_resume");
+  ValidateOptions whole = small(2);
+  whole.out_dir = dir + "/whole";
+  run_leave_one_out(whole);
+  const std::string expected = slurp(whole.out_dir + "/loo.json");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/whole.journal")) << "a finished run leaves no journal";
+
+  ValidateOptions cut = small(2);
+  cut.out_dir = dir + "/cut/";
+  std::atomic<bool> cancel{false};
+  JobControl control;
+  control.cancel = &cancel;
+  int stages = 0;
+  EXPECT_THROW(run_leave_one_out(cut, control, [&](const std::string&) {
+                 if (++stages == 3)
+                   cancel = true;
+               }),
+               Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cut/loo.json"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/cut.journal")) << "beside the folder, not in it";
+
+  cut.resume = true;
+  std::vector<std::string> seen;
+  run_leave_one_out(cut, {}, [&](const std::string& stage) { seen.push_back(stage); });
+  ASSERT_EQ(seen.size(), 7u);
+  EXPECT_NE(seen[0].find("kept from the journal"), std::string::npos) << seen[0];
+  EXPECT_NE(seen[1].find("kept from the journal"), std::string::npos) << seen[1];
+  EXPECT_EQ(seen[2].find("kept from the journal"), std::string::npos) << seen[2];
+  EXPECT_EQ(slurp(dir + "/cut/loo.json"), expected);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cut.journal"));
+
+  // Another validation (more draws) against the first's journal.
+  ValidateOptions other = small(2);
+  other.out_dir = dir + "/other";
+  cancel = false;
+  stages = 0;
+  EXPECT_THROW(run_leave_one_out(other, control, [&](const std::string&) {
+                 if (++stages == 2)
+                   cancel = true;
+               }),
+               Interrupted);
+  other.draws = 31;
+  other.resume = true;
+  EXPECT_THROW(run_leave_one_out(other), PartError);
+  other.resume = false;
+  std::vector<std::string> warnings;
+  JobControl warn;
+  warn.warning = [&](const std::string& w) { warnings.push_back(w); };
+  run_leave_one_out(other, warn);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("discarding the journal"), std::string::npos) << warnings[0];
 }
 
 TEST(Validate, RejectsTooFewTargetsAndFewDraws) {

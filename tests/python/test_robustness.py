@@ -271,7 +271,11 @@ def test_plan_equals_the_cli_and_the_closed_form(cli):
     import json as json_module
     expected = json_module.loads(cli("plan", "--subjects", "12,24", "--reps", 6, "--point", "--json").stdout)
     ours = hrcsim.plan([12, 24], reps=6, point=True)
-    assert ours.to_dict("records") == expected["rows"]
+    # JSON's null (a claim without a percentage) is NaN in the frame's float column.
+    nan_as_null = [{k: (None if isinstance(v, float) and v != v else v) for k, v in row.items()}
+                   for row in ours.to_dict("records")]
+    assert nan_as_null == expected["rows"]
+    assert ours["ci_half_width_pp"].dtype == float
     assert ours.attrs["n_for"] == expected["n_for"]
     assert ours.attrs["posterior"] is None
     power = hrcsim.plan("10:40:10", reps=20000, function="paired-t", effect=0.5, sd=1, alpha=0.05)

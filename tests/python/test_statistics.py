@@ -81,7 +81,15 @@ def test_analyze_real_data_options_match_the_cli(cli):
 
 
 def test_replicate_equals_replicate_json(cli):
-    assert hrcsim.replicate() == json.loads(cli("replicate", "--json").stdout)
+    # As the CLI: the shipped scenario's one study with the shipped posterior's probabilities.
+    default = hrcsim.replicate()
+    assert default == json.loads(cli("replicate", "--json").stdout)
+    assert "posterior_probability" in default["claims"][0]
+    point = hrcsim.replicate(point=True, seed=7)
+    assert point == json.loads(cli("replicate", "--json", "--point", "--seed", 7).stdout)
+    assert "posterior" not in point and "posterior_probability" not in point["claims"][0]
+    with pytest.raises(hrcsim.InputError, match="--point goes with one replication"):
+        hrcsim.replicate(seeds=3, point=True)
 
 
 def test_seed_study_equals_the_cli_and_any_thread_count(cli):

@@ -1,5 +1,5 @@
 """The HTML reports in a real browser: headless Chromium through Selenium loads each report
-(`replicate --seeds --report`, `sweep --report`) from a file:// URL, and the test requires that
+(`replicate --seeds --report`, `sweep --report`, `plan --report`) from a file:// URL, and the test requires that
 the page logs no console error, makes no network request, has the claim table's rows, draws every
 figure with a non-zero size, and gives a screenshot that is not blank.
     report_browser_test.py HRCSIM WORK_DIR
@@ -59,7 +59,10 @@ def main() -> int:
     subprocess.run([hrcsim, "replicate", "--subjects", "20", "--posterior", particles,
                     "--posterior-draws", "6", "--allow-unconverged", "--report", replicate_post],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for path in (replicate, sweep, sweep_post, replicate_post):
+    plan = os.path.join(work, "plan.html")
+    subprocess.run([hrcsim, "plan", "--subjects", "6,12", "--reps", "4", "--point", "--threads", "2",
+                    "--report", plan], check=True, stdout=subprocess.DEVNULL)
+    for path in (replicate, sweep, sweep_post, replicate_post, plan):
         text = open(path, encoding="utf-8").read()
         for external in ("http://", "https://", "<script", "@import", "url("):
             if external in text.replace('xmlns="http://www.w3.org/2000/svg"', ""):
@@ -77,7 +80,8 @@ def main() -> int:
         for path, rows_id, least_rows, figures in ((replicate, "claims", 10, 2),
                                                    (sweep, "comparisons", 6, 2),
                                                    (sweep_post, "comparisons", 6, 4),
-                                                   (replicate_post, "claims", 10, 2)):
+                                                   (replicate_post, "claims", 10, 2),
+                                                   (plan, "plan", 22, 11)):
             driver.get("file://" + os.path.abspath(path))
             errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
             if errors:
@@ -119,6 +123,14 @@ def main() -> int:
                 if wanted not in heads:
                     print(f"{path}: no {wanted!r} column in {heads}")
                     return 1
+            if path == plan:
+                said = driver.find_element(By.ID, "mode").text
+                if "Power at one parameter point" not in said:
+                    print(f"{path}: a --point plan does not say what its probabilities are: {said!r}")
+                    return 1
+                if len(driver.find_elements(By.CSS_SELECTOR, "#n_for tbody tr")) != 11:
+                    print(f"{path}: #n_for does not have a row per claim")
+                    return 1
             if path.startswith(os.path.join(work, "replicate")) and not driver.find_elements(By.ID, "legend"):
                 print(f"{path}: no legend")
                 return 1
@@ -129,7 +141,7 @@ def main() -> int:
                 return 1
     finally:
         driver.quit()
-    print("report_browser_test: the four reports load in Chromium with rows, figures and no errors")
+    print("report_browser_test: the five reports load in Chromium with rows, figures and no errors")
     return 0
 
 
