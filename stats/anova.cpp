@@ -3,7 +3,7 @@
 #include "common/format.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/error.hpp"
-#include "stats/repeated_measures.hpp"
+#include "stats/detail/subject_matrix.hpp"
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/fisher_f.hpp>

@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "stats/anova.hpp"
 #include "stats/detail/sphericity.hpp"
+#include "stats/detail/subject_matrix.hpp"
 #include "stats/error.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>

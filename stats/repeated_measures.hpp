@@ -7,8 +7,6 @@
 #include "stats/long_table.hpp"
 #include "stats/paired_tests.hpp"
 
-#include <Eigen/Dense>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,10 +56,6 @@ struct WithinSubjectAnalysis {
   FriedmanTest friedman;
   std::vector<PairedComparison> pairwise;
 };
-
-/// The subjects x levels matrix of a complete design (every subject has every level once).
-/// DataError otherwise, naming the first subject and level that are missing.
-Eigen::MatrixXd subject_level_matrix(const LongTable& table);
 
 /// Runs the analysis on a complete design. `alpha` decides the automatic correction.
 WithinSubjectAnalysis within_subject_analysis(const LongTable& table, double alpha,
