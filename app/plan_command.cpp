@@ -60,7 +60,11 @@ void plan(PlanCommandOptions& o, Context& ctx) {
   }
   out << "hrcsim plan: " << (run.mode == "assurance" ? "assurance (each study's unknowns drawn from the posterior)"
                                                       : "power (every study at the same parameter point)")
-      << ", " << run.rows.front().reps << " studies per number of subjects, seed " << run.seed << "\n";
+      << ", " << run.rows.front().reps << " studies per number of subjects, seed " << run.seed
+      << (run.analysis == "rm" ? ", analysed as repeated measures (Holm-adjusted paired t tests judge the pairs)" : "")
+      << "\n";
+  for (const auto& claim : run.not_judged)
+    out << "not judged under --analysis " << run.analysis << " (no test for it there): " << claim << '\n';
   if (!run.posterior.is_null())
     out << "posterior " << run.posterior["file"].get<std::string>() << " (sha256 "
         << run.posterior["sha256"].get<std::string>().substr(0, 12) << "), "
@@ -119,6 +123,11 @@ void add_plan_command(CLI::App& app, Context& ctx) {
                   "particles.csv of hrcsim posterior (default for the shipped scenario: data/posterior/particles.csv)");
   cmd->add_flag("--point", o->job.point, "Classic power at the scenario's values, not assurance over the posterior");
   cmd->add_flag("--allow-unconverged", o->job.allow_unconverged, "Use a --posterior that did not converge");
+  cmd->add_option("--analysis", o->job.analysis,
+                  "How each study is analysed: paper (block ANOVA, Tukey HSD) or rm (repeated-measures ANOVA, "
+                  "Holm-adjusted paired t tests; block claims not judged)")
+      ->check(CLI::IsMember({"paper", "rm"}))
+      ->capture_default_str();
   cmd->add_option("--targets", o->job.targets_file, "The paper's claims (default: data/paper_targets.json)");
   cmd->add_option("--function", o->job.function,
                   "paired-t: the closed-form check (n normal paired differences, a two-sided paired t test)");

@@ -52,6 +52,16 @@ const stats::TukeyPair& pair_of(const stats::MeasureAnalysis& m, const std::stri
   throw std::invalid_argument("no Tukey pair " + a + " vs " + b + " for " + m.measure);
 }
 
+// The Holm-adjusted paired t p-value of the pair, from the analysis's within-subject part.
+double paired_holm_p(const stats::MeasureAnalysis& m, const std::string& a, const std::string& b) {
+  if (!m.within)
+    throw std::invalid_argument("no within-subject analysis of " + m.measure + " to judge " + a + " vs " + b);
+  for (const auto& p : m.within->pairwise)
+    if ((p.a == a && p.b == b) || (p.a == b && p.b == a))
+      return p.p_holm;
+  throw std::invalid_argument("no paired comparison " + a + " vs " + b + " for " + m.measure);
+}
+
 double group_mean(const stats::MeasureAnalysis& m, const std::string& level) {
   for (const auto& g : m.groups)
     if (g.level == level)
@@ -284,7 +294,10 @@ Audit audit_claims(const PaperTargets& t, const std::vector<ClaimRow>& rows,
 
 std::vector<ClaimCheck> check_claims(const PaperTargets& t, const std::vector<ClaimRow>& rows,
                                      const std::map<std::string, stats::MeasureAnalysis>& analyses,
-                                     double mean_total_time_s) {
+                                     double mean_total_time_s, ClaimJudge judge) {
+  const auto pair_p = [judge](const stats::MeasureAnalysis& m, const std::string& a, const std::string& b) {
+    return judge == ClaimJudge::rm ? paired_holm_p(m, a, b) : pair_of(m, a, b).p_adj;
+  };
   std::vector<ClaimCheck> checks;
   for (const ClaimRow& row : rows) {
     ClaimCheck c;
@@ -293,14 +306,14 @@ std::vector<ClaimCheck> check_claims(const PaperTargets& t, const std::vector<Cl
       const DifferenceClaim& d = t.differences[row.source];
       const auto& m = analysis_of(analyses, d.measure);
       c.simulated = percent_difference(m, d.a, d.b);
-      c.simulated_p = pair_of(m, d.a, d.b).p_adj;
+      c.simulated_p = pair_p(m, d.a, d.b);
       c.reproduced = std::abs(c.simulated - row.paper) <= t.percent_tolerance_pp;
       break;
     }
     case ClaimRow::Kind::significance: {
       const DifferenceClaim& d = t.differences[row.source];
       const auto& m = analysis_of(analyses, d.measure);
-      c.simulated_p = pair_of(m, d.a, d.b).p_adj;
+      c.simulated_p = pair_p(m, d.a, d.b);
       c.simulated = c.simulated_p;
       const bool significant = c.simulated_p < t.alpha;
       c.reproduced = significant == d.significant;
@@ -309,6 +322,10 @@ std::vector<ClaimCheck> check_claims(const PaperTargets& t, const std::vector<Cl
       break;
     }
     case ClaimRow::Kind::block: {
+      if (judge == ClaimJudge::rm) {
+        c.simulated = c.simulated_p = nan;
+        break;
+      }
       const BlockClaim& b = t.blocks[row.source];
       const auto& m = analysis_of(analyses, b.measure);
       c.simulated_p = m.block_anova ? m.block_anova->block()->p : nan;

@@ -79,11 +79,18 @@ struct ClaimCheck {
   bool reproduced = false;
 };
 
+/// Which test decides a pairwise claim: the paper's Tukey HSD, or the Holm-adjusted paired t
+/// tests a repeated-measures analysis follows its ANOVA with (JASP's and afex's post hoc; each
+/// analysis then needs its `within`).
+enum class ClaimJudge { paper, rm };
+
 /// Percent rows: within percent_tolerance_pp. Significance rows: same decision at alpha and, when
-/// significant, the same direction. Block rows: same decision. Mean time: within its tolerance.
+/// significant, the same direction. Block rows: same decision (under ClaimJudge::rm not judged:
+/// the repeated-measures ANOVA has no block test; NaN, not reproduced). Mean time: within its
+/// tolerance.
 std::vector<ClaimCheck> check_claims(const PaperTargets& targets, const std::vector<ClaimRow>& rows,
                                      const std::map<std::string, stats::MeasureAnalysis>& analyses,
-                                     double mean_total_time_s);
+                                     double mean_total_time_s, ClaimJudge judge = ClaimJudge::paper);
 
 /// (mean_a - mean_b) / mean_b x 100 from an analysis's group means.
 double percent_difference(const stats::MeasureAnalysis& analysis, const std::string& a,

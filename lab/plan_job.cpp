@@ -52,7 +52,10 @@ using HalfWidths = std::vector<std::vector<double>>;
 // of a percent claim, over the reference model's mean: what a study of this size would report
 // as the precision of that percentage (the reference mean's own noise left out). NaN for a claim
 // without a percentage.
-double percent_half_width(const ReplicationOutcome& outcome, const PaperTargets& targets, const ClaimRow& row) {
+// Under ClaimJudge::rm the interval is the paired t test's (95 %, unadjusted, as the Holm pairs
+// are reported with it).
+double percent_half_width(const ReplicationOutcome& outcome, const PaperTargets& targets, const ClaimRow& row,
+                          ClaimJudge judge) {
   if (row.kind != ClaimRow::Kind::percent)
     return nan;
   const DifferenceClaim& d = targets.differences[row.source];
@@ -61,6 +64,16 @@ double percent_half_width(const ReplicationOutcome& outcome, const PaperTargets&
   for (const auto& g : a.groups)
     if (g.level == d.b)
       reference = g.mean;
+  if (judge == ClaimJudge::rm) {
+    for (const auto& p : a.within->pairwise)
+      if ((p.a == d.a && p.b == d.b) || (p.a == d.b && p.b == d.a)) {
+        if (p.t.t == 0 || !std::isfinite(p.t.t))
+          return nan;
+        const double se = std::abs(p.t.mean_diff / p.t.t);
+        return boost::math::quantile(boost::math::students_t(p.t.df), 0.975) * se / std::abs(reference) * 100;
+      }
+    return nan;
+  }
   for (const auto& p : a.tukey.pairs)
     if ((p.a == d.a && p.b == d.b) || (p.a == d.b && p.b == d.a))
       return (p.upr - p.lwr) / 2 / std::abs(reference) * 100;
@@ -104,9 +117,15 @@ double first_crossing(const std::vector<int>& subjects, const std::vector<double
 PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   PlanOptions o = o_in;
   check_option_range("reps", o.reps, 1, 1000000);
+  if (o.analysis != "paper" && o.analysis != "rm")
+    throw OptionError("--analysis: expected paper or rm, got '" + o.analysis + "'");
+  if (o.analysis != "paper" && !o.function.empty())
+    throw OptionError("--analysis " + o.analysis + " judges simulated studies; --function paired-t has its own test");
+  const ClaimJudge judge = o.analysis == "rm" ? ClaimJudge::rm : ClaimJudge::paper;
   const int threads = thread_count(o.threads);
   const std::vector<int> counts = subject_counts(o.subjects);
   PlanRun run;
+  run.analysis = o.analysis;
   std::vector<std::string> claims;
   std::vector<bool> satisfiable; // per claim, the audit's word (empty: all are)
   // outcomes[k][r]: the claims of study r at counts[k].
@@ -140,9 +159,17 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
     overrides.push_back("study.seed=" + std::to_string(o.seed));
     base = sim::load_scenario(file, overrides, default_scenario_base());
     const ReplicationSetup setup = prepare_replication(base, o.targets_file);
-    for (const auto& row : setup.rows)
-      claims.push_back(row.claim);
-    satisfiable.assign(setup.audit.satisfiable.begin(), setup.audit.satisfiable.end());
+    // The rows this analysis judges: all under the paper's; no block row under rm.
+    std::vector<std::size_t> judged;
+    for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+      if (judge == ClaimJudge::rm && setup.rows[r].kind == ClaimRow::Kind::block) {
+        run.not_judged.push_back(setup.rows[r].claim);
+        continue;
+      }
+      judged.push_back(r);
+      claims.push_back(setup.rows[r].claim);
+      satisfiable.push_back(setup.audit.satisfiable[r]);
+    }
     const AnswerPosterior drawn =
         answer_posterior(o.posterior, o.point, o.scenario_file, base, o.overrides, o.allow_unconverged);
     const std::shared_ptr<const ParticleSet>& particles = drawn.particles;
@@ -167,12 +194,13 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
       layers.push_back("study.subjects=" + std::to_string(counts[k]));
       const Scenario s = sim::scenario_from_json(document, base.source, layers, "");
       StudyRunner runner(s);
-      const ReplicationOutcome outcome = replicate_once(runner, s, setup.targets, setup.rows, r);
+      const ReplicationOutcome outcome =
+          replicate_once(runner, s, setup.targets, setup.rows, r, nullptr, false, judge);
       std::vector<bool> reproduced;
       std::vector<double> widths;
-      for (std::size_t c = 0; c < outcome.checks.size(); ++c) {
+      for (std::size_t c : judged) {
         reproduced.push_back(outcome.checks[c].reproduced);
-        widths.push_back(percent_half_width(outcome, setup.targets, setup.rows[c]));
+        widths.push_back(percent_half_width(outcome, setup.targets, setup.rows[c], judge));
       }
       outcomes[k][r] = std::move(reproduced);
       half_widths[k][r] = std::move(widths);
@@ -260,6 +288,8 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   run.report = {{"rows", rows},
                 {"n_for", n_for},
                 {"mode", run.mode},
+                {"analysis", run.analysis},
+                {"not_judged", run.not_judged},
                 {"seed", o.seed},
                 {"posterior", run.posterior},
                 {"hrcsim", provenance()}};

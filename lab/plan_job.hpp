@@ -27,6 +27,11 @@ struct PlanOptions {
   bool point = false;                 ///< classic power at the scenario's values
   bool allow_unconverged = false;
   std::string targets_file;           ///< the claims; empty: data/paper_targets.json
+  /// How each simulated study is analysed: "paper" (the block ANOVA and Tukey HSD, as
+  /// `replicate`) or "rm" (the repeated-measures ANOVA with its sphericity correction and
+  /// Holm-adjusted paired t tests judging the pairwise claims; the block claims are not judged,
+  /// having no test there).
+  std::string analysis = "paper";
   /// "paired-t": the closed-form check instead of the simulator: n normal paired differences
   /// with mean `effect` and sd `sd`, judged by a two-sided paired t test at `alpha`.
   std::string function;
@@ -60,6 +65,8 @@ struct PlanTarget {
 
 struct PlanRun {
   std::string mode; ///< "assurance" or "power"
+  std::string analysis = "paper";
+  std::vector<std::string> not_judged; ///< claims the analysis cannot judge (block claims under rm)
   std::vector<PlanRow> rows;        ///< per (subjects, claim), then "all claims" per subjects
   std::vector<PlanTarget> n_for;    ///< per claim and target 0.8, 0.9
   nlohmann::json posterior;         ///< its provenance (null in power mode)

@@ -3,6 +3,7 @@
 #include "common/parallel.hpp"
 #include "sim/error.hpp"
 #include "stats/descriptive.hpp"
+#include "stats/repeated_measures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,7 +35,7 @@ void check_replicable(const Scenario& s) {
 ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
                                   const PaperTargets& targets, const std::vector<ClaimRow>& rows,
                                   std::uint64_t replication, const StudyRunner::Sink* also,
-                                  bool with_fluency) {
+                                  bool with_fluency, ClaimJudge judge) {
   ReplicationOutcome out;
   out.rows = run_replication(runner, scenario, replication, also);
   stats::AnalysisOptions options;
@@ -43,16 +44,18 @@ ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
   std::vector<std::string> measures = paper_measures();
   if (with_fluency)
     measures.insert(measures.end(), fluency_measures().begin(), fluency_measures().end());
-  for (const auto& measure : measures)
-    out.analyses.emplace(measure, stats::analyze_measure(
-                                      to_long_table(out.rows, measure, scenario.study.models,
-                                                    scenario.source),
-                                      options));
+  for (const auto& measure : measures) {
+    const stats::LongTable table = to_long_table(out.rows, measure, scenario.study.models, scenario.source);
+    stats::MeasureAnalysis& analysis = out.analyses.emplace(measure, stats::analyze_measure(table, options)).first->second;
+    if (judge == ClaimJudge::rm && std::find(paper_measures().begin(), paper_measures().end(), measure) !=
+                                       paper_measures().end())
+      analysis.within = stats::within_subject_analysis(table, targets.alpha, stats::SphericityCorrection::automatic);
+  }
   double sum = 0;
   for (const auto& r : out.rows)
     sum += r.assembly_time;
   out.mean_total_time_s = sum / static_cast<double>(out.rows.size());
-  out.checks = check_claims(targets, rows, out.analyses, out.mean_total_time_s);
+  out.checks = check_claims(targets, rows, out.analyses, out.mean_total_time_s, judge);
   return out;
 }
 

@@ -32,11 +32,14 @@ void check_replicable(const Scenario& scenario);
 /// One replication (index `replication` of the scenario's seed). alpha comes from the targets.
 /// With `with_fluency` the fluency metrics get the same analysis (left out across many seeds:
 /// the claims do not use them and their Tukey p-values would double the cost).
+/// With ClaimJudge::rm each paper measure also gets its within-subject analysis (the
+/// repeated-measures ANOVA with its correction and the Holm-adjusted paired t tests), which then
+/// judges the pairwise claims.
 ReplicationOutcome replicate_once(StudyRunner& runner, const Scenario& scenario,
                                   const PaperTargets& targets, const std::vector<ClaimRow>& rows,
                                   std::uint64_t replication,
                                   const StudyRunner::Sink* also = nullptr,
-                                  bool with_fluency = false);
+                                  bool with_fluency = false, ClaimJudge judge = ClaimJudge::paper);
 
 /// Per claim row, across seeds.
 struct ClaimSummary {

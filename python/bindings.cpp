@@ -437,8 +437,9 @@ PYBIND11_MODULE(_hrcsim, m) {
       [](const std::string& path, const std::vector<std::string>& overrides, const std::string& subjects, int reps,
          const std::string& posterior, bool point, bool allow_unconverged, const std::string& targets,
          const std::string& function, double effect, double sd, double alpha, std::uint64_t seed, bool seed_given,
-         int threads) {
+         int threads, const std::string& analysis) {
         lab::PlanOptions o;
+        o.analysis = analysis;
         o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
         o.overrides = overrides;
         o.subjects = subjects;
@@ -459,7 +460,8 @@ PYBIND11_MODULE(_hrcsim, m) {
       },
       py::arg("path"), py::arg("overrides"), py::arg("subjects"), py::arg("reps"), py::arg("posterior"),
       py::arg("point"), py::arg("allow_unconverged"), py::arg("targets"), py::arg("function"), py::arg("effect"),
-      py::arg("sd"), py::arg("alpha"), py::arg("seed"), py::arg("seed_given"), py::arg("threads"));
+      py::arg("sd"), py::arg("alpha"), py::arg("seed"), py::arg("seed_given"), py::arg("threads"),
+      py::arg("analysis") = "paper");
   for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
                                 std::pair{"srange_sf", SrangeFunction::sf},
                                 std::pair{"srange_ppf", SrangeFunction::ppf}})

@@ -690,6 +690,7 @@ def plan(
     sd: float = 1.0,
     alpha: float = 0.05,
     threads: int | None = None,
+    analysis: str = "paper",
 ) -> pd.DataFrame:
     """How many subjects a study needs (``hrcsim plan``).
 
@@ -707,6 +708,10 @@ def plan(
         the shipped posterior): the probabilities are then the assurance.
     point : bool
         Classic power at the scenario's values instead.
+    analysis : str
+        ``"paper"`` (the block ANOVA and Tukey, as :func:`replicate`) or ``"rm"`` (the
+        repeated-measures ANOVA and Holm-adjusted paired t tests; block claims are not judged and
+        are listed in ``attrs["not_judged"]``).
     function : str, optional
         ``"paired-t"``: the closed-form check (``effect``, ``sd``, ``alpha``).
 
@@ -735,11 +740,13 @@ def plan(
         "" if posterior is None else os.fspath(posterior), bool(point), bool(allow_unconverged),
         "" if targets is None else os.fspath(targets), function or "", float(effect), float(sd), float(alpha),
         0 if seed is None else _count("seed", seed, 0, 2**64 - 1), seed is not None,
-        _count("threads", threads, 1, 1024)))
+        _count("threads", threads, 1, 1024), analysis if isinstance(analysis, str) else repr(analysis)))
     frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode",
                                                   "ci_half_width_pp"])
     frame["ci_half_width_pp"] = frame["ci_half_width_pp"].astype(float)  # null (no percentage): NaN
     frame.attrs["n_for"] = report["n_for"]
+    frame.attrs["analysis"] = report["analysis"]
+    frame.attrs["not_judged"] = report["not_judged"]
     frame.attrs["posterior"] = report["posterior"]
     return frame
 

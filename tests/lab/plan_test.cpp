@@ -1,10 +1,13 @@
 #include "lab/plan_job.hpp"
 #include "lab/replicate_job.hpp"
+#include "lab/replication.hpp"
+#include "stats/repeated_measures.hpp"
 
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -111,6 +114,49 @@ TEST(Plan, PercentClaimsCarryTheirIntervalHalfWidth) {
   const double ratio = many.rows[0].ci_half_width_pp / many.rows[per_count].ci_half_width_pp;
   EXPECT_GT(ratio, 1.7);
   EXPECT_LT(ratio, 2.5);
+}
+
+// --analysis rm: the block claims are not judged (listed as such), and a significance claim
+// reproduces exactly when the Holm-adjusted paired t test of the same study (its within-subject
+// analysis of the same rounds) decides as the paper did.
+TEST(Plan, RepeatedMeasuresJudgesPairsByHolmPairedTests) {
+  PlanOptions o = paper_plan("12", 1);
+  o.point = true;
+  o.analysis = "rm";
+  const PlanRun run = run_plan(o);
+  EXPECT_EQ(run.analysis, "rm");
+  ASSERT_EQ(run.not_judged.size(), 2u);
+  for (const auto& r : run.rows)
+    EXPECT_EQ(r.claim.find("block (subject) effect"), std::string::npos) << r.claim;
+  const auto scenario = hrcsim::sim::load_scenario(o.scenario_file, {"study.seed=900001", "study.subjects=12"},
+                                                   hrcsim::testing::source_path("scenarios/paper.json"));
+  const ReplicationSetup setup = prepare_replication(scenario, "");
+  StudyRunner runner(scenario);
+  const ReplicationOutcome outcome = replicate_once(runner, scenario, setup.targets, setup.rows, 0);
+  int checked = 0;
+  for (const auto& row : setup.rows) {
+    if (row.kind != ClaimRow::Kind::significance)
+      continue;
+    const DifferenceClaim& d = setup.targets.differences[row.source];
+    const auto w = hrcsim::stats::within_subject_analysis(
+        to_long_table(outcome.rows, d.measure, scenario.study.models, scenario.source), 0.05,
+        hrcsim::stats::SphericityCorrection::automatic);
+    for (const auto& p : w.pairwise)
+      if ((p.a == d.a && p.b == d.b) || (p.a == d.b && p.b == d.a)) {
+        const bool significant = p.p_holm < 0.05;
+        const auto it = std::find_if(run.rows.begin(), run.rows.end(), [&](const PlanRow& r) { return r.claim == row.claim; });
+        ASSERT_NE(it, run.rows.end());
+        const bool direction = d.percent ? (percent_difference(outcome.analyses.at(d.measure), d.a, d.b) < 0) ==
+                                               (*d.percent < 0)
+                                         : true;
+        EXPECT_EQ(it->probability, (significant == d.significant && (!significant || direction)) ? 1.0 : 0.0)
+            << row.claim << " p_holm " << p.p_holm;
+        ++checked;
+      }
+  }
+  EXPECT_EQ(checked, 6);
+  o.analysis = "anova";
+  EXPECT_THROW(run_plan(o), OptionError);
 }
 
 // Over the shipped posterior by default; the same bytes for 1 and 2 threads; a significance
