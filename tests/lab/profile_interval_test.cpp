@@ -66,6 +66,23 @@ TEST(ProfileInterval, AProfileThatJumpsAtTheFitHasNotMoved) {
 }
 
 
+// A calibration of two unknowns small enough for a unit test, its report in `dir`.
+CalibrateJobOptions small_calibration(const std::string& dir, int evaluations) {
+  CalibrateJobOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=12"};
+  o.free = {"human.proximity_slowdown=0:1", "robot.return_s=1:15"};
+  o.starts = 1;
+  o.max_evaluations = evaluations;
+  o.replications = 2;
+  o.holdout = 0;
+  o.profile_points = 3;
+  o.profile_evaluations = 3;
+  o.threads = 2;
+  o.report = dir + "/report.json";
+  return o;
+}
+
 // Through calibrate --report: every profile has a status, its widths, and with a posterior
 // summary the posterior's 90 % width over the prior's.
 TEST(ProfileInterval, TheCalibrationReportStatesStatusAndWidths) {
@@ -73,18 +90,7 @@ TEST(ProfileInterval, TheCalibrationReportStatesStatusAndWidths) {
   std::ofstream(dir + "/posterior.json")
       << R"({"free": [{"path": "human.proximity_slowdown", "q05": 0.4, "q95": 0.7},
                       {"path": "robot.return_s", "q05": 2, "q95": 13}]})";
-  CalibrateJobOptions o;
-  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
-  o.overrides = {"study.subjects=12"};
-  o.free = {"human.proximity_slowdown=0:1", "robot.return_s=1:15"};
-  o.starts = 1;
-  o.max_evaluations = 10;
-  o.replications = 2;
-  o.holdout = 0;
-  o.profile_points = 3;
-  o.profile_evaluations = 3;
-  o.threads = 2;
-  o.report = dir + "/report.json";
+  CalibrateJobOptions o = small_calibration(dir, 10);
   o.posterior_summary = dir + "/posterior.json";
   run_calibration(o);
   std::ifstream in(o.report);
@@ -114,18 +120,7 @@ TEST(ProfileInterval, InsidePosteriorKeepsTheFitInsideTheNinetyPercentIntervals)
   std::ofstream(dir + "/posterior.json")
       << R"({"free": [{"path": "human.proximity_slowdown", "q05": 0.6, "q95": 0.7},
                       {"path": "robot.return_s", "q05": 0.5, "q95": 3}]})";
-  CalibrateJobOptions o;
-  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
-  o.overrides = {"study.subjects=12"};
-  o.free = {"human.proximity_slowdown=0:1", "robot.return_s=1:15"};
-  o.starts = 1;
-  o.max_evaluations = 12;
-  o.replications = 2;
-  o.holdout = 0;
-  o.profile_points = 3;
-  o.profile_evaluations = 3;
-  o.threads = 2;
-  o.report = dir + "/report.json";
+  CalibrateJobOptions o = small_calibration(dir, 12);
   o.inside_posterior = dir + "/posterior.json";
   const CalibrationRun run = run_calibration(o);
   ASSERT_EQ(run.fit.values.size(), 2u);
