@@ -81,7 +81,7 @@ def main() -> int:
                                                    (sweep, "comparisons", 6, 2),
                                                    (sweep_post, "comparisons", 6, 4),
                                                    (replicate_post, "claims", 10, 2),
-                                                   (plan, "plan", 22, 11)):
+                                                   (plan, "plan", 32, 16)):
             driver.get("file://" + os.path.abspath(path))
             errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
             if errors:
@@ -128,7 +128,7 @@ def main() -> int:
                 if "Power at one parameter point" not in said:
                     print(f"{path}: a --point plan does not say what its probabilities are: {said!r}")
                     return 1
-                if len(driver.find_elements(By.CSS_SELECTOR, "#n_for tbody tr")) != 11:
+                if len(driver.find_elements(By.CSS_SELECTOR, "#n_for tbody tr")) != 16:
                     print(f"{path}: #n_for does not have a row per claim")
                     return 1
             if path.startswith(os.path.join(work, "replicate")) and not driver.find_elements(By.ID, "legend"):
