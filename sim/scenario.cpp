@@ -587,12 +587,8 @@ double expected_round_s(const Scenario& s) {
 json overridable_document(const Scenario& scenario) {
   json doc = scenario.resolved;
   for (const auto& path : scenario.derived) {
-    const std::size_t dot = path.rfind('.');
-    json* parent = &doc;
-    std::size_t start = 0;
-    for (std::size_t next; (next = path.find('.', start)) != std::string::npos && next <= dot; start = next + 1)
-      parent = &(*parent)[path.substr(start, next - start)];
-    parent->erase(path.substr(dot + 1));
+    const json::json_pointer pointer = pointer_to(path);
+    doc.at(pointer.parent_pointer()).erase(pointer.back());
   }
   return doc;
 }
