@@ -82,8 +82,9 @@ void plan(PlanCommandOptions& o, Context& ctx) {
     out << line;
   }
   if (std::any_of(run.rows.begin(), run.rows.end(), [](const lab::PlanRow& r) { return !std::isnan(r.ci_half_width_pp); }))
-    out << "(95 % CI half-width: the mean over the studies of Tukey's simultaneous interval for the difference, "
-           "in pp of the reference model's mean)\n";
+    out << "(95 % CI half-width: the mean over the studies of "
+        << (run.analysis == "rm" ? "the paired t test's 95 % interval" : "Tukey's simultaneous interval")
+        << " for the difference, in pp of the reference model's mean)\n";
   out << "subjects needed (interpolated; interval: where the Wilson bounds cross)\n";
   for (const auto& t : run.report["n_for"]) {
     // Reached at the smallest number tried: that number is an upper bound, not a crossing.

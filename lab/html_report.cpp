@@ -447,7 +447,11 @@ std::string plan_report_html(const PlanRun& run, const std::string& command) {
   if (!command.empty())
     b << "<p class=\"meta\" id=\"command\">Made by <code>" << escape(command) << "</code></p>\n";
   b << "<p id=\"mode\">" << reps << " simulated studies per number of subjects (seed " << run.seed
-    << "), each analysed as the paper did and judged by its claims; study r at every number of subjects "
+    << "), each analysed "
+    << (run.analysis == "rm" ? "as a repeated-measures design (the ANOVA with its sphericity correction, Holm-adjusted "
+                               "paired t tests for the pairs)"
+                             : "as the paper did (block ANOVA, Tukey HSD)")
+    << " and judged by its claims; study r at every number of subjects "
        "shares its first subjects (common random numbers). ";
   if (run.mode == "assurance")
     b << "<strong>Assurance</strong>: each study draws its unknowns from the posterior <code>"
@@ -501,8 +505,11 @@ std::string plan_report_html(const PlanRun& run, const std::string& command) {
       << (std::isnan(r.ci_half_width_pp) ? std::string() : "&plusmn;" + num(r.ci_half_width_pp, 3) + " pp")
       << "</td></tr>\n";
   b << "</tbody></table>\n<p class=\"meta\">Expected 95 % CI half-width: for a percent claim, the mean over "
-       "the studies of Tukey's simultaneous 95 % interval for the difference, in percentage points of the "
-       "reference model's mean.</p>\n";
+       "the studies of "
+    << (run.analysis == "rm" ? "the paired t test's 95 % interval" : "Tukey's simultaneous 95 % interval")
+    << " for the difference, in percentage points of the reference model's mean.</p>\n";
+  for (const auto& claim : run.not_judged)
+    b << "<p class=\"meta\">Not judged under this analysis (no test for it there): " << escape(claim) << "</p>\n";
   return page("hrcsim plan: how many subjects", b.str());
 }
 
