@@ -205,18 +205,24 @@ std::vector<std::string> overrides_of_draws(const ParticleSet& set, const std::v
 
 std::string shipped_posterior_file() { return shipped_file("data/posterior/particles.csv"); }
 
+std::string answer_posterior_file(const std::string& posterior, bool point, const std::string& scenario_file) {
+  if (!posterior.empty())
+    return posterior;
+  return !point && is_shipped_paper_scenario(scenario_file) ? shipped_posterior_file() : std::string();
+}
+
 AnswerPosterior answer_posterior(const std::string& posterior, bool point, const std::string& scenario_file,
                                  const Scenario& scenario, const std::vector<std::string>& overrides,
                                  bool allow_unconverged) {
   if (point && !posterior.empty())
     throw OptionError("--point and --posterior both given: --point answers at the scenario's values, "
                       "--posterior over the posterior's draws; give one");
-  const bool by_default = posterior.empty() && !point && is_shipped_paper_scenario(scenario_file);
+  const std::string file = answer_posterior_file(posterior, point, scenario_file);
+  const bool by_default = posterior.empty() && !file.empty();
   AnswerPosterior out;
-  if (!by_default && posterior.empty())
+  if (file.empty())
     return out;
-  auto particles = std::make_shared<const ParticleSet>(
-      read_particles(by_default ? shipped_posterior_file() : posterior, scenario));
+  auto particles = std::make_shared<const ParticleSet>(read_particles(file, scenario));
   if (by_default)
     out.held_overrides = overrides_of_draws(*particles, overrides);
   else

@@ -78,6 +78,10 @@ struct AnswerPosterior {
   std::vector<std::string> held_overrides;
 };
 
+/// The particles.csv answer_posterior reads: `posterior` when given; else, unless `point`, the
+/// shipped one when `scenario_file` is the shipped scenario; else "" (no posterior).
+std::string answer_posterior_file(const std::string& posterior, bool point, const std::string& scenario_file);
+
 /// `posterior` when given; else, unless `point`, the shipped posterior when `scenario_file` is the
 /// shipped scenario; else none. `scenario` is the scenario with `overrides` applied (the
 /// particles' columns are checked against it). OptionError for `point` with `posterior`, a --set

@@ -123,11 +123,9 @@ Problem make_problem(const SensitivityOptions& o) {
     throw OptionError("--method: expected sobol, morris or shapley, got '" + o.method + "'");
   // Shapley over the simulator takes its dependent inputs from a posterior: the shipped one for
   // the shipped scenario unless --posterior names another.
-  const bool shapley_over_posterior = o.method == "shapley" && o.function.empty();
-  const std::string posterior =
-      shapley_over_posterior && o.posterior.empty() && is_shipped_paper_scenario(o.scenario_file)
-          ? shipped_posterior_file()
-          : o.posterior;
+  const std::string posterior = o.method == "shapley" && o.function.empty()
+                                    ? answer_posterior_file(o.posterior, false, o.scenario_file)
+                                    : o.posterior;
   if (o.method == "shapley") {
     if (o.function.empty() && posterior.empty())
       throw OptionError("--method shapley takes its dependent inputs from --posterior particles.csv (the "
