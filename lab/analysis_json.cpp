@@ -1,5 +1,7 @@
 #include "lab/analysis_json.hpp"
 
+#include "lab/json_number.hpp"
+
 #include <cmath>
 #include <tuple>
 
@@ -21,13 +23,12 @@ std::vector<std::string> split_effect(const std::string& effect) {
   }
 }
 
-json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json row_json(const stats::AnovaRow& r, bool effect) {
-  json j = {{"df", r.df}, {"ss", number(r.ss)}, {"ms", number(r.ms)}};
+  json j = {{"df", r.df}, {"ss", json_number(r.ss)}, {"ms", json_number(r.ms)}};
   if (effect) {
-    j["F"] = number(r.F);
-    j["p"] = number(r.p);
+    j["F"] = json_number(r.F);
+    j["p"] = json_number(r.p);
   }
   return j;
 }
@@ -147,7 +148,7 @@ json to_json(const stats::MeasureAnalysis& a) {
   j["notes"] = a.notes;
   json groups = json::array();
   for (const auto& g : a.groups)
-    groups.push_back({{"level", g.level}, {"n", g.n}, {"mean", number(g.mean)}, {"sd", number(g.sd)}});
+    groups.push_back({{"level", g.level}, {"n", g.n}, {"mean", json_number(g.mean)}, {"sd", json_number(g.sd)}});
   j["groups"] = groups;
   if (a.block_anova)
     j["block_anova"] = {{"treatment", row_json(a.block_anova->treatment(), true)},
@@ -157,11 +158,11 @@ json to_json(const stats::MeasureAnalysis& a) {
                        {"residual", row_json(a.oneway_anova.residual(), false)}};
   json pairs = json::array();
   for (const auto& p : a.tukey.pairs)
-    pairs.push_back({{"a", p.a}, {"b", p.b}, {"diff", number(p.diff)}, {"lwr", number(p.lwr)},
-                     {"upr", number(p.upr)}, {"q", number(p.q)}, {"p_adj", number(p.p_adj)},
-                     {"se", number(p.se)}, {"d", number(p.d)}});
-  j["tukey"] = {{"design", a.tukey.design}, {"df", a.tukey.df}, {"mse", number(a.tukey.mse)},
-                {"conf_level", a.tukey.conf_level}, {"q_crit", number(a.tukey.q_crit)},
+    pairs.push_back({{"a", p.a}, {"b", p.b}, {"diff", json_number(p.diff)}, {"lwr", json_number(p.lwr)},
+                     {"upr", json_number(p.upr)}, {"q", json_number(p.q)}, {"p_adj", json_number(p.p_adj)},
+                     {"se", json_number(p.se)}, {"d", json_number(p.d)}});
+  j["tukey"] = {{"design", a.tukey.design}, {"df", a.tukey.df}, {"mse", json_number(a.tukey.mse)},
+                {"conf_level", a.tukey.conf_level}, {"q_crit", json_number(a.tukey.q_crit)},
                 {"pairs", pairs}};
   json percent = json::array();
   for (const auto& d : a.percent_differences)

@@ -1,5 +1,6 @@
 #include "lab/paper_claims.hpp"
 #include "common/format.hpp"
+#include "common/numbers.hpp"
 
 #include "sim/error.hpp"
 #include "sim/json_text.hpp"
@@ -15,8 +16,6 @@
 namespace hrcsim::lab {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 template <class T>
 T field(const nlohmann::json& j, const char* key, const std::string& where, const std::string& file) {

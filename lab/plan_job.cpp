@@ -1,6 +1,7 @@
 #include "lab/plan_job.hpp"
 
 #include "common/format.hpp"
+#include "common/numbers.hpp"
 #include "common/parallel.hpp"
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
@@ -8,6 +9,7 @@
 #include "lab/sweep.hpp"
 #include "sim/random.hpp"
 #include "stats/descriptive.hpp"
+#include "stats/paired_tests.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
 #include <boost/random/normal_distribution.hpp>
@@ -22,7 +24,6 @@ namespace hrcsim::lab {
 
 namespace {
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 // The paired-t check's draws: a round index apart from every study stream.
 constexpr std::uint64_t paired_t_round = (std::uint64_t{1} << 62) + 7;
 
@@ -96,7 +97,7 @@ std::vector<bool> paired_t_study(const PlanOptions& o, int n, std::uint64_t stud
     sum2 += (v - mean) * (v - mean);
   const double se = std::sqrt(sum2 / (n - 1) / n);
   const double t = mean / se;
-  const double p = 2 * boost::math::cdf(boost::math::complement(boost::math::students_t(n - 1), std::abs(t)));
+  const double p = stats::t_two_sided_p(t, n - 1);
   return {p < o.alpha};
 }
 

@@ -4,6 +4,7 @@
 #include "lab/analysis_json.hpp"
 #include "lab/cluster.hpp"
 #include "lab/job.hpp"
+#include "lab/json_number.hpp"
 #include "lab/particles.hpp"
 #include "lab/parts.hpp"
 #include "common/parallel.hpp"
@@ -26,8 +27,6 @@ namespace hrcsim::lab {
 using nlohmann::json;
 
 namespace {
-json number(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
-
 // {"h_idle": {"timing": mean, ...}, ...}: the fluency metrics' means per model.
 json fluency_json(const ReplicationOutcome& o) {
   json j = json::object();
@@ -94,17 +93,17 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
     const ClaimCheck& c = rep.outcome.checks[r];
     claims.push_back({{"claim", row.claim},
                       {"kind", claim_kind_name(row.kind)},
-                      {"paper", number(row.paper)},
+                      {"paper", json_number(row.paper)},
                       {"paper_significant", row.paper_significant},
-                      {"simulated", number(c.simulated)},
-                      {"simulated_p", number(c.simulated_p)},
+                      {"simulated", json_number(c.simulated)},
+                      {"simulated_p", json_number(c.simulated_p)},
                       {"reproduced", c.reproduced},
                       {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])}});
     if (posterior) {
       const ClaimSummary& p = posterior->claims[r];
       claims.back()["posterior_probability"] = p.fraction_reproduced;
       claims.back()["posterior_probability_95"] = {p.fraction_lo, p.fraction_hi};
-      claims.back()["predictive_p"] = number(posterior->predictive_p[r]);
+      claims.back()["predictive_p"] = json_number(posterior->predictive_p[r]);
     }
   }
   rep.replication = {{"hrcsim", provenance()},
@@ -128,7 +127,7 @@ StudyReplication replicate_study(const Scenario& scenario, const ReplicationSetu
         {"all_claims_reproduced_95", {posterior->all_lo, posterior->all_hi}},
         {"all_satisfiable_claims_reproduced", posterior->satisfiable_reproduced},
         {"all_satisfiable_claims_reproduced_95", {posterior->satisfiable_lo, posterior->satisfiable_hi}},
-        {"joint_predictive_p", number(posterior->joint_predictive_p)},
+        {"joint_predictive_p", json_number(posterior->joint_predictive_p)},
         {"joint_rows", joint_claims(setup.rows, posterior->joint_rows)},
         {"meaning", "the posterior predictive probability that one study of the paper's size, its "
                     "unknowns drawn from the posterior, reproduces the claim (all claims: every claim "

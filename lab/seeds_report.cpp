@@ -1,7 +1,7 @@
 #include "lab/seeds_report.hpp"
 
 #include "lab/job.hpp"
-
+#include "lab/json_number.hpp"
 #include "lab/parts.hpp"
 
 #include <cmath>
@@ -11,17 +11,11 @@ namespace hrcsim::lab {
 
 using nlohmann::json;
 
-namespace {
-json number(double x) { return std::isnan(x) ? json(nullptr) : json(x); }
-double number(const json& j) {
-  return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
-}
-} // namespace
 
 std::string checks_to_text(const std::vector<lab::ClaimCheck>& checks) {
   json list = json::array();
   for (const auto& c : checks)
-    list.push_back({number(c.simulated), number(c.simulated_p), c.reproduced});
+    list.push_back({json_number(c.simulated), json_number(c.simulated_p), c.reproduced});
   return list.dump();
 }
 
@@ -33,7 +27,7 @@ std::vector<lab::ClaimCheck> checks_from_text(const std::string& text, const std
   std::vector<lab::ClaimCheck> checks;
   try {
     for (const auto& c : list)
-      checks.push_back({number(c.at(0)), number(c.at(1)), c.at(2).get<bool>()});
+      checks.push_back({number_or_nan(c.at(0)), number_or_nan(c.at(1)), c.at(2).get<bool>()});
   } catch (const json::exception&) {
     throw malformed;
   }
@@ -52,7 +46,7 @@ json seeds_report_template(const sim::Scenario& scenario, int seeds,
   json claims = json::array();
   for (std::size_t r = 0; r < rows.size(); ++r)
     claims.push_back({{"claim", rows[r].claim},
-                      {"paper", number(rows[r].paper)},
+                      {"paper", json_number(rows[r].paper)},
                       {"satisfiable", static_cast<bool>(audit.satisfiable[r])}});
   return {{"scenario_file", scenario.source}, {"scenario_base", scenario.base},
           {"seed", scenario.study.seed},

@@ -1,13 +1,14 @@
 #include "lab/sweep.hpp"
 
 #include "common/format.hpp"
+#include "common/numbers.hpp"
 #include "common/parallel.hpp"
 #include "common/suggest.hpp"
 #include "common/utf8.hpp"
-#include "sim/error.hpp"
-#include "sim/json_text.hpp"
 #include "lab/replication.hpp"
 #include "lab/study_summary.hpp"
+#include "sim/error.hpp"
+#include "sim/json_text.hpp"
 #include "stats/descriptive.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
@@ -24,8 +25,6 @@
 namespace hrcsim::lab {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // Values from a range are rounded to 12 significant digits, so 40 + 3 x 0.1 is labelled 40.3
 // (and hashes like a 40.3 typed in a list), not 40.300000000000004.

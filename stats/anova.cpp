@@ -1,9 +1,10 @@
 #include "stats/anova.hpp"
 
 #include "common/format.hpp"
+#include "common/numbers.hpp"
 #include "stats/descriptive.hpp"
-#include "stats/error.hpp"
 #include "stats/detail/subject_matrix.hpp"
+#include "stats/error.hpp"
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/fisher_f.hpp>
@@ -15,8 +16,6 @@
 namespace hrcsim::stats {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // F and its upper-tail p-value; a zero residual mean square gives F = +inf (p = 0) when the
 // effect is positive and NaN when there is no variation at all.

@@ -1,5 +1,6 @@
 #include "stats/between_subjects.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/anova.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/paired_tests.hpp"
@@ -15,8 +16,6 @@
 namespace hrcsim::stats {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 FTest from_row(const AnovaTable& t) {
   return FTest{t.treatment().F, t.treatment().df, t.residual().df, t.treatment().p};
@@ -90,7 +89,6 @@ FTest levene_test(const LongTable& table, bool median) {
     deviations.values[i] = std::abs(table.values[i] - centre[table.level_of[i]]);
   return from_row(one_way_anova(deviations));
 }
-
 
 BetweenSubjectAnalysis between_subject_analysis(const LongTable& table, double conf_level) {
   BetweenSubjectAnalysis a;

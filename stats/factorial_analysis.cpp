@@ -1,5 +1,6 @@
 #include "stats/factorial_analysis.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/descriptive.hpp"
 
 #include <boost/math/distributions/students_t.hpp>
@@ -12,8 +13,6 @@
 namespace hrcsim::stats {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 std::string within_cell_name(const FactorialData& d, std::size_t w) {
   const std::vector<std::size_t> levels = unflatten(w, d.within);

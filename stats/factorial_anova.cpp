@@ -1,5 +1,6 @@
 #include "stats/factorial_anova.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/anova.hpp"
 #include "stats/detail/sphericity.hpp"
 #include "stats/error.hpp"
@@ -11,8 +12,6 @@
 namespace hrcsim::stats {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 Eigen::MatrixXd kronecker(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   Eigen::MatrixXd k(a.rows() * b.rows(), a.cols() * b.cols());

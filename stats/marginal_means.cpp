@@ -1,5 +1,6 @@
 #include "stats/marginal_means.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/detail/sphericity.hpp"
 #include "stats/paired_tests.hpp"
 
@@ -12,8 +13,6 @@
 namespace hrcsim::stats {
 
 namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 const Factor& factor_of(const FactorialData& d, FactorRef f) {
   return f.within ? d.within[f.index] : d.between[f.index];
@@ -60,12 +59,6 @@ private:
   const FactorialAnova& a_;
   std::vector<std::vector<std::size_t>> between_, within_;
 };
-
-double t_two_sided(double t, double df) {
-  if (!std::isfinite(t))
-    return std::isinf(t) ? 0.0 : nan;
-  return 2 * boost::math::cdf(boost::math::complement(boost::math::students_t(df), std::abs(t)));
-}
 
 } // namespace
 
@@ -132,7 +125,7 @@ MarginalMeans marginal_means(const FactorialData& d, const FactorialAnova& a,
       pair.se = std::sqrt(cells.covariance(diff, diff));
       pair.df = a.error_df;
       pair.t = pair.se > 0 ? pair.estimate / pair.se : nan;
-      pair.p = t_two_sided(pair.t, pair.df);
+      pair.p = t_two_sided_p(pair.t, pair.df);
       pair.d = pooled_sd > 0 ? pair.estimate / pooled_sd : nan;
       pair.lower = pair.estimate - q * pair.se;
       pair.upper = pair.estimate + q * pair.se;

@@ -1,5 +1,6 @@
 #include "stats/paired_tests.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/descriptive.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -14,7 +15,6 @@
 namespace hrcsim::stats {
 
 namespace {
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 }
 
 std::vector<double> average_ranks(const std::vector<double>& values) {
@@ -72,6 +72,12 @@ std::vector<double> bonferroni_adjust(const std::vector<double>& p) {
   return adjusted;
 }
 
+double t_two_sided_p(double t, double df) {
+  if (!std::isfinite(t))
+    return std::isinf(t) ? 0.0 : nan;
+  return 2 * boost::math::cdf(boost::math::complement(boost::math::students_t(df), std::abs(t)));
+}
+
 PairedT paired_t_test(const std::vector<double>& a, const std::vector<double>& b) {
   std::vector<double> d;
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -85,7 +91,7 @@ PairedT paired_t_test(const std::vector<double>& a, const std::vector<double>& b
     return r;
   }
   r.t = s.mean / (s.sd / std::sqrt(static_cast<double>(d.size())));
-  r.p = 2 * boost::math::cdf(boost::math::complement(boost::math::students_t(r.df), std::abs(r.t)));
+  r.p = t_two_sided_p(r.t, r.df);
   r.d_z = s.mean / s.sd;
   return r;
 }

@@ -20,6 +20,10 @@ double tie_term(std::vector<double> values);
 std::vector<double> holm_adjust(const std::vector<double>& p);
 std::vector<double> bonferroni_adjust(const std::vector<double>& p);
 
+/// The two-sided p-value of Student's t with df degrees of freedom: P(|T| >= |t|); 0 for an
+/// infinite t (an effect over no error), NaN for a NaN t.
+double t_two_sided_p(double t, double df);
+
 /// Student's paired t-test of mean(a - b) = 0, two-sided, with Cohen's d_z = mean / sd of the
 /// differences. t, p and d_z are NaN when the differences have no variance.
 struct PairedT {

@@ -1,6 +1,7 @@
 #include "stats/repeated_measures.hpp"
 
 #include "common/format.hpp"
+#include "common/numbers.hpp"
 #include "stats/anova.hpp"
 #include "stats/detail/sphericity.hpp"
 #include "stats/detail/subject_matrix.hpp"
@@ -18,7 +19,6 @@ namespace hrcsim::stats {
 namespace detail {
 
 namespace {
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 } // namespace
 
 double f_upper(double F, double df1, double df2) {
@@ -152,7 +152,6 @@ void choose_correction(RmAnova& r, double alpha, SphericityCorrection choice, st
 namespace {
 
 using detail::f_upper;
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 RmAnova rm_anova(const Eigen::MatrixXd& y, double alpha, SphericityCorrection choice) {
   const auto n = static_cast<double>(y.rows());

@@ -1,5 +1,6 @@
 #include "stats/two_groups.hpp"
 
+#include "common/numbers.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/paired_tests.hpp"
 
@@ -17,20 +18,12 @@ namespace hrcsim::stats {
 
 namespace {
 
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-double t_two_sided(double t, double df) {
-  if (!std::isfinite(t))
-    return std::isinf(t) ? 0.0 : nan;
-  return 2 * boost::math::cdf(boost::math::complement(boost::math::students_t(df), std::abs(t)));
-}
-
 TwoSampleT t_test(double diff, double se, double df, double conf) {
   TwoSampleT r;
   r.mean_diff = diff;
   r.df = df;
   r.t = se > 0 ? diff / se : nan;
-  r.p = t_two_sided(r.t, df);
+  r.p = t_two_sided_p(r.t, df);
   const double q = boost::math::quantile(boost::math::students_t(df), 0.5 + conf / 2);
   r.ci_low = se > 0 ? diff - q * se : nan;
   r.ci_high = se > 0 ? diff + q * se : nan;
