@@ -8,15 +8,11 @@
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
 using hrcsim::testing::source_path;
+using hrcsim::testing::write_file;
 
 namespace {
 const std::string study = source_path("data/reference/anova/study_80x3.csv");
 
-std::string write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
 } // namespace
 
 TEST(AnalyzeCommand, JsonHasTheDocumentedShapeForEveryNumericMeasure) {
@@ -57,7 +53,7 @@ TEST(AnalyzeCommand, HumanReportShowsTablesDecisionAndPercentages) {
 
 TEST(AnalyzeCommand, OptionsRenameColumnsAndForceDesigns) {
   const std::string dir = fresh_dir("analyze_opts");
-  const std::string f = write(dir, "d.csv",
+  const std::string f = write_file(dir, "d.csv",
                               "person,arm,score\np1,x,1\np1,y,2.5\np2,x,2\np2,y,3\np3,x,1.5\np3,y,3.5\n");
   const auto r = cli({"analyze", f, "--subject", "person", "--treatment", "arm", "--design",
                       "oneway", "--conf", "0.9", "--json"});
@@ -69,7 +65,7 @@ TEST(AnalyzeCommand, OptionsRenameColumnsAndForceDesigns) {
 
 TEST(AnalyzeCommand, DropIncompleteNamesWhatItDropped) {
   const std::string dir = fresh_dir("analyze_drop");
-  const std::string f = write(dir, "inc.csv",
+  const std::string f = write_file(dir, "inc.csv",
                               "subject,model,y\ns1,a,1\ns1,b,2\ns2,a,3\ns2,b,5\ns3,a,2\ns4,a,1\ns4,b,4\n");
   // Inferred from --treatment, a subject under one level beside subjects under several could be
   // a mixed design or restarting ids: refused, even with --drop-incomplete (the trap).
@@ -143,7 +139,7 @@ TEST(AnalyzeCommand, BetweenSubjectDataGetWelchLeveneGamesHowellAndKruskal) {
 
 TEST(AnalyzeCommand, ConstantDataSayWhichTestsAreUndefinedAndRunTheRest) {
   const std::string dir = fresh_dir("analyze_constant");
-  const std::string f = write(dir, "flat.csv", "subject,model,y\ns1,a,2\ns1,b,2\ns2,a,2\ns2,b,2\ns3,a,2\ns3,b,2\n");
+  const std::string f = write_file(dir, "flat.csv", "subject,model,y\ns1,a,2\ns1,b,2\ns2,a,2\ns2,b,2\ns3,a,2\ns3,b,2\n");
   // Named, a constant measure is analysed and every test that needs variation says so.
   const auto r = cli({"analyze", f, "--design", "block", "--measure", "y"});
   ASSERT_EQ(r.code, 0) << r.err;

@@ -9,29 +9,17 @@
 
 #include <fstream>
 
+using hrcsim::testing::analyze_json;
 using hrcsim::testing::cli;
 using hrcsim::testing::expect_rel;
 using hrcsim::testing::fresh_dir;
 using hrcsim::testing::reference_json;
 using hrcsim::testing::reference_path;
 using hrcsim::testing::slurp;
+using hrcsim::testing::write_file;
 
 namespace {
 
-std::string write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
-nlohmann::json analyze_json(const std::vector<std::string>& args) {
-  std::vector<std::string> full{"analyze"};
-  full.insert(full.end(), args.begin(), args.end());
-  full.push_back("--json");
-  const auto r = cli(full);
-  EXPECT_EQ(r.code, 0) << r.err;
-  return nlohmann::json::parse(r.out);
-}
 
 TEST(AnalyzeFactorial, MixedDesignJsonEqualsAfexAndEmmeans) {
   const auto want = reference_json("factorial/obk_mixed.expected.json");
@@ -100,7 +88,7 @@ TEST(AnalyzeFactorial, NaLevelsAreMissingRowsNeverALevel) {
   const std::string dir = fresh_dir("factorial_na");
   std::string text = slurp(reference_path("between/plantgrowth.csv"));
   text += "x1,NA,9.5\nx2,NA,1.0\nx3,,7\n";
-  const std::string f = write(dir, "na.csv", text);
+  const std::string f = write_file(dir, "na.csv", text);
   const auto with_na = analyze_json({f, "--between", "model"});
   const auto plain = analyze_json({reference_path("between/plantgrowth.csv"), "--between", "model"});
   EXPECT_EQ(with_na["measures"]["value"]["anova"], plain["measures"]["value"]["anova"]);
@@ -112,7 +100,7 @@ TEST(AnalyzeFactorial, NaLevelsAreMissingRowsNeverALevel) {
 
 TEST(AnalyzeFactorial, LevelsKeepTheirTextAndSortAsR) {
   const std::string dir = fresh_dir("factorial_levels");
-  const std::string f = write(dir, "d.csv",
+  const std::string f = write_file(dir, "d.csv",
                               "subject,dose,y\ns1,10,5\ns1,2,3\ns1,1,2\ns2,10,6\ns2,2,3.5\ns2,1,1\n"
                               "s3,10,7\ns3,2,4\ns3,1,2.5\n");
   const auto j = analyze_json({f, "--within", "dose"});
@@ -127,7 +115,7 @@ TEST(AnalyzeFactorial, LevelsKeepTheirTextAndSortAsR) {
 TEST(AnalyzeFactorial, RestartingIdsReadWithIdsRestart) {
   // Two groups of three subjects, ids P1..P3 in each: six subjects with --ids-restart.
   const std::string dir = fresh_dir("factorial_restart");
-  const std::string f = write(dir, "d.csv",
+  const std::string f = write_file(dir, "d.csv",
                               "id,group,y\nP1,a,1\nP2,a,2\nP3,a,4\nP1,b,3\nP2,b,5\nP3,b,7\n");
   // As --treatment the file reads as a complete within design; declared between, the ids clash.
   const auto clash = cli({"analyze", f, "--subject", "id", "--between", "group", "--json"});

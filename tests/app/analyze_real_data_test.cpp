@@ -19,15 +19,6 @@ std::string input(const std::string& name) {
   return std::string(HRCSIM_SOURCE_DIR) + "/tests/data/analyze/" + name;
 }
 
-nlohmann::json analyze_json(const std::vector<std::string>& args) {
-  std::vector<std::string> all{"analyze"};
-  all.insert(all.end(), args.begin(), args.end());
-  all.push_back("--json");
-  const auto r = cli(all);
-  EXPECT_EQ(r.code, 0) << r.err;
-  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
-}
-
 bool has_note(const nlohmann::json& notes, const std::string& part) {
   for (const auto& n : notes)
     if (n.get<std::string>().find(part) != std::string::npos)

@@ -13,6 +13,7 @@
 
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
+using hrcsim::testing::paper_file;
 using hrcsim::testing::source_path;
 
 namespace {
@@ -25,7 +26,6 @@ struct BadInput {
   bool to_stdout = false; ///< give the command no output file: stdout itself must stay empty
 };
 
-const std::string paper = source_path("scenarios/paper.json");
 const std::string study_csv = source_path("data/reference/anova/study_80x3.csv");
 
 // The input files the cases name, in a directory of the case's own (CTest runs the cases as
@@ -35,15 +35,15 @@ std::string write_inputs(const std::string& case_name) {
   const std::string head = "subject,model,y\n";
   const std::vector<std::pair<std::string, std::string>> files = {
       {"broken.json", "{\"task\": {\"cycles\": }}"},
-      {"duplicate_key.json", "{\"include\": \"" + paper + "\",\n \"timing\": {\"interval\": 60},\n \"timing\": {\"anchor\": \"handover\"}}"},
+      {"duplicate_key.json", "{\"include\": \"" + paper_file + "\",\n \"timing\": {\"interval\": 60},\n \"timing\": {\"anchor\": \"handover\"}}"},
       {"targets_duplicate.json", "{\"alpha\": 0.05,\n\"alpha\": 0.01}"},
-      {"overflow.json", "{\"include\": \"" + paper + "\",\n \"timing\": {\"interval\": 7e999}}"},
-      {"typo.json", "{\"include\": \"" + paper + "\", \"timing\": {\"intervall\": 70}}"},
+      {"overflow.json", "{\"include\": \"" + paper_file + "\",\n \"timing\": {\"interval\": 7e999}}"},
+      {"typo.json", "{\"include\": \"" + paper_file + "\", \"timing\": {\"intervall\": 70}}"},
       // A scenario of one's own (not the shipped file): the shipped posterior is not its default.
-      {"own.json", "{\"include\": \"" + paper + "\", \"timing\": {\"interval\": 65}}"},
+      {"own.json", "{\"include\": \"" + paper_file + "\", \"timing\": {\"interval\": 65}}"},
       {"include_missing.json", "{\"include\": \"nothere.json\"}"},
       {"bad_base.json", "{\"base\": \"calibrated\"}"},
-      {"base_and_include.json", "{\"base\": \"none\", \"include\": \"" + paper + "\"}"},
+      {"base_and_include.json", "{\"base\": \"none\", \"include\": \"" + paper_file + "\"}"},
       {"targets_broken.json", "{\"alpha\": "},
       {"targets_empty.json", "{}"},
       {"empty.csv", ""},
@@ -95,7 +95,7 @@ std::string write_inputs(const std::string& case_name) {
 }
 
 std::vector<BadInput> cases() {
-  const std::string s = "--scenario", p = paper;
+  const std::string s = "--scenario", p = paper_file;
   return {
       // run: the scenario file and its values
       {"run_malformed_json", {"run", s, "{in}/broken.json"}, 2, "broken.json: malformed JSON: parse error at line 1, column 21"},

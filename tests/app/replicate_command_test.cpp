@@ -192,10 +192,12 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
   EXPECT_GE(post["all_claims_reproduced_95"][1].get<double>(), all);
   // Leaving out the claims that cannot hold together can only raise it.
   EXPECT_GE(post["all_satisfiable_claims_reproduced"].get<double>(), all);
-  for (std::size_t i = 0; i < with["claims"].size(); ++i)
-    if (with["claims"][i]["satisfiable"].get<bool>())
+  for (std::size_t i = 0; i < with["claims"].size(); ++i) {
+    if (with["claims"][i]["satisfiable"].get<bool>()) {
       EXPECT_LE(post["all_satisfiable_claims_reproduced"].get<double>(),
                 with["claims"][i]["posterior_probability"].get<double>());
+    }
+  }
 }
 
 // The posterior.json beside particles.csv gives the verdict: a converged one is used without

@@ -9,10 +9,10 @@
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
 using hrcsim::testing::slurp;
+using hrcsim::testing::paper_file;
 using hrcsim::testing::source_path;
 
 namespace {
-const std::string paper = source_path("scenarios/paper.json");
 
 std::size_t lines(const std::string& text) {
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
@@ -21,7 +21,7 @@ std::size_t lines(const std::string& text) {
 
 TEST(RunCommand, DefaultScenarioWrites240TidyRows) {
   const std::string dir = fresh_dir("run_default");
-  const auto r = cli({"run", "--scenario", paper, "--out", dir + "/r.csv", "--cycles-out",
+  const auto r = cli({"run", "--scenario", paper_file, "--out", dir + "/r.csv", "--cycles-out",
                       dir + "/c.csv", "--trace-out", dir + "/t.csv"});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string rows = slurp(dir + "/r.csv");
@@ -35,9 +35,9 @@ TEST(RunCommand, DefaultScenarioWrites240TidyRows) {
 }
 
 TEST(RunCommand, SameSeedIsByteIdenticalAndAnotherSeedDiffers) {
-  const auto a = cli({"run", "--scenario", paper, "--seed", "5"});
-  const auto b = cli({"run", "--scenario", paper, "--seed", "5"});
-  const auto c = cli({"run", "--scenario", paper, "--seed", "6"});
+  const auto a = cli({"run", "--scenario", paper_file, "--seed", "5"});
+  const auto b = cli({"run", "--scenario", paper_file, "--seed", "5"});
+  const auto c = cli({"run", "--scenario", paper_file, "--seed", "6"});
   ASSERT_EQ(a.code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out, c.out);
@@ -45,7 +45,7 @@ TEST(RunCommand, SameSeedIsByteIdenticalAndAnotherSeedDiffers) {
 }
 
 TEST(RunCommand, SubjectsAndSetOverrideTheScenario) {
-  const auto r = cli({"run", "--scenario", paper, "--subjects", "4", "--set",
+  const auto r = cli({"run", "--scenario", paper_file, "--subjects", "4", "--set",
                       "study.models=[\"sensor\"]"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(lines(r.out), 5u);
@@ -53,7 +53,7 @@ TEST(RunCommand, SubjectsAndSetOverrideTheScenario) {
 }
 
 TEST(RunCommand, UnwritableOutputFailsBeforeSimulating) {
-  const auto r = cli({"run", "--scenario", paper, "--out", "/nonexistent/dir/r.csv"});
+  const auto r = cli({"run", "--scenario", paper_file, "--out", "/nonexistent/dir/r.csv"});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "hrcsim: /nonexistent/dir/r.csv: cannot write: directory /nonexistent/dir does "
                    "not exist\n");
@@ -65,7 +65,7 @@ TEST(RunCommand, AFailedRunLeavesThePreviousOutputIntact) {
   std::ofstream(out) << "previous\n";
   // The event limit stops the first round mid-simulation, after the output path was accepted
   // and 240 rounds' worth of output was planned.
-  const auto r = cli({"run", "--scenario", paper, "--set", "limits.max_events_per_round=100", "--out", out});
+  const auto r = cli({"run", "--scenario", paper_file, "--set", "limits.max_events_per_round=100", "--out", out});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("limits.max_events_per_round: round stopped after 100 events"),
             std::string::npos) << r.err;

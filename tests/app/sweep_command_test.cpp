@@ -12,10 +12,10 @@
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
 using hrcsim::testing::slurp;
+using hrcsim::testing::paper_file;
 using hrcsim::testing::source_path;
 
 namespace {
-const std::string paper = source_path("scenarios/paper.json");
 
 std::vector<std::string> lines_starting(const std::string& text, const std::string& prefix) {
   std::vector<std::string> out;
@@ -30,7 +30,7 @@ std::vector<std::string> lines_starting(const std::string& text, const std::stri
 TEST(SweepCommand, OneAndTwoThreadsAreByteIdenticalIncludingRaw) {
   const std::string dir = fresh_dir("sweep_threads");
   for (const char* threads : {"1", "2"}) {
-    const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=60:80:10", "--vary",
+    const auto r = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=60:80:10", "--vary",
                         "sensor.trigger_pick=10,13", "--reps", "3", "--subjects", "12", "--threads",
                         threads, "--out", dir + "/s" + threads + ".csv", "--raw",
                         dir + "/r" + threads + ".csv", "--quiet", "--point"});
@@ -53,9 +53,9 @@ TEST(SweepCommand, OneAndTwoThreadsAreByteIdenticalIncludingRaw) {
 }
 
 TEST(SweepCommand, APointsRowsDoNotDependOnTheRestOfTheGrid) {
-  const auto a = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=60,70", "--reps", "2",
+  const auto a = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=60,70", "--reps", "2",
                       "--subjects", "10", "--quiet"});
-  const auto b = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=50:90:20", "--reps", "2",
+  const auto b = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=50:90:20", "--reps", "2",
                       "--subjects", "10", "--quiet"});
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
@@ -68,7 +68,7 @@ TEST(SweepCommand, CommonRandomNumbersMakeModelsThatIgnoreTheAxisIdenticalAtEver
   // Sensor and Adaptive do not read timing.interval: with common random numbers their rounds,
   // and so their summary rows, are the same bytes at every point; Timing's are not.
   const std::string dir = fresh_dir("sweep_crn");
-  const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=40:120:40", "--reps",
+  const auto r = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=40:120:40", "--reps",
                       "3", "--subjects", "8", "--out", dir + "/s.csv", "--raw", dir + "/r.csv",
                       "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -106,7 +106,7 @@ TEST(SweepCommand, CommonRandomNumbersMakeModelsThatIgnoreTheAxisIdenticalAtEver
 }
 
 TEST(SweepCommand, ARangeWhoseStepMissesItsEndSaysSoOnce) {
-  const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=40:70:7", "--reps", "1",
+  const auto r = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=40:70:7", "--reps", "1",
                       "--subjects", "2", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string warning = "--vary timing.interval=40:70:7: the last point is 68, not 70";
@@ -119,7 +119,7 @@ TEST(SweepCommand, ARangeWhoseStepMissesItsEndSaysSoOnce) {
 TEST(SweepCommand, InterruptKeepsTheFinishedPointsInTheJournalNotAtOutAndExits130) {
   const std::string dir = fresh_dir("sweep_interrupt");
   const std::string out = dir + "/s.csv";
-  const auto r = cli({"sweep", "--scenario", paper, "--vary", "timing.interval=60:100:10", "--reps",
+  const auto r = cli({"sweep", "--scenario", paper_file, "--vary", "timing.interval=60:100:10", "--reps",
                       "2", "--subjects", "8", "--threads", "1", "--out", out, "--quiet",
                       "--stop-after-units", "5"});
   EXPECT_EQ(r.code, 130) << r.err;
@@ -140,7 +140,7 @@ TEST(SweepCommand, InterruptKeepsTheFinishedPointsInTheJournalNotAtOutAndExits13
 
 namespace {
 const std::vector<std::string> small_grid = {
-    "sweep", "--scenario", paper, "--vary", "timing.interval=50:90:10", "--vary",
+    "sweep", "--scenario", paper_file, "--vary", "timing.interval=50:90:10", "--vary",
     "sensor.trigger_pick=10,13", "--reps", "2", "--subjects", "8", "--quiet"};
 
 std::vector<std::string> with(std::vector<std::string> args, const std::vector<std::string>& more) {
@@ -225,7 +225,7 @@ TEST(SweepCommand, MergeRefusesAMissingDuplicatedOrForeignPart) {
            {{parts[0], foreign, parts[2]}, "foreign.jsonl: belongs to a different run than"},
            {{parts[0], dir + "/none.jsonl"}, "none.jsonl: cannot open part file"},
            {{parts[0], dir}, ": is a directory, not a part file"},
-           {{parts[0], paper}, "paper.json:1: expected a JSON object"}}) {
+           {{parts[0], paper_file}, "paper.json:1: expected a JSON object"}}) {
     std::vector<std::string> args = {"merge"};
     args.insert(args.end(), c.parts.begin(), c.parts.end());
     args.insert(args.end(), {"--out", out});
@@ -244,7 +244,7 @@ TEST(SweepCommand, MergeRefusesAMissingDuplicatedOrForeignPart) {
 TEST(SweepCommand, ASweptPathThePosteriorDrawsIsHeldAndSaid) {
   const std::string dir = fresh_dir("sweep_held");
   std::ofstream(dir + "/p.csv") << "human.proximity_slowdown,robot.deliver_s,weight,distance\n0.3,4.5,1,0.5\n";
-  const auto r = cli({"sweep", "--scenario", paper, "--vary", "human.proximity_slowdown=0,0.5", "--reps", "2",
+  const auto r = cli({"sweep", "--scenario", paper_file, "--vary", "human.proximity_slowdown=0,0.5", "--reps", "2",
                       "--subjects", "4", "--quiet", "--posterior", dir + "/p.csv", "--allow-unconverged"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: --vary human.proximity_slowdown is a path --posterior draws: it is held at "

@@ -7,6 +7,7 @@
 #include "stats/long_table.hpp"
 #include "stats/studentized_range.hpp"
 #include "stats/tukey_hsd.hpp"
+#include "../support/reference.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -15,26 +16,16 @@
 #include <fstream>
 
 using namespace hrcsim::stats;
+using hrcsim::testing::expect_rel;
+using hrcsim::testing::reference_json;
+using hrcsim::testing::reference_path;
 using nlohmann::json;
 
 namespace {
 
-std::string reference(const std::string& name) {
-  return std::string(HRCSIM_SOURCE_DIR) + "/data/reference/anova/" + name;
-}
+std::string anova_reference(const std::string& name) { return reference_path("anova/" + name); }
 
-json expected(const std::string& name) {
-  std::ifstream in(reference(name));
-  EXPECT_TRUE(in) << name;
-  return json::parse(in);
-}
-
-void expect_rel(double actual, double want, double tol, const std::string& what) {
-  if (want == 0)
-    EXPECT_NEAR(actual, 0.0, tol) << what;
-  else
-    EXPECT_NEAR(actual / want, 1.0, tol) << what << ": " << actual << " vs R " << want;
-}
+json anova_expected(const std::string& name) { return reference_json("anova/" + name); }
 
 void expect_row(const AnovaRow& row, const json& r, bool effect, const std::string& what) {
   EXPECT_EQ(row.df, r["df"].get<double>()) << what;
@@ -77,11 +68,11 @@ void expect_tukey(const TukeyResult& t, const json& r, std::size_t k, const std:
 }
 
 LongTable load(const std::string& file, const std::string& measure) {
-  return long_table(read_csv(reference(file)), "subject", "model", measure);
+  return long_table(read_csv(anova_reference(file)), "subject", "model", measure);
 }
 
 void check_case(const std::string& file, const std::string& measure, bool block) {
-  const json r = expected(file.substr(0, file.size() - 4) + "_" + measure + ".expected.json");
+  const json r = anova_expected(file.substr(0, file.size() - 4) + "_" + measure + ".expected.json");
   const LongTable t = load(file, measure);
   const auto groups = summarize_groups(t);
   ASSERT_EQ(groups.size(), r["groups"].size());
@@ -166,7 +157,7 @@ TEST(Procedure, BetweenSubjectsDataFallsBackToOneWayWithTheReason) {
 }
 
 TEST(Procedure, IncompleteSubjectsAreNamedOrDropped) {
-  CsvFile csv = read_csv(reference("textbook_block.csv"));
+  CsvFile csv = read_csv(anova_reference("textbook_block.csv"));
   // Remove batch3's p8900 row: batch3 now lacks a treatment.
   for (std::size_t r = 0; r < csv.rows.size(); ++r)
     if (csv.rows[r][0] == "batch3" && csv.rows[r][1] == "p8900") {

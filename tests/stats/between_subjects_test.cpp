@@ -22,12 +22,9 @@ using nlohmann::json;
 
 namespace {
 
-std::string reference(const std::string& name) { return reference_path("" + name); }
 
-json expected(const std::string& name) { return hrcsim::testing::reference_json(name); }
-
-LongTable dataset(const std::string& path) {
-  return long_table(read_csv(reference(path)), "subject", "model", "value");
+LongTable between_dataset(const std::string& path) {
+  return long_table(read_csv(reference_path(path)), "subject", "model", "value");
 }
 
 void expect_f(const FTest& f, const json& want, const std::string& what) {
@@ -41,8 +38,8 @@ class BetweenAgainstR : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BetweenAgainstR, EveryStatisticEqualsRs) {
   const std::string name = GetParam();
-  const json want = expected("between/" + name + ".expected.json");
-  const LongTable table = dataset("between/" + name + ".csv");
+  const json want = hrcsim::testing::reference_json("between/" + name + ".expected.json");
+  const LongTable table = between_dataset("between/" + name + ".csv");
   const auto a = between_subject_analysis(table, 0.95);
   expect_f(a.welch, want["welch"], name + " welch");
   expect_f(a.levene_mean, want["levene"]["mean"], name + " levene mean");
@@ -84,7 +81,7 @@ INSTANTIATE_TEST_SUITE_P(Datasets, BetweenAgainstR,
                                            "toothgrowth_dose"));
 
 TEST(GamesHowell, IntervalsUseTheExactStudentizedRangeQuantile) {
-  const auto a = between_subject_analysis(dataset("between/plantgrowth.csv"), 0.95);
+  const auto a = between_subject_analysis(between_dataset("between/plantgrowth.csv"), 0.95);
   for (const auto& p : a.games_howell) {
     const double half = 0.5 * (p.upr - p.lwr);
     const double se = std::abs(p.diff) / p.t / std::sqrt(2.0);
@@ -96,7 +93,7 @@ class ShapiroAgainstR : public ::testing::TestWithParam<int> {};
 
 TEST_P(ShapiroAgainstR, WToOneInABillionAndPToOneInAMillion) {
   const int n = GetParam();
-  std::ifstream in(reference("shapiro.csv"));
+  std::ifstream in(reference_path("shapiro.csv"));
   std::string line;
   std::getline(in, line);
   bool found = false;
@@ -134,8 +131,8 @@ TEST(ShapiroWilk, SaysWhyItDoesNotApply) {
 TEST(ShapiroWilk, WithinSubjectResidualsEqualRs) {
   for (const char* name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
                            "study_idle", "co2_uptake"}) {
-    const json want = expected(std::string("within/") + name + ".expected.json");
-    const auto sw = shapiro_wilk(block_residuals(dataset(std::string("within/") + name + ".csv")));
+    const json want = hrcsim::testing::reference_json(std::string("within/") + name + ".expected.json");
+    const auto sw = shapiro_wilk(block_residuals(between_dataset(std::string("within/") + name + ".csv")));
     ASSERT_TRUE(sw) << name;
     expect_rel(sw->W, want["residual_normality"]["W"].get<double>(), 1e-9,
                std::string(name) + " W");
@@ -145,7 +142,7 @@ TEST(ShapiroWilk, WithinSubjectResidualsEqualRs) {
 }
 
 TEST(BetweenSubjects, ALevelWithoutVarianceLeavesWelchUndefinedAndSaysSo) {
-  const auto a = between_subject_analysis(dataset("anova/zero_variance.csv"), 0.95);
+  const auto a = between_subject_analysis(between_dataset("anova/zero_variance.csv"), 0.95);
   EXPECT_TRUE(std::isnan(a.welch.F));
   ASSERT_EQ(a.notes.size(), 1u);
   EXPECT_NE(a.notes[0].find("no variance"), std::string::npos);

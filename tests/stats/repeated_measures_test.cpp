@@ -20,20 +20,20 @@ using nlohmann::json;
 
 namespace {
 
-std::string reference(const std::string& name) { return reference_path("within/" + name); }
+std::string within_reference(const std::string& name) { return reference_path("within/" + name); }
 
-LongTable dataset(const std::string& name) {
-  return long_table(read_csv(reference(name + ".csv")), "subject", "model", "value");
+LongTable within_dataset(const std::string& name) {
+  return long_table(read_csv(within_reference(name + ".csv")), "subject", "model", "value");
 }
 
 class AgainstR : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(AgainstR, EveryStatisticEqualsRsToOneInABillion) {
   const std::string name = GetParam();
-  std::ifstream in(reference(name + ".expected.json"));
+  std::ifstream in(within_reference(name + ".expected.json"));
   ASSERT_TRUE(in) << name;
   const json want = json::parse(in);
-  const auto a = within_subject_analysis(dataset(name), 0.05, SphericityCorrection::automatic);
+  const auto a = within_subject_analysis(within_dataset(name), 0.05, SphericityCorrection::automatic);
   const double tol = 1e-9;
   const json& rm = want["rm_anova"];
   const RmAnova& r = a.rm_anova;
@@ -96,7 +96,7 @@ TEST(WithinSubject, BothWilcoxonPathsAreCoveredByTheReferenceData) {
   int exact = 0, normal = 0;
   for (const char* name : {"montgomery", "md_12_1_angle", "sleep", "indometh", "study_assembly",
                            "study_idle", "co2_uptake"}) {
-    std::ifstream in(reference(std::string(name) + ".expected.json"));
+    std::ifstream in(within_reference(std::string(name) + ".expected.json"));
     const json want = json::parse(in);
     for (const auto& p : want["pairwise"])
       (p["wilcoxon_method"] == "exact" ? exact : normal)++;
@@ -106,7 +106,7 @@ TEST(WithinSubject, BothWilcoxonPathsAreCoveredByTheReferenceData) {
 }
 
 TEST(WithinSubject, TwoLevelsHaveEpsilonOneAndNoMauchlyTest) {
-  const auto a = within_subject_analysis(dataset("sleep"), 0.05, SphericityCorrection::automatic);
+  const auto a = within_subject_analysis(within_dataset("sleep"), 0.05, SphericityCorrection::automatic);
   EXPECT_FALSE(a.rm_anova.mauchly_W.has_value());
   EXPECT_EQ(a.rm_anova.gg_epsilon, 1.0);
   EXPECT_EQ(a.rm_anova.hf_epsilon, 1.0);
@@ -120,7 +120,7 @@ TEST(WithinSubject, TwoLevelsHaveEpsilonOneAndNoMauchlyTest) {
 TEST(WithinSubject, TheAutomaticCorrectionFollowsMauchlyAndGirden) {
   // co2_uptake: Mauchly p = 2.6e-5 and GG epsilon 0.43 < 0.75.
   const auto co2 =
-      within_subject_analysis(dataset("co2_uptake"), 0.05, SphericityCorrection::automatic);
+      within_subject_analysis(within_dataset("co2_uptake"), 0.05, SphericityCorrection::automatic);
   EXPECT_EQ(co2.rm_anova.correction, "gg");
   EXPECT_NE(
       co2.rm_anova.correction_reason.find("sphericity violated (Mauchly W=0.0505, p<0.001): "
@@ -130,13 +130,13 @@ TEST(WithinSubject, TheAutomaticCorrectionFollowsMauchlyAndGirden) {
   EXPECT_EQ(co2.rm_anova.reported_p(), co2.rm_anova.gg.p);
   // md_12_1_angle: Mauchly p = 0.85: no correction, and HF epsilon > 1 stays unclipped.
   const auto md =
-      within_subject_analysis(dataset("md_12_1_angle"), 0.05, SphericityCorrection::automatic);
+      within_subject_analysis(within_dataset("md_12_1_angle"), 0.05, SphericityCorrection::automatic);
   EXPECT_EQ(md.rm_anova.correction, "none");
   EXPECT_GT(md.rm_anova.hf_epsilon, 1.0);
   EXPECT_EQ(md.rm_anova.hf.df1, 2.0);
   // Forced corrections are stated as forced.
   const auto forced =
-      within_subject_analysis(dataset("md_12_1_angle"), 0.05, SphericityCorrection::huynh_feldt);
+      within_subject_analysis(within_dataset("md_12_1_angle"), 0.05, SphericityCorrection::huynh_feldt);
   EXPECT_EQ(forced.rm_anova.correction, "hf");
   EXPECT_NE(forced.rm_anova.correction_reason.find("--correction hf"), std::string::npos);
 }

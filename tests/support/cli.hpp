@@ -4,6 +4,7 @@
 #include "app/cli.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,23 @@ inline std::string slurp(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// `hrcsim analyze ARGS --json`, parsed (a failed expectation and {} when it does not exit 0).
+inline nlohmann::json analyze_json(const std::vector<std::string>& args) {
+  std::vector<std::string> all{"analyze"};
+  all.insert(all.end(), args.begin(), args.end());
+  all.push_back("--json");
+  const auto r = cli(all);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+}
+
+/// Writes `text` to dir/name and returns that path.
+inline std::string write_file(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << text;
+  return path;
 }
 
 /// A fresh, empty directory under the test temp dir.

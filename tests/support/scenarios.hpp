@@ -34,6 +34,9 @@ inline std::string source_path(const std::string& relative) {
   return std::string(HRCSIM_SOURCE_DIR) + "/" + relative;
 }
 
+/// The shipped paper scenario of the source tree.
+inline const std::string paper_file = source_path("scenarios/paper.json");
+
 } // namespace hrcsim::testing
 
 namespace hrcsim::testing {
