@@ -12,6 +12,7 @@ endif()
 option(HRCSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HRCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HRCSIM_MPI "Build with Boost.MPI (Open MPI): sweep runs its points across mpirun's ranks" OFF)
+option(HRCSIM_UNITY "Unity build: compile each target's sources in batches (templates instantiated once per batch)" ON)
 option(HRCSIM_PYTHON "Build the Python module (pybind11), when pybind11 and the Python headers are found" ON)
 option(HRCSIM_FUZZ "Also build the libFuzzer targets (clang; implies the sanitizers)" OFF)
 
@@ -37,6 +38,11 @@ if(HRCSIM_PYTHON)
   # so GCC would not inline across them: 2 % more instructions per study (callgrind).
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 endif()
+
+# A clean build in batches took 238 s against 377 s file by file (the hrcsim target, 2 cores):
+# the heavy templates (nlohmann-json, CLI11, Boost.Math) are instantiated and optimised once per
+# batch rather than once per file. -DHRCSIM_UNITY=OFF for quicker rebuilds of one edited file.
+set(CMAKE_UNITY_BUILD ${HRCSIM_UNITY})
 
 include(GNUInstallDirs)
 include(cmake/precompiled_headers.cmake)

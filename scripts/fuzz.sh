@@ -17,7 +17,9 @@ seconds=${1:-60}
 build=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 # clang and its runtime (libFuzzer, the sanitizers); the rest comes with scripts/setup.sh.
 "$here/scripts/install_packages.sh" clang libclang-rt-dev
-cmake -S "$here" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+generator=()
+[ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
+cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON -DHRCSIM_PYTHON=OFF >/dev/null
 if [ $build_only = 1 ]; then
   cmake --build "$build" -j2

@@ -15,7 +15,7 @@ start=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - start)) s)" >&2; }
 
 # What building and running hrcsim needs; GoogleTest because the build configures its tests.
-core=(g++ cmake make libboost-dev libboost-math-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
+core=(g++ cmake ninja-build libboost-dev libboost-math-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
       libgtest-dev libnlopt-cxx-dev librandom123-dev libssl-dev)
 # What the test command adds: the plots, the SimPy cross-check, the Python module and its tests.
 rest=(gnuplot-nox python3-simpy pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pandas
@@ -30,17 +30,25 @@ stage "packages present"
 
 mkdir -p "$build"
 log=$build/setup.log
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
+# Ninja for a new build directory: unlike make it compiles a library's files while the libraries
+# it depends on are still building, so both cores stay busy (the hrcsim target: 173 s against
+# 238 s with make). A directory configured before keeps its generator (CMake refuses a change).
+generator=()
+[ -f "$build/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
 stage "configured"
 
 target=()
 ((main)) && target=(--target hrcsim)
 echo "setup: building ${target[1]:-everything} with -j2 (full output: $log)" >&2
-# make prints "[ 42%]" per step: say each tenth once, so a long build is never silent.
+# make prints "[ 42%]" per step, Ninja "[17/40]": say each tenth once, so a long build is never
+# silent.
 set +e
 cmake --build "$build" -j2 "${target[@]}" 2>&1 | tee -a "$log" |
-  awk '/^\[ *[0-9]+%\]/ { p = substr($0, 2, index($0, "%") - 2) + 0; t = int(p / 10) * 10;
-                          if (t > last) { last = t; printf "setup: build %d %%\n", t > "/dev/stderr"; fflush() } }'
+  awk 'function say(p,  t) { t = int(p / 10) * 10;
+                             if (t > last) { last = t; printf "setup: build %d %%\n", t > "/dev/stderr"; fflush() } }
+       /^\[ *[0-9]+%\]/ { say(substr($0, 2, index($0, "%") - 2) + 0) }
+       /^\[[0-9]+\/[0-9]+\]/ { split(substr($0, 2, index($0, "]") - 2), n, "/"); if (n[2] > 0) say(100 * n[1] / n[2]) }'
 status=${PIPESTATUS[0]}
 set -e
 if ((status != 0)); then
