@@ -11,7 +11,7 @@ endif()
 
 option(HRCSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HRCSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(HRCSIM_MPI "Build with Boost.MPI (Open MPI): sweep runs its points across mpirun's ranks" OFF)
+option(HRCSIM_MPI "Also build hrcsim-mpi (Boost.MPI, Open MPI): long jobs run across mpirun's ranks" OFF)
 option(HRCSIM_UNITY "Unity build: compile each target's sources in batches (templates instantiated once per batch)" ON)
 option(HRCSIM_PYTHON "Build the Python module (pybind11), when pybind11 and the Python headers are found" ON)
 option(HRCSIM_FUZZ "Also build the libFuzzer targets (clang; implies the sanitizers)" OFF)
@@ -76,6 +76,9 @@ add_subdirectory(app)
 # scenario and its calibration, the paper's claims, the plotting scripts) in share/hrcsim, where
 # the program finds them wherever the source tree is (lab::shipped_file).
 install(TARGETS hrcsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(HRCSIM_MPI)
+  install(TARGETS hrcsim-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 set(hrcsim_share ${CMAKE_INSTALL_DATADIR}/hrcsim)
 install(FILES scenarios/paper.json scenarios/calibration_start.json scenarios/README.md
         DESTINATION ${hrcsim_share}/scenarios)

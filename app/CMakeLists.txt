@@ -11,3 +11,9 @@ hrcsim_precompile(hrcsim_cli <memory> <sstream> <string> <vector> <CLI/CLI.hpp> 
 
 add_executable(hrcsim main.cpp)
 target_link_libraries(hrcsim PRIVATE hrcsim_cli)
+
+# The same program with lab::Cluster's MPI backend linked in, to run under mpirun or srun.
+if(HRCSIM_MPI)
+  add_executable(hrcsim-mpi main.cpp)
+  target_link_libraries(hrcsim-mpi PRIVATE hrcsim_cli hrcsim_cluster_mpi)
+endif()

@@ -16,7 +16,9 @@ add_library(hrcsim::lab ALIAS hrcsim_lab)
 target_include_directories(hrcsim_lab PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hrcsim_lab PUBLIC hrcsim::sim hrcsim::stats PRIVATE NLopt::nlopt Threads::Threads)
 hrcsim_precompile(hrcsim_lab <algorithm> <filesystem> <map> <memory> <sstream> <string> <vector> <nlohmann/json.hpp>)
+# The MPI backend of lab::Cluster, linked into hrcsim-mpi only (app/CMakeLists.txt): every other
+# object is the plain build's, so adding MPI to a build compiles this file and main.cpp.
 if(HRCSIM_MPI)
-  target_compile_definitions(hrcsim_lab PRIVATE HRCSIM_MPI)
-  target_link_libraries(hrcsim_lab PUBLIC Boost::mpi Boost::serialization MPI::MPI_CXX)
+  add_library(hrcsim_cluster_mpi OBJECT cluster_mpi.cpp)
+  target_link_libraries(hrcsim_cluster_mpi PUBLIC hrcsim_lab Boost::mpi Boost::serialization MPI::MPI_CXX)
 endif()

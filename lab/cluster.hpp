@@ -1,11 +1,15 @@
-// The MPI world hrcsim runs in: one process unless built with HRCSIM_MPI and started by mpirun
-// with several ranks. Rank 0 farms tasks out to the other ranks one at a time as each asks for
-// more (dynamic load balancing: a slow point never holds up the rest) and is the only rank that
-// writes files, so the output is the single-process output byte for byte.
+// The MPI world hrcsim runs in: one process, unless the program is `hrcsim-mpi` (the same
+// libraries with lab/cluster_mpi.cpp linked in) started by mpirun with several ranks. Rank 0
+// farms tasks out to the other ranks one at a time as each asks for more (dynamic load
+// balancing: a slow point never holds up the rest) and is the only rank that writes files, so
+// the output is the single-process output byte for byte.
+// The MPI backend is chosen at link time, not compile time, so the MPI program reuses every
+// object of the plain build and building it compiles two files.
 #pragma once
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -36,7 +40,7 @@ public:
   int rank() const { return rank_; }
   int size() const { return size_; }
   bool distributed() const { return size_ > 1; }
-  /// Whether this build can run distributed at all (HRCSIM_MPI).
+  /// Whether this program can run distributed at all (an MPI backend is linked in).
   static bool built_with_mpi();
 
   /// Rank 0 hands each of `tasks` to a worker rank and calls `on_result(task, text)` as results
@@ -51,8 +55,26 @@ public:
   /// Rank 0's `text` on every rank (collective: every rank must call it). Without MPI, nothing.
   void broadcast(std::string& text);
 
+  /// What a distributed world does; Cluster without one runs every task in this process.
+  class Backend {
+  public:
+    virtual ~Backend() = default;
+    virtual int rank() const = 0;
+    virtual int size() const = 0;
+    virtual void farm(const std::vector<std::size_t>& tasks,
+                      const std::function<std::string(std::size_t)>& compute,
+                      const std::function<void(std::size_t, const std::string&)>& on_result) = 0;
+    virtual void broadcast(std::string& text) = 0;
+  };
+  using BackendFactory = std::unique_ptr<Backend> (*)();
+  /// Called by a backend's translation unit during static initialisation; the factory runs the
+  /// first time world() is asked for (so MPI starts only in a program that uses the world).
+  /// Returns true, for use as a static initialiser.
+  static bool install_backend(BackendFactory factory);
+
 private:
   Cluster();
+  std::unique_ptr<Backend> backend_;
   int rank_ = 0;
   int size_ = 1;
 };
