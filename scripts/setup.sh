@@ -42,13 +42,27 @@ target=()
 ((main)) && target=(--target hrcsim)
 echo "setup: building ${target[1]:-everything} with -j2 (full output: $log)" >&2
 # make prints "[ 42%]" per step, Ninja "[17/40]": say each tenth once, so a long build is never
-# silent.
+# silent. Read by bash line by line: mawk buffers a pipe's input, which held the tenths back
+# until the build was nearly done.
+say_tenths() {
+  local last=0 line p
+  while IFS= read -r line; do
+    if [[ $line =~ ^\[\ *([0-9]+)%\] ]]; then
+      p=${BASH_REMATCH[1]}
+    elif [[ $line =~ ^\[([0-9]+)/([0-9]+)\] ]] && ((BASH_REMATCH[2] > 0)); then
+      p=$((100 * BASH_REMATCH[1] / BASH_REMATCH[2]))
+    else
+      continue
+    fi
+    p=$((p / 10 * 10))
+    if ((p > last)); then
+      last=$p
+      echo "setup: build $p % ($((SECONDS - start)) s)" >&2
+    fi
+  done
+}
 set +e
-cmake --build "$build" -j2 "${target[@]}" 2>&1 | tee -a "$log" |
-  awk 'function say(p,  t) { t = int(p / 10) * 10;
-                             if (t > last) { last = t; printf "setup: build %d %%\n", t > "/dev/stderr"; fflush() } }
-       /^\[ *[0-9]+%\]/ { say(substr($0, 2, index($0, "%") - 2) + 0) }
-       /^\[[0-9]+\/[0-9]+\]/ { split(substr($0, 2, index($0, "]") - 2), n, "/"); if (n[2] > 0) say(100 * n[1] / n[2]) }'
+cmake --build "$build" -j2 "${target[@]}" 2>&1 | tee -a "$log" | say_tenths
 status=${PIPESTATUS[0]}
 set -e
 if ((status != 0)); then
