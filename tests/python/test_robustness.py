@@ -204,12 +204,18 @@ def test_sensitivity_equals_the_cli_and_checks_on_ishigami(cli):
 
 
 def test_sweep_stops_cleanly_on_keyboard_interrupt():
+    # Python's own SIGINT handler, whatever the suite inherited: a shell's background job starts
+    # with SIGINT ignored, and Python then never installs the handler that raises KeyboardInterrupt.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     start = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        hrcsim.sweep({"timing.interval": np.arange(40, 121, 1)}, reps=200, threads=1)
-    timer.cancel()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            hrcsim.sweep({"timing.interval": np.arange(40, 121, 1)}, reps=200, threads=1)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert time.perf_counter() - start < 5
     # The interpreter and the module still work.
     assert len(hrcsim.run(subjects=1)) == 3
