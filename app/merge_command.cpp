@@ -1,9 +1,9 @@
 // `hrcsim merge`: joins the part files of a sharded run into what the unsharded run writes, byte
-// for byte, after checking that the parts belong together: a sweep's CSV (`sweep --shard K/N`) or
-// the seeds.json report (`replicate --seeds N --shard K/N`).
+// for byte, after checking that the parts belong together: a sweep's CSV (`sweep --shard K/N`),
+// the seeds.json report (`replicate --seeds N --shard K/N`) or a plan's CSV (`plan --shard K/N`).
 #include "app/context.hpp"
 #include "common/atomic_file.hpp"
-#include "lab/parts.hpp"
+#include "lab/merge_job.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -35,9 +35,9 @@ void merge(const MergeOptions& o, Context& ctx) {
 void add_merge_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "merge", "Join the parts of a sharded sweep (or replicate --seeds) into the unsharded output");
+      "merge", "Join the parts of a sharded sweep, replicate --seeds or plan into the unsharded output");
   cmd->footer("Example:\n  hrcsim merge part1.jsonl part2.jsonl --out sweep.csv\nOutput: the bytes the unsharded sweep or replicate --seeds would have written");
-  cmd->add_option("parts", o->parts, "Part files written by sweep / replicate --seeds with --shard K/N --out PART")
+  cmd->add_option("parts", o->parts, "Part files written by sweep / replicate --seeds / plan with --shard K/N --out PART")
       ->required();
   cmd->add_option("--out", o->out, "The merged CSV or seeds.json (default: stdout)");
   cmd->callback([o, &ctx] { merge(*o, ctx); });

@@ -2,6 +2,7 @@
 // again, as assurance over the shipped posterior (or power at a point, or the paired-t check).
 #include "app/context.hpp"
 #include "app/interrupt.hpp"
+#include "app/progress.hpp"
 #include "app/scenario_options.hpp"
 #include "app/validators.hpp"
 
@@ -13,9 +14,12 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -24,9 +28,10 @@ namespace {
 struct PlanCommandOptions {
   ScenarioOptions scenario;
   lab::PlanOptions job;
-  std::string out;
   std::string report;
   bool json = false;
+  bool quiet = false;
+  std::size_t stop_after_units = 0; // hidden: simulates Ctrl-C after this many studies (tests)
 };
 
 std::string subjects_text(const nlohmann::json& x) {
@@ -42,15 +47,39 @@ void plan(PlanCommandOptions& o, Context& ctx) {
     o.job.seed = *o.scenario.seed;
     o.job.seed_given = true;
   }
-  for (const std::string* path : {&o.out, &o.report})
+  if (!o.job.shard.empty() && (!o.report.empty() || o.json))
+    throw lab::PartError("--shard writes a part file only: --report and --json come from the merged plan");
+  for (const std::string* path : {&o.job.out, &o.report})
     if (!path->empty())
       check_writable(*path);
   SigintScope sigint;
+  std::atomic<bool>& interrupt_requested = SigintScope::flag();
+  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
   lab::JobControl control;
-  control.cancel = &SigintScope::flag();
-  const lab::PlanRun run = lab::run_plan(o.job, control);
-  if (!o.out.empty())
-    write_file_atomically(o.out, run.csv);
+  control.cancel = &interrupt_requested;
+  control.warning = [&](const std::string& w) { ctx.err << "hrcsim: warning: " << w << "\n"; };
+  control.progress = [&, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
+    if (o.stop_after_units && done >= o.stop_after_units)
+      interrupt_requested = true;
+    if (bar)
+      print_progress(done, total, start);
+  };
+  lab::PlanRun run;
+  try {
+    run = lab::run_plan(o.job, control);
+  } catch (const lab::Interrupted&) {
+    if (bar)
+      std::fprintf(stderr, "\n");
+    throw;
+  }
+  if (bar)
+    std::fprintf(stderr, "\n");
+  if (run.worker)
+    return; // an MPI worker rank: rank 0 writes
+  if (run.part) {
+    ctx.out << "wrote " << o.job.out << " (shard " << o.job.shard << "; hrcsim merge joins the parts)\n";
+    return;
+  }
   if (!o.report.empty())
     write_file_atomically(o.report, lab::plan_report_html(run, ctx.command));
   auto& out = ctx.out;
@@ -95,8 +124,8 @@ void plan(PlanCommandOptions& o, Context& ctx) {
                   subjects_text(t["high"]).c_str());
     out << line;
   }
-  if (!o.out.empty())
-    out << "wrote " << o.out << '\n';
+  if (!o.job.out.empty())
+    out << "wrote " << o.job.out << '\n';
   if (!o.report.empty())
     out << "wrote " << o.report << '\n';
 }
@@ -137,7 +166,14 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--alpha", o->job.alpha, "paired-t: the test's level")->capture_default_str();
   cmd->add_option("--threads", o->job.threads, "Threads (default: all cores); the same bytes for any count")
       ->check(integer_in(1, 1024));
-  cmd->add_option("--out", o->out, "The table as CSV");
+  cmd->add_option("--out", o->job.out,
+                  "The table as CSV (finished studies are journalled to OUT.journal until it is written)");
+  cmd->add_option("--shard", o->job.shard,
+                  "K/N: simulate the K-th of N shares of the studies into the part file --out (hrcsim merge joins them)");
+  cmd->add_flag("--resume", o->job.resume,
+                "Keep the studies an interrupted or killed run of this plan finished (its --out.journal)");
+  cmd->add_flag("--quiet", o->quiet, "No progress bar");
+  cmd->add_option("--stop-after-units", o->stop_after_units)->group("");
   cmd->add_flag("--json", o->json, "The table and the subjects needed as JSON");
   cmd->add_option("--report", o->report,
                   "Also a self-contained HTML report: the subjects needed, a figure per claim, the table and the command");

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
+#include <string>
 #include <string_view>
 
 namespace hrcsim {
@@ -14,6 +16,13 @@ constexpr std::uint64_t fnv1a(std::string_view text) {
     h *= 1099511628211ull;
   }
   return h;
+}
+
+/// fnv1a of the text as 16 hex digits: what identifies a run's inputs in its journal and parts.
+inline std::string fnv1a_hex(std::string_view text) {
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+  return hash;
 }
 
 } // namespace hrcsim

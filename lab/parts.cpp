@@ -2,7 +2,6 @@
 
 #include "lab/job.hpp"
 
-#include "lab/seeds_report.hpp"
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
@@ -200,19 +199,6 @@ std::string merge_sweep_parts(const std::vector<Part>& parts) {
   for (const auto& t : texts)
     csv += t;
   return csv;
-}
-
-std::string merge_part_files(const std::vector<std::string>& paths) {
-  std::vector<Part> parts;
-  for (const auto& path : paths)
-    parts.push_back(read_part(path));
-  if (parts.empty())
-    throw PartError("merge: no part files given");
-  if (parts.front().header.identity.value("command", "") == "replicate --seeds")
-    return seeds_report(parts.front().header.identity.at("report"),
-                        summarize_check_texts(join_parts(parts)))
-               .dump(2) + "\n";
-  return merge_sweep_parts(parts);
 }
 
 } // namespace hrcsim::lab

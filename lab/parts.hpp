@@ -1,5 +1,5 @@
-// Partial results: what one shard (`--shard K/N`) of a sweep or of `replicate --seeds` and a
-// resumable sweep's journal hold, and what `hrcsim merge` puts back together. JSON Lines:
+// Partial results: what one shard (`--shard K/N`) of a long job (sweep, `replicate --seeds`,
+// plan) and a resumable job's journal hold, and what `hrcsim merge` puts back together. JSON Lines:
 //   {"format": "hrcsim-part/1", "identity": {...}, "shard": K, "shards": N, "points_total": P}
 //   {"point": i, "rows": "<grid point i's CSV rows, or replication i's claim checks>"}
 //   {"end": true, "points": n}                                     (a complete part only)
@@ -72,9 +72,5 @@ std::vector<std::string> join_parts(const std::vector<Part>& parts);
 
 /// The CSV an unsharded sweep writes: the header in the identity, then the points' rows.
 std::string merge_sweep_parts(const std::vector<Part>& parts);
-
-/// `hrcsim merge`: reads the part files and returns what the unsharded run writes, a sweep's
-/// CSV or (for parts of `replicate --seeds`) its seeds.json report.
-std::string merge_part_files(const std::vector<std::string>& paths);
 
 } // namespace hrcsim::lab

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "lab/job.hpp"
+#include "lab/parts.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -39,6 +40,11 @@ struct PlanOptions {
   std::uint64_t seed = 0; ///< the studies' seed; 0: the scenario's seed-study seed
   bool seed_given = false;
   int threads = 0;
+  /// The CSV (or, with `shard`, the part file) written when the plan completes; its journal of
+  /// finished studies, `out`.journal, is what `resume` continues after Ctrl-C or a kill.
+  std::string out;
+  std::string shard; ///< "K/N": only studies r with r mod N = K - 1, written to `out` as a part
+  bool resume = false;
 };
 
 struct PlanRow {
@@ -73,16 +79,26 @@ struct PlanRun {
   std::string csv;                  ///< subjects,claim,probability,low,high,reps,mode,ci_half_width_pp
   nlohmann::json report;            ///< {rows, n_for, posterior, mode, seed, hrcsim}
   std::uint64_t seed = 0;
+  bool part = false;   ///< a shard's part was written to `out` (no table: `merge` makes it)
+  bool worker = false; ///< an MPI worker rank: it simulated for rank 0 and holds no table
+  std::size_t studies_resumed = 0; ///< studies read back from the journal
 };
 
 /// The crossing of `target` by `probabilities` over increasing `subjects` (see PlanTarget).
 double first_crossing(const std::vector<int>& subjects, const std::vector<double>& probabilities, double target);
 
-/// Runs the plan; the same bytes for any thread count. OptionError for an empty or bad SPEC, a
+/// Runs the plan: study r (replication r of the seed, posterior draw r) at every number of
+/// subjects is one task of lab::run_farm, so threads, MPI ranks, shards, Ctrl-C and --resume all
+/// give the same bytes as one uninterrupted run. OptionError for an empty or bad SPEC, a
 /// number of subjects below 2, reps outside [1, 1000000], --point with --posterior (the rules of
 /// answer_posterior), a posterior with the paired-t function, an unconverged posterior (without
 /// allow_unconverged), a function other than paired-t;
 /// ScenarioError for a bad scenario or targets file.
+/// Interrupted (the journal kept) when JobControl::cancel is set; PartError for --resume without
+/// --out, --shard without --out, or a journal of another plan.
 PlanRun run_plan(const PlanOptions& options, const JobControl& control = {});
+
+/// The plan the unsharded run writes, from the parts of `plan --shard K/N` (`hrcsim merge`).
+PlanRun merge_plan_parts(const std::vector<Part>& parts);
 
 } // namespace hrcsim::lab

@@ -52,13 +52,6 @@ std::string sweep_csv_rows(const PointResult& p, bool posterior) {
 
 namespace {
 
-// Everything the output bytes depend on: parts and journals carry it so they are never mixed up.
-// fnv1a of the text as 16 hex digits.
-std::string hex_hash(const std::string& text) {
-  char hash[17];
-  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
-  return hash;
-}
 
 nlohmann::json posterior_provenance(const SweepProblem& p) {
   if (!p.posterior)
@@ -74,9 +67,10 @@ nlohmann::json posterior_provenance(const SweepProblem& p) {
   return j;
 }
 
+// Everything the output bytes depend on: parts and journals carry it so they are never mixed up.
 nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_header) {
   const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
-  const std::string hash = hex_hash(base.resolved.dump());
+  const std::string hash = fnv1a_hex(base.resolved.dump());
   nlohmann::json grid = nlohmann::json::array();
   for (const auto& a : p.axes)
     grid.push_back({{"path", a.path}, {"labels", a.labels}});
@@ -88,7 +82,7 @@ nlohmann::json sweep_identity(const SweepProblem& p, const std::string& csv_head
                              {"streams", "common-random-numbers"}};
   if (p.posterior)
     identity["posterior_hash"] =
-        hex_hash(nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump());
+        fnv1a_hex(nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump());
   return identity;
 }
 

@@ -4,7 +4,8 @@
 # run), runs the suite once more there, and runs each libFuzzer target of that same build for
 # HRCSIM_FUZZ_SECONDS (default 60).
 # In between, scripts/test_python.sh runs the Python module's pytest suite, executes the notebook
-# and installs the package into a virtual environment; scripts/test_mpi.sh builds the MPI variant and checks it against the plain build.
+# and installs the package into a virtual environment; scripts/test_mpi.sh adds hrcsim-mpi to the
+# same build (two files compile) and checks it against hrcsim.
 # HRCSIM_SKIP_SANITIZE=1 skips the sanitizer and fuzzing passes (a quick local check).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

@@ -1,3 +1,4 @@
+#include "lab/merge_job.hpp"
 #include "lab/plan_job.hpp"
 #include "lab/replicate_job.hpp"
 #include "lab/replication.hpp"
@@ -8,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -204,4 +207,77 @@ TEST(Plan, FirstCrossingInterpolates) {
   EXPECT_DOUBLE_EQ(first_crossing({10, 20, 30}, {0.5, 0.7, 0.9}, 0.8), 25);
   EXPECT_DOUBLE_EQ(first_crossing({10, 20, 30}, {0.85, 0.9, 0.95}, 0.8), 10);
   EXPECT_TRUE(std::isnan(first_crossing({10, 20}, {0.1, 0.2}, 0.8)));
+}
+
+namespace {
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+PlanOptions point_plan(const std::string& out) {
+  PlanOptions o = paper_plan("6,10", 12);
+  o.point = true;
+  o.out = out;
+  return o;
+}
+
+} // namespace
+
+// Every long job's farm: two shards merged, and a run stopped after 5 studies and resumed, give
+// the uninterrupted run's bytes; the journal is gone once the table is written.
+TEST(Plan, ShardsMergeAndAnInterruptedRunResumesToTheSameBytes) {
+  const std::string dir = ::testing::TempDir() + "/hrcsim_plan_farm";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const PlanRun whole = run_plan(point_plan(dir + "/whole.csv"));
+  EXPECT_EQ(read_all(dir + "/whole.csv"), whole.csv);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/whole.csv.journal"));
+
+  std::vector<std::string> parts;
+  for (const char* shard : {"1/2", "2/2"}) {
+    PlanOptions o = point_plan(dir + "/part" + std::string(1, shard[0]) + ".jsonl");
+    o.shard = shard;
+    EXPECT_TRUE(run_plan(o).part);
+    parts.push_back(o.out);
+  }
+  EXPECT_EQ(merge_part_files(parts), whole.csv);
+  std::reverse(parts.begin(), parts.end());
+  EXPECT_EQ(merge_part_files(parts), whole.csv);
+  EXPECT_THROW(merge_part_files({parts[0]}), PartError); // a shard missing
+
+  std::atomic<bool> stop{false};
+  JobControl control;
+  control.cancel = &stop;
+  control.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 12u);
+    if (done >= 5)
+      stop = true;
+  };
+  PlanOptions o = point_plan(dir + "/resumed.csv");
+  o.threads = 1;
+  EXPECT_THROW(run_plan(o, control), Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(o.out));
+  ASSERT_TRUE(std::filesystem::exists(o.out + ".journal"));
+  // A journal is continued only by the same plan.
+  PlanOptions other = o;
+  other.reps = 13;
+  other.resume = true;
+  EXPECT_THROW(run_plan(other), PartError);
+  o.resume = true;
+  const PlanRun resumed = run_plan(o);
+  EXPECT_EQ(resumed.studies_resumed, 5u);
+  EXPECT_EQ(resumed.csv, whole.csv);
+  EXPECT_EQ(read_all(o.out), whole.csv);
+  EXPECT_FALSE(std::filesystem::exists(o.out + ".journal"));
+
+  PlanOptions no_out = paper_plan("6", 4);
+  no_out.resume = true;
+  EXPECT_THROW(run_plan(no_out), PartError);
+  no_out.resume = false;
+  no_out.shard = "1/2";
+  EXPECT_THROW(run_plan(no_out), PartError);
 }

@@ -69,3 +69,14 @@ shap=(sensitivity --method shapley --posterior "$work/post_single/particles.csv"
 "${mpirun[@]}" -np 3 "$mpi_hrcsim" "${shap[@]}" --out "$work/shap_np3.csv" 2>/dev/null
 cmp "$work/shap_single.csv" "$work/shap_np3.csv"
 echo "sensitivity --method shapley under mpirun -np 3: identical table"
+# plan's studies farmed over the ranks (lab::run_farm): the same table as one process, and a
+# shard under MPI merged with a shard on one process.
+plan=(plan --subjects 6,10 --reps 9 --point --quiet)
+"$plain_hrcsim" "${plan[@]}" --out "$work/plan_single.csv" > /dev/null
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${plan[@]}" --out "$work/plan_np3.csv" > /dev/null
+cmp "$work/plan_single.csv" "$work/plan_np3.csv"
+"${mpirun[@]}" -np 2 "$mpi_hrcsim" "${plan[@]}" --shard 1/2 --out "$work/plan_p1.jsonl" > /dev/null
+"$plain_hrcsim" "${plan[@]}" --shard 2/2 --out "$work/plan_p2.jsonl" > /dev/null
+"$plain_hrcsim" merge "$work/plan_p1.jsonl" "$work/plan_p2.jsonl" --out "$work/plan_merged.csv"
+cmp "$work/plan_single.csv" "$work/plan_merged.csv"
+echo "plan under mpirun -np 3, and a shard under mpirun merged with one on one process: identical table"

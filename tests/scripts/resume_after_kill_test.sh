@@ -25,3 +25,23 @@ kept=$(($(wc -l < "$work/r.csv.journal") - 1))
 cmp "$work/full.csv" "$work/r.csv"
 [ ! -e "$work/r.csv.journal" ] || { echo "journal left after a finished sweep"; exit 1; }
 echo "killed after $kept of 17 points; resumed output identical to the uninterrupted run"
+
+# The same for plan, whose studies run on lab::run_farm (the farm every long job is moving to).
+plan=(plan --subjects 6,12 --reps 60 --point --threads 1 --quiet)
+"$hrcsim" "${plan[@]}" --out "$work/plan_full.csv" > /dev/null
+"$hrcsim" "${plan[@]}" --out "$work/plan.csv" > /dev/null &
+pid=$!
+for _ in $(seq 1 1000); do
+  [ -f "$work/plan.csv.journal" ] && [ "$(wc -l < "$work/plan.csv.journal")" -ge 4 ] && break
+  sleep 0.01
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+if [ -f "$work/plan.csv" ]; then
+  echo "the plan finished before it could be killed; give it more studies"; exit 1
+fi
+kept=$(($(wc -l < "$work/plan.csv.journal") - 1))
+"$hrcsim" "${plan[@]}" --out "$work/plan.csv" --resume > /dev/null
+cmp "$work/plan_full.csv" "$work/plan.csv"
+[ ! -e "$work/plan.csv.journal" ] || { echo "journal left after a finished plan"; exit 1; }
+echo "plan killed after $kept of 60 studies; resumed output identical to the uninterrupted run"

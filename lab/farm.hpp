@@ -1,0 +1,49 @@
+// One runner for a job made of many independent tasks (a plan's simulated studies; each task's
+// result a text): this process's threads or, under mpirun, the MPI ranks; one shard of the tasks
+// (`--shard K/N`); a journal of finished tasks that a killed or interrupted run resumes from;
+// progress and cancellation through JobControl. The caller gets every finished task's text by
+// task index, so what it writes from them is the same bytes for any thread count, rank count,
+// shard split or interruption.
+#pragma once
+
+#include "lab/job.hpp"
+#include "lab/parts.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <string>
+
+namespace hrcsim::lab {
+
+struct FarmOptions {
+  /// Everything a task's text depends on: a journal with another identity or shard is refused.
+  nlohmann::json identity;
+  std::size_t tasks = 0;
+  Shard shard;         ///< the tasks this run computes (1/1: all)
+  std::string journal; ///< the journal's path; empty: none (nothing survives an interrupt)
+  bool resume = false; ///< keep the journal's tasks; otherwise an existing journal is replaced
+  int threads = 1;     ///< per process (an MPI rank computes one task at a time)
+  std::string option_word = "--resume"; ///< how the caller's resume option is spelt, for messages
+};
+
+struct FarmRun {
+  PartHeader header;                       ///< identity, shard, task count: a part file's header
+  std::map<std::size_t, std::string> texts; ///< every finished task of the shard, by index
+  std::size_t wanted = 0;                  ///< tasks in the shard
+  std::size_t resumed = 0;                 ///< of them, read back from the journal
+  bool complete = false;                   ///< every task of the shard finished
+  bool worker = false;                     ///< an MPI worker rank: it computed for rank 0, holds nothing
+};
+
+/// Runs compute(task) for every task of the shard not already in the journal. Progress counts
+/// tasks (resumed ones included); a set JobControl::cancel stops the run after the tasks under
+/// way (complete = false; the journal holds every finished one). compute must depend only on the
+/// task index and what the identity names. Throws PartError for a journal of another run, and
+/// whatever compute throws (under MPI, RemoteError naming the rank).
+FarmRun run_farm(const FarmOptions& options, const std::function<std::string(std::size_t)>& compute,
+                 const JobControl& control);
+
+} // namespace hrcsim::lab
