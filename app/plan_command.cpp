@@ -72,8 +72,7 @@ void plan(PlanCommandOptions& o, Context& ctx) {
       std::fprintf(stderr, "\n");
     throw;
   }
-  if (bar)
-    std::fprintf(stderr, "\n");
+  // (print_progress ends the bar's line itself once every study is done.)
   if (run.worker)
     return; // an MPI worker rank: rank 0 writes
   if (run.part) {
