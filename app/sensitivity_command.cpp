@@ -36,8 +36,8 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
   std::stringstream names(o.models);
   for (std::string m; std::getline(names, m, ',');)
     o.job.models.push_back(m);
-  if (!o.out.empty())
-    check_writable(o.out);
+  o.job.out = o.out;
+  o.job.out_json = o.json;
   SigintScope sigint;
   const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
   lab::JobControl control;
@@ -59,11 +59,8 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
     return;
   for (const auto& w : run.warnings)
     ctx.err << "hrcsim: warning: " << w << '\n';
-  const std::string text = o.json ? run.report.dump(2) + "\n" : run.csv;
-  if (o.out.empty())
-    ctx.out << text;
-  else
-    write_file_atomically(o.out, text);
+  if (o.out.empty()) // with --out the job wrote it (and removed its journal)
+    ctx.out << (o.json ? run.report.dump(2) + "\n" : run.csv);
 }
 
 } // namespace
@@ -100,7 +97,10 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")->capture_default_str();
   cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
-  cmd->add_option("--out", o->out, "Output file (default: stdout)");
+  cmd->add_option("--out", o->out,
+                  "Output file (default: stdout); finished points are journalled to OUT.journal until it is written");
+  cmd->add_flag("--resume", o->job.resume,
+                "Keep the points an interrupted or killed run of this analysis finished (its --out.journal)");
   cmd->add_flag("--json", o->json, "The JSON report instead of the CSV");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->callback([o, &ctx] { sensitivity(*o, ctx); });

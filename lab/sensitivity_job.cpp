@@ -1,10 +1,12 @@
 #include "lab/sensitivity_job.hpp"
 
+#include "common/atomic_file.hpp"
 #include "common/format.hpp"
-#include "common/parallel.hpp"
+#include "common/hash.hpp"
 #include "lab/calibrate_job.hpp"
 #include "lab/cluster.hpp"
 #include "lab/experiment.hpp"
+#include "lab/farm.hpp"
 #include "lab/job.hpp"
 #include "lab/particles.hpp"
 #include "lab/study_summary.hpp"
@@ -280,40 +282,48 @@ const char* csv_bool(bool b) { return b ? "true" : "false"; }
 
 namespace {
 
-// Runs tasks 0..n-1 into `results`: on the threads, or farmed to the ranks under mpirun (false on
-// a worker rank, which holds no result). Interrupted when control.cancel is set.
-bool run_tasks(std::size_t tasks, const std::function<std::vector<double>(std::size_t)>& compute,
+// What the tasks' results depend on (the bootstrap and the thread count do not): a journal
+// with another identity is refused.
+nlohmann::json farm_identity(const SensitivityOptions& o, const Problem& p) {
+  nlohmann::json identity = {{"command", "sensitivity"},   {"method", o.method},
+                             {"function", o.function},     {"rho", o.rho},
+                             {"vary", o.vary},             {"samples", o.samples},
+                             {"trajectories", o.trajectories}, {"levels", o.levels},
+                             {"reps", o.reps},             {"second_order", o.second_order},
+                             {"noise_points", o.noise_points}, {"noise_studies", o.noise_studies},
+                             {"models", o.models},         {"alpha", o.alpha},
+                             {"overrides", p.overrides},   {"held", p.held_overrides},
+                             {"scenario_hash", fnv1a_hex(p.document.dump())}};
+  if (p.posterior)
+    identity["posterior_hash"] =
+        fnv1a_hex(nlohmann::json{p.posterior->paths, p.posterior->values, p.posterior->weights}.dump());
+  return identity;
+}
+
+// Runs tasks 0..n-1 into `results` on lab::run_farm: the threads, or the ranks under mpirun
+// (false on a worker rank, which holds no result); with --out, a journal that --resume continues.
+// Interrupted when control.cancel is set.
+bool run_tasks(const SensitivityOptions& o, const Problem& p, std::size_t tasks,
+               const std::function<std::vector<double>(std::size_t)>& compute,
                const std::function<std::size_t(std::size_t)>& width, int threads, const JobControl& control,
                std::vector<std::vector<double>>& results) {
+  FarmOptions farm;
+  farm.identity = farm_identity(o, p);
+  farm.tasks = tasks;
+  farm.journal = o.out.empty() ? "" : o.out + ".journal";
+  farm.resume = o.resume;
+  farm.threads = threads;
+  const FarmRun done = run_farm(farm, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, control);
+  if (done.worker)
+    return false;
+  if (!done.complete)
+    throw Interrupted("interrupted: kept the " + std::to_string(done.texts.size()) + " of " + std::to_string(tasks) +
+                      " points finished" +
+                      (farm.journal.empty() ? std::string(" (nothing was written; --out keeps them in a journal)")
+                                            : " in " + farm.journal + " (" + o.out + " is not written); --resume continues"));
   results.assign(tasks, {});
-  Cluster& cluster = Cluster::world();
-  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
-  if (cluster.distributed()) {
-    if (cluster.rank() != 0) {
-      cluster.farm({}, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, {});
-      return false;
-    }
-    std::vector<std::size_t> all(tasks);
-    std::iota(all.begin(), all.end(), std::size_t{0});
-    std::size_t done = 0;
-    cluster.farm(all, {}, [&](std::size_t t, const std::string& text) {
-      results[t] = parse_exact_numbers(text, width(t));
-      if (control.progress)
-        control.progress(++done, tasks);
-    });
-    return true;
-  }
-  std::atomic<std::size_t> done{0};
-  parallel_for(tasks, threads, [&](std::size_t t) {
-    if (cancelled())
-      return false;
-    results[t] = compute(t);
-    if (control.progress)
-      control.progress(++done, tasks);
-    return true;
-  });
-  if (cancelled())
-    throw Interrupted("interrupted: nothing was written");
+  for (const auto& [t, text] : done.texts)
+    results[t] = parse_exact_numbers(text, width(t));
   return true;
 }
 
@@ -417,7 +427,7 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   };
   std::vector<std::vector<double>> results;
   SensitivityRun run;
-  if (!run_tasks(tasks, compute, width, threads, control, results)) {
+  if (!run_tasks(o, p, tasks, compute, width, threads, control, results)) {
     run.worker = true;
     return run;
   }
@@ -499,8 +509,7 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
 
 } // namespace
 
-SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
-  const Problem p = make_problem(o);
+SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p, const JobControl& control) {
   if (o.method == "shapley")
     return run_shapley(o, p, control);
   const std::size_t d = p.inputs.size();
@@ -560,7 +569,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   };
   std::vector<std::vector<double>> results;
   SensitivityRun run;
-  if (!run_tasks(tasks, compute, width, threads, control, results)) {
+  if (!run_tasks(o, p, tasks, compute, width, threads, control, results)) {
     run.worker = true;
     return run;
   }
@@ -686,6 +695,20 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
                                {"unreliable_rows", tally.unreliable},
                                {"rows", tally.rows}};
   run.csv = csv.str();
+  return run;
+}
+
+SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
+  if (o.resume && o.out.empty())
+    throw PartError("--resume needs --out: the journal of finished points lives beside it");
+  if (!o.out.empty())
+    check_writable(o.out);
+  const Problem p = make_problem(o);
+  SensitivityRun run = compute_sensitivity(o, p, control);
+  if (!run.worker && !o.out.empty()) {
+    write_file_atomically(o.out, o.out_json ? run.report.dump(2) + "\n" : run.csv);
+    std::filesystem::remove(o.out + ".journal");
+  }
   return run;
 }
 

@@ -45,6 +45,11 @@ struct SensitivityOptions {
   std::vector<std::string> models;    ///< empty: the scenario's
   double alpha = 0.05;
   int threads = 0; ///< 0: all cores
+  /// Written when the analysis completes (the CSV, or with out_json the --json document); its
+  /// journal of finished points, `out`.journal, is what `resume` continues after Ctrl-C or a kill.
+  std::string out;
+  bool out_json = false;
+  bool resume = false;
 };
 
 /// When an index row is marked reliable = false: the study's own noise is at least half the
@@ -73,7 +78,8 @@ std::string sensitivity_csv_header(const std::string& method, bool second_order 
 /// Runs the analysis. OptionError for an unknown method or function, a bad --samples (not a power
 /// of two), fewer than 2 inputs for Sobol', options out of range; ScenarioError for a --vary that
 /// is not key.path=lo:hi with lo < hi or whose path is not a numeric scenario value; Interrupted
-/// (nothing kept) when control.cancel is set.
+/// when control.cancel is set (with `out`, the finished points kept in its journal); PartError
+/// for `resume` without `out` or a journal of another analysis. The points run on lab::run_farm.
 SensitivityRun run_sensitivity(const SensitivityOptions& options, const JobControl& control = {});
 
 } // namespace hrcsim::lab

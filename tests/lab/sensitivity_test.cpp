@@ -1,3 +1,4 @@
+#include "lab/parts.hpp"
 #include "lab/sensitivity_job.hpp"
 
 #include "sim/error.hpp"
@@ -11,6 +12,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -168,6 +170,43 @@ TEST(Sensitivity, CancelStopsWithInterruptedAndKeepsNothing) {
   };
   EXPECT_THROW(run_sensitivity(small_study(2), control), Interrupted);
   EXPECT_GE(calls, 5u);
+}
+
+// With --out the finished points are journalled: an interrupted run resumed gives the
+// uninterrupted run's file, and the journal is gone once the file is written.
+TEST(Sensitivity, AnInterruptedRunResumesFromItsJournalToTheSameBytes) {
+  const std::string dir = hrcsim::testing::fresh_dir("sensitivity_resume");
+  SensitivityOptions whole = small_study(2);
+  whole.out = dir + "/whole.csv";
+  const SensitivityRun full = run_sensitivity(whole);
+  EXPECT_EQ(hrcsim::testing::slurp(whole.out), full.csv);
+  EXPECT_FALSE(std::filesystem::exists(whole.out + ".journal"));
+
+  std::atomic<bool> cancel{false};
+  JobControl control;
+  control.cancel = &cancel;
+  control.progress = [&](std::size_t done, std::size_t) {
+    if (done >= 9)
+      cancel = true;
+  };
+  SensitivityOptions o = small_study(1);
+  o.out = dir + "/resumed.csv";
+  EXPECT_THROW(run_sensitivity(o, control), Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(o.out));
+  ASSERT_TRUE(std::filesystem::exists(o.out + ".journal"));
+  SensitivityOptions other = o;
+  other.samples = 32;
+  other.resume = true;
+  EXPECT_THROW(run_sensitivity(other), PartError); // another design's journal
+  o.resume = true;
+  o.threads = 2;
+  const SensitivityRun resumed = run_sensitivity(o);
+  EXPECT_EQ(resumed.csv, full.csv);
+  EXPECT_EQ(hrcsim::testing::slurp(o.out), full.csv);
+  EXPECT_FALSE(std::filesystem::exists(o.out + ".journal"));
+  SensitivityOptions no_out = small_study(1);
+  no_out.resume = true;
+  EXPECT_THROW(run_sensitivity(no_out), PartError);
 }
 
 // Shapley effects through the job: the test function equals its closed form (within 0.02 at
