@@ -2,6 +2,8 @@
 // simulation table with the consistency audit; `--seeds N` for how often each claim reproduces.
 #include "app/analysis_report.hpp"
 #include "app/context.hpp"
+#include "app/interrupt.hpp"
+#include "app/progress.hpp"
 #include "app/validators.hpp"
 #include "app/scenario_options.hpp"
 
@@ -14,11 +16,13 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -40,6 +44,8 @@ struct ReplicateOptions {
   int posterior_draws = 400;
   bool allow_unconverged = false;
   std::string report;
+  bool resume = false;
+  bool quiet = false;
 };
 
 
@@ -218,8 +224,23 @@ bool seed_given(const ReplicateOptions& o) {
 
 void many(const ReplicateOptions& o, const sim::Scenario& scenario,
           const lab::ReplicationSetup& setup, Context& ctx) {
-  const lab::SeedStudy study = lab::replicate_seed_study(
-      scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads});
+  SigintScope sigint;
+  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
+  lab::JobControl control;
+  control.cancel = &SigintScope::flag();
+  control.progress = [bar, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
+    if (bar)
+      print_progress(done, total, start);
+  };
+  lab::SeedStudy study;
+  try {
+    study = lab::replicate_seed_study(scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads, o.resume},
+                                      control);
+  } catch (const lab::Interrupted&) {
+    if (bar)
+      std::fprintf(stderr, "\n");
+    throw;
+  }
   if (study.worker || study.part)
     return;
   if (!o.report.empty()) // the report also shows replication 0 in full: one study more
@@ -273,6 +294,8 @@ void replicate(const ReplicateOptions& o, Context& ctx) {
             << " studies use --seeds " << *o.scenario.seed << '\n';
   if (!o.report.empty() && !o.shard.empty())
     throw lab::OptionError("--report cannot be combined with --shard (merge the parts, then report)");
+  if (o.resume && o.seeds == 0)
+    throw lab::OptionError("--resume goes with --seeds: one study has nothing to resume");
   if (!o.report.empty())
     check_writable(o.report);
   std::ostringstream warnings;
@@ -312,6 +335,10 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--shard", o->shard,
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
+  cmd->add_flag("--resume", o->resume,
+                "With --seeds: keep the replications an interrupted or killed run finished (the journal in "
+                "--out-dir, or beside the part file --out)");
+  cmd->add_flag("--quiet", o->quiet, "No progress bar (--seeds)");
   cmd->add_option("--posterior", o->posterior,
                   "particles.csv of hrcsim posterior: each claim's posterior predictive probability beside the study "
                   "(default for the shipped scenario: data/posterior/particles.csv)");

@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "lab/analysis_json.hpp"
 #include "lab/cluster.hpp"
+#include "lab/farm.hpp"
 #include "lab/job.hpp"
 #include "lab/json_number.hpp"
 #include "lab/particles.hpp"
@@ -299,7 +300,7 @@ std::string seed_study_sample_note(const Scenario& scenario, bool seed_given) {
 }
 
 SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,
-                               const SeedStudyOptions& o) {
+                               const SeedStudyOptions& o, const JobControl& control) {
   check_option_range("seeds", o.seeds, 1, 100000);
   SeedStudy study;
   study.threads = thread_count(o.threads);
@@ -309,6 +310,8 @@ SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup&
     throw PartError("--out names the part file of --shard; without --shard use --out-dir or --json");
   if (sharded)
     check_writable(o.out);
+  if (o.resume && o.out.empty() && o.out_dir.empty())
+    throw PartError("--resume needs --out-dir (or --shard with --out): the journal of finished replications lives there");
   const json report_template = seeds_report_template(scenario, o.seeds, setup.rows, setup.audit);
   const PartHeader header{{{"command", "replicate --seeds"},
                            {"seeds", o.seeds},
@@ -316,29 +319,34 @@ SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup&
                            {"targets", setup.targets.document}}, // they decide every check
                           shard,
                           static_cast<std::size_t>(o.seeds)};
-  const std::vector<std::size_t> wanted = shard.points(header.points_total);
-
-  // One replication's checks as text: what a shard stores and an MPI worker sends back.
+  // One replication's checks as text: what the journal and a shard store and an MPI worker
+  // sends back.
   const auto compute = [&](std::size_t r) {
     return checks_to_text(seed_checks(scenario, setup.targets, setup.rows, {r}, 1).front());
   };
-  Cluster& cluster = Cluster::world();
-  if (cluster.distributed() && cluster.rank() != 0) {
-    cluster.farm({}, compute, {});
+  FarmOptions farm;
+  farm.identity = header.identity;
+  farm.tasks = header.points_total;
+  farm.shard = shard;
+  farm.journal = sharded ? o.out + ".journal" : o.out_dir.empty() ? "" : o.out_dir + "/seeds.json.journal";
+  farm.resume = o.resume;
+  farm.threads = study.threads;
+  const FarmRun done = run_farm(farm, compute, control);
+  if (done.worker) {
     study.worker = true;
     return study;
   }
-  std::map<std::size_t, std::string> texts;
-  if (cluster.distributed()) {
-    study.mpi_workers = cluster.size() - 1;
-    cluster.farm(wanted, compute, [&](std::size_t r, const std::string& t) { texts.emplace(r, t); });
-  } else {
-    const auto checks = seed_checks(scenario, setup.targets, setup.rows, wanted, study.threads);
-    for (std::size_t i = 0; i < wanted.size(); ++i)
-      texts.emplace(wanted[i], checks_to_text(checks[i]));
-  }
+  if (Cluster::world().distributed())
+    study.mpi_workers = Cluster::world().size() - 1;
+  if (!done.complete)
+    throw Interrupted("interrupted: kept the " + std::to_string(done.texts.size()) + " of " +
+                      std::to_string(done.wanted) + " replications finished" +
+                      (farm.journal.empty() ? std::string(" (nothing was written; --out-dir keeps them in a journal)")
+                                            : " in " + farm.journal + "; --resume continues"));
+  const std::map<std::size_t, std::string>& texts = done.texts;
   if (sharded) {
     write_part_file(o.out, header, texts);
+    std::filesystem::remove(farm.journal);
     study.part = true;
     return study;
   }
@@ -347,8 +355,10 @@ SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup&
     in_order.push_back(text);
   study.summary = summarize_check_texts(in_order);
   study.report = seeds_report(report_template, study.summary);
-  if (!o.out_dir.empty())
+  if (!o.out_dir.empty()) {
     write_file_atomically(o.out_dir + "/seeds.json", study.report.dump(2) + "\n");
+    std::filesystem::remove(farm.journal);
+  }
   return study;
 }
 

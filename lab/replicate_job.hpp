@@ -137,6 +137,10 @@ struct SeedStudyOptions {
   std::string out;     ///< the part file of `shard`
   std::string out_dir; ///< writes seeds.json there
   int threads = 0;     ///< 0: all cores
+  /// Keep the replications an interrupted or killed run finished: its journal, beside the part
+  /// file (`out`.journal) or in `out_dir` (seeds.json.journal). The replications run on
+  /// lab::run_farm, so the report is the uninterrupted run's byte for byte.
+  bool resume = false;
 };
 
 struct SeedStudy {
@@ -150,6 +154,6 @@ struct SeedStudy {
 
 /// Replications 0..seeds-1: the same report for any thread count, shard split or MPI job.
 SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,
-                               const SeedStudyOptions& options);
+                               const SeedStudyOptions& options, const JobControl& control = {});
 
 } // namespace hrcsim::lab

@@ -3,13 +3,16 @@
 #include "lab/calibration.hpp"
 #include "lab/paper_claims.hpp"
 #include "lab/replicate_job.hpp"
+#include "lab/parts.hpp"
 #include "lab/replication.hpp"
 
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <filesystem>
 
 using namespace hrcsim::sim;
 using namespace hrcsim::lab;
@@ -189,6 +192,32 @@ TEST(Replication, SeedsSummaryIsTheSameAtAnyThreadCount) {
     EXPECT_LE(one[i].fraction_lo, one[i].fraction_reproduced);
     EXPECT_GE(one[i].fraction_hi, one[i].fraction_reproduced);
   }
+}
+
+// replicate --seeds on lab::run_farm: interrupted after 3 of 8 replications, resumed from the
+// journal in --out-dir, the report is the uninterrupted one; the journal goes once it is written.
+TEST(Replication, AnInterruptedSeedStudyResumesToTheSameReport) {
+  const Scenario s = load_scenario(hrcsim::testing::source_path("scenarios/paper.json"), {"study.subjects=10"});
+  const std::string dir = ::testing::TempDir() + "/hrcsim_seeds_resume";
+  std::filesystem::remove_all(dir);
+  const ReplicationSetup setup = prepare_replication(s, "", dir);
+  const SeedStudy whole = replicate_seed_study(s, setup, {8, "", "", "", 2, false});
+  std::atomic<bool> stop{false};
+  JobControl control;
+  control.cancel = &stop;
+  control.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 8u);
+    if (done >= 3)
+      stop = true;
+  };
+  EXPECT_THROW(replicate_seed_study(s, setup, {8, "", "", dir, 1, false}, control), Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/seeds.json"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/seeds.json.journal"));
+  const SeedStudy resumed = replicate_seed_study(s, setup, {8, "", "", dir, 2, true});
+  EXPECT_EQ(resumed.report.dump(), whole.report.dump());
+  EXPECT_TRUE(std::filesystem::exists(dir + "/seeds.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/seeds.json.journal"));
+  EXPECT_THROW(replicate_seed_study(s, setup, {8, "", "", "", 1, true}), PartError);
 }
 
 TEST(Calibration, TheHeldOutCheckRunsStudiesTheFitNeverSaw) {
