@@ -1,7 +1,7 @@
 # The CLI: option definitions, option-to-struct translation and the writers of text; every job
 # it runs is in lab/. Everything but main() is a library, so tests drive the CLI in-process.
 add_library(hrcsim_cli STATIC
-  cli.cpp scenario_options.cpp analysis_report.cpp progress.cpp interrupt.cpp
+  cli.cpp scenario_options.cpp analysis_report.cpp progress.cpp interrupt.cpp terminal_job.cpp
   run_command.cpp analyze_command.cpp srange_command.cpp replicate_command.cpp
   calibrate_command.cpp posterior_command.cpp validate_command.cpp plan_command.cpp sweep_command.cpp merge_command.cpp bench_command.cpp
   sensitivity_command.cpp scenario_command.cpp)

@@ -1,9 +1,8 @@
 // `hrcsim plan`: how many subjects a study needs for each of the paper's claims to come out
 // again, as assurance over the shipped posterior (or power at a point, or the paired-t check).
 #include "app/context.hpp"
-#include "app/interrupt.hpp"
-#include "app/progress.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 #include "app/validators.hpp"
 
 #include "common/atomic_file.hpp"
@@ -14,12 +13,9 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -52,27 +48,8 @@ void plan(PlanCommandOptions& o, Context& ctx) {
   for (const std::string* path : {&o.job.out, &o.report})
     if (!path->empty())
       check_writable(*path);
-  SigintScope sigint;
-  std::atomic<bool>& interrupt_requested = SigintScope::flag();
-  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
-  lab::JobControl control;
-  control.cancel = &interrupt_requested;
-  control.warning = [&](const std::string& w) { ctx.err << "hrcsim: warning: " << w << "\n"; };
-  control.progress = [&, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
-    if (o.stop_after_units && done >= o.stop_after_units)
-      interrupt_requested = true;
-    if (bar)
-      print_progress(done, total, start);
-  };
-  lab::PlanRun run;
-  try {
-    run = lab::run_plan(o.job, control);
-  } catch (const lab::Interrupted&) {
-    if (bar)
-      std::fprintf(stderr, "\n");
-    throw;
-  }
-  // (print_progress ends the bar's line itself once every study is done.)
+  TerminalJob terminal(o.quiet, ctx.err, o.stop_after_units);
+  const lab::PlanRun run = terminal.run([&](const lab::JobControl& control) { return lab::run_plan(o.job, control); });
   if (run.worker)
     return; // an MPI worker rank: rank 0 writes
   if (run.part) {

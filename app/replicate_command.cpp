@@ -2,10 +2,9 @@
 // simulation table with the consistency audit; `--seeds N` for how often each claim reproduces.
 #include "app/analysis_report.hpp"
 #include "app/context.hpp"
-#include "app/interrupt.hpp"
-#include "app/progress.hpp"
 #include "app/validators.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
@@ -16,13 +15,11 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -224,23 +221,11 @@ bool seed_given(const ReplicateOptions& o) {
 
 void many(const ReplicateOptions& o, const sim::Scenario& scenario,
           const lab::ReplicationSetup& setup, Context& ctx) {
-  SigintScope sigint;
-  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
-  lab::JobControl control;
-  control.cancel = &SigintScope::flag();
-  control.progress = [bar, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
-    if (bar)
-      print_progress(done, total, start);
-  };
-  lab::SeedStudy study;
-  try {
-    study = lab::replicate_seed_study(scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads, o.resume},
-                                      control);
-  } catch (const lab::Interrupted&) {
-    if (bar)
-      std::fprintf(stderr, "\n");
-    throw;
-  }
+  TerminalJob terminal(o.quiet, ctx.err);
+  const lab::SeedStudy study = terminal.run([&](const lab::JobControl& control) {
+    return lab::replicate_seed_study(scenario, setup, {o.seeds, o.shard, o.out, o.out_dir, o.threads, o.resume},
+                                     control);
+  });
   if (study.worker || study.part)
     return;
   if (!o.report.empty()) // the report also shows replication 0 in full: one study more

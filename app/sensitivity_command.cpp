@@ -2,20 +2,17 @@
 // of the scenario's unknowns (or of an analytic test function), as a tidy CSV or JSON.
 #include "app/context.hpp"
 #include "app/validators.hpp"
-#include "app/interrupt.hpp"
-#include "app/progress.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 
 #include "common/atomic_file.hpp"
 #include "lab/sensitivity_job.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -38,23 +35,9 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
     o.job.models.push_back(m);
   o.job.out = o.out;
   o.job.out_json = o.json;
-  SigintScope sigint;
-  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
-  lab::JobControl control;
-  control.cancel = &SigintScope::flag();
-  control.progress = [bar, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
-    if (bar)
-      print_progress(done, total, start);
-  };
-  lab::SensitivityRun run;
-  try {
-    run = lab::run_sensitivity(o.job, control);
-  } catch (const lab::Interrupted&) {
-    if (bar)
-      std::fprintf(stderr, "\n");
-    throw;
-  }
-  // (print_progress ends the bar's line itself once every point is done.)
+  TerminalJob terminal(o.quiet, ctx.err);
+  const lab::SensitivityRun run =
+      terminal.run([&](const lab::JobControl& control) { return lab::run_sensitivity(o.job, control); });
   if (run.worker)
     return;
   for (const auto& w : run.warnings)

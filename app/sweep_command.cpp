@@ -2,20 +2,16 @@
 // and write one tidy row per (point, model, measure) plus per-point Tukey significance shares.
 #include "app/context.hpp"
 #include "app/validators.hpp"
-#include "app/interrupt.hpp"
-#include "app/progress.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 
 #include "lab/sweep_job.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 namespace hrcsim::app {
 
@@ -39,25 +35,10 @@ void sweep(SweepOptions& o, Context& ctx) {
   for (std::string m; std::getline(names, m, ',');)
     job.models.push_back(m);
 
-  SigintScope sigint;
-  std::atomic<bool>& interrupt_requested = SigintScope::flag();
-  const bool bar = !o.quiet && ::isatty(STDERR_FILENO);
-  lab::JobControl control;
-  control.cancel = &interrupt_requested;
-  control.warning = [&](const std::string& w) { ctx.err << "hrcsim: warning: " << w << "\n"; };
-  control.progress = [&, start = std::chrono::steady_clock::now()](std::size_t done, std::size_t total) {
-    if (o.stop_after_units && done >= o.stop_after_units)
-      interrupt_requested = true;
-    if (bar)
-      print_progress(done, total, start);
-  };
-  try {
-    lab::run_sweep_job(job, control, [&](const std::string& text) { ctx.out << text; });
-  } catch (const lab::Interrupted&) {
-    if (bar)
-      std::fprintf(stderr, "\n");
-    throw;
-  }
+  TerminalJob terminal(o.quiet, ctx.err, o.stop_after_units);
+  terminal.run([&](const lab::JobControl& control) {
+    return lab::run_sweep_job(job, control, [&](const std::string& text) { ctx.out << text; });
+  });
 }
 
 } // namespace
