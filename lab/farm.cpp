@@ -86,7 +86,7 @@ FarmRun run_farm(const FarmOptions& o, const std::function<std::string(std::size
   for (std::size_t task : wanted)
     if (!run.texts.count(task))
       left.push_back(task);
-  if (control.progress)
+  if (control.progress && run.resumed > 0) // what the journal holds, before the first new task
     control.progress(run.texts.size(), run.wanted);
   Keeper keeper(o, run, control);
   const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
