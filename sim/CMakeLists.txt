@@ -6,5 +6,5 @@ add_library(hrcsim_sim STATIC
   key_prose.cpp)
 add_library(hrcsim::sim ALIAS hrcsim_sim)
 target_include_directories(hrcsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hrcsim_sim PUBLIC hrcsim_common hrcsim_stats nlohmann_json::nlohmann_json Boost::headers Random123::Random123 PRIVATE Threads::Threads)
+target_link_libraries(hrcsim_sim PUBLIC hrcsim_common nlohmann_json::nlohmann_json Boost::headers Random123::Random123 PRIVATE Threads::Threads)
 hrcsim_precompile(hrcsim_sim <algorithm> <map> <string> <vector> <nlohmann/json.hpp>)
