@@ -4,6 +4,7 @@
 #include "lab/replication.hpp"
 #include "stats/repeated_measures.hpp"
 
+#include "../support/jobs.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
@@ -249,17 +250,10 @@ TEST(Plan, ShardsMergeAndAnInterruptedRunResumesToTheSameBytes) {
   EXPECT_EQ(merge_part_files(parts), whole.csv);
   EXPECT_THROW(merge_part_files({parts[0]}), PartError); // a shard missing
 
-  std::atomic<bool> stop{false};
-  JobControl control;
-  control.cancel = &stop;
-  control.progress = [&](std::size_t done, std::size_t total) {
-    EXPECT_EQ(total, 12u);
-    if (done >= 5)
-      stop = true;
-  };
+  hrcsim::testing::StopAfter five(5, 12);
   PlanOptions o = point_plan(dir + "/resumed.csv");
   o.threads = 1;
-  EXPECT_THROW(run_plan(o, control), Interrupted);
+  EXPECT_THROW(run_plan(o, five.control), Interrupted);
   EXPECT_FALSE(std::filesystem::exists(o.out));
   ASSERT_TRUE(std::filesystem::exists(o.out + ".journal"));
   // A journal is continued only by the same plan.

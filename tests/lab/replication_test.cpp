@@ -6,6 +6,7 @@
 #include "lab/parts.hpp"
 #include "lab/replication.hpp"
 
+#include "../support/jobs.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
@@ -202,15 +203,8 @@ TEST(Replication, AnInterruptedSeedStudyResumesToTheSameReport) {
   std::filesystem::remove_all(dir);
   const ReplicationSetup setup = prepare_replication(s, "", dir);
   const SeedStudy whole = replicate_seed_study(s, setup, {8, "", "", "", 2, false});
-  std::atomic<bool> stop{false};
-  JobControl control;
-  control.cancel = &stop;
-  control.progress = [&](std::size_t done, std::size_t total) {
-    EXPECT_EQ(total, 8u);
-    if (done >= 3)
-      stop = true;
-  };
-  EXPECT_THROW(replicate_seed_study(s, setup, {8, "", "", dir, 1, false}, control), Interrupted);
+  hrcsim::testing::StopAfter three(3, 8);
+  EXPECT_THROW(replicate_seed_study(s, setup, {8, "", "", dir, 1, false}, three.control), Interrupted);
   EXPECT_FALSE(std::filesystem::exists(dir + "/seeds.json"));
   ASSERT_TRUE(std::filesystem::exists(dir + "/seeds.json.journal"));
   const SeedStudy resumed = replicate_seed_study(s, setup, {8, "", "", dir, 2, true});

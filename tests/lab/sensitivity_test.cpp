@@ -6,6 +6,7 @@
 #include "stats/sobol_indices.hpp"
 
 #include "../support/cli.hpp"
+#include "../support/jobs.hpp"
 #include "../support/scenarios.hpp"
 
 #include <gtest/gtest.h>
@@ -182,16 +183,10 @@ TEST(Sensitivity, AnInterruptedRunResumesFromItsJournalToTheSameBytes) {
   EXPECT_EQ(hrcsim::testing::slurp(whole.out), full.csv);
   EXPECT_FALSE(std::filesystem::exists(whole.out + ".journal"));
 
-  std::atomic<bool> cancel{false};
-  JobControl control;
-  control.cancel = &cancel;
-  control.progress = [&](std::size_t done, std::size_t) {
-    if (done >= 9)
-      cancel = true;
-  };
+  hrcsim::testing::StopAfter nine(9);
   SensitivityOptions o = small_study(1);
   o.out = dir + "/resumed.csv";
-  EXPECT_THROW(run_sensitivity(o, control), Interrupted);
+  EXPECT_THROW(run_sensitivity(o, nine.control), Interrupted);
   EXPECT_FALSE(std::filesystem::exists(o.out));
   ASSERT_TRUE(std::filesystem::exists(o.out + ".journal"));
   SensitivityOptions other = o;
