@@ -24,14 +24,20 @@ hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.
 
 add_subdirectory(fuzz)
 
-# The plotting scripts, end to end on real hrcsim output.
-add_test(NAME plot_scripts
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plots_test.sh $<TARGET_FILE:hrcsim>
-                 ${PROJECT_SOURCE_DIR})
+# Shell-level checks of files and bytes (the plots drawn, a SIGKILLed job resumed): the plain build
+# runs them; under the sanitizers they would re-run code the unit tests already cover there, for
+# about 40 s of CI.
+if(NOT HRCSIM_SANITIZE)
+  # The plotting scripts, end to end on real hrcsim output.
+  add_test(NAME plot_scripts
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plots_test.sh $<TARGET_FILE:hrcsim>
+                   ${PROJECT_SOURCE_DIR})
 
-# A sweep killed with SIGKILL and resumed writes the uninterrupted bytes.
-add_test(NAME resume_after_kill
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/resume_after_kill_test.sh $<TARGET_FILE:hrcsim>)
+  # Sweep, plan, sensitivity and replicate --seeds, each killed with SIGKILL and resumed: the
+  # uninterrupted bytes.
+  add_test(NAME resume_after_kill
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/resume_after_kill_test.sh $<TARGET_FILE:hrcsim>)
+endif()
 
 # The Slurm job-array script, its tasks run by hand, merged: the unsharded bytes.
 add_test(NAME slurm_array

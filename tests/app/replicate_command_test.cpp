@@ -82,6 +82,8 @@ TEST(ReplicateCommand, SeedsJsonHasOneObjectPerClaim) {
 }
 
 TEST(BenchCommand, QuickJsonHasEveryFigure) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a speed measurement, which the sanitizers distort; run in the plain build";
   const auto r = cli({"bench", "--quick", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);

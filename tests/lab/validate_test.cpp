@@ -27,7 +27,8 @@ ValidateOptions small(int threads) {
   o.posterior.abc.particles = 20;
   o.posterior.abc.max_simulations = 200;
   o.posterior.abc.threads = threads;
-  o.draws = 30;
+  // Fewer predictive draws under the sanitizers: the same code paths, a third of the studies.
+  o.draws = hrcsim::testing::sanitized_build() ? 10 : 30;
   return o;
 }
 
