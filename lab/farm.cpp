@@ -14,59 +14,59 @@ namespace hrcsim::lab {
 
 namespace {
 
-std::map<std::size_t, std::string> resumed_tasks(const FarmOptions& o, const PartHeader& header,
-                                                 const JobControl& control) {
-  if (o.journal.empty() || !std::filesystem::exists(o.journal))
-    return {};
-  if (!o.resume) {
-    if (control.warning)
-      control.warning(o.journal + ": discarding the journal of an earlier run (" + o.option_word +
-                      " would continue it)");
-    return {};
-  }
-  Part earlier = read_part(o.journal, /*allow_truncated=*/true);
-  if (earlier.header.identity != header.identity || earlier.header.shard != header.shard ||
-      earlier.header.points_total != header.points_total)
-    throw PartError(o.journal + ": the journal belongs to a different run or shard; delete it or run without " +
-                    o.option_word);
-  return std::move(earlier.rows);
-}
-
-// Finished tasks as they arrive: appended to the journal (opened with the first one, so a run
-// that fails validation or finishes nothing leaves the old journal alone), counted for progress.
+// Finished tasks as they arrive, from any thread: journalled, kept, counted for progress.
 class Keeper {
 public:
   Keeper(const FarmOptions& o, FarmRun& run, const JobControl& control)
-      : o_(o), run_(run), control_(control) {}
+      : run_(run), control_(control), journal_(o.journal, run.header) {}
 
   void keep(std::size_t task, std::string text) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!o_.journal.empty()) {
-      if (!journal_.is_open()) {
-        std::ostringstream s;
-        write_part_header(s, run_.header);
-        for (const auto& [done, done_text] : run_.texts)
-          write_part_point(s, done, done_text);
-        write_file_atomically(o_.journal, s.str());
-        journal_.open(o_.journal, std::ios::binary | std::ios::app);
-      }
-      write_part_point(journal_, task, text);
-      journal_.flush();
-    }
+    journal_.append(task, text, run_.texts);
     run_.texts.emplace(task, std::move(text));
     if (control_.progress)
       control_.progress(run_.texts.size(), run_.wanted);
   }
 
 private:
-  const FarmOptions& o_;
   FarmRun& run_;
   const JobControl& control_;
   std::mutex mutex_;
-  std::ofstream journal_;
+  JournalWriter journal_;
 };
 
 } // namespace
+
+std::map<std::size_t, std::string> read_journal(const std::string& path, bool resume, const PartHeader& header,
+                                                const JobControl& control, const std::string& job) {
+  if (path.empty() || !std::filesystem::exists(path))
+    return {};
+  if (!resume) {
+    if (control.warning)
+      control.warning(path + ": discarding the journal of an earlier run (--resume would continue it)");
+    return {};
+  }
+  Part earlier = read_part(path, /*allow_truncated=*/true);
+  if (earlier.header.identity != header.identity || earlier.header.shard != header.shard ||
+      earlier.header.points_total != header.points_total)
+    throw PartError(path + ": the journal belongs to a different " + job + " or shard; delete it or run without --resume");
+  return std::move(earlier.rows);
+}
+
+void JournalWriter::append(std::size_t task, const std::string& text, const std::map<std::size_t, std::string>& kept) {
+  if (path_.empty())
+    return;
+  if (!out_.is_open()) {
+    std::ostringstream s;
+    write_part_header(s, header_);
+    for (const auto& [done, done_text] : kept)
+      write_part_point(s, done, done_text);
+    write_file_atomically(path_, s.str());
+    out_.open(path_, std::ios::binary | std::ios::app);
+  }
+  write_part_point(out_, task, text);
+  out_.flush();
+}
 
 FarmRun run_farm(const FarmOptions& o, const std::function<std::string(std::size_t)>& compute,
                  const JobControl& control) {
@@ -80,7 +80,7 @@ FarmRun run_farm(const FarmOptions& o, const std::function<std::string(std::size
   }
   const std::vector<std::size_t> wanted = o.shard.points(o.tasks);
   run.wanted = wanted.size();
-  run.texts = resumed_tasks(o, run.header, control);
+  run.texts = read_journal(o.journal, o.resume, run.header, control, "run");
   run.resumed = run.texts.size();
   std::vector<std::size_t> left;
   for (std::size_t task : wanted)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <string>
@@ -26,7 +27,6 @@ struct FarmOptions {
   std::string journal; ///< the journal's path; empty: none (nothing survives an interrupt)
   bool resume = false; ///< keep the journal's tasks; otherwise an existing journal is replaced
   int threads = 1;     ///< per process (an MPI rank computes one task at a time)
-  std::string option_word = "--resume"; ///< how the caller's resume option is spelt, for messages
 };
 
 struct FarmRun {
@@ -36,6 +36,28 @@ struct FarmRun {
   std::size_t resumed = 0;                 ///< of them, read back from the journal
   bool complete = false;                   ///< every task of the shard finished
   bool worker = false;                     ///< an MPI worker rank: it computed for rank 0, holds nothing
+};
+
+/// The tasks the journal at `path` holds for a run with `header`: none without a journal; none,
+/// with a warning that it will be replaced, without `resume`; PartError "PATH: the journal belongs
+/// to a different JOB or shard; ..." when its identity, shard or task count differ (`job` names
+/// the job in that message: "sweep", "run"). A line cut by a kill is ignored.
+std::map<std::size_t, std::string> read_journal(const std::string& path, bool resume, const PartHeader& header,
+                                                const JobControl& control, const std::string& job);
+
+/// A journal written as tasks finish. Opened with the first one, rewritten whole with the header
+/// and the tasks already kept (dropping a line a kill cut), so a run that fails validation or
+/// finishes nothing leaves an earlier journal alone; then appended to, one flushed line a task.
+/// An empty path writes nothing.
+class JournalWriter {
+public:
+  JournalWriter(std::string path, PartHeader header) : path_(std::move(path)), header_(std::move(header)) {}
+  void append(std::size_t task, const std::string& text, const std::map<std::size_t, std::string>& kept);
+
+private:
+  std::string path_;
+  PartHeader header_;
+  std::ofstream out_;
 };
 
 /// Runs compute(task) for every task of the shard not already in the journal. Progress counts

@@ -4,6 +4,7 @@
 #include "common/format.hpp"
 #include "common/hash.hpp"
 #include "lab/cluster.hpp"
+#include "lab/farm.hpp"
 #include "lab/html_report.hpp"
 #include "lab/parts.hpp"
 #include "lab/tables.hpp"
@@ -138,25 +139,6 @@ SweepProblem make_problem(const SweepJobOptions& o) {
 }
 
 
-// The points an earlier run of the same sweep and shard journalled (--resume), or none.
-std::map<std::size_t, std::string> resumed_points(const SweepJobOptions& o,
-                                                  const std::string& journal_path,
-                                                  const PartHeader& header,
-                                                  const JobControl& control) {
-  if (journal_path.empty() || !std::filesystem::exists(journal_path))
-    return {};
-  if (!o.resume) {
-    if (control.warning)
-      control.warning(journal_path + ": discarding the journal of an earlier run (--resume would continue it)");
-    return {};
-  }
-  const Part earlier = read_part(journal_path, /*allow_truncated=*/true);
-  if (earlier.header.identity != header.identity || earlier.header.shard != header.shard)
-    throw PartError(journal_path + ": the journal belongs to a different sweep or shard; "
-                    "delete it or run without --resume");
-  return earlier.rows;
-}
-
 } // namespace
 
 SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control,
@@ -214,23 +196,8 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   // With an output file, finished points go to a journal as they complete, so a killed or
   // interrupted sweep can be resumed.
   const std::string journal_path = o.out.empty() ? "" : o.out + ".journal";
-  std::map<std::size_t, std::string> finished = resumed_points(o, journal_path, header, control);
-  // Started with the first newly finished point, so input that fails validation leaves none:
-  // rewritten whole (dropping a line cut by a kill), then appended to point by point.
-  std::ofstream journal;
-  const auto journal_point = [&](std::size_t point, const std::string& rows) {
-    if (journal_path.empty())
-      return;
-    if (!journal.is_open()) {
-      std::ostringstream s;
-      write_part_header(s, header);
-      for (const auto& [done, done_rows] : finished)
-        write_part_point(s, done, done_rows);
-      write_file_atomically(journal_path, s.str());
-      journal.open(journal_path, std::ios::binary | std::ios::app);
-    }
-    write_part_point(journal, point, rows);
-  };
+  std::map<std::size_t, std::string> finished = read_journal(journal_path, o.resume, header, control, "sweep");
+  JournalWriter journal(journal_path, header);
   for (std::size_t point : wanted)
     if (!finished.count(point))
       problem.points.push_back(point);
@@ -263,7 +230,7 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   const auto keep = [&](std::size_t point, const std::string& rows) {
     if (streaming)
       stream_out(rows);
-    journal_point(point, rows);
+    journal.append(point, rows, finished);
     finished.emplace(point, rows);
   };
   hooks.point = [&](const PointResult& p) { keep(p.index, sweep_csv_rows(p, posterior)); };
@@ -284,7 +251,6 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   } else if (!problem.points.empty()) { // empty: a resumed sweep with nothing left to run
     outcome = run_sweep(problem, hooks);
   }
-  journal.close();
   if (raw_file)
     raw_file->commit();
   const bool complete = !outcome.interrupted;
