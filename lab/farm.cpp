@@ -68,6 +68,16 @@ void JournalWriter::append(std::size_t task, const std::string& text, const std:
   out_.flush();
 }
 
+Interrupted interrupted_run(std::size_t kept, std::size_t wanted, const std::string& units, const std::string& journal,
+                            const std::string& out, const std::string& without_journal) {
+  std::string message = "interrupted: kept the " + std::to_string(kept) + " of " + std::to_string(wanted) + " " +
+                        units + " finished";
+  if (journal.empty())
+    return Interrupted(message + without_journal);
+  return Interrupted(message + " in " + journal + (out.empty() ? "" : " (" + out + " is not written)") +
+                     "; --resume continues");
+}
+
 FarmRun run_farm(const FarmOptions& o, const std::function<std::string(std::size_t)>& compute,
                  const JobControl& control) {
   FarmRun run;

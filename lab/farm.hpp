@@ -60,6 +60,12 @@ private:
   std::ofstream out_;
 };
 
+/// What a job stopped part-way throws: "interrupted: kept the KEPT of WANTED UNITS finished",
+/// then " in JOURNAL (OUT is not written); --resume continues" (the parenthesis only when `out` is
+/// named), or `without_journal` when there is no journal.
+Interrupted interrupted_run(std::size_t kept, std::size_t wanted, const std::string& units, const std::string& journal,
+                            const std::string& out, const std::string& without_journal = "");
+
 /// Runs compute(task) for every task of the shard not already in the journal. Progress counts
 /// tasks (resumed ones included); a set JobControl::cancel stops the run after the tasks under
 /// way (complete = false; the journal holds every finished one). compute must depend only on the

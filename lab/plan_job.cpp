@@ -424,10 +424,7 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
     return worker;
   }
   if (!done.complete)
-    throw Interrupted("interrupted: kept the " + std::to_string(done.texts.size()) + " of " +
-                      std::to_string(done.wanted) + " studies finished" +
-                      (farm.journal.empty() ? std::string()
-                                            : " in " + farm.journal + " (" + o.out + " is not written); --resume continues"));
+    throw interrupted_run(done.texts.size(), done.wanted, "studies", farm.journal, o.out);
   PlanRun run;
   if (!o.shard.empty()) {
     write_part_file(o.out, done.header, done.texts);

@@ -339,10 +339,8 @@ SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup&
   if (Cluster::world().distributed())
     study.mpi_workers = Cluster::world().size() - 1;
   if (!done.complete)
-    throw Interrupted("interrupted: kept the " + std::to_string(done.texts.size()) + " of " +
-                      std::to_string(done.wanted) + " replications finished" +
-                      (farm.journal.empty() ? std::string(" (nothing was written; --out-dir keeps them in a journal)")
-                                            : " in " + farm.journal + "; --resume continues"));
+    throw interrupted_run(done.texts.size(), done.wanted, "replications", farm.journal, "",
+                          " (nothing was written; --out-dir keeps them in a journal)");
   const std::map<std::size_t, std::string>& texts = done.texts;
   if (sharded) {
     write_part_file(o.out, header, texts);

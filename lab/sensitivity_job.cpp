@@ -317,10 +317,8 @@ bool run_tasks(const SensitivityOptions& o, const Problem& p, std::size_t tasks,
   if (done.worker)
     return false;
   if (!done.complete)
-    throw Interrupted("interrupted: kept the " + std::to_string(done.texts.size()) + " of " + std::to_string(tasks) +
-                      " points finished" +
-                      (farm.journal.empty() ? std::string(" (nothing was written; --out keeps them in a journal)")
-                                            : " in " + farm.journal + " (" + o.out + " is not written); --resume continues"));
+    throw interrupted_run(done.texts.size(), tasks, "points", farm.journal, o.out,
+                          " (nothing was written; --out keeps them in a journal)");
   results.assign(tasks, {});
   for (const auto& [t, text] : done.texts)
     results[t] = parse_exact_numbers(text, width(t));

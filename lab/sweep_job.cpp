@@ -282,10 +282,7 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
                                                       whole_csv(), problem.reps, o.command));
   result.points_kept = already + outcome.points_done;
   if (!complete)
-    throw Interrupted("interrupted: kept the " + std::to_string(result.points_kept) + " of " +
-                      std::to_string(wanted.size()) + " points finished" +
-                      (journal_path.empty() ? "" : " in " + journal_path + " (" + o.out + " is not written)") +
-                      (journal_path.empty() ? "" : "; --resume continues"));
+    throw interrupted_run(result.points_kept, wanted.size(), "points", journal_path, o.out);
   return result;
 }
 
