@@ -18,13 +18,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <limits>
 #include <map>
 #include <memory>
-#include <numeric>
 #include <sstream>
 
 namespace hrcsim::lab {
