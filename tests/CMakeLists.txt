@@ -1,7 +1,16 @@
 include(GoogleTest)
 
+# The test executables hold assertions and fixtures; the code they test is the libraries', compiled
+# with the build's own flags. Compiling the tests unoptimised took a clean build from 331 to 235 s
+# (2 cores, Ninja, side by side). The cost: where a test and a library instantiate the same
+# template (nlohmann-json, Eigen), the linker may keep the test's unoptimised copy, so the suite
+# ran 58 s against 51 s; the values are the same (IEEE doubles, no contraction either way).
+# -DHRCSIM_TEST_FLAGS= (empty) compiles them with the build's flags instead.
+set(HRCSIM_TEST_FLAGS "-O0" CACHE STRING "Extra compile flags for the GoogleTest executables")
+
 function(hrcsim_test name)
   add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${HRCSIM_TEST_FLAGS})
   target_link_libraries(${name} PRIVATE hrcsim_cli GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   hrcsim_precompile(${name} <fstream> <sstream> <string> <vector> <gtest/gtest.h> <nlohmann/json.hpp>)
