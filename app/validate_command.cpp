@@ -23,6 +23,7 @@ struct ValidateCommandOptions {
   lab::ValidateOptions job;
   bool leave_one_out = false;
   bool quiet = false;
+  bool no_statements = false;
 };
 
 void validate(ValidateCommandOptions& o, Context& ctx) {
@@ -32,6 +33,7 @@ void validate(ValidateCommandOptions& o, Context& ctx) {
     throw lab::OptionError("validate --leave-one-out: --out DIR is required (DIR/loo.json)");
   o.job.posterior.scenario_file = o.scenario.file();
   o.job.posterior.overrides = o.scenario.overrides();
+  o.job.statements = !o.no_statements;
   SigintScope sigint;
   lab::JobControl control;
   control.cancel = &SigintScope::flag();
@@ -62,8 +64,9 @@ void validate(ValidateCommandOptions& o, Context& ctx) {
   }
   out << "  coverage: " << r["coverage"]["inside"].get<int>() << " of " << r["coverage"]["of"].get<int>()
       << " figures inside their 90 % predictive interval (about 90 % is what a well-specified model gives)\n";
-  out << "statements that are no calibration target, given every figure: posterior predictive probability "
-         "that one study reproduces them [95 %]\n";
+  if (o.job.statements)
+    out << "statements that are no calibration target, given every figure: posterior predictive probability "
+           "that one study reproduces them [95 %]\n";
   for (const auto& s : r["statements"]) {
     const auto& ci = s["probability_95"];
     std::snprintf(line, sizeof line, "  %-62s %6.1f%% [%.1f, %.1f]%s\n", s["claim"].get<std::string>().c_str(),
@@ -104,6 +107,8 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--draws", o->job.draws, "Predictive studies per left-out figure and for the statements")
       ->check(integer_in(10, 1000000))
       ->capture_default_str();
+  cmd->add_flag("--no-statements", o->no_statements,
+                "Only the left-out figures: no posterior given every figure, no statements (for synthetic truths)");
   cmd->add_option("--threads", o->job.posterior.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->job.out_dir, "The folder of loo.json");
   cmd->add_flag("--quiet", o->quiet, "No stage lines");

@@ -237,7 +237,7 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   };
   for (std::size_t t = 0; t < n; ++t) {
     const std::string stage = "posterior without " + full.targets[t].name;
-    const std::string of = " (" + std::to_string(t + 1) + " of " + std::to_string(n + 1) + ")";
+    const std::string of = " (" + std::to_string(t + 1) + " of " + std::to_string(o.statements ? n + 1 : n) + ")";
     if (const nlohmann::json* done = journal.finished(stage)) {
       if (on_stage)
         on_stage(stage + of + ": kept from the journal");
@@ -280,43 +280,46 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   const std::string all_stage = "posterior given every figure";
   nlohmann::json statements = nlohmann::json::array();
   nlohmann::json all_verdict;
-  if (const nlohmann::json* done = journal.finished(all_stage)) {
-    if (on_stage)
-      on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + "): kept from the journal");
-    journal.mark_resumed(all_stage);
-    statements = done->at("result").at("statements");
-    all_verdict = done->at("result").at("verdict");
-  } else {
-    if (on_stage)
-      on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + ")");
-    const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
-    if (all.worker || out.worker) {
-      out.worker = true;
-      return out;
+  if (o.statements) { // without them the left-out rows are the whole answer
+    if (const nlohmann::json* done = journal.finished(all_stage)) {
+      if (on_stage)
+        on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + "): kept from the journal");
+      journal.mark_resumed(all_stage);
+      statements = done->at("result").at("statements");
+      all_verdict = done->at("result").at("verdict");
+    } else {
+      if (on_stage)
+        on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + ")");
+      const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
+      if (all.worker || out.worker) {
+        out.worker = true;
+        return out;
+      }
+      // The statements that are no calibration target: every significance and block decision.
+      const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
+      const PosteriorPredictive predictive =
+          posterior_predictive(scenario, setup, particles_of(all), o.draws, base.abc.threads);
+      for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+        const ClaimRow& row = setup.rows[r];
+        if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
+          continue;
+        const auto& c = predictive.claims[r];
+        statements.push_back({{"claim", row.claim},
+                              {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
+                                                              : nlohmann::json(row.paper)},
+                              {"paper_significant", row.paper_significant},
+                              {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
+                              {"probability", c.fraction_reproduced},
+                              {"probability_95", {c.fraction_lo, c.fraction_hi}}});
+      }
+      all_verdict = verdict_json(all);
+      journal.record(all_stage, {{"statements", statements}, {"verdict", all_verdict}});
     }
-    // The statements that are no calibration target: every significance and block decision.
-    const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
-    const PosteriorPredictive predictive =
-        posterior_predictive(scenario, setup, particles_of(all), o.draws, base.abc.threads);
-    for (std::size_t r = 0; r < setup.rows.size(); ++r) {
-      const ClaimRow& row = setup.rows[r];
-      if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
-        continue;
-      const auto& c = predictive.claims[r];
-      statements.push_back({{"claim", row.claim},
-                            {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
-                                                            : nlohmann::json(row.paper)},
-                            {"paper_significant", row.paper_significant},
-                            {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
-                            {"probability", c.fraction_reproduced},
-                            {"probability_95", {c.fraction_lo, c.fraction_hi}}});
-    }
-    all_verdict = verdict_json(all);
-    journal.record(all_stage, {{"statements", statements}, {"verdict", all_verdict}});
   }
   if (out.worker)
     return out;
-  all_converged = all_converged && all_verdict["converged"].get<bool>();
+  if (o.statements)
+    all_converged = all_converged && all_verdict["converged"].get<bool>();
   out.report = {{"hrcsim", provenance()},
                 {"scenario_file", full.source},
                 {"targets_file", targets_path},

@@ -19,6 +19,10 @@ namespace hrcsim::lab {
 struct ValidateOptions {
   PosteriorOptions posterior; ///< scenario, targets, free parameters, sampler budget (out_dir unused)
   int draws = 400;            ///< predictive studies per left-out figure and for the statements
+  /// false: the leave-one-out rows only, without the posterior given every figure and the
+  /// statements' probabilities (a synthetic truth's coverage needs only the rows: one posterior
+  /// fewer of n + 1).
+  bool statements = true;
   std::string out_dir;        ///< writes loo.json there (atomically, at the end)
   /// Each finished stage (a left-out figure's row, then the statements) goes to the journal
   /// `out_dir`.journal as it completes; with `resume` the stages it holds for the same validation
@@ -29,12 +33,14 @@ struct ValidateOptions {
 struct ValidateRun {
   /// loo.json: {"targets": [{target, paper, q05, q50, q95, inside_90, posterior (its verdict)}],
   /// "coverage": {inside, of, share}, "statements": [{claim, paper, probability, probability_95}],
-  /// "all_converged", "draws", "particles", "max_simulations", "hrcsim"}.
+  /// "all_converged", "draws", "particles", "max_simulations", "hrcsim"}. Without statements:
+  /// "statements" is empty, "posterior_given_all" null and all_converged judges the rows only.
   nlohmann::json report;
   bool worker = false; ///< an MPI worker rank: simulated its share, holds no result
 };
 
-/// Runs len(targets) + 1 posteriors (each left-out one, then all) and their predictive draws.
+/// Runs len(targets) + 1 posteriors (each left-out one, then all, unless !statements) and their
+/// predictive draws.
 /// Interrupted when control.cancel is set (loo.json not written; the finished stages stay in the
 /// journal); the errors of run_posterior; PartError for a journal of another validation with
 /// `resume`.

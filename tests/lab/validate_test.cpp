@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace hrcsim::lab {
 namespace {
@@ -66,6 +68,23 @@ TEST(Validate, LeaveOneOutReportsEveryTargetWithItsPredictiveInterval) {
   // The same bytes on one thread.
   ValidateOptions one = small(1);
   EXPECT_EQ(run_leave_one_out(one).report.dump(), r.dump());
+}
+
+// Without the statements: the same rows, no posterior given every figure, and the stage count
+// says n, not n + 1.
+TEST(Validate, WithoutStatementsGivesTheSameRowsAndNoFinalPosterior) {
+  ValidateOptions with = small(2);
+  const nlohmann::json full = run_leave_one_out(with).report;
+  ValidateOptions without = small(2);
+  without.statements = false;
+  std::vector<std::string> stages;
+  const nlohmann::json rows = run_leave_one_out(without, {}, [&](const std::string& s) { stages.push_back(s); }).report;
+  EXPECT_EQ(rows["targets"], full["targets"]);
+  EXPECT_EQ(rows["coverage"], full["coverage"]);
+  EXPECT_TRUE(rows["statements"].empty());
+  EXPECT_TRUE(rows["posterior_given_all"].is_null());
+  ASSERT_EQ(stages.size(), 6u);
+  EXPECT_NE(stages.back().find("(6 of 6)"), std::string::npos) << stages.back();
 }
 
 std::string slurp(const std::string& path) {
