@@ -41,8 +41,11 @@ endif()
 
 # A clean build in batches took 238 s against 377 s file by file (the hrcsim target, 2 cores):
 # the heavy templates (nlohmann-json, CLI11, Boost.Math) are instantiated and optimised once per
-# batch rather than once per file. -DHRCSIM_UNITY=OFF for quicker rebuilds of one edited file.
+# batch rather than once per file. Batches of 16 files took 6 % less compile time than CMake's
+# default 8 (945 against 1004 s of compile jobs, every target, built side by side).
+# -DHRCSIM_UNITY=OFF for quicker rebuilds of one edited file.
 set(CMAKE_UNITY_BUILD ${HRCSIM_UNITY})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16 CACHE STRING "Source files per unity batch")
 
 include(GNUInstallDirs)
 include(cmake/precompiled_headers.cmake)

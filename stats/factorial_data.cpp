@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "common/suggest.hpp"
 #include "stats/descriptive.hpp"
+#include "stats/detail/data_messages.hpp"
 #include "stats/error.hpp"
 
 #include <algorithm>
@@ -18,11 +19,8 @@ namespace hrcsim::stats {
 
 namespace {
 
-[[noreturn]] void fail_at(const std::string& source, std::size_t line, const std::string& what) {
-  throw DataError(source + ":" + std::to_string(line) + ": " + what);
-}
-
-std::string quote_name(const std::string& s) { return "'" + s + "'"; }
+using detail::fail_at;
+using detail::quote_name;
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),

@@ -5,6 +5,7 @@
 #include "common/text_file.hpp"
 #include "common/utf8.hpp"
 #include "stats/descriptive.hpp"
+#include "stats/detail/data_messages.hpp"
 #include "stats/error.hpp"
 
 #include <algorithm>
@@ -24,19 +25,14 @@ namespace hrcsim::stats {
 
 namespace {
 
-[[noreturn]] void fail_at(const std::string& source, std::size_t line, const std::string& what) {
-  throw DataError(source + ":" + std::to_string(line) + ": " + what);
-}
+using detail::fail_at;
+using detail::quote_name;
 
 std::string trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string::npos)
     return "";
   return std::string(s.substr(first, s.find_last_not_of(" \t") - first + 1));
-}
-
-std::string quote_name(const std::string& s) {
-  return "'" + (s.size() > 40 ? s.substr(0, 37) + "..." : s) + "'";
 }
 
 enum class NumberKind { finite, non_finite, not_a_number, missing };
