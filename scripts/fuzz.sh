@@ -19,8 +19,12 @@ build=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 "$here/scripts/install_packages.sh" clang libclang-rt-dev
 generator=()
 [ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
+# The tests keep the build's -O1 here (HRCSIM_TEST_FLAGS empty): at -O0 the linker takes the
+# tests' unoptimised, instrumented copies of shared templates for the library too, and the
+# sanitizer ctest took 312 s against 142 s, for 76 s less build.
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON -DHRCSIM_PYTHON=OFF >/dev/null
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_TEST_FLAGS= -DHRCSIM_FUZZ=ON \
+      -DHRCSIM_PYTHON=OFF >/dev/null
 if [ $build_only = 1 ]; then
   cmake --build "$build" -j2
   exit 0

@@ -5,13 +5,16 @@
 set(HRCSIM_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(hrcsim_fuzz_target name source library)
-  add_executable(${name}_replay ${source} replay_main.cpp)
-  target_link_libraries(${name}_replay PRIVATE ${library})
+  # The entry point is compiled once for both drivers.
+  add_library(${name}_entry OBJECT ${source})
+  target_link_libraries(${name}_entry PUBLIC ${library})
+  add_executable(${name}_replay replay_main.cpp)
+  target_link_libraries(${name}_replay PRIVATE ${name}_entry)
   add_test(NAME ${name}_replay
            COMMAND ${name}_replay ${HRCSIM_FUZZ_DIR}/corpus/${name} ${HRCSIM_FUZZ_DIR}/regressions/${name})
   if(HRCSIM_FUZZ)
-    add_executable(fuzz_${name} ${source})
-    target_link_libraries(fuzz_${name} PRIVATE ${library})
+    add_executable(fuzz_${name})
+    target_link_libraries(fuzz_${name} PRIVATE ${name}_entry)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   endif()
 endfunction()
