@@ -47,6 +47,19 @@ endif()
 set(CMAKE_UNITY_BUILD ${HRCSIM_UNITY})
 set(CMAKE_UNITY_BUILD_BATCH_SIZE 16 CACHE STRING "Source files per unity batch")
 
+# Builds that repeat (a second build folder of the same sources, a rebuild after `git clean`) are
+# served from ccache when it is installed (Debian: ccache); a fresh machine without it builds as
+# before. Paths are hashed relative to the source folder, so another clone with its build folder
+# inside it hits the same cache; the precompiled headers need the pch sloppiness to be cached.
+option(HRCSIM_CCACHE "Compile through ccache when it is installed" ON)
+find_program(HRCSIM_CCACHE_PROGRAM ccache)
+if(HRCSIM_CCACHE AND HRCSIM_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${HRCSIM_CCACHE_PROGRAM})
+  message(STATUS "hrcsim: compiling through ${HRCSIM_CCACHE_PROGRAM}")
+endif()
+
 include(GNUInstallDirs)
 include(cmake/precompiled_headers.cmake)
 
