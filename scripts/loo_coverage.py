@@ -20,7 +20,6 @@ Deterministic: truth i is drawn from random.Random(seed * 1000 + i) and its stud
 on study.seed = seed * 1000 + i. A truth whose OUT/truth_NN/loo.json exists is read, not rerun,
 so an interrupted run continues where it stopped.
 """
-import argparse
 import csv
 import json
 import math
@@ -31,7 +30,7 @@ import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from truth_study import ROOT, parse_options
 
 
 def draw(prior, u):
@@ -48,8 +47,6 @@ def draw(prior, u):
 
 
 def wilson(k, n, z=1.959963984540054):
-    if n == 0:
-        return (float("nan"), float("nan"))
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
@@ -57,25 +54,16 @@ def wilson(k, n, z=1.959963984540054):
 
 
 def share(rows):
+    """inside/of with its Wilson interval; share and interval null (JSON has no NaN) when of = 0."""
     k, n = sum(r["inside_90"] for r in rows), len(rows)
-    lo, hi = wilson(k, n)
-    return {"inside": k, "of": n, "share": k / n if n else float("nan"), "wilson_95": [lo, hi]}
+    if n == 0:
+        return {"inside": 0, "of": 0, "share": None, "wilson_95": None}
+    return {"inside": k, "of": n, "share": k / n, "wilson_95": list(wilson(k, n))}
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--truths", type=int, default=20)
-    ap.add_argument("--particles", type=int, default=400)
-    ap.add_argument("--max-simulations", type=int, default=20000)
-    ap.add_argument("--draws", type=int, default=200)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--hrcsim", default=os.path.join(ROOT, "build/app/hrcsim"))
-    ap.add_argument("--out", default="loo_cov")
-    a = ap.parse_args()
-    if a.truths < 1:
-        sys.exit("loo_coverage.py: --truths: expected at least 1")
-    if not os.access(a.hrcsim, os.X_OK):
-        sys.exit(f"loo_coverage.py: {a.hrcsim}: not an executable (build first, or pass --hrcsim)")
+    a = parse_options(__doc__, "loo_coverage.py", 20000, "loo_cov",
+                      lambda ap: ap.add_argument("--draws", type=int, default=200))
     priors = json.load(open(os.path.join(ROOT, "data/priors.json")))["priors"]
     os.makedirs(a.out, exist_ok=True)
     rows, started = [], time.time()
@@ -119,6 +107,8 @@ def main():
         out.write("\n")
 
     def cell(s):
+        if s["of"] == 0:
+            return "none"
         return f"{s['inside']}/{s['of']} ({100 * s['share']:.0f} %, {100 * s['wilson_95'][0]:.0f}-{100 * s['wilson_95'][1]:.0f})"
     print("| left-out figure | inside its 90 % predictive interval (Wilson 95 %) |")
     print("|---|---|")

@@ -15,7 +15,6 @@ Usage: scripts/sbc.py [--truths 20] [--particles 400] [--max-simulations 40000] 
 Deterministic: truth i is drawn from random.Random(seed * 1000 + i), and its study and the
 sampler both run on study.seed = seed * 1000 + i.
 """
-import argparse
 import csv
 import json
 import os
@@ -24,22 +23,11 @@ import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from truth_study import ROOT, parse_options
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--truths", type=int, default=20)
-    ap.add_argument("--particles", type=int, default=400)
-    ap.add_argument("--max-simulations", type=int, default=40000)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--hrcsim", default=os.path.join(ROOT, "build/app/hrcsim"))
-    ap.add_argument("--out", default="sbc")
-    a = ap.parse_args()
-    if a.truths < 1:
-        sys.exit("sbc.py: --truths: expected at least 1")
-    if not os.access(a.hrcsim, os.X_OK):
-        sys.exit(f"sbc.py: {a.hrcsim}: not an executable (build first, or pass --hrcsim)")
+    a = parse_options(__doc__, "sbc.py", 40000, "sbc")
 
     report = json.load(open(os.path.join(ROOT, "data/calibration_report.json")))
     free = [(p["path"], p["lower"], p["upper"]) for p in report["parameters"]]
