@@ -20,7 +20,6 @@ Deterministic: truth i is drawn from random.Random(seed * 1000 + i) and its stud
 on study.seed = seed * 1000 + i. A truth whose OUT/truth_NN/loo.json exists is read, not rerun,
 so an interrupted run continues where it stopped.
 """
-import csv
 import json
 import math
 import os
@@ -30,7 +29,7 @@ import subprocess
 import sys
 import time
 
-from truth_study import ROOT, parse_options
+from truth_study import ROOT, parse_options, write_csv
 
 
 def draw(prior, u):
@@ -93,10 +92,7 @@ def main():
         print(f"truth {i}/{a.truths}: {sum(t['inside_90'] for t in report['targets'])} of "
               f"{len(report['targets'])} inside, {time.time() - started:.0f} s", file=sys.stderr)
 
-    with open(os.path.join(a.out, "rows.csv"), "w", newline="") as out:
-        w = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(os.path.join(a.out, "rows.csv"), rows)
     targets = list(dict.fromkeys(r["target"] for r in rows))
     summary = {"truths": a.truths, "particles": a.particles, "max_simulations": a.max_simulations,
                "draws": a.draws, "seed": a.seed, "nominal": 0.9,

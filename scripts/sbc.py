@@ -15,7 +15,6 @@ Usage: scripts/sbc.py [--truths 20] [--particles 400] [--max-simulations 40000] 
 Deterministic: truth i is drawn from random.Random(seed * 1000 + i), and its study and the
 sampler both run on study.seed = seed * 1000 + i.
 """
-import csv
 import json
 import os
 import random
@@ -23,7 +22,7 @@ import subprocess
 import sys
 import time
 
-from truth_study import ROOT, parse_options
+from truth_study import ROOT, parse_options, write_csv
 
 
 def main():
@@ -63,10 +62,7 @@ def main():
         print(f"truth {i}/{a.truths}: tolerance {post['tolerance']:.3g}, "
               f"{post['simulations']} studies, {time.time() - started:.0f} s", file=sys.stderr)
 
-    with open(os.path.join(a.out, "truths.csv"), "w", newline="") as out:
-        w = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(os.path.join(a.out, "truths.csv"), rows)
     summary = []
     for path, lo, hi in free:
         mine = [r for r in rows if r["path"] == path]
@@ -74,10 +70,7 @@ def main():
         summary.append({"path": path, "identified": identified.get(path, True), "truths": len(mine),
                         "covered": covered, "coverage": covered / len(mine),
                         "mean_width_share": sum(r["width_share"] for r in mine) / len(mine)})
-    with open(os.path.join(a.out, "coverage.csv"), "w", newline="") as out:
-        w = csv.DictWriter(out, fieldnames=list(summary[0].keys()))
-        w.writeheader()
-        w.writerows(summary)
+    write_csv(os.path.join(a.out, "coverage.csv"), summary)
     print(f"| parameter | identified | 90 % interval covers the truth | mean interval width (share of prior) |")
     print("|---|---|---|---|")
     for s in summary:

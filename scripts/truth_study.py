@@ -1,6 +1,7 @@
 """What scripts/sbc.py and scripts/loo_coverage.py share: their options for a study over truths
 (how many, the sampler's budget, the seed, the hrcsim to run, the output folder), checked."""
 import argparse
+import csv
 import os
 import sys
 
@@ -22,3 +23,11 @@ def parse_options(doc, script, max_simulations, out, extra=lambda ap: None):
     if not os.access(a.hrcsim, os.X_OK):
         sys.exit(f"{script}: {a.hrcsim}: not an executable (build first, or pass --hrcsim)")
     return a
+
+
+def write_csv(path, rows):
+    """rows (dicts with the same keys) as a CSV with a header."""
+    with open(path, "w", newline="") as out:
+        w = csv.DictWriter(out, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
