@@ -1,8 +1,8 @@
 // `hrcsim validate --leave-one-out --out DIR`: does the posterior predict each published figure
 // when it is not given that figure? Prints the table of DIR/loo.json and the coverage.
 #include "app/context.hpp"
-#include "app/interrupt.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
@@ -34,14 +34,15 @@ void validate(ValidateCommandOptions& o, Context& ctx) {
   o.job.posterior.scenario_file = o.scenario.file();
   o.job.posterior.overrides = o.scenario.overrides();
   o.job.statements = !o.no_statements;
-  SigintScope sigint;
-  lab::JobControl control;
-  control.cancel = &SigintScope::flag();
-  control.warning = [&ctx](const std::string& w) { ctx.err << "hrcsim: warning: " << w << '\n'; };
+  // Ctrl-C and warnings as every long command has them; stage lines instead of a bar (each stage's
+  // sampler would restart one).
+  TerminalJob terminal(/*quiet=*/true, ctx.err);
   const bool say = !o.quiet && ::isatty(STDERR_FILENO);
-  const lab::ValidateRun run = lab::run_leave_one_out(o.job, control, [&](const std::string& stage) {
-    if (say)
-      ctx.err << "hrcsim validate: " << stage << '\n';
+  const lab::ValidateRun run = terminal.run([&](const lab::JobControl& control) {
+    return lab::run_leave_one_out(o.job, control, [&](const std::string& stage) {
+      if (say)
+        ctx.err << "hrcsim validate: " << stage << '\n';
+    });
   });
   if (run.worker)
     return;

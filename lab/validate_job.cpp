@@ -235,9 +235,14 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
     all_converged = all_converged && row["posterior"]["converged"].get<bool>();
     rows.push_back(row);
   };
+  // " (K of STAGES)": a posterior per left-out figure, then the one given every figure.
+  const std::size_t stages = o.statements ? n + 1 : n;
+  const auto stage_of = [stages](std::size_t k) {
+    return " (" + std::to_string(k) + " of " + std::to_string(stages) + ")";
+  };
   for (std::size_t t = 0; t < n; ++t) {
     const std::string stage = "posterior without " + full.targets[t].name;
-    const std::string of = " (" + std::to_string(t + 1) + " of " + std::to_string(o.statements ? n + 1 : n) + ")";
+    const std::string of = stage_of(t + 1);
     if (const nlohmann::json* done = journal.finished(stage)) {
       if (on_stage)
         on_stage(stage + of + ": kept from the journal");
@@ -283,13 +288,13 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   if (o.statements) { // without them the left-out rows are the whole answer
     if (const nlohmann::json* done = journal.finished(all_stage)) {
       if (on_stage)
-        on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + "): kept from the journal");
+        on_stage(all_stage + stage_of(n + 1) + ": kept from the journal");
       journal.mark_resumed(all_stage);
       statements = done->at("result").at("statements");
       all_verdict = done->at("result").at("verdict");
     } else {
       if (on_stage)
-        on_stage(all_stage + " (" + std::to_string(n + 1) + " of " + std::to_string(n + 1) + ")");
+        on_stage(all_stage + stage_of(n + 1));
       const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
       if (all.worker || out.worker) {
         out.worker = true;
