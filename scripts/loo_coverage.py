@@ -18,7 +18,7 @@ Usage: scripts/loo_coverage.py [--truths 20] [--particles 400] [--max-simulation
                                [--draws 200] [--seed 1] [--hrcsim build/app/hrcsim] [--out loo_cov]
 Deterministic: truth i is drawn from random.Random(seed * 1000 + i) and its study and samplers run
 on study.seed = seed * 1000 + i. A truth whose OUT/truth_NN/loo.json exists is read, not rerun,
-so an interrupted run continues where it stopped.
+so an interrupted run continues where it stopped (refused if made with other options).
 """
 import json
 import math
@@ -84,6 +84,11 @@ def main():
                             "--max-simulations", str(a.max_simulations), "--draws", str(a.draws),
                             "--no-statements", "--quiet", "--resume", "--out", folder], check=True, stdout=subprocess.DEVNULL)
         report = json.load(open(loo))
+        # A truth finished by an earlier run counts only if it was made with these options.
+        made = {k: report.get(k) for k in ("particles", "max_simulations", "draws")}
+        if made != {"particles": a.particles, "max_simulations": a.max_simulations, "draws": a.draws}:
+            sys.exit(f"loo_coverage.py: {loo}: made with {made}, not these options; "
+                     "use another --out or the same options")
         for t in report["targets"]:
             rows.append({"truth": i, "seed": seed, "target": t["target"], "figure": t["paper"],
                          "q05": t["q05"], "q50": t["q50"], "q95": t["q95"],
