@@ -16,6 +16,8 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace hrcsim::app {
 
@@ -25,14 +27,19 @@ struct BenchOptions {
   bool quick = false;
   bool json = false;
   int threads = 0;
+  std::string simpy4_path; ///< SimPy 4's folder; empty: HRCSIM_SIMPY4 or the path
 };
 
-// Runs scripts/simpy_workcell.py with the machine's python3 and reads its JSON line.
-nlohmann::json simpy_figure(int subjects, int replications) {
+// Runs scripts/simpy_workcell.py with the machine's python3 for one SimPy API (2: Debian's 2.3;
+// 4: SimPy 4 from `simpy4_path`, HRCSIM_SIMPY4 or the path) and reads its JSON line.
+nlohmann::json simpy_figure(int api, const std::string& simpy4_path, int subjects, int replications) {
   const std::string script = lab::shipped_file("scripts/simpy_workcell.py");
-  const std::string command = "/usr/bin/python3 '" + script + "' --subjects " +
-                              std::to_string(subjects) + " --replications " +
-                              std::to_string(replications) + " 2>&1";
+  std::string command = "/usr/bin/python3 '" + script + "' --simpy " + std::to_string(api) +
+                        " --subjects " + std::to_string(subjects) + " --replications " +
+                        std::to_string(replications);
+  if (api == 4 && !simpy4_path.empty())
+    command += " --simpy4-path '" + simpy4_path + "'";
+  command += " 2>&1";
   std::FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe)
     return {{"skipped", "cannot start /usr/bin/python3"}};
@@ -49,6 +56,43 @@ nlohmann::json simpy_figure(int subjects, int replications) {
   }
   return {{"skipped", "the SimPy model failed: " + text.substr(0, 200)}};
 }
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return stats::sorted_quantile(v, 0.5);
+}
+
+// One SimPy API's runs, each beside the hrcsim run just before it.
+struct SimPyRuns {
+  int api = 2;
+  nlohmann::json last;                  ///< the last run's line, or {"skipped": why}
+  std::vector<double> rounds_per_s, events_per_s;
+  std::vector<double> ratios;           ///< hrcsim / SimPy subject-rounds/s, run by run
+
+  bool skipped() const { return last.contains("skipped"); }
+
+  nlohmann::json figures(const std::vector<double>& ours, const std::vector<double>& ours_events) const {
+    if (skipped())
+      return last;
+    nlohmann::json j = last;
+    j.erase("seconds");
+    j.erase("events");
+    j.erase("rounds");
+    j["runs"] = ratios.size();
+    j["subject_rounds_per_s"] = median_of(rounds_per_s);
+    j["events_per_s"] = median_of(events_per_s);
+    j["hrcsim_subject_rounds_per_s"] = median_of(ours);
+    j["hrcsim_events_per_s"] = median_of(ours_events);
+    j["ratio"] = median_of(ours) / median_of(rounds_per_s); // subject-rounds/s: the unit of an answer
+    j["events_ratio"] = median_of(ours_events) / median_of(events_per_s);
+    // The spread a single figure hides: this machine's speed wanders from minute to minute.
+    std::vector<double> sorted = ratios;
+    std::sort(sorted.begin(), sorted.end());
+    j["ratio_per_run"] = {{"min", sorted.front()}, {"median", stats::sorted_quantile(sorted, 0.5)},
+                          {"max", sorted.back()}, {"all", ratios}};
+    return j;
+  }
+};
 
 struct SrangeTimes {
   double cdf_ms = 0, quantile_ms = 0; ///< per call, median over the (k, df) grid
@@ -91,38 +135,31 @@ void bench(const BenchOptions& o, Context& ctx) {
   const int replications = o.quick ? 4 : 40;
   const auto hold = sim::bench_hold({1, 100, 10'000, 1'000'000}, events, repeats);
   const auto study = sim::bench_study(scenario, replications, threads, repeats);
-  // hrcsim against the SimPy model of the same work cell in alternating runs, each figure the
-  // median of its runs, so a noisy moment of the machine hits both alike.
+  // hrcsim against the SimPy models of the same work cell (SimPy 2.3 and 4) in alternating runs,
+  // each figure the median of its runs, so a noisy moment of the machine hits all alike; each
+  // run's ratio is to the hrcsim run just before it.
   const int runs = o.quick ? 3 : 7;
-  const int simpy_reps = 1;
-  std::vector<double> ours, theirs, ours_events, theirs_events;
-  nlohmann::json simpy;
-  for (int run = 0; run < runs && !simpy.contains("skipped"); ++run) {
+  const int simpy_reps = o.quick ? 1 : 3;
+  std::vector<double> ours, ours_events;
+  std::array<SimPyRuns, 2> simpy;
+  simpy[1].api = 4;
+  for (int run = 0; run < runs; ++run) {
     const sim::StudyTiming t = sim::time_study(scenario, replications, 1);
     ours.push_back(t.subject_rounds / t.seconds);
     ours_events.push_back(t.events / t.seconds);
-    simpy = simpy_figure(scenario.study.subjects, simpy_reps);
-    if (simpy.contains("skipped"))
-      break;
-    theirs.push_back(simpy["rounds"].get<double>() / simpy["seconds"].get<double>());
-    theirs_events.push_back(simpy["events_per_s"].get<double>());
+    for (SimPyRuns& s : simpy) {
+      if (run > 0 && s.skipped())
+        continue;
+      s.last = simpy_figure(s.api, o.simpy4_path, scenario.study.subjects, simpy_reps);
+      if (s.skipped())
+        continue;
+      s.rounds_per_s.push_back(s.last["rounds"].get<double>() / s.last["seconds"].get<double>());
+      s.events_per_s.push_back(s.last["events_per_s"].get<double>());
+      s.ratios.push_back(ours.back() / s.rounds_per_s.back());
+    }
   }
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return stats::sorted_quantile(v, 0.5);
-  };
-  if (!simpy.contains("skipped")) {
-    simpy["runs"] = runs;
-    simpy["subject_rounds_per_s"] = median(theirs);
-    simpy["events_per_s"] = median(theirs_events);
-    simpy["hrcsim_subject_rounds_per_s"] = median(ours);
-    simpy["hrcsim_events_per_s"] = median(ours_events);
-    simpy["ratio"] = median(ours) / median(theirs); // subject-rounds/s: the unit of an answer
-    simpy["events_ratio"] = median(ours_events) / median(theirs_events);
-    simpy.erase("seconds");
-    simpy.erase("events");
-    simpy.erase("rounds");
-  }
+  const nlohmann::json simpy2 = simpy[0].figures(ours, ours_events);
+  const nlohmann::json simpy4 = simpy[1].figures(ours, ours_events);
   const SrangeTimes srange = bench_srange(o.quick ? 100 : 1000);
 
   if (o.json) {
@@ -140,7 +177,8 @@ void bench(const BenchOptions& o, Context& ctx) {
                   {"reference_events_per_s", study.reference_events_per_s},
                   {"events_per_round", study.events_per_round},
                   {"replications", study.replications}};
-    j["simpy"] = simpy;
+    j["simpy"] = simpy2;
+    j["simpy4"] = simpy4;
     j["srange"] = {{"cdf_ms", srange.cdf_ms}, {"quantile_ms", srange.quantile_ms}};
     ctx.out << j.dump(2) << '\n';
     return;
@@ -173,16 +211,21 @@ void bench(const BenchOptions& o, Context& ctx) {
                 "reference %.2f\n",
                 study.reference_events_per_s / 1e6, study.events_per_s / study.reference_events_per_s);
   ctx.out << line;
-  if (simpy.contains("skipped"))
-    ctx.out << "simpy: skipped (" << simpy["skipped"].get<std::string>() << ")\n";
-  else {
+  for (const nlohmann::json* f : {&simpy2, &simpy4}) {
+    const char* which = f == &simpy2 ? "simpy" : "simpy4";
+    if (f->contains("skipped")) {
+      ctx.out << which << ": skipped (" << (*f)["skipped"].get<std::string>() << ")\n";
+      continue;
+    }
+    const auto& per = (*f)["ratio_per_run"];
     std::snprintf(line, sizeof line,
                   "same model in SimPy %s (scripts/simpy_workcell.py), median of %d alternating runs: "
-                  "%.0f subject-rounds/s against hrcsim's %.0f: hrcsim / SimPy %.0fx (events/s: %.0fx)\n",
-                  simpy.value("version", "?").c_str(), simpy["runs"].get<int>(),
-                  simpy["subject_rounds_per_s"].get<double>(),
-                  simpy["hrcsim_subject_rounds_per_s"].get<double>(), simpy["ratio"].get<double>(),
-                  simpy["events_ratio"].get<double>());
+                  "%.0f subject-rounds/s against hrcsim's %.0f: hrcsim / SimPy %.0fx (per run %.0f-%.0fx; "
+                  "events/s: %.0fx)\n",
+                  f->value("version", "?").c_str(), (*f)["runs"].get<int>(),
+                  (*f)["subject_rounds_per_s"].get<double>(),
+                  (*f)["hrcsim_subject_rounds_per_s"].get<double>(), (*f)["ratio"].get<double>(),
+                  per["min"].get<double>(), per["max"].get<double>(), (*f)["events_ratio"].get<double>());
     ctx.out << line;
   }
   std::snprintf(line, sizeof line,
@@ -197,11 +240,14 @@ void bench(const BenchOptions& o, Context& ctx) {
 void add_bench_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand("bench", "Speed: hold model, study workload, reference heap, SimPy; studentized range cdf and quantile");
-  cmd->footer("Example:\n  hrcsim bench --quick --json\nFigures: events and subject-rounds per second (one thread and all), the ratio to SimPy on the same machine, studentized-range cdf and quantile in ms");
+  cmd->footer("Example:\n  hrcsim bench --quick --json\nFigures: events and subject-rounds per second (one thread and all), the ratios to SimPy 2.3 and 4 on the same machine, with their spread over runs, studentized-range cdf and quantile in ms");
   cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
   cmd->add_flag("--json", o->json, "Print the figures as JSON");
   cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")
       ->check(integer_in(1, 1024));
+  cmd->add_option("--simpy4", o->simpy4_path,
+                  "Folder holding SimPy 4's simpy/ package (default: HRCSIM_SIMPY4, or import simpy; "
+                  "Debian packages only SimPy 2.3)");
   cmd->callback([o, &ctx] { bench(*o, ctx); });
 }
 

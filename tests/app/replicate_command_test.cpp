@@ -94,9 +94,19 @@ TEST(BenchCommand, QuickJsonHasEveryFigure) {
   }
   for (const char* key : {"events_per_s", "subject_rounds_per_s", "threads", "reference_events_per_s"})
     EXPECT_TRUE(j["study"].contains(key)) << key;
-  EXPECT_TRUE(j["simpy"].contains("events_per_s") || j["simpy"].contains("skipped"));
-  if (j["simpy"].contains("events_per_s")) {
-    EXPECT_TRUE(j["simpy"].contains("ratio"));
+  // SimPy 2.3 (Debian's) and SimPy 4 (only where HRCSIM_SIMPY4 names it): each measured with the
+  // spread of its per-run ratios, or skipped with the reason.
+  for (const char* api : {"simpy", "simpy4"}) {
+    const auto& s = j[api];
+    ASSERT_TRUE(s.contains("events_per_s") || s.contains("skipped")) << api << ": " << s.dump();
+    if (s.contains("skipped"))
+      continue;
+    EXPECT_EQ(s["api"], api == std::string("simpy") ? 2 : 4);
+    const auto& per = s["ratio_per_run"];
+    ASSERT_EQ(per["all"].size(), s["runs"].get<std::size_t>());
+    EXPECT_LE(per["min"].get<double>(), per["median"].get<double>());
+    EXPECT_LE(per["median"].get<double>(), per["max"].get<double>());
+    EXPECT_GT(s["ratio"].get<double>(), 0);
   }
   // Figures to read, not to assert: only that they were measured.
   EXPECT_GT(j["srange"]["cdf_ms"].get<double>(), 0);
