@@ -249,10 +249,10 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
       for (const auto& study : outcomes[k])
         hits += study[c] ? 1 : 0;
       // The expected half-width: its mean over the studies (NaN for a claim without a percentage).
-      double width = 0;
+      double width_sum = 0;
       for (const auto& study : half_widths[k])
-        width += study[c];
-      add(counts[k], c, claims[c], hits, width / d.reps);
+        width_sum += study[c];
+      add(counts[k], c, claims[c], hits, width_sum / d.reps);
     }
     for (std::size_t j = 0; j < joint_names.size(); ++j) {
       double all = 0;
