@@ -16,7 +16,8 @@ if [ "${1:-}" = --build-only ]; then build_only=1; shift; fi
 seconds=${1:-60}
 build=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 # clang and its runtime (libFuzzer, the sanitizers); the rest comes with scripts/setup.sh.
-"$here/scripts/install_packages.sh" clang libclang-rt-dev
+source "$here/scripts/packages.sh"
+"$here/scripts/install_packages.sh" "${hrcsim_clang_packages[@]}"
 generator=()
 [ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
 # The tests keep the build's -O1 here (HRCSIM_TEST_FLAGS empty): at -O0 the linker takes the

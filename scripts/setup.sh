@@ -14,17 +14,11 @@ build=${1:-$here/build}
 start=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - start)) s)" >&2; }
 
-# What building and running hrcsim needs; GoogleTest because the build configures its tests.
-core=(g++ cmake ninja-build libboost-dev libboost-math-dev libeigen3-dev libcli11-dev nlohmann-json3-dev
-      libgtest-dev libnlopt-cxx-dev librandom123-dev libssl-dev)
-# What the test command adds: the plots, the SimPy cross-check, the Python module and its tests.
-rest=(gnuplot-nox python3-simpy pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pandas
-      python3-scipy python3-pytest python3-matplotlib jupyter-nbconvert python3-ipykernel python3-venv
-      python3-setuptools python3-wheel)
+source "$here/scripts/packages.sh"
 if ((main)); then
-  "$here/scripts/install_packages.sh" "${core[@]}"
+  "$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}"
 else
-  "$here/scripts/install_packages.sh" "${core[@]}" "${rest[@]}"
+  "$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}" "${hrcsim_test_packages[@]}"
 fi
 stage "packages present"
 

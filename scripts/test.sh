@@ -13,12 +13,29 @@ build=${BUILD_DIR:-$here/build}
 # Each stage's wall time, so a slow CI run says where its minutes went.
 started=$SECONDS
 stage() { echo "test.sh: $1 took $((SECONDS - started)) s"; started=$SECONDS; }
+source "$here/scripts/packages.sh"
+"$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}" "${hrcsim_test_packages[@]}"
+# The later stages' packages (browser, MPI, clang) install in the background while the plain
+# build compiles: apt and dpkg wait mostly on the network and the disk, the build on the cores.
+# On a bare Debian 12 root they took about 60 s inside the stages that need them.
+later=("${hrcsim_browser_packages[@]}" "${hrcsim_mpi_packages[@]}")
+[ "${HRCSIM_SKIP_SANITIZE:-0}" = 1 ] || later+=("${hrcsim_clang_packages[@]}")
+mkdir -p "$build"
+"$here/scripts/install_packages.sh" "${later[@]}" >"$build/later_packages.log" 2>&1 &
+later_pid=$!
 "$here/scripts/setup.sh" "$build"
 stage "setup and build"
 ctest --test-dir "$build" --output-on-failure -j2
 stage "ctest"
 "$here/scripts/test_python.sh" "$build"
 stage "python"
+if ! wait "$later_pid"; then
+  echo "test.sh: installing ${later[*]} failed:" >&2
+  cat "$build/later_packages.log" >&2
+  exit 1
+fi
+cat "$build/later_packages.log" >&2
+stage "waiting for the later packages"
 "$here/scripts/test_browser.sh" "$build"
 stage "browser"
 "$here/scripts/test_mpi.sh" "$build"

@@ -5,7 +5,8 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$(cd "${1:-$here/build}" && pwd)
-"$here/scripts/install_packages.sh" chromium chromium-driver python3-selenium
+source "$here/scripts/packages.sh"
+"$here/scripts/install_packages.sh" "${hrcsim_browser_packages[@]}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"

@@ -6,7 +6,8 @@
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${1:-$here/build}
-"$here/scripts/install_packages.sh" libboost-mpi-dev libopenmpi-dev openmpi-bin
+source "$here/scripts/packages.sh"
+"$here/scripts/install_packages.sh" "${hrcsim_mpi_packages[@]}"
 cmake -S "$here" -B "$build" -DHRCSIM_MPI=ON >/dev/null
 cmake --build "$build" -j2 --target hrcsim-mpi
 # mpirun's own notices about the deliberately failing job are noise here; failures still show.
