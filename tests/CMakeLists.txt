@@ -29,7 +29,7 @@ hrcsim_test(common_tests common/utf8_test.cpp common/atomic_file_test.cpp common
 hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.cpp stats/sobol_indices_test.cpp stats/morris_test.cpp
   stats/long_table_test.cpp stats/repeated_measures_test.cpp
   stats/between_subjects_test.cpp stats/factorial_test.cpp stats/descriptive_test.cpp stats/shapley_test.cpp
-  stats/bounded_prior_test.cpp)
+  stats/bounded_prior_test.cpp stats/rank_ecdf_test.cpp)
 
 add_subdirectory(fuzz)
 
