@@ -4,9 +4,11 @@
 #include "app/validators.hpp"
 #include "app/interrupt.hpp"
 #include "app/scenario_options.hpp"
+#include "app/terminal_job.hpp"
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
+#include "lab/certificate.hpp"
 #include "lab/cluster.hpp"
 #include "lab/posterior_job.hpp"
 #include "lab/posterior_verdict.hpp"
@@ -31,11 +33,60 @@ struct PosteriorCommandOptions {
   bool compare_models = false;
   std::string null_model = "human.proximity_slowdown=0";
   bool quiet = false;
+  int certify = 0; ///< > 0: the calibration certificate over this many truths instead
+  lab::CertifyOptions certificate;
 };
+
+// --certify N: the certificate over N truths into --out, and its table in words.
+void certify(PosteriorCommandOptions& o, Context& ctx) {
+  if (!o.make_targets.empty() || o.compare_models)
+    throw lab::OptionError("posterior --certify: not with --make-targets or --compare-models");
+  if (o.job.out_dir.empty())
+    throw lab::OptionError("posterior --certify: --out DIR is required");
+  if (lab::Cluster::world().rank() != 0)
+    return; // the certificate runs in one process (threads), not across mpirun's ranks
+  o.certificate.posterior = o.job;
+  o.certificate.truths = o.certify;
+  o.certificate.out_dir = o.job.out_dir;
+  const auto start = std::chrono::steady_clock::now();
+  TerminalJob terminal(o.quiet, ctx.err);
+  const lab::CertifyRun run =
+      terminal.run([&](const lab::JobControl& control) { return lab::run_certificate(o.certificate, control); });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto& r = run.report;
+  auto& out = ctx.out;
+  out << "hrcsim posterior --certify: " << r["truths"].get<int>() << " truths from the prior, each "
+      << "with its " << r["accept"].get<int>() << " nearest of " << r["table"].get<std::uint64_t>()
+      << " reference studies" << (o.certificate.adjust ? ", regression-adjusted," : "") << " in "
+      << format_printf("%.1f", seconds) << " s\n";
+  out << "tolerance per truth: median " << format_rounded(r["tolerance"]["median"].get<double>(), 3)
+      << " (10-90 %: " << format_rounded(r["tolerance"]["q10"].get<double>(), 3) << "-"
+      << format_rounded(r["tolerance"]["q90"].get<double>(), 3) << ")\n";
+  char text[300];
+  std::snprintf(text, sizeof text, "  %-32s %7s %7s %7s %7s %6s %6s\n", "unknown", "50 %", "80 %", "90 %",
+                "95 %", "band", "width");
+  out << text;
+  for (const auto& u : r["unknowns"]) {
+    std::string cells;
+    for (const auto& c : u["coverage"])
+      cells += format_printf(" %6.1f%%", 100 * c["share"].get<double>());
+    std::snprintf(text, sizeof text, "  %-32s%s %6s %5.0f%%\n", u["path"].get<std::string>().c_str(),
+                  cells.c_str(), u["ranks_inside_band"].get<bool>() ? "in" : "OUT",
+                  100 * u["width_share_90"].get<double>());
+    out << text;
+  }
+  out << "(share of truths inside each central interval; band: the ranks' ECDF inside its simultaneous "
+         "95 % band; width: the 90 % interval's median share of the prior's)\n";
+  for (const auto& u : r["unknowns"])
+    out << "  " << u["path"].get<std::string>() << ": " << u["verdict"].get<std::string>() << "\n";
+  out << "wrote " << o.job.out_dir << "/{certificate.json,ranks.csv,ecdf.csv,coverage.csv}\n";
+}
 
 void posterior(PosteriorCommandOptions& o, Context& ctx) {
   o.job.scenario_file = o.scenario.file();
   o.job.overrides = o.scenario.overrides();
+  if (o.certify > 0)
+    return certify(o, ctx);
   const bool worker = lab::Cluster::world().rank() != 0; // under mpirun: simulate, print nothing
   if (!o.make_targets.empty()) {
     if (worker)
@@ -153,6 +204,21 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--null-model", o->null_model,
                   "The restricted model of --compare-models: one free parameter held at a value")
       ->capture_default_str();
+  CLI::Option* certify_option = cmd->add_option("--certify", o->certify,
+                  "Instead: the calibration certificate (simulation-based calibration) over N truths "
+                  "drawn from the prior, into --out")
+      ->check(integer_in(20, 100000));
+  cmd->add_option("--table", o->certificate.table,
+                  "--certify: reference-table studies shared by every truth")
+      ->capture_default_str()
+      ->needs(certify_option);
+  cmd->add_option("--accept", o->certificate.accept,
+                  "--certify: each truth's posterior draws (its nearest table studies)")
+      ->capture_default_str()
+      ->needs(certify_option);
+  cmd->add_flag("--adjust", o->certificate.adjust,
+                "--certify: regression-adjust each truth's draws (Beaumont et al. 2002, local-linear)")
+      ->needs(certify_option);
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, &ctx] { posterior(*o, ctx); });
 }

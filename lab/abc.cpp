@@ -33,6 +33,8 @@ constexpr int max_redraws = 1000;
 
 double uniform(sim::Rng& rng) { return boost::random::uniform_01<double>()(rng); }
 
+} // namespace
+
 // Each parameter's prior (uniform ones too: their log density is the box's).
 std::vector<stats::BoundedPrior> priors_of(const std::vector<AbcParameter>& ps) {
   std::vector<stats::BoundedPrior> out;
@@ -41,12 +43,6 @@ std::vector<stats::BoundedPrior> priors_of(const std::vector<AbcParameter>& ps) 
   return out;
 }
 
-bool any_shaped(const std::vector<AbcParameter>& ps) {
-  return std::any_of(ps.begin(), ps.end(),
-                     [](const AbcParameter& p) { return p.shape.kind != stats::PriorShape::Kind::uniform; });
-}
-
-// `priors` are priors_of(ps), built once per run.
 std::vector<double> draw_prior(const std::vector<AbcParameter>& ps, const std::vector<stats::BoundedPrior>& priors,
                                sim::Rng& rng) {
   std::vector<double> theta;
@@ -64,6 +60,13 @@ std::vector<double> draw_prior(const std::vector<AbcParameter>& ps, const std::v
     }
   }
   return theta;
+}
+
+namespace {
+
+bool any_shaped(const std::vector<AbcParameter>& ps) {
+  return std::any_of(ps.begin(), ps.end(),
+                     [](const AbcParameter& p) { return p.shape.kind != stats::PriorShape::Kind::uniform; });
 }
 
 bool inside(const std::vector<AbcParameter>& ps, const std::vector<double>& theta) {

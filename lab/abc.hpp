@@ -12,6 +12,7 @@
 #pragma once
 
 #include "lab/job.hpp"
+#include "sim/random.hpp"
 #include "stats/bounded_prior.hpp"
 
 #include <cstdint>
@@ -97,6 +98,15 @@ struct AbcResult {
   std::string stopped;           ///< why the sampler stopped, in words
   bool budget_exhausted = false; ///< stopped by --max-simulations (not by its own rules)
 };
+
+/// Each parameter's prior as a density (uniform ones too: their log density is the box's).
+std::vector<stats::BoundedPrior> priors_of(const std::vector<AbcParameter>& parameters);
+
+/// One draw from the parameters' priors, one uniform of `rng` per parameter (inverse CDF; an
+/// integer parameter uniform on its integers): the draw of ABC-SMC's generation 0. `priors` are
+/// priors_of(parameters), built once.
+std::vector<double> draw_prior(const std::vector<AbcParameter>& parameters,
+                               const std::vector<stats::BoundedPrior>& priors, sim::Rng& rng);
 
 /// OptionError for fewer than 10 particles, an empty or reversed bound, no parameter, or options
 /// out of range (what abc_smc checks before any simulation).

@@ -140,7 +140,6 @@ double target_distance(const CalibrationProblem& p, const std::vector<double>& s
   return std::sqrt(sum);
 }
 
-namespace {
 CalibrationProblem posterior_problem(const PosteriorOptions& o, std::string& targets_path) {
   CalibrationProblem problem =
       calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
@@ -157,7 +156,13 @@ CalibrationProblem posterior_problem(const PosteriorOptions& o, std::string& tar
     throw OptionError("every target is left out: the posterior would be the prior");
   return problem;
 }
-} // namespace
+
+std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem) {
+  std::vector<AbcParameter> ps;
+  for (const auto& fp : problem.parameters) // integer keys perturbed on their integer lattice
+    ps.push_back({fp.path, fp.lower, fp.upper, fp.integer, fp.shape});
+  return ps;
+}
 
 nlohmann::json simulated_targets_document(const PosteriorOptions& o) {
   std::string targets_path;
@@ -187,8 +192,7 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   CalibrationProblem& problem = run.problem;
   const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
                                                 problem.base_dir);
-  for (const auto& fp : problem.parameters) // integer keys perturbed on their integer lattice
-    run.parameters.push_back({fp.path, fp.lower, fp.upper, fp.integer, fp.shape});
+  run.parameters = abc_parameters(problem);
   check_abc_options(run.parameters, o.abc);
   if (!o.null_model.empty()) { // checked before anything is written
     const auto eq = o.null_model.find('=');

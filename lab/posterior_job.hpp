@@ -53,6 +53,15 @@ struct PosteriorRun {
 /// residual = (simulated - target) / scale.
 double target_distance(const CalibrationProblem& problem, const std::vector<double>& simulated);
 
+/// The problem a posterior solves: the scenario, its free parameters with their priors, and the
+/// targets (one simulated study each, one thread; the targets of `leave_out` removed).
+/// `targets_path` receives the targets file used. OptionError for a leave_out name that is not a
+/// target, or none left.
+CalibrationProblem posterior_problem(const PosteriorOptions& options, std::string& targets_path);
+
+/// The problem's free parameters as ABC's unknowns, with their priors.
+std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem);
+
 /// The replication a synthetic study ("known truth") simulates: far from every replication the
 /// sampler uses (generation t, proposal a simulate t * 2^32 + a).
 constexpr std::uint64_t truth_replication = std::uint64_t{1} << 62;

@@ -45,6 +45,9 @@ scripts/plot_posterior.sh "$work/post" >/dev/null
 "$hrcsim" posterior --subjects 12 --particles 20 --max-simulations 200 --threads 2 --quiet --compare-models \
   --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --out "$work/models" >/dev/null
 scripts/plot_posterior.sh "$work/models" >/dev/null
+"$hrcsim" posterior --certify 20 --table 400 --accept 10 --subjects 12 --threads 2 --quiet \
+  --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --out "$work/cert" >/dev/null
+scripts/plot_certificate.sh "$work/cert" >/dev/null
 "$hrcsim" sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick=8:16 --samples 8 \
   --subjects 6 --bootstrap 20 --quiet --out "$work/sens.csv"
 scripts/plot_sensitivity.sh "$work/sens.csv" >/dev/null
@@ -56,7 +59,7 @@ for png in rep/assembly_time.png rep/total_idle.png one_assembly_time.png one_to
            two_diff_assembly_time.png two_diff_total_idle.png pair_diff_total_idle.png \
            anchor_assembly_time.png anchor_total_idle.png anchor2_diff_assembly_time.png run/gantt_s2.png \
            run/cycles_error.png run/cycles_weights.png post/posterior_marginals.png \
-           post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png \
+           post/posterior_pairs.png models/posterior_marginals.png models/posterior_pairs.png cert/certificate_ecdf.png \
            sens_sobol.png ish_morris.png post_sweep_assembly_time.png post_sweep_total_idle.png plan_plan.png; do
   file="$work/$png"
   [ -s "$file" ] || { echo "missing $png"; exit 1; }

@@ -16,8 +16,9 @@ public:
   explicit StopAfter(std::size_t units, std::size_t expected_total = 0) {
     control.cancel = &stop_;
     control.progress = [this, units, expected_total](std::size_t done, std::size_t total) {
-      if (expected_total != 0)
+      if (expected_total != 0) {
         EXPECT_EQ(total, expected_total);
+      }
       if (done >= units)
         stop_ = true;
     };
