@@ -83,9 +83,17 @@ TEST(Certificate, TheSameBytesOnOneAndTwoThreads) {
 // coverage is the certificate's finding, not a property to assert (at 40 draws it runs a little
 // under its level); a wrong-signed or misapplied slope would widen the draws and lose the truths.
 TEST(Certificate, RegressionAdjustmentIsSharperAndStillCovers) {
-  const CertifyRun plain = run_certificate(small_certificate(2));
   CertifyOptions o = small_certificate(2);
   o.adjust = true;
+  if (hrcsim::testing::sanitized_build()) {
+    // The adjustment's code paths on a small table; the comparison runs in the plain build.
+    o.truths = 20;
+    o.table = 600;
+    o.accept = 20;
+    EXPECT_EQ(run_certificate(o).report["regression_adjusted"], true);
+    return;
+  }
+  const CertifyRun plain = run_certificate(small_certificate(2));
   const CertifyRun adjusted = run_certificate(o);
   EXPECT_EQ(adjusted.report["regression_adjusted"], true);
   EXPECT_EQ(plain.report["regression_adjusted"], false);

@@ -3,6 +3,8 @@
 // Bonferroni, and its gamma against bayesplot's (R) for the same N and points.
 #include "stats/rank_ecdf.hpp"
 
+#include "../support/scenarios.hpp"
+
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/random/mersenne_twister.hpp>
 #include <boost/random/uniform_int_distribution.hpp>
@@ -40,6 +42,8 @@ TEST(RankEcdf, EveryValueEquallyOftenIsExactlyUniform) {
 // Uniform ranks from another generator leave the 95 % band about 5 % of the time: 500 sets,
 // binomial sd 1.0 pp, so 1.7..8.3 % (9..41 sets) is 3.4 sd either side.
 TEST(RankEcdf, UniformRanksLeaveTheBandAtItsLevel) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check of 500 bands; the plain build runs it";
   boost::random::mt19937_64 rng(99);
   boost::random::uniform_int_distribution<int> rank(0, 20);
   int outside = 0;
