@@ -143,10 +143,14 @@ TruthPosterior posterior_of_truth(const Draws& table, const Draws& truths, std::
       const double* t = table.figures.data() + nearest(a) * m;
       for (std::size_t k = 0; k < m; ++k)
         offsets(a, static_cast<Eigen::Index>(k)) = (t[k] - s[k]) / scales[k];
-      const double x = std::sqrt(distance[static_cast<std::size_t>(a)].first) / p.tolerance;
+      const double x = p.tolerance > 0 ? std::sqrt(distance[static_cast<std::size_t>(a)].first) / p.tolerance : 0.0;
       weights[static_cast<std::size_t>(a)] = std::max(0.0, 1 - x * x);
     }
   }
+  // Every accepted study at the one largest distance (a tolerance of 0 among them) leaves the
+  // kernel no weight anywhere: weigh them alike.
+  if (std::accumulate(weights.begin(), weights.end(), 0.0) <= 0)
+    std::fill(weights.begin(), weights.end(), 1.0);
   const double total_weight = std::accumulate(weights.begin(), weights.end(), 0.0);
   sim::Rng rng = sim::make_stream(seed, table_replication + truth_offset + truth, 1, draw_round);
   for (std::size_t k = 0; k < d; ++k) {
