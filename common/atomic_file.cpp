@@ -29,6 +29,19 @@ void check_writable(const std::string& path) {
     throw OutputError(path + ": cannot write: it is a directory");
 }
 
+OutputFolder::OutputFolder(std::string dir, const std::string& probe) : dir_(std::move(dir)) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir_, ec))
+    made_ = std::filesystem::create_directories(dir_, ec);
+  check_writable(dir_ + "/" + probe);
+}
+
+void OutputFolder::discard() const {
+  std::error_code ec;
+  if (made_ && std::filesystem::is_empty(dir_, ec))
+    std::filesystem::remove(dir_, ec);
+}
+
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   check_writable(path_);
   temp_ = path_ + ".tmp." + std::to_string(::getpid());

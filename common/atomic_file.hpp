@@ -42,6 +42,20 @@ private:
   bool committed_ = false;
 };
 
+/// A job's output folder, made (with its parents) when missing and checked writable for `probe`
+/// (a file name in it) before any work, so a bad path fails in milliseconds. discard() removes the
+/// folder again if this made it and it is still empty: an interrupted job leaves nothing at its
+/// --out that looks like output. A folder that existed before is never removed.
+class OutputFolder {
+public:
+  OutputFolder(std::string dir, const std::string& probe);
+  void discard() const;
+
+private:
+  std::string dir_;
+  bool made_ = false;
+};
+
 /// Writes `text` to `path` atomically.
 void write_file_atomically(const std::string& path, const std::string& text);
 

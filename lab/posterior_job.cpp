@@ -14,7 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <filesystem>
+#include <optional>
 #include <sstream>
 
 namespace hrcsim::lab {
@@ -221,18 +221,9 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   run.worker = Cluster::world().rank() != 0;
   // A folder made here is removed again if the run is interrupted: nothing at --out may look
   // like a posterior that is not there.
-  bool made_out_dir = false;
-  if (!o.out_dir.empty() && !run.worker) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(o.out_dir, ec))
-      made_out_dir = std::filesystem::create_directories(o.out_dir, ec);
-    check_writable(o.out_dir + "/posterior.json");
-  }
-  const auto remove_made_dir = [&] {
-    std::error_code ec;
-    if (made_out_dir && std::filesystem::is_empty(o.out_dir, ec))
-      std::filesystem::remove(o.out_dir, ec);
-  };
+  std::optional<OutputFolder> out_folder;
+  if (!o.out_dir.empty() && !run.worker)
+    out_folder.emplace(o.out_dir, "posterior.json");
   const std::uint64_t seed = base.study.seed;
   const AbcSimulator simulate = [&problem, seed](const std::vector<double>& theta, std::uint64_t simulation) {
     return target_distance(problem, targets_per_replication(problem, theta, seed, 1, simulation).front());
@@ -252,7 +243,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
           abc, control, on_generation);
     }
   } catch (const Interrupted& e) {
-    remove_made_dir();
+    if (out_folder)
+      out_folder->discard();
     // ABC-SMC keeps no journal: an interrupted posterior starts again from the prior.
     throw Interrupted(std::string(e.what()) + (o.out_dir.empty() ? "" : " to " + o.out_dir) +
                       "; rerun the command to start again (a posterior does not resume)");
