@@ -7,6 +7,7 @@
 
 #include "../support/cli.hpp"
 #include "../support/scenarios.hpp"
+#include "../support/small_posterior.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -23,12 +24,9 @@ namespace {
 
 ValidateOptions small(int threads) {
   ValidateOptions o;
-  o.posterior.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
-  o.posterior.overrides = {"study.subjects=12"};
-  o.posterior.free = {"human.proximity_slowdown=0:1", "population.cube_median_s=1.5:4"};
+  o.posterior = hrcsim::testing::small_posterior(threads);
   o.posterior.abc.particles = 20;
   o.posterior.abc.max_simulations = 200;
-  o.posterior.abc.threads = threads;
   // Fewer predictive draws under the sanitizers: the same code paths, a third of the studies.
   o.draws = hrcsim::testing::sanitized_build() ? 10 : 30;
   return o;
