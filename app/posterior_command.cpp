@@ -47,7 +47,6 @@ void certify(PosteriorCommandOptions& o, Context& ctx) {
     return; // the certificate runs in one process (threads), not across mpirun's ranks
   o.certificate.posterior = o.job;
   o.certificate.truths = o.certify;
-  o.certificate.out_dir = o.job.out_dir;
   const auto start = std::chrono::steady_clock::now();
   TerminalJob terminal(o.quiet, ctx.err);
   const lab::CertifyRun run =

@@ -14,8 +14,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 namespace hrcsim::lab {
@@ -199,7 +199,12 @@ std::size_t quantile_index(double p) {
 // The verdict on one unknown, in words. The simultaneous band is the test (one test for all the
 // ranks, at 95 %); the coverage rows say which way a failure goes: intervals too narrow
 // (overconfident), too wide (conservative), or shifted (the truth sits low or high).
-std::string verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, double width_share) {
+struct Verdict {
+  bool calibrated = false;
+  std::string words;
+};
+
+Verdict verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, double width_share) {
   const auto at = [&](double level) -> const nlohmann::json& {
     for (const auto& c : coverage)
       if (std::abs(c["level"].get<double>() - level) < 1e-12)
@@ -225,10 +230,12 @@ std::string verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e,
   }
   const std::string band = e.inside ? "the ranks stay inside their simultaneous 95 % band"
                                     : "the ranks leave their simultaneous 95 % band";
-  std::string v;
+  Verdict verdict;
+  std::string& v = verdict.words;
+  verdict.calibrated = direction.empty() && e.inside;
   if (!direction.empty())
     v = direction + "; " + band;
-  else if (e.inside)
+  else if (verdict.calibrated)
     v = "calibrated: " + band + " and every interval's coverage is within Wilson 95 % of its level; " + holds(at(0.9));
   else
     v = "miscalibrated: " + band + " although every interval's coverage is within Wilson 95 % of its level (the truth sits " +
@@ -237,7 +244,7 @@ std::string verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e,
   if (width_share > 0.8)
     v += "; barely informed by the figures (the 90 % interval keeps " + format_printf("%.0f", 100 * width_share) +
          " % of the prior's width), so calibration says little";
-  return v;
+  return verdict;
 }
 
 } // namespace
@@ -258,11 +265,11 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
                                                      problem.base_dir);
   const std::vector<AbcParameter> ps = abc_parameters(problem);
   check_abc_options(ps, AbcOptions{});
-  if (!o.out_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(o.out_dir, ec);
-    check_writable(o.out_dir + "/certificate.json");
-  }
+  // Made and checked before the table's minutes; removed again if interrupted while empty.
+  std::optional<OutputFolder> out_folder;
+  const std::string& out_dir = o.posterior.out_dir;
+  if (!out_dir.empty())
+    out_folder.emplace(out_dir, "certificate.json");
   const std::uint64_t seed = base.study.seed;
   const int threads = thread_count(o.posterior.abc.threads);
   const std::size_t d = ps.size(), n_truths = static_cast<std::size_t>(o.truths);
@@ -272,10 +279,17 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
 
   std::size_t done = 0;
   const std::size_t total = static_cast<std::size_t>(o.table) + n_truths;
-  const Draws table = simulate_draws(problem, ps, seed, table_replication, static_cast<std::size_t>(o.table),
-                                     threads, control, done, total);
-  const Draws truths = simulate_draws(problem, ps, seed, table_replication + truth_offset, n_truths, threads,
-                                      control, done, total);
+  Draws table, truths;
+  try {
+    table = simulate_draws(problem, ps, seed, table_replication, static_cast<std::size_t>(o.table), threads,
+                           control, done, total);
+    truths = simulate_draws(problem, ps, seed, table_replication + truth_offset, n_truths, threads, control,
+                            done, total);
+  } catch (const Interrupted&) {
+    if (out_folder)
+      out_folder->discard();
+    throw;
+  }
   std::vector<TruthPosterior> posteriors(n_truths);
   parallel_for(n_truths, threads, [&](std::size_t i) {
     posteriors[i] = posterior_of_truth(table, truths, i, scales, ps, o.accept, o.adjust, seed);
@@ -300,6 +314,7 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
   coverage_csv << "path,level,inside,of,share,low,high\n";
   const std::vector<stats::BoundedPrior> priors = priors_of(ps);
   nlohmann::json unknowns = nlohmann::json::array();
+  bool all_calibrated = true;
   for (std::size_t k = 0; k < d; ++k) {
     std::vector<int> rk;
     for (const auto& p : posteriors)
@@ -330,6 +345,8 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
       widths.push_back((p.quantiles[k][quantile_index(0.95)] - p.quantiles[k][quantile_index(0.05)]) / prior_width);
     std::sort(widths.begin(), widths.end());
     const double width_share = stats::sorted_quantile(widths, 0.5);
+    const Verdict verdict = verdict_of(cover, e, width_share);
+    all_calibrated = all_calibrated && verdict.calibrated;
     unknowns.push_back({{"path", ps[k].name},
                         {"prior", priors[k].in_words()},
                         {"coverage", cover},
@@ -337,7 +354,7 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
                         {"band_gamma", e.gamma},
                         {"mean_rank_fraction", e.mean_fraction},
                         {"width_share_90", width_share},
-                        {"verdict", verdict_of(cover, e, width_share)}});
+                        {"verdict", verdict.words}});
   }
   std::vector<double> tolerances;
   for (const auto& p : posteriors)
@@ -365,9 +382,7 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
                      {"meaning", "each truth's accept-th nearest distance; an ABC posterior is the "
                                  "exact one only as this goes to 0: compare posterior.json's tolerance"}}},
       {"unknowns", unknowns},
-      {"all_calibrated", std::all_of(unknowns.begin(), unknowns.end(), [](const nlohmann::json& u) {
-         return u["verdict"].get<std::string>().rfind("calibrated", 0) == 0;
-       })},
+      {"all_calibrated", all_calibrated},
       {"distance", "sqrt(sum(((simulated - truth's figure) / scale)^2)) over the targets; scales 1 pp per "
                    "percentage, 5 s for the mean time"},
       {"seed", seed},
@@ -378,11 +393,11 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
   run.ranks_csv = ranks.str();
   run.ecdf_csv = ecdf.str();
   run.coverage_csv = coverage_csv.str();
-  if (!o.out_dir.empty()) {
-    write_file_atomically(o.out_dir + "/ranks.csv", run.ranks_csv);
-    write_file_atomically(o.out_dir + "/ecdf.csv", run.ecdf_csv);
-    write_file_atomically(o.out_dir + "/coverage.csv", run.coverage_csv);
-    write_file_atomically(o.out_dir + "/certificate.json", run.report.dump(2) + "\n");
+  if (!out_dir.empty()) {
+    write_file_atomically(out_dir + "/ranks.csv", run.ranks_csv);
+    write_file_atomically(out_dir + "/ecdf.csv", run.ecdf_csv);
+    write_file_atomically(out_dir + "/coverage.csv", run.coverage_csv);
+    write_file_atomically(out_dir + "/certificate.json", run.report.dump(2) + "\n");
   }
   return run;
 }

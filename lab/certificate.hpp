@@ -21,8 +21,9 @@
 namespace hrcsim::lab {
 
 struct CertifyOptions {
-  /// The scenario, overrides, targets (which figures, on which scales), priors and threads; the
-  /// sampler's own options (particles, tolerances) do not apply. The seed is study.seed.
+  /// The scenario, overrides, targets (which figures, on which scales), priors, threads and the
+  /// output folder (out_dir; empty: write nothing); the sampler's own options (particles,
+  /// tolerances) do not apply. The seed is study.seed.
   PosteriorOptions posterior;
   int truths = 200;               ///< N, at least 20
   std::uint64_t table = 200'000;  ///< studies in the reference table, at least 10 x accept
@@ -31,7 +32,6 @@ struct CertifyOptions {
   /// logit of the support, Epanechnikov weights): is the sharper posterior still calibrated?
   /// Integer unknowns are never adjusted.
   bool adjust = false;
-  std::string out_dir;            ///< empty: write nothing
 };
 
 /// The nominal levels whose coverage is reported.
@@ -45,7 +45,7 @@ struct CertifyRun {
 };
 
 /// OptionError for options out of range; ScenarioError for a bad scenario or priors file;
-/// Interrupted (nothing written) when control.cancel is set. With out_dir, writes
+/// Interrupted (nothing written) when control.cancel is set. With posterior.out_dir, writes
 /// certificate.json, ranks.csv, ecdf.csv and coverage.csv there, each atomically, at the end.
 CertifyRun run_certificate(const CertifyOptions& options, const JobControl& control = {});
 

@@ -5,7 +5,9 @@
 #include "lab/certificate.hpp"
 
 #include "../support/cli.hpp"
+#include "../support/jobs.hpp"
 #include "../support/scenarios.hpp"
+#include "../support/small_posterior.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -19,10 +21,7 @@ namespace {
 
 CertifyOptions small_certificate(int threads) {
   CertifyOptions o;
-  o.posterior.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
-  o.posterior.overrides = {"study.subjects=12"};
-  o.posterior.free = {"human.proximity_slowdown=0:1", "population.cube_median_s=1.5:4"};
-  o.posterior.abc.threads = threads;
+  o.posterior = hrcsim::testing::small_posterior(threads);
   // Under the sanitizers half the studies: the same code paths.
   o.truths = hrcsim::testing::sanitized_build() ? 40 : 80;
   o.table = hrcsim::testing::sanitized_build() ? 2000 : 4000;
@@ -33,7 +32,7 @@ CertifyOptions small_certificate(int threads) {
 TEST(Certificate, EveryUnknownHasRanksABandAndFourCoverageRows) {
   const std::string dir = hrcsim::testing::fresh_dir("certificate");
   CertifyOptions o = small_certificate(2);
-  o.out_dir = dir + "/cert";
+  o.posterior.out_dir = dir + "/cert";
   const CertifyRun run = run_certificate(o);
   const auto& r = run.report;
   ASSERT_EQ(r["unknowns"].size(), 2u);
@@ -60,7 +59,7 @@ TEST(Certificate, EveryUnknownHasRanksABandAndFourCoverageRows) {
   }
   EXPECT_LT(r["unknowns"][1]["width_share_90"].get<double>(), 0.6) << "the figures inform the cube median";
   for (const char* f : {"certificate.json", "ranks.csv", "ecdf.csv", "coverage.csv"})
-    EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/" + f)) << f;
+    EXPECT_TRUE(std::filesystem::exists(o.posterior.out_dir + "/" + f)) << f;
   // One row per truth and unknown, plus the header; ECDF rows: accept points per unknown.
   EXPECT_EQ(std::count(run.ranks_csv.begin(), run.ranks_csv.end(), '\n'), 1 + 2 * o.truths);
   EXPECT_EQ(std::count(run.ecdf_csv.begin(), run.ecdf_csv.end(), '\n'), 1 + 2 * o.accept);
@@ -102,6 +101,24 @@ TEST(Certificate, RegressionAdjustmentIsSharperAndStillCovers) {
   EXPECT_LT(a["width_share_90"].get<double>(), p["width_share_90"].get<double>());
   EXPECT_GE(a["coverage"][2]["share"].get<double>(), 0.6) << a.dump();
   EXPECT_NE(adjusted.ranks_csv, plain.ranks_csv);
+}
+
+// Stopped (as Ctrl-C would) once the table is simulated: Interrupted, and the --out folder it
+// made is gone again; a folder that was there before stays.
+TEST(Certificate, AnInterruptedRunLeavesNoFolderItMade) {
+  const std::string dir = hrcsim::testing::fresh_dir("certificate_interrupted");
+  CertifyOptions o = small_certificate(1);
+  o.truths = 20;
+  o.table = 600;
+  o.accept = 20;
+  o.posterior.out_dir = dir + "/made/cert";
+  hrcsim::testing::StopAfter table(600, 620);
+  EXPECT_THROW(run_certificate(o, table.control), Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(o.posterior.out_dir));
+  o.posterior.out_dir = dir;
+  hrcsim::testing::StopAfter again(600, 620);
+  EXPECT_THROW(run_certificate(o, again.control), Interrupted);
+  EXPECT_TRUE(std::filesystem::is_directory(dir));
 }
 
 TEST(Certificate, RefusesOptionsOutOfRange) {
