@@ -86,10 +86,8 @@ struct SimPyRuns {
     j["ratio"] = median_of(ours) / median_of(rounds_per_s); // subject-rounds/s: the unit of an answer
     j["events_ratio"] = median_of(ours_events) / median_of(events_per_s);
     // The spread a single figure hides: this machine's speed wanders from minute to minute.
-    std::vector<double> sorted = ratios;
-    std::sort(sorted.begin(), sorted.end());
-    j["ratio_per_run"] = {{"min", sorted.front()}, {"median", stats::sorted_quantile(sorted, 0.5)},
-                          {"max", sorted.back()}, {"all", ratios}};
+    const auto [low, high] = std::minmax_element(ratios.begin(), ratios.end());
+    j["ratio_per_run"] = {{"min", *low}, {"median", median_of(ratios)}, {"max", *high}, {"all", ratios}};
     return j;
   }
 };
@@ -122,9 +120,7 @@ SrangeTimes bench_srange(int calls) {
       quantile_ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - start).count() /
                             quantiles);
     }
-  std::sort(cdf_ms.begin(), cdf_ms.end());
-  std::sort(quantile_ms.begin(), quantile_ms.end());
-  return {stats::sorted_quantile(cdf_ms, 0.5), stats::sorted_quantile(quantile_ms, 0.5)};
+  return {median_of(cdf_ms), median_of(quantile_ms)};
 }
 
 void bench(const BenchOptions& o, Context& ctx) {
