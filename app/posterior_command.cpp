@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -160,7 +161,14 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
     }
   }
   out << "final tolerance " << format_rounded(r.generations.back().tolerance, 4) << ", ESS "
-      << format_rounded(r.generations.back().ess, 4) << "\n";
+      << format_rounded(lab::effective_sample_size(r.weights), 4);
+  if (!r.recycled_per_generation.empty()) {
+    const auto from = std::count_if(r.recycled_per_generation.begin(), r.recycled_per_generation.end(),
+                                    [](std::size_t n) { return n > 0; });
+    out << " (recycled: " << r.particles.size() << " particles from " << from
+        << " generations; the last generation alone: ESS " << format_rounded(r.generations.back().ess, 4) << ")";
+  }
+  out << "\n";
   if (!o.job.out_dir.empty())
     out << "wrote " << o.job.out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
   // Last, in words: whether the posterior can be used (exit 0 either way).
@@ -193,6 +201,18 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
           {"silverman", lab::AbcKernel::silverman}, {"beaumont", lab::AbcKernel::beaumont},
           {"olcm", lab::AbcKernel::olcm}}))
       ->capture_default_str();
+  cmd->add_option("--target-tolerance", o->job.abc.target_tolerance,
+                  "Stop after the first generation whose tolerance is at or below this (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--kernel-scale", o->job.abc.kernel_scale,
+                  "Multiply every kernel covariance by this (below 1: proposals nearer their parents)")
+      ->capture_default_str();
+  cmd->add_option("--defensive", o->job.abc.defensive,
+                  "Share of proposals drawn from their kernel widened 4x in covariance (bounds the weights)")
+      ->capture_default_str();
+  cmd->add_flag("--recycle", o->job.abc.recycle,
+                "The result pools every generation's particles within the final tolerance, weighted "
+                "over the mixture of all generations' proposals (not with --compare-models)");
   cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
   cmd->add_option("--make-targets", o->make_targets,

@@ -105,6 +105,11 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--min-acceptance", o->job.posterior.abc.min_acceptance,
                   "Stop a posterior after a generation whose acceptance rate is below this")
       ->capture_default_str();
+  cmd->add_option("--kernel-scale", o->job.posterior.abc.kernel_scale,
+                  "Multiply every posterior's kernel covariances by this (as posterior --kernel-scale)")
+      ->capture_default_str();
+  cmd->add_flag("--recycle", o->job.posterior.abc.recycle,
+                "Each posterior pools every generation's particles within its final tolerance (as posterior --recycle)");
   cmd->add_option("--draws", o->job.draws, "Predictive studies per left-out figure and for the statements")
       ->check(integer_in(10, 1000000))
       ->capture_default_str();

@@ -97,8 +97,10 @@ struct Kernel {
 // A component's covariance made ready to draw from and to evaluate: a tiny ridge keeps it
 // positive definite, and an integer parameter gets a quarter step more, so its lattice neighbours
 // stay reachable.
-void set_component(Kernel& kernel, std::size_t i, Eigen::MatrixXd cov, const std::vector<AbcParameter>& ps) {
+void set_component(Kernel& kernel, std::size_t i, Eigen::MatrixXd cov, const std::vector<AbcParameter>& ps,
+                   double scale) {
   const auto d = cov.rows();
+  cov *= scale;
   for (Eigen::Index c = 0; c < d; ++c) {
     const auto& p = ps[static_cast<std::size_t>(c)];
     cov(c, c) += 1e-10 * (p.upper - p.lower) * (p.upper - p.lower) + (p.integer ? 0.25 : 0.0);
@@ -109,6 +111,20 @@ void set_component(Kernel& kernel, std::size_t i, Eigen::MatrixXd cov, const std
   kernel.log_norm[i] = -L.diagonal().array().log().sum();
 }
 
+// A kernel component's density at squared Mahalanobis distance q (on its own covariance), up to
+// (2 pi)^(-d/2): the normal itself, or with a defensive share the mixture of it and the same
+// normal widened by `widen` (covariance times widen), whose heavier reach bounds the weight of
+// a proposal in the thin tail of the narrow one (Hesterberg 1995's defensive mixture).
+struct ComponentShape {
+  double defensive = 0, widen = 1;
+  double density(double log_norm, double q, std::size_t dims) const {
+    if (defensive == 0)
+      return std::exp(log_norm - 0.5 * q);
+    return (1 - defensive) * std::exp(log_norm - 0.5 * q) +
+           defensive * std::exp(log_norm - 0.5 * static_cast<double>(dims) * std::log(widen) - 0.5 * q / widen);
+  }
+};
+
 Kernel sized_kernel(std::size_t n) {
   Kernel kernel;
   kernel.factor.resize(n);
@@ -118,7 +134,8 @@ Kernel sized_kernel(std::size_t n) {
 }
 
 // One covariance (the population's weighted covariance times `scale`) shared by every component.
-Kernel global_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double scale) {
+Kernel global_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double scale,
+                     double kernel_scale) {
   const auto d = static_cast<Eigen::Index>(ps.size());
   const WeightedMoments moments = weighted_moments(pop.particles, pop.weights);
   Eigen::MatrixXd cov(d, d);
@@ -127,13 +144,13 @@ Kernel global_kernel(const Population& pop, const std::vector<AbcParameter>& ps,
       cov(a, b) = scale * moments.covariance[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)];
   const std::size_t n = pop.particles.size();
   Kernel kernel = sized_kernel(1);
-  set_component(kernel, 0, cov, ps);
+  set_component(kernel, 0, cov, ps, kernel_scale);
   return {std::vector<Eigen::MatrixXd>(n, kernel.factor[0]), std::vector<Eigen::MatrixXd>(n, kernel.inverse[0]),
           std::vector<double>(n, kernel.log_norm[0])};
 }
 
 Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, double tolerance,
-                   int threads) {
+                   double kernel_scale, int threads) {
   const auto d = static_cast<Eigen::Index>(ps.size());
   std::vector<std::size_t> within;
   double total = 0;
@@ -152,7 +169,7 @@ Kernel olcm_kernel(const Population& pop, const std::vector<AbcParameter>& ps, d
         x(c) = pop.particles[k][static_cast<std::size_t>(c)] - pop.particles[i][static_cast<std::size_t>(c)];
       cov.noalias() += (pop.weights[k] / total) * x * x.transpose();
     }
-    set_component(kernel, i, std::move(cov), ps);
+    set_component(kernel, i, std::move(cov), ps, kernel_scale);
     return true;
   });
   return kernel;
@@ -162,23 +179,138 @@ struct Proposal {
   std::size_t model = 0;
   std::vector<double> theta;
   double distance = 0;
+  int attempts = 1; ///< kernel draws until one fell inside the prior's support
 };
 
-// A proposal as exact text (its model, parameters and distance), for the MPI batch.
+// A proposal as exact text (its model, parameters, distance and attempts), for the MPI batch.
 std::string proposal_text(const Proposal& p) {
   std::vector<double> values{static_cast<double>(p.model)};
   values.insert(values.end(), p.theta.begin(), p.theta.end());
   values.push_back(p.distance);
+  values.push_back(static_cast<double>(p.attempts));
   return exact_numbers_text(values);
 }
 
 Proposal parse_proposal(const std::string& text, std::size_t dims) {
-  const std::vector<double> values = parse_exact_numbers(text, dims + 2);
+  const std::vector<double> values = parse_exact_numbers(text, dims + 3);
   Proposal p;
   p.model = static_cast<std::size_t>(values.front());
-  p.theta.assign(values.begin() + 1, values.end() - 1);
-  p.distance = values.back();
+  p.theta.assign(values.begin() + 1, values.end() - 2);
+  p.distance = values[values.size() - 2];
+  p.attempts = static_cast<int>(values.back());
   return p;
+}
+
+// One generation's proposal density, kept for recycling: the prior (generation 0, or a
+// population too small for a kernel), or the kernel mixture cut to the support, normalised by
+// its mass inside (estimated from the draws each proposal took: the mean number of attempts
+// estimates one over that mass, attempts being geometric). Components are stored flat, the
+// inverse Cholesky factors as their lower triangles, for a fast evaluation at many points.
+class ProposalDensity {
+public:
+  // The prior as the proposal.
+  ProposalDensity(const std::vector<stats::BoundedPrior>& priors) : priors_(&priors) {}
+
+  // The kernel mixture of `reduced` (weights summing to 1) with `kernel`, of which a share
+  // `inside` of the draws fell inside the support.
+  ProposalDensity(const std::vector<stats::BoundedPrior>& priors, const Population& reduced, const Kernel& kernel,
+                  double inside, ComponentShape shape)
+      : priors_(&priors), from_prior_(false), d_(reduced.particles.front().size()), shape_(shape) {
+    const std::size_t n = reduced.particles.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      centers_.insert(centers_.end(), reduced.particles[j].begin(), reduced.particles[j].end());
+      for (std::size_t r = 0; r < d_; ++r)
+        for (std::size_t c = 0; c <= r; ++c)
+          inverse_.push_back(kernel.inverse[j](static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)));
+      // The component's weight with its normalising constant folded in: w_j det(L_j)^-1
+      // (2 pi)^(-d/2) / inside.
+      log_scale_.push_back(std::log(reduced.weights[j]) + kernel.log_norm[j] -
+                           0.5 * static_cast<double>(d_) * std::log(2 * std::numbers::pi) - std::log(inside));
+    }
+  }
+
+  double operator()(const std::vector<double>& theta) const {
+    if (from_prior_)
+      return std::exp(log_prior(theta));
+    const std::size_t n = log_scale_.size(), tri = d_ * (d_ + 1) / 2;
+    std::vector<double> x(d_);
+    double density = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double* centre = &centers_[j * d_];
+      const double* inverse = &inverse_[j * tri];
+      for (std::size_t k = 0; k < d_; ++k)
+        x[k] = theta[k] - centre[k];
+      double q = 0;
+      for (std::size_t r = 0; r < d_; ++r) {
+        double y = 0;
+        for (std::size_t c = 0; c <= r; ++c)
+          y += inverse[c] * x[c];
+        inverse += r + 1;
+        q += y * y;
+      }
+      density += shape_.density(log_scale_[j], q, d_);
+    }
+    return density;
+  }
+
+  double log_prior(const std::vector<double>& theta) const {
+    double lp = 0;
+    for (std::size_t k = 0; k < theta.size(); ++k)
+      lp += (*priors_)[k].log_density(theta[k]);
+    return lp;
+  }
+
+private:
+  const std::vector<stats::BoundedPrior>* priors_;
+  bool from_prior_ = true;
+  std::size_t d_ = 0;
+  ComponentShape shape_;
+  std::vector<double> centers_, inverse_, log_scale_;
+};
+
+// A complete generation as recycling needs it: what it accepted, how many it simulated, and the
+// density it proposed from.
+struct RecycledGeneration {
+  Population accepted;
+  std::uint64_t simulations = 0;
+  ProposalDensity proposal;
+};
+
+// The recycled population: every accepted particle within `tolerance`, weighted by its prior
+// density over sum_t (n_t / N) q_t(theta), the mixture of every generation's proposal density
+// by its share of the N simulations (deterministic for any thread count: each particle's sum runs
+// in generation and component order).
+void recycle_into(AbcResult& result, const std::vector<RecycledGeneration>& generations, double tolerance,
+                  int threads) {
+  std::vector<std::vector<double>> particles;
+  std::vector<double> distances;
+  result.recycled_per_generation.assign(generations.size(), 0);
+  double total = 0;
+  for (std::size_t t = 0; t < generations.size(); ++t) {
+    const Population& pop = generations[t].accepted;
+    total += static_cast<double>(generations[t].simulations);
+    for (std::size_t i = 0; i < pop.particles.size(); ++i)
+      if (pop.distances[i] <= tolerance) {
+        particles.push_back(pop.particles[i]);
+        distances.push_back(pop.distances[i]);
+        ++result.recycled_per_generation[t];
+      }
+  }
+  std::vector<double> w(particles.size());
+  parallel_for(particles.size(), threads, [&](std::size_t i) {
+    double mixture = 0;
+    for (const auto& g : generations)
+      mixture += static_cast<double>(g.simulations) / total * g.proposal(particles[i]);
+    w[i] = std::exp(generations.front().proposal.log_prior(particles[i])) / mixture;
+    return true;
+  });
+  const double sum = std::accumulate(w.begin(), w.end(), 0.0);
+  for (double& x : w)
+    x /= sum;
+  result.particles = std::move(particles);
+  result.distances = std::move(distances);
+  result.weights = std::move(w);
+  result.models.assign(result.particles.size(), 0);
 }
 
 // One batch of proposals under mpirun: rank 0 farms them to the workers (which simulate), then
@@ -260,6 +392,14 @@ double weighted_quantile(std::vector<double> values, std::vector<double> weights
 
 void check_abc_options(const std::vector<AbcParameter>& ps, const AbcOptions& o) {
   check_option_range("particles", o.particles, 10, 10000000);
+  if (!(o.kernel_scale > 0 && o.kernel_scale <= 100))
+    throw OptionError("--kernel-scale: expected a number in (0, 100], got " + format_number(o.kernel_scale));
+  if (!(o.target_tolerance >= 0 && std::isfinite(o.target_tolerance)))
+    throw OptionError("--target-tolerance: expected a finite number >= 0, got " + format_number(o.target_tolerance));
+  if (!(o.defensive >= 0 && o.defensive < 1))
+    throw OptionError("--defensive: expected a share in [0, 1), got " + format_number(o.defensive));
+  if (!(o.defensive_widen > 1 && std::isfinite(o.defensive_widen)))
+    throw OptionError("defensive_widen: expected a finite number above 1, got " + format_number(o.defensive_widen));
   if (!(o.min_acceptance >= 0 && o.min_acceptance < 1))
     throw OptionError("--min-acceptance: expected a number in [0, 1), got " + format_number(o.min_acceptance));
   if (!(o.quantile > 0 && o.quantile < 1))
@@ -386,7 +526,10 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   }
   if (models.size() > 1 && !(o.model_stay > 0 && o.model_stay < 1))
     throw OptionError("model_stay: expected a number in (0, 1)");
+  if (models.size() > 1 && o.recycle)
+    throw OptionError("--recycle: recycling pools one model's generations; not with model choice");
   const int threads = thread_count(o.threads);
+  const ComponentShape shape{o.defensive, o.defensive_widen};
   Cluster& cluster = Cluster::world();
   const auto n = static_cast<std::size_t>(o.particles);
   const auto d = ps.size();
@@ -413,6 +556,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   };
 
   AbcResult result;
+  std::vector<RecycledGeneration> recycled;
   Population current;
   std::vector<std::size_t> current_models;
   double tolerance = std::numeric_limits<double>::infinity();
@@ -426,7 +570,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
         ModelShare share = model_share(ps, models[m]);
         if (!choice) { // one model: its share is the population itself
           share.reduced = current;
-          share.members.resize(n);
+          share.members.resize(current.particles.size());
           std::iota(share.members.begin(), share.members.end(), std::size_t{0});
           share.mass = 1;
         } else {
@@ -457,14 +601,15 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
                             [&](double x) { return x <= tolerance; }));
           switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
           case AbcKernel::olcm:
-            share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, threads);
+            share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, o.kernel_scale, threads);
             break;
           case AbcKernel::beaumont:
-            share.kernel = global_kernel(share.reduced, share.parameters, 2.0);
+            share.kernel = global_kernel(share.reduced, share.parameters, 2.0, o.kernel_scale);
             break;
           case AbcKernel::silverman:
             share.kernel = global_kernel(share.reduced, share.parameters,
-                                         std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)));
+                                         std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)),
+                                         o.kernel_scale);
             break;
           }
           share.cumulative.resize(share.reduced.weights.size());
@@ -472,7 +617,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
         }
         shares.push_back(std::move(share));
       }
-      cumulative.resize(n);
+      cumulative.resize(current.weights.size());
       std::partial_sum(current.weights.begin(), current.weights.end(), cumulative.begin());
     }
     // Proposal a of this generation: a prior draw (t = 0) or a perturbed particle.
@@ -506,10 +651,13 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
             // would weigh each parent by 1 / (its kernel's mass inside the box), overweighting
             // the particles next to a bound.
             const std::size_t j = pick(share.cumulative, uniform(rng) * share.cumulative.back());
+            // The defensive share's draws come from the widened component (no draw without one,
+            // so the streams of a sampler without it are what they always were).
+            const double stretch = o.defensive > 0 && uniform(rng) < o.defensive ? std::sqrt(o.defensive_widen) : 1.0;
             Eigen::VectorXd z(static_cast<Eigen::Index>(dm));
             for (std::size_t k = 0; k < dm; ++k)
               z(static_cast<Eigen::Index>(k)) = normal(rng);
-            const Eigen::VectorXd step = share.kernel.factor[j] * z;
+            const Eigen::VectorXd step = stretch * (share.kernel.factor[j] * z);
             p.theta = current.particles[share.members[j]];
             for (std::size_t k = 0; k < dm; ++k) {
               const std::size_t c = share.free[k];
@@ -517,9 +665,12 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
               if (ps[c].integer)
                 p.theta[c] = std::round(p.theta[c]); // the integer lattice
             }
-            if (inside(ps, p.theta))
+            if (inside(ps, p.theta)) {
+              p.attempts = attempt + 1;
               break;
+            }
             if (attempt == max_redraws) {
+              p.attempts = attempt + 1;
               for (std::size_t k = 0; k < d; ++k)
                 p.theta[k] = std::clamp(p.theta[k], ps[k].lower, ps[k].upper);
               break;
@@ -535,7 +686,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     // Proposals in batches run in parallel, scanned in index order until n are accepted.
     Population next;
     std::vector<std::size_t> next_models;
-    std::uint64_t simulated = 0;
+    std::uint64_t simulated = 0, attempts = 0;
     bool budget_spent = false;
     // How many proposals run at once changes only the work past the last one accepted, never
     // the result (proposals are scanned in index order).
@@ -566,6 +717,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
         throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
       for (std::size_t i = 0; i < size && next.particles.size() < n; ++i) {
         ++simulated;
+        attempts += static_cast<std::uint64_t>(proposals[i].attempts);
         if (proposals[i].distance <= tolerance) {
           next.particles.push_back(std::move(proposals[i].theta));
           next.distances.push_back(proposals[i].distance);
@@ -618,7 +770,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
             for (std::size_t k = 0; k < dm; ++k)
               x(static_cast<Eigen::Index>(k)) = next.particles[i][share.free[k]] - share.reduced.particles[j][k];
             const double q = (share.kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
-            mixture += share.reduced.weights[j] * std::exp(share.kernel.log_norm[j] - 0.5 * q);
+            mixture += share.reduced.weights[j] * shape.density(share.kernel.log_norm[j], q, dm);
           }
           double density = choice ? model_density[m] : 1.0;
           if (shaped) {
@@ -645,10 +797,23 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     for (std::size_t i = 0; i < n; ++i)
       g.model_probabilities[next_models[i]] += next.weights[i];
     result.generations.push_back(g);
+    if (o.recycle) {
+      const ModelShare* share = t > 0 && !shares[0].from_prior ? &shares[0] : nullptr;
+      recycled.push_back({next, simulated,
+                          share ? ProposalDensity(priors, share->reduced, share->kernel,
+                                                  static_cast<double>(simulated) / static_cast<double>(attempts),
+                                                  shape)
+                                : ProposalDensity(priors)});
+    }
     current = std::move(next);
     current_models = std::move(next_models);
     if (on_generation)
       on_generation(g);
+    if (t > 0 && o.target_tolerance > 0 && tolerance <= o.target_tolerance) {
+      result.stopped = "the tolerance " + format_rounded(tolerance, 4) + " reached --target-tolerance " +
+                       format_number(o.target_tolerance) + " in generation " + std::to_string(t);
+      break;
+    }
     if (t > 0 && g.acceptance_rate < o.min_acceptance) {
       result.stopped = "the acceptance rate " + format_rounded(g.acceptance_rate, 3) +
                        " fell below --min-acceptance " + format_number(o.min_acceptance) +
@@ -664,6 +829,8 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   result.weights = std::move(current.weights);
   result.distances = std::move(current.distances);
   result.models = std::move(current_models);
+  if (o.recycle && result.generations.size() > 1)
+    recycle_into(result, recycled, result.generations.back().tolerance, threads);
   return result;
 }
 

@@ -46,8 +46,20 @@ enum class AbcKernel {
 struct AbcOptions {
   int particles = 1000;
   AbcKernel kernel = AbcKernel::olcm;
+  /// Every kernel component's covariance is multiplied by this. Below 1 the proposals stay
+  /// closer to their parents: the acceptance rate rises and the tolerance falls faster per
+  /// simulation, at the price of more uneven weights (README, "Fewer studies").
+  double kernel_scale = 1;
+  /// The share of proposals drawn from their component widened by `defensive_widen` (covariance
+  /// times it): a defensive mixture (Hesterberg 1995), which bounds the weight of a proposal in
+  /// the thin tail of a narrow kernel. 0: none (and no extra random draw).
+  double defensive = 0;
+  double defensive_widen = 4;
   /// Stop after a generation whose acceptance rate (accepted / simulated) falls below this.
   double min_acceptance = 0.02;
+  /// Stop after the first generation whose tolerance is at or below this (pyABC's minimum
+  /// epsilon); 0: no target.
+  double target_tolerance = 0;
   /// Stop when this many simulations are spent (the last complete generation is the result).
   std::uint64_t max_simulations = 400000;
   int max_generations = 50;
@@ -56,6 +68,14 @@ struct AbcOptions {
   /// Model choice: a proposal keeps its parent's model with this probability, else it moves to
   /// one of the others uniformly (Toni et al. 2009's model kernel).
   double model_stay = 0.7;
+  /// Recycle every generation's simulations: the result is not the last population alone but
+  /// every particle any generation accepted whose distance is within the final tolerance, each
+  /// weighted by its prior density over the mixture of all generations' proposal densities, each
+  /// generation weighed by its share of the simulations (the balance heuristic of multiple
+  /// importance sampling, Veach & Guibas 1995 and Owen & Zhou 2000, with which adaptive multiple
+  /// importance sampling recycles its past draws, Cornuet, Marin, Mira & Robert 2012). The
+  /// sampler itself is unchanged; only the final population grows. One model only.
+  bool recycle = false;
   std::uint64_t seed = 1;
   int threads = 0; ///< 0: all cores
 };
@@ -97,6 +117,9 @@ struct AbcResult {
   std::uint64_t simulations = 0; ///< in all
   std::string stopped;           ///< why the sampler stopped, in words
   bool budget_exhausted = false; ///< stopped by --max-simulations (not by its own rules)
+  /// With AbcOptions::recycle: per generation (index = generation), how many of the result's
+  /// particles it accepted; empty without.
+  std::vector<std::size_t> recycled_per_generation;
 };
 
 /// Each parameter's prior as a density (uniform ones too: their log density is the box's).

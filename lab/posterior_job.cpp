@@ -77,7 +77,8 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
   const AbcGeneration& last = r.generations.back();
   nlohmann::json summary = {{"free", std::move(marginals.free)},
                             {"correlation", std::move(marginals.correlation)},
-                            {"ess", last.ess},
+                            // the result's (with --recycle, the pooled particles', not the last generation's)
+                            {"ess", effective_sample_size(r.weights)},
                             {"tolerance", last.tolerance},
                             {"simulations", r.simulations},
                             {"acceptance_rate", last.acceptance_rate},
@@ -301,6 +302,27 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
                       {"source", fp.source.empty() ? "--free box (uniform)" : fp.source}});
   run.summary["priors"] = {{"file", problem.priors_file.empty() ? nlohmann::json() : nlohmann::json(problem.priors_file)},
                            {"entries", priors}};
+  // The sampler's settings beside its defaults, written only when one is changed (so a default
+  // run's posterior.json stays what it always was).
+  const AbcOptions defaults;
+  if (o.abc.kernel_scale != defaults.kernel_scale || o.abc.defensive != defaults.defensive ||
+      o.abc.target_tolerance != defaults.target_tolerance || o.abc.recycle != defaults.recycle)
+    run.summary["sampler"] = {{"kernel_scale", o.abc.kernel_scale},
+                              {"defensive", o.abc.defensive},
+                              {"defensive_widen", o.abc.defensive_widen},
+                              {"target_tolerance", o.abc.target_tolerance},
+                              {"recycle", o.abc.recycle}};
+  if (o.abc.recycle) {
+    std::size_t from = 0;
+    for (std::size_t n : run.result.recycled_per_generation)
+      from += n > 0 ? 1 : 0;
+    run.summary["recycled"] = {
+        {"particles", run.result.particles.size()},
+        {"generations_contributing", from},
+        {"per_generation", run.result.recycled_per_generation},
+        {"meaning", "every generation's accepted particles within the final tolerance, weighted by prior "
+                    "over the mixture of all generations' proposals by their shares of the simulations"}};
+  }
   run.summary["min_acceptance"] = o.abc.min_acceptance;
   run.summary["max_simulations"] = o.abc.max_simulations;
   if (choice)

@@ -86,12 +86,18 @@ nlohmann::json validation_fingerprint(const CalibrationProblem& full, const Vali
   for (const auto& t : full.targets)
     targets.push_back({t.name, t.measure, t.a, t.b, t.value, t.scale});
   const AbcOptions& abc = o.posterior.abc;
+  nlohmann::json abc_options = {abc.particles, static_cast<int>(abc.kernel), abc.min_acceptance,
+                                abc.max_simulations, abc.max_generations, abc.quantile, abc.seed};
+  // Only when set, so that the journals of runs without them keep their fingerprint.
+  if (abc.recycle)
+    abc_options.push_back("recycle");
+  if (abc.kernel_scale != 1)
+    abc_options.push_back({{"kernel_scale", abc.kernel_scale}});
   return {{"scenario", scenario},
           {"overrides", full.overrides},
           {"parameters", parameters},
           {"targets", targets},
-          {"abc", {abc.particles, static_cast<int>(abc.kernel), abc.min_acceptance, abc.max_simulations,
-                   abc.max_generations, abc.quantile, abc.seed}},
+          {"abc", abc_options},
           {"draws", o.draws}};
 }
 
@@ -339,6 +345,10 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
                 {"draws", o.draws},
                 {"particles", base.abc.particles},
                 {"max_simulations", base.abc.max_simulations}};
+  if (base.abc.recycle)
+    out.report["recycle"] = true;
+  if (base.abc.kernel_scale != 1)
+    out.report["kernel_scale"] = base.abc.kernel_scale;
   if (!journal.resumed().empty())
     out.report["stages_from_other_builds"] = journal.resumed();
   if (!o.out_dir.empty()) {

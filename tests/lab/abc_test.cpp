@@ -15,6 +15,8 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 using namespace hrcsim::lab;
 
@@ -288,29 +290,181 @@ TEST(AbcSmc, RefusesAShapedPriorOnAnIntegerUnknownOrOutsideItsSupport) {
 // sd come from a midpoint sum here. A proposal that leaves the box is redrawn from a new parent;
 // redrawing around the same parent would put too much weight next to the bound (mean 0.185 to
 // 0.190 against 0.198 on four seeds, measured before the fix).
-TEST(AbcSmc, WeighsRightNextToABoundOfTheBox) {
-  if (hrcsim::testing::sanitized_build())
-    GTEST_SKIP() << "a statistical check, run in the plain build";
-  const auto simulate = [](const std::vector<double>& theta, std::uint64_t simulation) {
-    hrcsim::sim::Rng rng = hrcsim::sim::make_stream(99, simulation, 0, 1);
-    boost::random::normal_distribution<double> normal(theta[0], sigma_mean);
-    return std::abs(normal(rng) - 0.05);
-  };
-  const AbcResult r = abc_smc({{"mu", 0, 10}}, simulate, toy_options());
-  const double eps = r.generations.back().tolerance;
+namespace {
+
+double simulate_next_to_bound(const std::vector<double>& theta, std::uint64_t simulation) {
+  hrcsim::sim::Rng rng = hrcsim::sim::make_stream(99, simulation, 0, 1);
+  boost::random::normal_distribution<double> normal(theta[0], sigma_mean);
+  return std::abs(normal(rng) - 0.05);
+}
+
+// The exact ABC posterior's mean and sd at tolerance eps, by a midpoint sum.
+Moments exact_next_to_bound(double eps) {
   boost::math::normal standard;
   double mass = 0, first = 0, second = 0;
   const int cells = 300000;
-  const double h = 3.0 / cells; // beyond 3 the likelihood is below 1e-40
+  const double h = (eps + 3.0) / cells; // beyond eps + 3 the likelihood is below 1e-40
   for (int i = 0; i < cells; ++i) {
     const double mu = (i + 0.5) * h;
     const double like = boost::math::cdf(standard, (0.05 + eps - mu) / sigma_mean) -
                         boost::math::cdf(standard, (0.05 - eps - mu) / sigma_mean);
     mass += like, first += like * mu, second += like * mu * mu;
   }
-  const double mean = first / mass, sd = std::sqrt(second / mass - mean * mean);
-  const Moments m = moments(r);
+  const double mean = first / mass;
+  return {mean, std::sqrt(second / mass - mean * mean)};
+}
+
+} // namespace
+
+TEST(AbcSmc, WeighsRightNextToABoundOfTheBox) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  const AbcResult r = abc_smc({{"mu", 0, 10}}, simulate_next_to_bound, toy_options());
+  const double eps = r.generations.back().tolerance;
+  const Moments exact = exact_next_to_bound(eps), m = moments(r);
   // Monte Carlo error with an ESS of about 1800: 0.144 / sqrt(1800) = 0.0034.
-  EXPECT_NEAR(m.mean, mean, 0.008) << "tolerance " << eps;
-  EXPECT_NEAR(m.sd, sd, 0.008) << "tolerance " << eps;
+  EXPECT_NEAR(m.mean, exact.mean, 0.008) << "tolerance " << eps;
+  EXPECT_NEAR(m.sd, exact.sd, 0.008) << "tolerance " << eps;
+}
+
+// Recycling: the pooled population answers the same exact posteriors as the last generation,
+// with a larger effective sample.
+TEST(AbcRecycling, RecoversTheNormalMeanPosteriorWithALargerEss) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  AbcOptions o = toy_options();
+  o.particles = 500;
+  o.recycle = true;
+  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
+  o.recycle = false;
+  const AbcResult plain = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
+  // The sampler is the same draw for draw: only the result grows.
+  EXPECT_EQ(r.simulations, plain.simulations);
+  ASSERT_EQ(r.generations.size(), plain.generations.size());
+  const double eps = r.generations.back().tolerance;
+  EXPECT_EQ(eps, plain.generations.back().tolerance);
+  ASSERT_EQ(r.recycled_per_generation.size(), r.generations.size());
+  EXPECT_EQ(std::accumulate(r.recycled_per_generation.begin(), r.recycled_per_generation.end(), std::size_t{0}),
+            r.particles.size());
+  EXPECT_EQ(r.recycled_per_generation.back(), 500u) << "the last generation is all inside its own tolerance";
+  EXPECT_NEAR(std::accumulate(r.weights.begin(), r.weights.end(), 0.0), 1.0, 1e-12);
+  for (double dist : r.distances)
+    EXPECT_LE(dist, eps);
+  const double ess = effective_sample_size(r.weights);
+  EXPECT_GT(ess, 1.3 * plain.generations.back().ess) << "pooled ESS " << ess;
+  const Moments m = moments(r);
+  const double abc_sd = std::sqrt(sigma_mean * sigma_mean + eps * eps / 3);
+  // Monte Carlo error with an ESS over 500: 0.23 / sqrt(500) = 0.01.
+  EXPECT_NEAR(m.mean, observed, 0.04) << "tolerance " << eps << ", ESS " << ess;
+  EXPECT_NEAR(m.sd, abc_sd, 0.03) << "tolerance " << eps << ", ESS " << ess;
+}
+
+// Next to a bound, where each generation's kernel mixture loses part of its mass outside the box.
+// (Each generation's density is normalised by its own mass inside; leaving that out moves this
+// mean by about 0.01, within what a test of this size can tell apart, so no test claims to see it.)
+TEST(AbcRecycling, WeighsRightNextToABoundOfTheBox) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  AbcOptions o = toy_options();
+  o.particles = 500;
+  o.recycle = true;
+  const AbcResult r = abc_smc({{"mu", 0, 10}}, simulate_next_to_bound, o);
+  const double eps = r.generations.back().tolerance;
+  const Moments exact = exact_next_to_bound(eps), m = moments(r);
+  const double ess = effective_sample_size(r.weights);
+  EXPECT_GT(ess, 500);
+  // Monte Carlo error with an ESS over 500: 0.144 / sqrt(500) = 0.0064.
+  EXPECT_NEAR(m.mean, exact.mean, 0.015) << "tolerance " << eps << ", ESS " << ess;
+  EXPECT_NEAR(m.sd, exact.sd, 0.015) << "tolerance " << eps << ", ESS " << ess;
+}
+
+namespace {
+
+// Two unknowns: x ~ N(theta, 1/20 I), the distance |x - (1.3, -0.5)|. The ABC posterior is the
+// normal convolved with the uniform disc of radius eps: mean (1.3, -0.5), each coordinate's
+// variance 1/20 + eps^2 / 4.
+double simulate_two_means(const std::vector<double>& theta, std::uint64_t simulation) {
+  hrcsim::sim::Rng rng = hrcsim::sim::make_stream(97, simulation, 0, 1);
+  boost::random::normal_distribution<double> normal(0, sigma_mean);
+  return std::hypot(theta[0] + normal(rng) - 1.3, theta[1] + normal(rng) + 0.5);
+}
+
+void expect_two_means_posterior(const AbcResult& r, double min_ess, const std::string& what) {
+  const double eps = r.generations.back().tolerance;
+  const double sd = std::sqrt(sigma_mean * sigma_mean + eps * eps / 4);
+  const double ess = effective_sample_size(r.weights);
+  EXPECT_GT(ess, min_ess) << what;
+  const Moments a = moments(r, 0), b = moments(r, 1);
+  EXPECT_NEAR(a.mean, 1.3, 0.04) << what << ", ESS " << ess;
+  EXPECT_NEAR(b.mean, -0.5, 0.04) << what << ", ESS " << ess;
+  EXPECT_NEAR(a.sd, sd, 0.02) << what << ", tolerance " << eps << ", ESS " << ess;
+  EXPECT_NEAR(b.sd, sd, 0.02) << what << ", tolerance " << eps << ", ESS " << ess;
+}
+
+} // namespace
+
+TEST(AbcRecycling, RecoversATwoDimensionalPosterior) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  AbcOptions o = toy_options();
+  o.particles = 500;
+  o.recycle = true;
+  expect_two_means_posterior(abc_smc({{"a", -5, 5}, {"b", -5, 5}}, simulate_two_means, o), 500, "recycled");
+}
+
+// A narrower kernel and a defensive share change the proposal, not the target: the weights must
+// follow the proposal's density exactly, with and without recycling. (Weighed without its own
+// normalising constant, widen^(-d/2), the defensive component fails both sds here.)
+TEST(AbcKernelShape, NarrowKernelsAndADefensiveShareKeepTheWeightsRight) {
+  if (hrcsim::testing::sanitized_build())
+    GTEST_SKIP() << "a statistical check, run in the plain build";
+  for (const bool recycle : {false, true}) {
+    AbcOptions o = toy_options();
+    o.particles = 700;
+    o.kernel_scale = 0.5;
+    o.defensive = 0.5;
+    o.defensive_widen = 25; // far enough that its density, right or wrong, moves the weights
+    o.recycle = recycle;
+    expect_two_means_posterior(abc_smc({{"a", -5, 5}, {"b", -5, 5}}, simulate_two_means, o), 300,
+                               recycle ? "recycled" : "last generation");
+  }
+}
+
+TEST(AbcSmc, StopsAtTheTargetTolerance) {
+  AbcOptions o = toy_options();
+  o.particles = 200;
+  o.target_tolerance = 0.5;
+  const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
+  EXPECT_NE(r.stopped.find("--target-tolerance"), std::string::npos) << r.stopped;
+  EXPECT_LE(r.generations.back().tolerance, 0.5);
+  ASSERT_GE(r.generations.size(), 3u);
+  EXPECT_GT(r.generations[r.generations.size() - 2].tolerance, 0.5) << "the first generation at or below it";
+  o.target_tolerance = -1;
+  EXPECT_THROW(check_abc_options({{"mu", -10, 10}}, o), OptionError);
+}
+
+TEST(AbcKernelShape, RefusesAScaleOrShareOutOfRange) {
+  for (const auto& [scale, share] : std::vector<std::pair<double, double>>{{0, 0}, {-1, 0}, {1, 1}, {1, -0.1}}) {
+    AbcOptions o = toy_options();
+    o.kernel_scale = scale;
+    o.defensive = share;
+    EXPECT_THROW(check_abc_options({{"mu", -10, 10}}, o), OptionError) << scale << " " << share;
+  }
+}
+
+TEST(AbcRecycling, IdenticalForAnyThreadCountAndRefusedWithModelChoice) {
+  AbcOptions o = toy_options();
+  o.particles = 100;
+  o.recycle = true;
+  o.kernel_scale = 0.5;
+  o.defensive = 0.1;
+  o.threads = 1;
+  const AbcResult one = abc_smc({{"mu", -10, 10}, {"k", 0, 5, true}}, simulate_normal_mean, o);
+  o.threads = 3;
+  const AbcResult three = abc_smc({{"mu", -10, 10}, {"k", 0, 5, true}}, simulate_normal_mean, o);
+  EXPECT_GT(one.particles.size(), 100u);
+  EXPECT_EQ(one.particles, three.particles);
+  EXPECT_EQ(one.weights, three.weights);
+  EXPECT_EQ(one.recycled_per_generation, three.recycled_per_generation);
+  EXPECT_THROW(abc_smc({{"mu", -5, 5}}, null_and_free, simulate_one_normal, o), OptionError);
 }
