@@ -219,6 +219,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     run.models[0].name = "restricted (" + path + " = " + format_number(value) + ")";
     run.models[1].name = "free (" + path + " with its prior)";
   }
+  if (o.abc.recycle && !o.null_model.empty()) // before anything is written
+    throw OptionError("--recycle: recycling pools one model's generations; not with --compare-models");
   run.worker = Cluster::world().rank() != 0;
   // A folder made here is removed again if the run is interrupted: nothing at --out may look
   // like a posterior that is not there.

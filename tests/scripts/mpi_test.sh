@@ -47,14 +47,20 @@ abc=(posterior --subjects 12 --particles 30 --max-simulations 400 --quiet
      --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --free sensor.trigger_pick=8:16)
 "$plain_hrcsim" "${abc[@]}" --out "$work/post_single" > /dev/null
 "$plain_hrcsim" "${abc[@]}" --compare-models --out "$work/models_single" > /dev/null
+# Recycled, with a narrower and defensive kernel: the pooled weights need each proposal's
+# attempts, which the workers send back.
+recycled=(--recycle --kernel-scale 0.7 --defensive 0.2)
+"$plain_hrcsim" "${abc[@]}" "${recycled[@]}" --out "$work/recycled_single" > /dev/null
 for np in 2 3; do
   "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${abc[@]}" --out "$work/post_np$np" > /dev/null
   "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${abc[@]}" --compare-models --out "$work/models_np$np" > /dev/null
+  "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${abc[@]}" "${recycled[@]}" --out "$work/recycled_np$np" > /dev/null
   for f in particles.csv generations.csv posterior.json; do
     cmp "$work/post_single/$f" "$work/post_np$np/$f"
     cmp "$work/models_single/$f" "$work/models_np$np/$f"
+    cmp "$work/recycled_single/$f" "$work/recycled_np$np/$f"
   done
-  echo "posterior (and --compare-models) under mpirun -np $np: identical files"
+  echo "posterior (and --compare-models, and --recycle) under mpirun -np $np: identical files"
 done
 # sensitivity under MPI: the sample points are farmed; the same table as one process.
 sens=(sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick=8:16 --samples 8 --subjects 6 --quiet)
