@@ -4,7 +4,9 @@
 // (Gaussian, twice the weighted covariance of the previous population) and a tolerance schedule
 // that adapts to the population (the previous generation's weighted distance quantile; Del Moral,
 // Doucet & Jasra 2012 and Drovandi & Pettitt 2011 adapt it likewise). Priors on boxes: uniform,
-// or truncated normal or log-normal (stats/bounded_prior.hpp).
+// or truncated normal or log-normal (stats/bounded_prior.hpp). Optionally the result recycles
+// every generation's accepted particles (AbcOptions::recycle), weighted as multiple importance
+// sampling weighs draws from several proposals.
 //
 // Deterministic at any thread count: proposal a of generation t draws from its own stream, and
 // proposals are accepted in index order until the population is full, so the result depends on

@@ -15,8 +15,13 @@ PosteriorVerdict judge_posterior(const AbcResult& r, const ConvergenceRules& rul
   v.simulations = r.simulations;
   v.stopped = r.stopped;
   v.rules = rules;
+  // The ESS rule's basis is the sampler's population: with recycling the last generation's size
+  // (all of it lies within its own tolerance), not the pool's, which recycling fills with
+  // low-weight particles of earlier generations (judged by the pool, adding particles could
+  // turn a converged run into an unconverged one with more effective samples).
+  v.population = r.recycled_per_generation.empty() ? v.particles : r.recycled_per_generation.back();
   v.ess = effective_sample_size(r.weights);
-  v.ess_fraction = v.particles ? v.ess / static_cast<double>(v.particles) : 0;
+  v.ess_fraction = v.population ? v.ess / static_cast<double>(v.population) : 0;
   v.max_weight = r.weights.empty() ? 0 : *std::max_element(r.weights.begin(), r.weights.end());
   v.final_tolerance = r.generations.empty() ? std::numeric_limits<double>::infinity()
                                             : r.generations.back().tolerance;
@@ -27,12 +32,14 @@ PosteriorVerdict judge_posterior(const AbcResult& r, const ConvergenceRules& rul
     if (std::isfinite(before) && before > 0)
       v.tolerance_trend = (before - v.final_tolerance) / before;
   }
-  const double min_ess = std::max(rules.min_ess, rules.min_ess_fraction * static_cast<double>(v.particles));
+  const double min_ess = std::max(rules.min_ess, rules.min_ess_fraction * static_cast<double>(v.population));
+  const bool pooled = v.population != v.particles;
   if (v.ess < min_ess)
     v.reasons.push_back("ESS " + format_rounded(v.ess, 3) + " of " + std::to_string(v.particles) +
-                        " particles is below " + format_rounded(min_ess, 3) + " (" +
-                        format_number(100 * rules.min_ess_fraction) + " % of the particles, and at least " +
-                        format_number(rules.min_ess) + ")");
+                        (pooled ? " pooled" : "") + " particles is below " + format_rounded(min_ess, 3) + " (" +
+                        format_number(100 * rules.min_ess_fraction) +
+                        (pooled ? " % of the " + std::to_string(v.population) + " per generation" : " % of the particles") +
+                        ", and at least " + format_number(rules.min_ess) + ")");
   if (v.max_weight > rules.max_weight)
     v.reasons.push_back("one particle holds " + format_rounded(100 * v.max_weight, 3) +
                         " % of the weight (more than " + format_number(100 * rules.max_weight) + " %)");
@@ -69,7 +76,7 @@ PosteriorVerdict judge_weights(const std::vector<double>& weights, const Converg
 
 nlohmann::json PosteriorVerdict::to_json() const {
   const auto number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  return {{"converged", converged},
+  nlohmann::json out = {{"converged", converged},
           {"reasons", reasons},
           {"ess", number(ess)},
           {"ess_fraction", number(ess_fraction)},
@@ -87,12 +94,18 @@ nlohmann::json PosteriorVerdict::to_json() const {
             {"max_weight", rules.max_weight},
             {"max_tolerance_drop", rules.max_tolerance_drop},
             {"min_generations", rules.min_generations}}}};
+  if (population != particles) // recycled: the basis of ess_fraction
+    out["population"] = population;
+  return out;
 }
 
 std::string PosteriorVerdict::in_words() const {
   const std::string facts = "ESS " + format_rounded(ess, 4) + " of " + std::to_string(particles) +
-                            " particles (" + format_rounded(100 * ess_fraction, 3) +
-                            " %), largest weight " + format_rounded(100 * max_weight, 3) + " %, " +
+                            (population != particles
+                                 ? " pooled particles (" + format_rounded(100 * ess_fraction, 3) + " % of the " +
+                                       std::to_string(population) + " per generation"
+                                 : " particles (" + format_rounded(100 * ess_fraction, 3) + " %") +
+                            "), largest weight " + format_rounded(100 * max_weight, 3) + " %, " +
                             std::to_string(generations) + " generations, final tolerance " +
                             format_rounded(final_tolerance, 4);
   if (converged)

@@ -39,6 +39,8 @@ struct PosteriorVerdict {
   double acceptance_rate = 0;
   std::uint64_t simulations = 0;
   std::size_t generations = 0, particles = 0;
+  /// The ESS rule's basis: the particles per generation (with recycling, fewer than `particles`).
+  std::size_t population = 0;
   std::string stopped;
   ConvergenceRules rules; ///< the rules judged by
 

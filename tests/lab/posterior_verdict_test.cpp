@@ -41,6 +41,35 @@ TEST(PosteriorVerdict, EvenWeightsAndALevelledScheduleConverge) {
   EXPECT_EQ(v.in_words().rfind("verdict: converged (ESS 500 of 500 particles", 0), 0u) << v.in_words();
 }
 
+// A recycled pool is judged against the population per generation, not against the pool, which
+// recycling fills with light particles of earlier generations: 2400 pooled particles whose ESS
+// is 300 are 30 % of the 1000 per generation and pass; the same weights without the pool's
+// record (12.5 % of 2400) fail.
+TEST(PosteriorVerdict, ARecycledPoolIsJudgedByItsPopulationPerGeneration) {
+  // 300 particles of equal weight carry everything (ESS 300); 2100 weigh almost nothing.
+  std::vector<double> w(2400, 1e-12);
+  for (std::size_t i = 0; i < 300; ++i)
+    w[i] = (1 - 2100 * 1e-12) / 300;
+  AbcResult pooled = population(w, {inf, 10, 5, 4.9});
+  pooled.recycled_per_generation = {0, 700, 700, 1000};
+  const PosteriorVerdict v = judge_posterior(pooled);
+  EXPECT_NEAR(v.ess, 300, 1e-3);
+  EXPECT_EQ(v.population, 1000u);
+  EXPECT_NEAR(v.ess_fraction, 0.3, 1e-6);
+  EXPECT_TRUE(v.converged) << v.in_words();
+  EXPECT_EQ(v.in_words().rfind("verdict: converged (ESS 300 of 2400 pooled particles (30 % of the 1000 per generation)", 0), 0u)
+      << v.in_words();
+  EXPECT_EQ(v.to_json()["population"], 1000);
+  const PosteriorVerdict unpooled = judge_posterior(population(w, {inf, 10, 5, 4.9}));
+  EXPECT_FALSE(unpooled.converged);
+  EXPECT_FALSE(unpooled.to_json().contains("population"));
+  pooled.recycled_per_generation.back() = 2000; // a population of 2000: 300 is 15 %, below 20 %
+  const PosteriorVerdict thin = judge_posterior(pooled);
+  ASSERT_EQ(thin.reasons.size(), 1u);
+  EXPECT_EQ(thin.reasons[0],
+            "ESS 300 of 2400 pooled particles is below 400 (20 % of the 2000 per generation, and at least 100)");
+}
+
 TEST(PosteriorVerdict, OneHeavyParticleFailsTwoRules) {
   // 200 particles, one with 54 % of the weight (the small-budget run).
   std::vector<double> w(200, 0.46 / 199);
