@@ -14,7 +14,7 @@ It prints the coverage over every left-out figure and per figure, with Wilson 95
 and over the stages whose posterior converged only; writes OUT/rows.csv (one row per truth and
 figure) and OUT/coverage.json.
 
-Usage: scripts/loo_coverage.py [--truths 20] [--particles 400] [--max-simulations 20000]
+Usage: scripts/loo_coverage.py [--truths 20] [--particles 400] [--max-simulations 20000] [--recycle]
                                [--draws 200] [--seed 1] [--hrcsim build/app/hrcsim] [--out loo_cov]
 Deterministic: truth i is drawn from random.Random(seed * 1000 + i) and its study and samplers run
 on study.seed = seed * 1000 + i. A truth whose OUT/truth_NN/loo.json exists is read, not rerun,
@@ -61,8 +61,11 @@ def share(rows):
 
 
 def main():
-    a = parse_options(__doc__, "loo_coverage.py", 20000, "loo_cov",
-                      lambda ap: ap.add_argument("--draws", type=int, default=200))
+    def extra(ap):
+        ap.add_argument("--draws", type=int, default=200)
+        ap.add_argument("--recycle", action="store_true",
+                        help="recycled posteriors (validate --recycle): converged at far fewer studies")
+    a = parse_options(__doc__, "loo_coverage.py", 20000, "loo_cov", extra)
     priors = json.load(open(os.path.join(ROOT, "data/priors.json")))["priors"]
     os.makedirs(a.out, exist_ok=True)
     rows, started = [], time.time()
@@ -82,11 +85,14 @@ def main():
             subprocess.run([a.hrcsim, "validate", "--leave-one-out", f"--set=study.seed={seed}",
                             "--targets", targets, "--particles", str(a.particles),
                             "--max-simulations", str(a.max_simulations), "--draws", str(a.draws),
+                            *(["--recycle"] if a.recycle else []),
                             "--no-statements", "--quiet", "--resume", "--out", folder], check=True, stdout=subprocess.DEVNULL)
         report = json.load(open(loo))
         # A truth finished by an earlier run counts only if it was made with these options.
         made = {k: report.get(k) for k in ("particles", "max_simulations", "draws")}
-        if made != {"particles": a.particles, "max_simulations": a.max_simulations, "draws": a.draws}:
+        made["recycle"] = report.get("recycle", False)
+        if made != {"particles": a.particles, "max_simulations": a.max_simulations, "draws": a.draws,
+                    "recycle": a.recycle}:
             sys.exit(f"loo_coverage.py: {loo}: made with {made}, not these options; "
                      "use another --out or the same options")
         for t in report["targets"]:
@@ -100,7 +106,7 @@ def main():
     write_csv(os.path.join(a.out, "rows.csv"), rows)
     targets = list(dict.fromkeys(r["target"] for r in rows))
     summary = {"truths": a.truths, "particles": a.particles, "max_simulations": a.max_simulations,
-               "draws": a.draws, "seed": a.seed, "nominal": 0.9,
+               "draws": a.draws, "seed": a.seed, "nominal": 0.9, **({"recycle": True} if a.recycle else {}),
                "all": share(rows), "converged_only": share([r for r in rows if r["converged"]]),
                "per_target": {t: share([r for r in rows if r["target"] == t]) for t in targets}}
     with open(os.path.join(a.out, "coverage.json"), "w") as out:
