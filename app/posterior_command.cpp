@@ -15,7 +15,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -162,10 +161,9 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
   }
   out << "final tolerance " << format_rounded(r.generations.back().tolerance, 4) << ", ESS "
       << format_rounded(lab::effective_sample_size(r.weights), 4);
-  if (!r.recycled_per_generation.empty()) {
-    const auto from = std::count_if(r.recycled_per_generation.begin(), r.recycled_per_generation.end(),
-                                    [](std::size_t n) { return n > 0; });
-    out << " (recycled: " << r.particles.size() << " particles from " << from
+  if (run.summary.contains("recycled")) { // counted once, for posterior.json
+    out << " (recycled: " << r.particles.size() << " particles from "
+        << run.summary["recycled"]["generations_contributing"].get<std::size_t>()
         << " generations; the last generation alone: ESS " << format_rounded(r.generations.back().ess, 4) << ")";
   }
   out << "\n";
