@@ -200,7 +200,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
           {"olcm", lab::AbcKernel::olcm}}))
       ->capture_default_str();
   cmd->add_option("--target-tolerance", o->job.abc.target_tolerance,
-                  "Stop after the first generation whose tolerance is at or below this (0: none)")
+                  "The tolerance to reach: the generation that would step to or below it runs at it and is the last (0: none)")
       ->capture_default_str();
   cmd->add_option("--kernel-scale", o->job.abc.kernel_scale,
                   "Multiply every kernel covariance by this (below 1: proposals nearer their parents)")

@@ -561,8 +561,17 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   std::vector<std::size_t> current_models;
   double tolerance = std::numeric_limits<double>::infinity();
   for (int t = 0; t < o.max_generations; ++t) {
-    if (t > 0)
+    // With a target, the tolerance stops at it: the generation whose quantile would fall below
+    // the target runs at the target itself (and is the last), so the result is the posterior at
+    // the tolerance asked for, not at whatever lower one the schedule happened to step to.
+    bool at_target = false;
+    if (t > 0) {
       tolerance = std::min(tolerance, weighted_quantile(current.distances, current.weights, o.quantile));
+      if (o.target_tolerance > 0 && tolerance <= o.target_tolerance) {
+        tolerance = o.target_tolerance;
+        at_target = true;
+      }
+    }
     std::vector<ModelShare> shares;
     std::vector<double> cumulative; // of the whole population's weights
     if (t > 0) {
@@ -809,9 +818,9 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     current_models = std::move(next_models);
     if (on_generation)
       on_generation(g);
-    if (t > 0 && o.target_tolerance > 0 && tolerance <= o.target_tolerance) {
-      result.stopped = "the tolerance " + format_rounded(tolerance, 4) + " reached --target-tolerance " +
-                       format_number(o.target_tolerance) + " in generation " + std::to_string(t);
+    if (at_target) {
+      result.stopped = "the tolerance reached --target-tolerance " + format_number(o.target_tolerance) +
+                       " in generation " + std::to_string(t);
       break;
     }
     if (t > 0 && g.acceptance_rate < o.min_acceptance) {

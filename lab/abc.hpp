@@ -59,8 +59,9 @@ struct AbcOptions {
   double defensive_widen = 4;
   /// Stop after a generation whose acceptance rate (accepted / simulated) falls below this.
   double min_acceptance = 0.02;
-  /// Stop after the first generation whose tolerance is at or below this (pyABC's minimum
-  /// epsilon); 0: no target.
+  /// The tolerance to reach: the generation whose adaptive tolerance would fall to or below it
+  /// runs at this tolerance exactly and is the last (pyABC's minimum epsilon, with the last step
+  /// shortened to land on it); 0: no target.
   double target_tolerance = 0;
   /// Stop when this many simulations are spent (the last complete generation is the result).
   std::uint64_t max_simulations = 400000;

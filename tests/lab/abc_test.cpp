@@ -436,9 +436,11 @@ TEST(AbcSmc, StopsAtTheTargetTolerance) {
   o.target_tolerance = 0.5;
   const AbcResult r = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
   EXPECT_NE(r.stopped.find("--target-tolerance"), std::string::npos) << r.stopped;
-  EXPECT_LE(r.generations.back().tolerance, 0.5);
+  EXPECT_EQ(r.generations.back().tolerance, 0.5) << "the last step lands on the target";
   ASSERT_GE(r.generations.size(), 3u);
-  EXPECT_GT(r.generations[r.generations.size() - 2].tolerance, 0.5) << "the first generation at or below it";
+  EXPECT_GT(r.generations[r.generations.size() - 2].tolerance, 0.5) << "the first generation to reach it is the last";
+  for (double d : r.distances)
+    EXPECT_LE(d, 0.5);
   o.target_tolerance = -1;
   EXPECT_THROW(check_abc_options({{"mu", -10, 10}}, o), OptionError);
 }
