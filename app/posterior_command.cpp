@@ -39,8 +39,8 @@ struct PosteriorCommandOptions {
 
 // --certify N: the certificate over N truths into --out, and its table in words.
 void certify(PosteriorCommandOptions& o, Context& ctx) {
-  if (!o.make_targets.empty() || o.compare_models)
-    throw lab::OptionError("posterior --certify: not with --make-targets or --compare-models");
+  if (!o.make_targets.empty() || o.compare_models || o.job.resume)
+    throw lab::OptionError("posterior --certify: not with --make-targets, --compare-models or --resume");
   if (o.job.out_dir.empty())
     throw lab::OptionError("posterior --certify: --out DIR is required");
   if (lab::Cluster::world().rank() != 0)
@@ -88,6 +88,8 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
     return certify(o, ctx);
   const bool worker = lab::Cluster::world().rank() != 0; // under mpirun: simulate, print nothing
   if (!o.make_targets.empty()) {
+    if (o.job.resume)
+      throw lab::OptionError("posterior --make-targets: not with --resume (one study, nothing to continue)");
     if (worker)
       return;
     check_writable(o.make_targets);
@@ -213,6 +215,9 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
                 "over the mixture of all generations' proposals (not with --compare-models)");
   cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
   cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
+  cmd->add_flag("--resume", o->job.resume,
+                "Continue an interrupted run from the generations in DIR.journal (the same bytes as an "
+                "uninterrupted run); without it an earlier journal is discarded");
   cmd->add_option("--make-targets", o->make_targets,
                   "Instead: simulate one study of the scenario (the truth, e.g. set by --set) and "
                   "write its figures as a targets file (for checks on known truths)");

@@ -500,19 +500,19 @@ double weighted_share_se(const std::vector<double>& w, const std::vector<bool>& 
 
 AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simulator,
                   const AbcOptions& o, const JobControl& control,
-                  const std::function<void(const AbcGeneration&)>& on_generation) {
+                  const std::function<void(const AbcGeneration&)>& on_generation, const AbcCheckpoints& checkpoints) {
   const AbcModel all_free{"", std::vector<double>(ps.size(), std::numeric_limits<double>::quiet_NaN()), 1};
   return abc_smc(
       ps, {all_free},
       [&simulator](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
         return simulator(theta, simulation);
       },
-      o, control, on_generation);
+      o, control, on_generation, checkpoints);
 }
 
 AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcModel>& models,
                   const AbcModelSimulator& simulator, const AbcOptions& o, const JobControl& control,
-                  const std::function<void(const AbcGeneration&)>& on_generation) {
+                  const std::function<void(const AbcGeneration&)>& on_generation, const AbcCheckpoints& checkpoints) {
   check_abc_options(ps, o);
   if (models.empty())
     throw OptionError("model choice: at least one model is needed");
@@ -701,7 +701,26 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     // the result (proposals are scanned in index order).
     const std::size_t batch = std::max<std::size_t>(
         64, static_cast<std::size_t>(cluster.distributed() ? cluster.size() - 1 : threads) * 16);
-    while (next.particles.size() < n) {
+    // A generation an interrupted run finished is taken as it was; everything after this point
+    // (weights aside) follows from it as from a simulated one.
+    const AbcCheckpoint* replay =
+        static_cast<std::size_t>(t) < checkpoints.finished.size() ? &checkpoints.finished[static_cast<std::size_t>(t)] : nullptr;
+    if (replay) {
+      const AbcCheckpoint& c = *replay;
+      if (c.generation.index != t || !(c.generation.tolerance == tolerance) || c.particles.size() != n ||
+          c.weights.size() != n || c.distances.size() != n || c.models.size() != n ||
+          c.generation.simulations > o.max_simulations - result.simulations)
+        throw OptionError("--resume: generation " + std::to_string(t) +
+                          " of the journal does not follow from the generations before it (tolerance " +
+                          format_number(c.generation.tolerance) + ", this sampler's " + format_number(tolerance) +
+                          "); it was made by another sampler: remove it or run without --resume");
+      next.particles = c.particles;
+      next.distances = c.distances;
+      next_models = c.models;
+      simulated = c.generation.simulations;
+      attempts = c.attempts;
+    }
+    while (!replay && next.particles.size() < n) {
       if (cancelled())
         throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
       const std::uint64_t remaining = o.max_simulations - result.simulations - simulated;
@@ -751,7 +770,9 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     // (model, theta) over the model kernel's mass times the model's own kernel mixture (or its
     // prior, when the ratio is the model's weight alone).
     next.weights.assign(n, 1.0 / static_cast<double>(n));
-    if (t > 0) {
+    if (replay) {
+      next.weights = replay->weights;
+    } else if (t > 0) {
       // Per model, once (with model choice): the prior density of its free box over the kernel's
       // (2 pi)^(-d/2) constant, so models of different dimension compare, and the model's prior
       // over the model kernel's mass sum_m' P(m') K(m | m').
@@ -806,6 +827,8 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     for (std::size_t i = 0; i < n; ++i)
       g.model_probabilities[next_models[i]] += next.weights[i];
     result.generations.push_back(g);
+    if (checkpoints.save && !replay)
+      checkpoints.save({g, next.particles, next.weights, next.distances, next_models, attempts});
     if (o.recycle) {
       const ModelShare* share = t > 0 && !shares[0].from_prior ? &shares[0] : nullptr;
       recycled.push_back({next, simulated,

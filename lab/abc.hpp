@@ -125,6 +125,26 @@ struct AbcResult {
   std::vector<std::size_t> recycled_per_generation;
 };
 
+/// A finished generation as a checkpoint keeps it: all the sampler needs to continue after it
+/// with the bytes of an uninterrupted run (each proposal draws from its own stream, so no random
+/// generator's state is kept).
+struct AbcCheckpoint {
+  AbcGeneration generation;
+  std::vector<std::vector<double>> particles;
+  std::vector<double> weights, distances;
+  std::vector<std::size_t> models;
+  std::uint64_t attempts = 0; ///< the draws its proposals took to fall inside the priors' support
+};
+
+/// Resuming an interrupted run: the generations it finished, replayed in order instead of
+/// simulated (OptionError if one does not follow from the ones before it as this sampler would
+/// make it: a journal of another sampler or build), and where each newly finished generation
+/// goes.
+struct AbcCheckpoints {
+  std::vector<AbcCheckpoint> finished;
+  std::function<void(const AbcCheckpoint&)> save;
+};
+
 /// Each parameter's prior as a density (uniform ones too: their log density is the box's).
 std::vector<stats::BoundedPrior> priors_of(const std::vector<AbcParameter>& parameters);
 
@@ -140,10 +160,12 @@ void check_abc_options(const std::vector<AbcParameter>& parameters, const AbcOpt
 
 /// Runs ABC-SMC. Throws Interrupted if `control.cancel` is set; OptionError for fewer than 10
 /// particles, an empty or reversed bound, or options out of range. `on_generation` is called as
-/// each generation completes (for a progress line).
+/// each generation completes (for a progress line), replayed ones too; `checkpoints` resumes an
+/// interrupted run and keeps each finished generation.
 AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const AbcSimulator& simulator,
                   const AbcOptions& options, const JobControl& control = {},
-                  const std::function<void(const AbcGeneration&)>& on_generation = {});
+                  const std::function<void(const AbcGeneration&)>& on_generation = {},
+                  const AbcCheckpoints& checkpoints = {});
 
 /// ABC-SMC over models and their parameters jointly (Toni et al. 2009): a proposal draws a model
 /// from the previous population's model probabilities, moves it by the model kernel, then
@@ -155,7 +177,8 @@ AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const AbcSimulato
 AbcResult abc_smc(const std::vector<AbcParameter>& parameters, const std::vector<AbcModel>& models,
                   const AbcModelSimulator& simulator, const AbcOptions& options,
                   const JobControl& control = {},
-                  const std::function<void(const AbcGeneration&)>& on_generation = {});
+                  const std::function<void(const AbcGeneration&)>& on_generation = {},
+                  const AbcCheckpoints& checkpoints = {});
 
 /// The Monte Carlo standard error of a self-normalised importance-sampling estimate of the
 /// probability of the particles for which `member` is true: sqrt(sum w_i^2 (1{member_i} - p)^2).

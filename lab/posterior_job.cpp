@@ -7,11 +7,14 @@
 #include "lab/calibrate_job.hpp"
 #include "lab/cluster.hpp"
 #include "lab/job.hpp"
+#include "lab/journal.hpp"
 #include "sim/error.hpp"
+#include "stats/bounded_prior.hpp"
 #include "stats/descriptive.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -132,6 +135,64 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
   return summary;
 }
 
+// A generation's checkpoint as a journal line holds it (generation 0's tolerance, +inf, as
+// null: JSON has no infinity). Doubles are written to their last bit (nlohmann's shortest
+// round-trip form), so a replayed generation is the generation that was simulated.
+nlohmann::json checkpoint_json(const AbcCheckpoint& c) {
+  const AbcGeneration& g = c.generation;
+  return {{"index", g.index},
+          {"tolerance", std::isfinite(g.tolerance) ? nlohmann::json(g.tolerance) : nlohmann::json(nullptr)},
+          {"acceptance_rate", g.acceptance_rate},
+          {"simulations", g.simulations},
+          {"ess", g.ess},
+          {"model_probabilities", g.model_probabilities},
+          {"attempts", c.attempts},
+          {"particles", c.particles},
+          {"weights", c.weights},
+          {"distances", c.distances},
+          {"models", c.models}};
+}
+
+AbcCheckpoint checkpoint_of(const nlohmann::json& j, const std::string& journal) {
+  try {
+    AbcCheckpoint c;
+    c.generation.index = j.at("index").get<int>();
+    c.generation.tolerance = j.at("tolerance").is_null() ? std::numeric_limits<double>::infinity()
+                                                         : j.at("tolerance").get<double>();
+    c.generation.acceptance_rate = j.at("acceptance_rate").get<double>();
+    c.generation.simulations = j.at("simulations").get<std::uint64_t>();
+    c.generation.ess = j.at("ess").get<double>();
+    c.generation.model_probabilities = j.at("model_probabilities").get<std::vector<double>>();
+    c.attempts = j.at("attempts").get<std::uint64_t>();
+    c.particles = j.at("particles").get<std::vector<std::vector<double>>>();
+    c.weights = j.at("weights").get<std::vector<double>>();
+    c.distances = j.at("distances").get<std::vector<double>>();
+    c.models = j.at("models").get<std::vector<std::size_t>>();
+    return c;
+  } catch (const nlohmann::json::exception& e) {
+    throw PartError(journal + ": a generation's line is not a checkpoint (" + e.what() +
+                    "); remove the journal or run without --resume");
+  }
+}
+
+std::string generation_stage(std::size_t t) { return "generation " + std::to_string(t); }
+
+// Everything a posterior's generations depend on (threads do not: the bytes are the same at any
+// count).
+nlohmann::json posterior_fingerprint(const CalibrationProblem& problem, const PosteriorOptions& o, std::uint64_t seed) {
+  const AbcOptions& a = o.abc;
+  nlohmann::json fingerprint = problem_fingerprint(problem);
+  fingerprint["abc"] = {{"particles", a.particles}, {"kernel", static_cast<int>(a.kernel)},
+                        {"kernel_scale", a.kernel_scale}, {"defensive", a.defensive},
+                        {"defensive_widen", a.defensive_widen}, {"min_acceptance", a.min_acceptance},
+                        {"target_tolerance", a.target_tolerance}, {"max_simulations", a.max_simulations},
+                        {"max_generations", a.max_generations}, {"quantile", a.quantile},
+                        {"model_stay", a.model_stay}, {"recycle", a.recycle}};
+  fingerprint["null_model"] = o.null_model;
+  fingerprint["seed"] = seed;
+  return fingerprint;
+}
+
 } // namespace
 
 double target_distance(const CalibrationProblem& p, const std::vector<double>& simulated) {
@@ -163,6 +224,26 @@ std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem) {
   for (const auto& fp : problem.parameters) // integer keys perturbed on their integer lattice
     ps.push_back({fp.path, fp.lower, fp.upper, fp.integer, fp.shape});
   return ps;
+}
+
+nlohmann::json problem_fingerprint(const CalibrationProblem& full) {
+  nlohmann::json scenario = full.scenario;
+  for (const auto& fp : full.parameters) {
+    nlohmann::json* node = &scenario;
+    std::stringstream path(fp.path);
+    std::string key;
+    while (node && std::getline(path, key, '.'))
+      node = node->is_object() && node->contains(key) ? &(*node)[key] : nullptr;
+    if (node)
+      *node = nullptr;
+  }
+  nlohmann::json parameters = nlohmann::json::array();
+  for (const auto& fp : full.parameters)
+    parameters.push_back({fp.path, fp.lower, fp.upper, fp.integer, stats::BoundedPrior(fp.shape, fp.lower, fp.upper).in_words()});
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& t : full.targets)
+    targets.push_back({t.name, t.measure, t.a, t.b, t.value, t.scale});
+  return {{"scenario", scenario}, {"overrides", full.overrides}, {"parameters", parameters}, {"targets", targets}};
 }
 
 nlohmann::json simulated_targets_document(const PosteriorOptions& o) {
@@ -219,9 +300,27 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     run.models[0].name = "restricted (" + path + " = " + format_number(value) + ")";
     run.models[1].name = "free (" + path + " with its prior)";
   }
+  if (o.resume && o.out_dir.empty())
+    throw OptionError("--resume: needs --out DIR (the journal it continues is DIR.journal)");
   if (o.abc.recycle && !o.null_model.empty()) // before anything is written
     throw OptionError("--recycle: recycling pools one model's generations; not with --compare-models");
   run.worker = Cluster::world().rank() != 0;
+  // The journal, read and checked before the --out folder is made (a foreign one leaves
+  // nothing): rank 0 reads it and every rank replays the same generations (workers farm no
+  // proposals for them); rank 0 alone writes it.
+  const std::string journal_path = journal_path_of(o.out_dir);
+  std::string earlier = run.worker ? "" : earlier_journal_text(journal_path, o.resume, control);
+  Cluster::world().broadcast(earlier);
+  Journal journal(run.worker ? "" : journal_path, posterior_fingerprint(problem, o, base.study.seed), earlier, "posterior");
+  AbcCheckpoints checkpoints;
+  for (std::size_t t = 0; const nlohmann::json* done = journal.finished(generation_stage(t)); ++t) {
+    checkpoints.finished.push_back(checkpoint_of(done->at("result"), journal_path));
+    journal.mark_resumed(generation_stage(t));
+  }
+  if (!run.worker && !journal_path.empty())
+    checkpoints.save = [&journal](const AbcCheckpoint& c) {
+      journal.record(generation_stage(static_cast<std::size_t>(c.generation.index)), checkpoint_json(c));
+    };
   // A folder made here is removed again if the run is interrupted: nothing at --out may look
   // like a posterior that is not there.
   std::optional<OutputFolder> out_folder;
@@ -236,21 +335,30 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   run.model_stay = abc.model_stay;
   try {
     if (o.null_model.empty()) {
-      run.result = abc_smc(run.parameters, simulate, abc, control, on_generation);
+      run.result = abc_smc(run.parameters, simulate, abc, control, on_generation, checkpoints);
     } else {
       run.result = abc_smc(
           run.parameters, run.models,
           [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
             return simulate(theta, simulation); // theta already holds the model's fixed value
           },
-          abc, control, on_generation);
+          abc, control, on_generation, checkpoints);
     }
   } catch (const Interrupted& e) {
     if (out_folder)
       out_folder->discard();
-    // ABC-SMC keeps no journal: an interrupted posterior starts again from the prior.
-    throw Interrupted(std::string(e.what()) + (o.out_dir.empty() ? "" : " to " + o.out_dir) +
-                      "; rerun the command to start again (a posterior does not resume)");
+    std::error_code ec;
+    const std::string where = std::string(e.what()).substr(0, std::string(e.what()).find(';'));
+    if (o.out_dir.empty())
+      throw Interrupted(where + "; nothing was written");
+    if (!std::filesystem::exists(journal_path, ec)) // no generation finished
+      throw Interrupted(where + "; nothing was written to " + o.out_dir + "; rerun the command to start again");
+    throw Interrupted(where + "; nothing was written to " + o.out_dir + ", the finished generations are in " +
+                      journal_path + " (--resume continues from them)");
+  } catch (...) { // a journal that does not replay, a failed worker: no folder left either
+    if (out_folder)
+      out_folder->discard();
+    throw;
   }
   const bool choice = run.models.size() > 1;
 
@@ -331,10 +439,13 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
     run.summary["null_model"] = o.null_model;
   run.summary["distance"] = "sqrt(sum(((simulated - target) / scale)^2)) over the targets of one "
                             "simulated study; scales 1 pp per percentage, 5 s for the mean time";
+  if (!journal.resumed().empty()) // a resume on the same build gives the uninterrupted bytes
+    run.summary["generations_from_other_builds"] = journal.resumed();
   if (!o.out_dir.empty() && !run.worker) {
     write_file_atomically(o.out_dir + "/particles.csv", run.particles_csv);
     write_file_atomically(o.out_dir + "/generations.csv", run.generations_csv);
     write_file_atomically(o.out_dir + "/posterior.json", run.summary.dump(2) + "\n");
+    journal.remove();
   }
   return run;
 }

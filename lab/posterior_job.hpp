@@ -28,6 +28,11 @@ struct PosteriorOptions {
   /// Empty: no model choice.
   std::string null_model;
   std::string out_dir;                ///< empty: write nothing (library and Python callers)
+  /// Each finished generation goes to the journal `out_dir`.journal as it completes; with
+  /// `resume` the generations it holds for the same posterior are taken from it, not simulated
+  /// again, and the outputs are the bytes of an uninterrupted run. The journal is removed once
+  /// the outputs are written. OptionError without out_dir.
+  bool resume = false;
   /// Target names (CalibrationTarget::name) the distance leaves out: the posterior given the
   /// other figures (validate --leave-one-out). OptionError for a name that is not a target.
   std::vector<std::string> leave_out;
@@ -59,6 +64,11 @@ double target_distance(const CalibrationProblem& problem, const std::vector<doub
 /// target, or none left.
 CalibrationProblem posterior_problem(const PosteriorOptions& options, std::string& targets_path);
 
+/// What a posterior's numbers depend on from its problem, for a journal's fingerprint: the
+/// scenario (the free paths' own values left out: every simulation draws them), the overrides,
+/// the free parameters with their priors, and the targets.
+nlohmann::json problem_fingerprint(const CalibrationProblem& problem);
+
 /// The problem's free parameters as ABC's unknowns, with their priors.
 std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem);
 
@@ -77,8 +87,9 @@ nlohmann::json simulated_targets_document(const PosteriorOptions& options);
 /// options.null_model is set (posterior.json then has "models": each one's posterior probability
 /// with its Wilson 95 % interval on the ESS, and its own parameter summary). ScenarioError for a free path
 /// that is not a number in the scenario; OptionError for bad bounds or options or a null model
-/// whose path is not one of the free parameters;
-/// Interrupted (nothing written) when control.cancel is set.
+/// whose path is not one of the free parameters; PartError for a journal of another posterior
+/// with `resume`; Interrupted when control.cancel is set (nothing written at out_dir; the
+/// finished generations are in its journal).
 PosteriorRun run_posterior(const PosteriorOptions& options, const JobControl& control = {},
                            const std::function<void(const AbcGeneration&)>& on_generation = {});
 

@@ -4,7 +4,7 @@
 #include "common/parallel.hpp"
 #include "lab/calibrate_job.hpp"
 #include "lab/calibration.hpp"
-#include "lab/parts.hpp"
+#include "lab/journal.hpp"
 #include "lab/particles.hpp"
 #include "lab/posterior_verdict.hpp"
 #include "lab/replicate_job.hpp"
@@ -16,8 +16,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <sstream>
 
 namespace hrcsim::lab {
@@ -65,26 +63,8 @@ nlohmann::json verdict_json(const PosteriorRun& run) {
           {"final_tolerance", v.final_tolerance}, {"simulations", v.simulations}};
 }
 
-// Everything loo.json's numbers depend on. The scenario's values of the free paths are left out:
-// every simulation draws them (from the prior or a particle), so a refitted default point does
-// not invalidate the finished stages.
+// Everything loo.json's numbers depend on: the posterior problem's, the sampler's and the draws.
 nlohmann::json validation_fingerprint(const CalibrationProblem& full, const ValidateOptions& o) {
-  nlohmann::json scenario = full.scenario;
-  for (const auto& fp : full.parameters) {
-    nlohmann::json* node = &scenario;
-    std::stringstream path(fp.path);
-    std::string key;
-    while (node && std::getline(path, key, '.'))
-      node = node->is_object() && node->contains(key) ? &(*node)[key] : nullptr;
-    if (node)
-      *node = nullptr;
-  }
-  nlohmann::json parameters = nlohmann::json::array();
-  for (const auto& fp : full.parameters)
-    parameters.push_back({fp.path, fp.lower, fp.upper, fp.integer, stats::BoundedPrior(fp.shape, fp.lower, fp.upper).in_words()});
-  nlohmann::json targets = nlohmann::json::array();
-  for (const auto& t : full.targets)
-    targets.push_back({t.name, t.measure, t.a, t.b, t.value, t.scale});
   const AbcOptions& abc = o.posterior.abc;
   nlohmann::json abc_options = {abc.particles, static_cast<int>(abc.kernel), abc.min_acceptance,
                                 abc.max_simulations, abc.max_generations, abc.quantile, abc.seed};
@@ -93,102 +73,10 @@ nlohmann::json validation_fingerprint(const CalibrationProblem& full, const Vali
     abc_options.push_back("recycle");
   if (abc.kernel_scale != 1)
     abc_options.push_back({{"kernel_scale", abc.kernel_scale}});
-  return {{"scenario", scenario},
-          {"overrides", full.overrides},
-          {"parameters", parameters},
-          {"targets", targets},
-          {"abc", abc_options},
-          {"draws", o.draws}};
-}
-
-// The journal of finished stages: a first line with the fingerprint, then one line per stage
-// {"stage": name, "result": ..., "hrcsim": provenance}. A last line cut off by a kill is dropped.
-class StageJournal {
-public:
-  StageJournal(std::string path, nlohmann::json fingerprint, bool resume, const JobControl& control)
-      : path_(std::move(path)), fingerprint_(std::move(fingerprint)) {
-    if (path_.empty() || !std::filesystem::exists(path_))
-      return;
-    if (!resume) {
-      if (control.warning)
-        control.warning(path_ + ": discarding the journal of an earlier run (--resume would continue it)");
-      return;
-    }
-    std::ifstream in(path_, std::ios::binary);
-    std::string line;
-    bool first = true;
-    while (std::getline(in, line)) {
-      const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded())
-        break; // the line a kill cut off, and anything after it
-      if (first) {
-        if (!j.contains("fingerprint") || j["fingerprint"] != fingerprint_)
-          throw PartError(path_ + ": the journal belongs to a different validation (scenario, targets, priors "
-                                  "or sampler options); remove it or run without --resume");
-        first = false;
-        continue;
-      }
-      if (j.contains("stage") && j.contains("result"))
-        done_[j["stage"].get<std::string>()] = j;
-    }
-  }
-
-  const nlohmann::json* finished(const std::string& stage) const {
-    const auto it = done_.find(stage);
-    return it == done_.end() ? nullptr : &it->second;
-  }
-
-  void record(const std::string& stage, const nlohmann::json& result) {
-    if (path_.empty())
-      return;
-    if (!out_.is_open()) {
-      // A fresh journal starts with its fingerprint and whatever a resumed one held.
-      std::ostringstream s;
-      s << nlohmann::json{{"fingerprint", fingerprint_}}.dump() << '\n';
-      for (const auto& [name, line] : done_)
-        s << line.dump() << '\n';
-      write_file_atomically(path_, s.str());
-      out_.open(path_, std::ios::binary | std::ios::app);
-    }
-    const nlohmann::json line = {{"stage", stage}, {"result", result}, {"hrcsim", provenance()}};
-    out_ << line.dump() << '\n';
-    out_.flush();
-    done_[stage] = line;
-  }
-
-  /// The stages taken from an earlier run of another build: [{stage, hrcsim}]. A run resumed on
-  /// the same build gives the bytes of an uninterrupted one, so those are not listed.
-  nlohmann::json resumed() const { return resumed_; }
-  void mark_resumed(const std::string& stage) {
-    const nlohmann::json made_by = done_.at(stage).value("hrcsim", nlohmann::json());
-    if (made_by != provenance())
-      resumed_.push_back({{"stage", stage}, {"hrcsim", made_by}});
-  }
-
-  void remove() {
-    out_.close();
-    if (!path_.empty()) {
-      std::error_code ec;
-      std::filesystem::remove(path_, ec);
-    }
-  }
-
-private:
-  std::string path_;
-  nlohmann::json fingerprint_;
-  std::map<std::string, nlohmann::json> done_;
-  std::ofstream out_;
-  nlohmann::json resumed_ = nlohmann::json::array();
-};
-
-// DIR.journal beside the folder loo.json goes to (a trailing slash is no part of the name).
-std::string journal_path_of(const std::string& out_dir) {
-  if (out_dir.empty())
-    return "";
-  std::filesystem::path p(out_dir);
-  if (!p.has_filename())
-    p = p.parent_path();
-  return p.string() + ".journal";
+  nlohmann::json fingerprint = problem_fingerprint(full);
+  fingerprint["abc"] = abc_options;
+  fingerprint["draws"] = o.draws;
+  return fingerprint;
 }
 
 std::string interrupted_message(const std::string& journal) {
@@ -231,7 +119,8 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   const auto draws = static_cast<std::size_t>(o.draws);
   const int threads = thread_count(base.abc.threads);
 
-  StageJournal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o), o.resume, control);
+  Journal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o),
+                  earlier_journal_text(journal_path_of(o.out_dir), o.resume, control), "validation");
   ValidateRun out;
   nlohmann::json rows = nlohmann::json::array();
   std::size_t inside = 0;

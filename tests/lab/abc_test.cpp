@@ -10,6 +10,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <boost/random/normal_distribution.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -129,6 +130,58 @@ TEST(AbcSmc, IdenticalForAnyThreadCount) {
     EXPECT_EQ(p[1], std::round(p[1]));
     EXPECT_GE(p[1], 0.0);
     EXPECT_LE(p[1], 5.0);
+  }
+}
+
+// Interrupted after three generations and resumed from their checkpoints, the sampler gives the
+// uninterrupted result to the last bit: replayed generations are taken as they were, the later
+// ones simulated from them (and, recycling, the earlier proposals' densities rebuilt from them).
+TEST(AbcSmc, ResumedFromCheckpointsGivesTheUninterruptedResult) {
+  for (const bool recycle : {false, true}) {
+    AbcOptions o = toy_options();
+    o.particles = 150;
+    o.recycle = recycle;
+    const std::vector<AbcParameter> ps = {{"mu", -10, 10}, {"k", 0, 5, true}};
+    std::vector<AbcCheckpoint> saved;
+    AbcCheckpoints keep;
+    keep.save = [&saved](const AbcCheckpoint& c) { saved.push_back(c); };
+    const AbcResult whole = abc_smc(ps, simulate_normal_mean, o, {}, {}, keep);
+    ASSERT_EQ(saved.size(), whole.generations.size());
+    ASSERT_GE(saved.size(), 5u);
+
+    std::atomic<bool> stop{false};
+    JobControl control;
+    control.cancel = &stop;
+    std::vector<AbcCheckpoint> first;
+    AbcCheckpoints cut;
+    cut.save = [&](const AbcCheckpoint& c) {
+      first.push_back(c);
+      if (first.size() == 3)
+        stop = true; // as Ctrl-C during generation 3
+    };
+    EXPECT_THROW(abc_smc(ps, simulate_normal_mean, o, control, {}, cut), Interrupted);
+    ASSERT_EQ(first.size(), 3u);
+
+    std::size_t saved_after = 0;
+    AbcCheckpoints resume;
+    resume.finished = first;
+    resume.save = [&saved_after](const AbcCheckpoint&) { ++saved_after; };
+    const AbcResult resumed = abc_smc(ps, simulate_normal_mean, o, {}, {}, resume);
+    EXPECT_EQ(resumed.particles, whole.particles) << (recycle ? "recycled" : "last generation");
+    EXPECT_EQ(resumed.weights, whole.weights);
+    EXPECT_EQ(resumed.distances, whole.distances);
+    EXPECT_EQ(resumed.simulations, whole.simulations);
+    EXPECT_EQ(resumed.recycled_per_generation, whole.recycled_per_generation);
+    ASSERT_EQ(resumed.generations.size(), whole.generations.size());
+    for (std::size_t t = 0; t < whole.generations.size(); ++t)
+      EXPECT_EQ(resumed.generations[t].tolerance, whole.generations[t].tolerance) << t;
+    EXPECT_EQ(saved_after, whole.generations.size() - 3) << "only the generations simulated anew are saved";
+
+    // A checkpoint that does not follow from the ones before it (another sampler made it).
+    AbcCheckpoints foreign;
+    foreign.finished = first;
+    foreign.finished[2].generation.tolerance *= 1.5;
+    EXPECT_THROW(abc_smc(ps, simulate_normal_mean, o, {}, {}, foreign), OptionError);
   }
 }
 

@@ -181,4 +181,54 @@ TEST(Posterior, AnInterruptLeavesNoFolderBehind) {
         << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(o.out_dir));
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir + ".journal")) << "no generation finished";
+}
+
+// Stopped after two generations (as Ctrl-C would), a posterior says where its finished
+// generations are; --resume continues from them to the uninterrupted run's bytes and removes the
+// journal. A journal of other sampler options is refused, and --resume needs --out.
+TEST(Posterior, ResumeContinuesFromTheJournalToTheUninterruptedBytes) {
+  const std::string parent = hrcsim::testing::fresh_dir("posterior_resume");
+  PosteriorOptions o = small(2);
+  o.abc.recycle = true;
+  o.out_dir = parent + "/whole";
+  const PosteriorRun whole = run_posterior(o);
+  ASSERT_GE(whole.result.generations.size(), 4u);
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir + ".journal")) << "removed once the outputs are written";
+
+  o.out_dir = parent + "/cut";
+  std::atomic<bool> cancel{false};
+  JobControl control;
+  control.cancel = &cancel;
+  int finished = 0;
+  try {
+    run_posterior(o, control, [&](const AbcGeneration&) {
+      if (++finished == 2)
+        cancel = true;
+    });
+    ADD_FAILURE() << "not interrupted";
+  } catch (const Interrupted& e) {
+    EXPECT_NE(std::string(e.what()).find("the finished generations are in " + o.out_dir + ".journal"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir));
+  ASSERT_TRUE(std::filesystem::exists(o.out_dir + ".journal"));
+
+  PosteriorOptions other = o;
+  other.resume = true;
+  other.abc.particles += 1;
+  EXPECT_THROW(run_posterior(other), PartError);
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir)) << "a refused journal leaves no folder";
+
+  o.resume = true;
+  const PosteriorRun resumed = run_posterior(o);
+  EXPECT_EQ(resumed.particles_csv, whole.particles_csv);
+  EXPECT_EQ(resumed.generations_csv, whole.generations_csv);
+  EXPECT_EQ(resumed.summary.dump(), whole.summary.dump());
+  EXPECT_EQ(hrcsim::testing::slurp(o.out_dir + "/posterior.json"), hrcsim::testing::slurp(parent + "/whole/posterior.json"));
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir + ".journal"));
+
+  o.out_dir.clear();
+  EXPECT_THROW(run_posterior(o), OptionError);
 }

@@ -62,6 +62,28 @@ for np in 2 3; do
   done
   echo "posterior (and --compare-models, and --recycle) under mpirun -np $np: identical files"
 done
+# posterior --resume under MPI: a journal cut to its first two generations by one process (killed,
+# then truncated to whole lines), continued under mpirun -np 3: every rank replays the
+# generations rank 0 read (it broadcasts the journal), and the files are the uninterrupted run's.
+long=(posterior --subjects 12 --particles 30 --max-simulations 3000 --quiet --threads 1
+      --free human.proximity_slowdown=0:1 --free population.cube_median_s=1.5:4 --free sensor.trigger_pick=8:16)
+"$plain_hrcsim" "${long[@]}" --out "$work/long_single" > /dev/null
+"$plain_hrcsim" "${long[@]}" --out "$work/long_cut" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 1000); do
+  [ -f "$work/long_cut.journal" ] && [ "$(wc -l < "$work/long_cut.journal")" -ge 3 ] && break
+  sleep 0.01
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+[ -f "$work/long_cut.journal" ] || { echo "posterior finished before it could be killed; give it more work"; exit 1; }
+head -3 "$work/long_cut.journal" > "$work/long_cut.head" && mv "$work/long_cut.head" "$work/long_cut.journal"
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${long[@]}" --out "$work/long_cut" --resume > /dev/null
+for f in particles.csv generations.csv posterior.json; do
+  cmp "$work/long_single/$f" "$work/long_cut/$f"
+done
+[ ! -e "$work/long_cut.journal" ] || { echo "posterior --resume under mpirun left its journal"; exit 1; }
+echo "posterior --resume under mpirun -np 3 from a one-process journal of 2 generations: identical files"
 # sensitivity under MPI: the sample points are farmed; the same table as one process.
 sens=(sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick=8:16 --samples 8 --subjects 6 --quiet)
 "$plain_hrcsim" "${sens[@]}" --out "$work/sens_single.csv"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every long job with a journal, killed with SIGKILL mid-run (no handler runs, the journal may end
 # mid-line) and then resumed with --resume, writes exactly the bytes of an uninterrupted run and
-# leaves no journal: sweep, plan, sensitivity and replicate --seeds.
+# leaves no journal: sweep, plan, sensitivity, replicate --seeds and posterior.
 set -euo pipefail
 hrcsim=$1
 work=$(mktemp -d)
@@ -26,10 +26,12 @@ kill_and_resume() {
   done
   kill -9 "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
-  [ ! -f "$cut_file" ] || { echo "$label finished before it could be killed; give it more work"; exit 1; }
+  # A folder output (posterior) is made at the start; it is done when it holds files.
+  [ ! -f "$cut_file" ] && [ -z "$(ls -A "$cut_file" 2>/dev/null)" ] ||
+    { echo "$label finished before it could be killed; give it more work"; exit 1; }
   local kept=$(($(wc -l < "$journal") - 1))
   "$hrcsim" "$@" "$flag" "$cut" --resume > /dev/null
-  cmp "$whole_file" "$cut_file"
+  diff -r "$whole_file" "$cut_file"
   [ ! -e "$journal" ] || { echo "$label: journal left after a finished run"; exit 1; }
   echo "$label killed after $kept finished tasks; resumed output identical to the uninterrupted run"
 }
@@ -45,3 +47,7 @@ kill_and_resume sensitivity --out "" 6 \
 # carries the build's commit, the same for both runs.
 kill_and_resume seeds --out-dir seeds.json 4 \
   replicate --seeds 80 --set study.subjects=40 --threads 1 --quiet --json
+# The posterior's journal holds its finished generations (DIR.journal beside the folder); a
+# resumed run replays them and simulates the rest.
+kill_and_resume posterior --out "" 4 \
+  posterior --particles 60 --max-simulations 4000 --set study.subjects=20 --threads 1 --quiet
