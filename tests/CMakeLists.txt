@@ -62,6 +62,12 @@ add_test(NAME simpy_crosscheck
 add_test(NAME golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
 
+# The figures README.md and docs/ quote from the program, against a fresh run (and, to show the
+# check can fail, each checked passage with one figure changed).
+add_test(NAME docs_figures
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --hrcsim $<TARGET_FILE:hrcsim>
+                 --self-test)
+
 # `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
 add_test(NAME install_and_move
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})

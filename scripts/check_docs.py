@@ -1,0 +1,253 @@
+#!/usr/bin/python3
+"""Checks the figures README.md and docs/ quote from the program against a fresh run of it.
+
+A figure the program computes and a document quotes drifts when the program changes and the
+document does not. This script reruns the commands the documents quote (`hrcsim replicate`,
+`replicate --json`, `replicate --seeds 200 --json`, `replicate --out-dir`: about 3 s together)
+and compares every figure of:
+  - README's replication table (the seed-20161 column, the posterior predictive column, the
+    held-out 200-study columns) and the line under it (every claim, every satisfiable claim,
+    the joint predictive p);
+  - the fluency table, in README.md and in docs/fluency.md;
+  - the robot's holding times per round and per cycle in docs/human_model.md.
+A quoted number matches when it equals the program's value rounded to the decimals it is quoted
+with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
+there is any.
+
+  scripts/check_docs.py [--hrcsim build/app/hrcsim] [--root .] [--self-test]
+
+--self-test also changes one quoted number in each checked passage (in memory) and requires
+that the check then fails: a check that cannot fail checks nothing.
+"""
+import argparse
+import csv
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from collections import defaultdict
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# A number, signed unless its minus joins two numbers (the range 71-80).
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e-?\d+)?")
+
+
+def run(hrcsim, *args):
+    done = subprocess.run([hrcsim, *args], cwd=ROOT, capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"check_docs.py: hrcsim {' '.join(args)} failed ({done.returncode}): {done.stderr.strip()}")
+    return done.stdout
+
+
+def matches(quoted, value):
+    """Whether the quoted text of a number is `value` rounded to the decimals it shows."""
+    if "e" in quoted:
+        return False  # a threshold such as 1e-4 is checked by the caller
+    decimals = len(quoted.split(".")[1]) if "." in quoted else 0
+    return abs(float(quoted) - value) <= 0.5 * 10 ** -decimals + 1e-9
+
+
+class Checker:
+    def __init__(self):
+        self.problems = []
+        self.checked = 0
+
+    def numbers(self, where, text, expected):
+        """The numbers in `text`, in order, against `expected` (None: not checked)."""
+        quoted = NUMBER.findall(text)
+        if len(quoted) != len(expected):
+            self.problems.append(f"{where}: {len(quoted)} numbers quoted ({text.strip()!r}), "
+                                 f"{len(expected)} expected")
+            return
+        for q, v in zip(quoted, expected):
+            if v is None:
+                continue
+            self.checked += 1
+            if not matches(q, v):
+                self.problems.append(f"{where}: quoted {q}, the program gives {v:.6g}")
+
+
+def section(text, start, end):
+    """The text from `start` to `end`; in prose (no table row at the start) line breaks and
+    runs of spaces count as one space, as the rendered page shows them."""
+    if not start.startswith("#") and not start.startswith("|"):
+        text = " ".join(text.split())
+    a = text.index(start)
+    return text[a:text.index(end, a)]
+
+
+def table_rows(text):
+    """The body rows of the first markdown table in `text`, as lists of cells."""
+    rows = []
+    for line in text.splitlines():
+        if line.startswith("|") and not line.startswith("|---"):
+            rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return rows[1:]
+
+
+def check_replication_table(c, readme, one, seeds):
+    claims = {x["claim"]: x for x in one["claims"]}
+    held = {x["claim"]: x for x in seeds["claims"]}
+    passage = section(readme, "## Replication results (default scenario, seed 20161)", "Read the two probability columns")
+    rows = table_rows(passage)
+    if len(rows) < 9:
+        c.problems.append(f"README replication table: {len(rows)} rows found, 9 expected")
+    for cells in rows:
+        label = cells[0]
+        where = f"README replication table, row {label!r}"
+        m = re.fullmatch(r"(assembly|idle): (\w+ vs \w+)", label)
+        if m:
+            prefix = ("assembly_time: " if m.group(1) == "assembly" else "total_idle: ") + m.group(2)
+        elif label.startswith("block effect, "):
+            prefix = ("assembly_time" if label.endswith("assembly") else "total_idle") + ": block (subject) effect"
+        elif label == "mean total time":
+            prefix = "mean total assembly time"
+        else:
+            c.problems.append(f"{where}: not a claim this check knows")
+            continue
+        mine = [k for k in claims if k.startswith(prefix)]
+        value = next((claims[k] for k in mine if claims[k]["kind"] in ("percent", "mean_time")), None)
+        test = next((claims[k] for k in mine if claims[k]["kind"] in ("significance", "block")), None)
+        first = value or test
+        if first is None:
+            c.problems.append(f"{where}: no claim of `replicate --json` starts with {prefix!r}")
+            continue
+        # The seed-20161 column: the figure, then the p-value unless it is quoted as a threshold.
+        seed_cell = cells[2].replace("p < 1e-4", "")
+        if "p < 1e-4" in cells[2] and not (test and test["simulated_p"] < 1e-4):
+            c.problems.append(f"{where}: quotes p < 1e-4, the program gives {test and test['simulated_p']}")
+        expected = ([value["simulated"]] if value else []) + ([test["simulated_p"]] if "p =" in seed_cell else [])
+        c.numbers(where + ", seed 20161", seed_cell, expected)
+        # Over the posterior: P [95 %] of the first claim, then its predictive p where it has one.
+        post = [100 * first["posterior_probability"], *(100 * x for x in first["posterior_probability_95"])]
+        if "p =" in cells[3]:
+            post.append(first["predictive_p"])
+        c.numbers(where + ", over the posterior", cells[3], post)
+        # Held out at the point: the mean over the 200 studies and their central 95 %.
+        if value:
+            h = held[value["claim"]]
+            c.numbers(where + ", held out", cells[4], [h["mean_simulated"], *h["simulated_95"]])
+        else:
+            c.numbers(where + ", held out", cells[4], [])
+        shares = [100 * held[x["claim"]]["fraction_reproduced"] for x in (value, test) if x]
+        if "+-" in cells[5]:
+            shares.append(one["mean_total_time_tolerance_s"])
+        c.numbers(where + ", reproduced in those 200", cells[5].replace("+-", ""), shares)
+    line = section(readme, "Over the posterior, every claim in one study:", "(`hrcsim replicate --seeds 200`")
+    p = one["posterior"]
+    c.numbers("README, the line under the replication table", line,
+              [100 * p["all_claims_reproduced"], *(100 * x for x in p["all_claims_reproduced_95"]),
+               100 * p["all_satisfiable_claims_reproduced"],
+               *(100 * x for x in p["all_satisfiable_claims_reproduced_95"]), p["joint_predictive_p"]])
+
+
+def check_reading(c, readme, one, seeds):
+    """The paragraph that reads the table: how far the held-out means are from the paper, the
+    posterior's range of reproduction rates, and the default seed's misses."""
+    percent = [x for x in seeds["claims"] if "=" in x["claim"] and x["claim"].endswith("%")]
+    mean = next(x for x in seeds["claims"] if x["claim"].startswith("mean total"))
+    off = [abs(x["mean_simulated"] - x["paper"]) for x in percent]
+    passage = section(readme, "**At the point**, held out,", "and one study reproduces")
+    c.numbers("README, the held-out means' distance to the paper", passage,
+              [max(off), *off, abs(mean["mean_simulated"] - mean["paper"])])
+    rates = defaultdict(list)
+    for x in one["claims"]:
+        if x["kind"] == "percent":
+            rates[x["claim"].split(":")[0]].append(100 * x["posterior_probability"])
+    passage = section(readme, "one study reproduces them", ": the point's high rates")
+    c.numbers("README, the posterior's reproduction rates", passage,
+              [min(rates["assembly_time"]), max(rates["assembly_time"]),
+               min(rates["total_idle"]), max(rates["total_idle"])])
+    by_name = {x["claim"]: x for x in one["claims"]}
+    passage = section(readme, "on it, timing vs sensor idle misses by", "The paper's two figures")
+    c.numbers("README, the default seed's misses", passage,
+              [abs(by_name[k]["simulated"] - by_name[k]["paper"])
+               for k in ("total_idle: timing vs sensor = -35%", "total_idle: adaptive vs timing = -39%")])
+
+
+def check_fluency(c, name, text, one):
+    f = one["fluency"]
+    passage = text[text.index("| metric | timing | sensor | adaptive |"):]
+    rows = table_rows(passage)[:4]
+    if [r[0] for r in rows] != ["H-IDLE", "R-IDLE", "C-ACT", "F-DEL"]:
+        c.problems.append(f"{name} fluency table: rows {[r[0] for r in rows]}, expected H-IDLE, R-IDLE, C-ACT, F-DEL")
+        return
+    for r in rows:
+        key = r[0].lower().replace("-", "_")
+        c.numbers(f"{name} fluency table, row {r[0]}", " ".join(r[1:]),
+                  [f[key][m] for m in ("timing", "sensor", "adaptive")])
+
+
+def check_holding(c, text, results_csv, cycles):
+    hold = defaultdict(list)
+    with open(results_csv, newline="") as f:
+        for row in csv.DictReader(f):
+            hold[row["model"]].append(float(row["robot_hold"]))
+    mean = {m: sum(v) / len(v) for m, v in hold.items()}
+    passage = section(text, "it holds the cube there", "at the shipped point")
+    c.numbers("docs/human_model.md, the robot's holding times", passage.split("(the mean")[0],
+              [mean["sensor"], mean["sensor"] / cycles, mean["adaptive"], mean["timing"]])
+
+
+def check_all(docs, one, seeds, results_csv):
+    c = Checker()
+    check_replication_table(c, docs["README.md"], one, seeds)
+    check_reading(c, docs["README.md"], one, seeds)
+    check_fluency(c, "README.md", docs["README.md"], one)
+    check_fluency(c, "docs/fluency.md", docs["docs/fluency.md"], one)
+    check_holding(c, docs["docs/human_model.md"], results_csv, one["scenario"]["task"]["cycles"])
+    return c
+
+
+def mutated(text, anchor):
+    """`text` with the first decimal number after `anchor` changed in its last digit."""
+    a = text.index(anchor)
+    m = re.compile(r"\d+\.\d+").search(text, a)
+    digits = m.group(0)
+    last = str((int(digits[-1]) + 5) % 10)
+    return text[:m.start()] + digits[:-1] + last + text[m.end():]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--hrcsim", default=os.path.join(ROOT, "build/app/hrcsim"))
+    ap.add_argument("--self-test", action="store_true")
+    a = ap.parse_args()
+    if not os.access(a.hrcsim, os.X_OK):
+        sys.exit(f"check_docs.py: {a.hrcsim}: not an executable (build first, or pass --hrcsim)")
+    docs = {}
+    for name in ("README.md", "docs/fluency.md", "docs/human_model.md"):
+        with open(os.path.join(ROOT, name), encoding="utf-8") as f:
+            docs[name] = f.read()
+    one = json.loads(run(a.hrcsim, "replicate", "--json"))
+    seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
+    with tempfile.TemporaryDirectory() as tmp:
+        run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
+        results_csv = os.path.join(tmp, "out", "results.csv")
+        c = check_all(docs, one, seeds, results_csv)
+        for p in c.problems:
+            print(p)
+        print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
+        status = 1 if c.problems else 0
+        if a.self_test:
+            for name, anchor in (("README.md", "| assembly: adaptive vs sensor |"),
+                                 ("README.md", "| idle: timing vs sensor |"),
+                                 ("README.md", "every satisfiable claim together:"),
+                                 ("README.md", "(0.47, "),
+                                 ("README.md", "misses by "),
+                                 ("README.md", "| C-ACT |"),
+                                 ("docs/fluency.md", "| F-DEL |"),
+                                 ("docs/human_model.md", "it holds the cube there")):
+                changed = dict(docs, **{name: mutated(docs[name], anchor)})
+                if not check_all(changed, one, seeds, results_csv).problems:
+                    print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
+                    status = 1
+            if status == 0:
+                print("self-test: a changed figure in each of the 8 checked passages is caught")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
