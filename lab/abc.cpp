@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "common/parallel.hpp"
 #include "lab/cluster.hpp"
+#include "lab/streams.hpp"
 #include "sim/random.hpp"
 
 #include <Eigen/Cholesky>
@@ -20,12 +21,10 @@ namespace hrcsim::lab {
 
 namespace {
 
-// Streams of the sampler itself (proposals), apart from every study stream: studies use rounds
-// 0..R of their counter, so a round this large is never a study's.
-constexpr std::uint64_t sampler_round = std::uint64_t{1} << 62;
-// Proposal a of generation t simulates replication t * 2^32 + a: unique, so each proposal's
-// study has fresh random streams.
-constexpr std::uint64_t generation_stride = std::uint64_t{1} << 32;
+// The sampler's own draws take a side round, and proposal a of generation t simulates
+// replication t * 2^32 + a, so each proposal's study has fresh streams (lab/streams.hpp).
+constexpr std::uint64_t sampler_round = streams::abc_sampler_round;
+constexpr std::uint64_t generation_stride = streams::abc_generation_stride;
 // A proposal outside the prior's box is redrawn (a new parent and a new step), from the same
 // stream, up to this many times; the population then almost surely lies mostly outside the box,
 // and the last draw is clamped.

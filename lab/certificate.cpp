@@ -5,6 +5,7 @@
 #include "common/parallel.hpp"
 #include "lab/abc.hpp"
 #include "lab/calibration.hpp"
+#include "lab/streams.hpp"
 #include "sim/scenario.hpp"
 #include "stats/descriptive.hpp"
 #include "stats/rank_ecdf.hpp"
@@ -22,13 +23,12 @@ namespace hrcsim::lab {
 
 namespace {
 
-// The certificate's studies, apart from every other job's: ABC-SMC simulates replications
-// t * 2^32 + a (t < 2^10), validate's and --make-targets' truths 2^62. Table study j is
-// replication 2^61 + j, truth i's study 2^61 + 2^48 + i; their parameter draws come from the
-// same replications' streams at a round no study uses.
-constexpr std::uint64_t table_replication = std::uint64_t{1} << 61;
-constexpr std::uint64_t truth_offset = std::uint64_t{1} << 48;
-constexpr std::uint64_t draw_round = (std::uint64_t{1} << 62) + 7;
+// Table study j is replication 2^61 + j, truth i's study 2^61 + 2^48 + i; their parameter
+// draws come from the same replications' streams at a side round (lab/streams.hpp: the table
+// shares its studies with the posterior predictive draws of replicate, never compared with it).
+constexpr std::uint64_t table_replication = streams::certificate_table_first;
+constexpr std::uint64_t truth_offset = streams::certificate_truth_first - streams::certificate_table_first;
+constexpr std::uint64_t draw_round = streams::certificate_draw_round;
 
 // The posterior intervals reported per truth: central 50, 80, 90 and 95 % and the median.
 constexpr double reported_quantiles[] = {0.025, 0.05, 0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 0.975};

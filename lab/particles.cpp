@@ -7,6 +7,7 @@
 #include "lab/calibration.hpp"
 #include "lab/job.hpp"
 #include "lab/posterior_verdict.hpp"
+#include "lab/streams.hpp"
 #include "sim/random.hpp"
 #include "stats/error.hpp"
 #include "stats/long_table.hpp"
@@ -22,8 +23,8 @@
 namespace hrcsim::lab {
 
 namespace {
-// Draws from a posterior use streams apart from the studies' (rounds 0..R) and the sampler's.
-constexpr std::uint64_t posterior_draw_round = (std::uint64_t{1} << 62) + 1;
+// Draws from a posterior take a side round apart from the studies' and the sampler's.
+constexpr std::uint64_t posterior_draw_round = streams::posterior_draw_round;
 
 // The verdict of the posterior.json beside particles.csv, checked to be of these particles; or
 // the weights' own when there is no such file (or it predates diagnostics).

@@ -11,6 +11,7 @@
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
 #include "lab/replication.hpp"
+#include "lab/streams.hpp"
 #include "lab/sweep.hpp"
 #include "sim/random.hpp"
 #include "stats/descriptive.hpp"
@@ -30,8 +31,8 @@ namespace hrcsim::lab {
 
 namespace {
 
-// The paired-t check's draws: a round index apart from every study stream.
-constexpr std::uint64_t paired_t_round = (std::uint64_t{1} << 62) + 7;
+// The paired-t check's draws: a side round apart from every study stream (lab/streams.hpp).
+constexpr std::uint64_t paired_t_round = streams::paired_t_round;
 
 std::vector<int> subject_counts(const std::string& spec) {
   if (spec.empty())

@@ -7,6 +7,7 @@
 
 #include "lab/abc.hpp"
 #include "lab/calibration.hpp"
+#include "lab/streams.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -73,8 +74,8 @@ nlohmann::json problem_fingerprint(const CalibrationProblem& problem);
 std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem);
 
 /// The replication a synthetic study ("known truth") simulates: far from every replication the
-/// sampler uses (generation t, proposal a simulate t * 2^32 + a).
-constexpr std::uint64_t truth_replication = std::uint64_t{1} << 62;
+/// sampler uses (generation t, proposal a simulate t * 2^32 + a; lab/streams.hpp).
+constexpr std::uint64_t truth_replication = streams::truth_replication;
 
 /// A targets document (the format of data/paper_targets.json) whose figures are those of one
 /// simulated study of the scenario with its overrides (the truth): the paper's document with

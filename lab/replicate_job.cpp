@@ -8,6 +8,7 @@
 #include "lab/json_number.hpp"
 #include "lab/particles.hpp"
 #include "lab/parts.hpp"
+#include "lab/streams.hpp"
 #include "common/parallel.hpp"
 #include "lab/seeds_report.hpp"
 #include "lab/tables.hpp"
@@ -205,8 +206,9 @@ PosteriorPredictive posterior_predictive(const Scenario& scenario, const Replica
                                          const ParticleSet& particles, int draws, int threads,
                                          const std::vector<std::string>& held) {
   check_option_range("posterior-draws", draws, 1, 1000000);
-  // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths.
-  constexpr std::uint64_t first = std::uint64_t{1} << 61;
+  // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths
+  // (lab/streams.hpp; the certificate's table shares them, never compared with these).
+  constexpr std::uint64_t first = streams::predictive_first;
   std::vector<std::vector<ClaimCheck>> checks(static_cast<std::size_t>(draws));
   const nlohmann::json document = sim::overridable_document(scenario);
   parallel_for(checks.size(), thread_count(threads), [&](std::size_t i) {

@@ -9,6 +9,7 @@
 #include "lab/farm.hpp"
 #include "lab/job.hpp"
 #include "lab/particles.hpp"
+#include "lab/streams.hpp"
 #include "lab/study_summary.hpp"
 #include "sim/error.hpp"
 #include "stats/descriptive.hpp"
@@ -29,8 +30,8 @@ namespace hrcsim::lab {
 
 namespace {
 
-// Extra studies for noise_share use replications far above every sample row's.
-constexpr std::uint64_t noise_replication = std::uint64_t{1} << 40;
+// Extra studies for noise_share use replications far above every sample row's (lab/streams.hpp).
+constexpr std::uint64_t noise_replication = streams::sensitivity_noise_first;
 
 struct Output {
   std::string kind, level, measure;

@@ -8,6 +8,7 @@
 #include "lab/particles.hpp"
 #include "lab/posterior_verdict.hpp"
 #include "lab/replicate_job.hpp"
+#include "lab/streams.hpp"
 #include "stats/bounded_prior.hpp"
 #include "stats/descriptive.hpp"
 
@@ -25,7 +26,7 @@ namespace {
 // Left-out figure t's predictive studies simulate replications 2^61 + 2^50 (t + 1) + i: apart
 // from every seed study, ABC proposal, truth and replicate --posterior draw.
 std::uint64_t predictive_replication(std::size_t target, std::size_t draw) {
-  return (std::uint64_t{1} << 61) + (std::uint64_t{1} << 50) * (target + 1) + draw;
+  return streams::validate_predictive_first + streams::validate_target_stride * (target + 1) + draw;
 }
 
 // Particle i of `run` with probability its weight, for draw `draw` of stream `key`.
