@@ -193,6 +193,156 @@ nlohmann::json posterior_fingerprint(const CalibrationProblem& problem, const Po
   return fingerprint;
 }
 
+
+// The two models of --null-model key.path=value: the one that holds the path at the value, and
+// the one that leaves it free.
+void set_null_models(PosteriorRun& run, const std::string& null_model) {
+  const auto eq = null_model.find('=');
+  const std::string path = null_model.substr(0, eq);
+  double value = std::numeric_limits<double>::quiet_NaN();
+  std::size_t used = 0;
+  try {
+    if (eq != std::string::npos)
+      value = std::stod(null_model.substr(eq + 1), &used);
+  } catch (const std::exception&) {
+  }
+  if (eq == std::string::npos || used + eq + 1 != null_model.size() || !std::isfinite(value))
+    throw OptionError("--null-model " + null_model + ": expected key.path=number");
+  std::vector<double> fixed(run.parameters.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t k = 0; k < run.parameters.size(); ++k)
+    if (run.parameters[k].name == path)
+      fixed[k] = value;
+  if (std::all_of(fixed.begin(), fixed.end(), [](double x) { return std::isnan(x); }))
+    throw OptionError("--null-model " + null_model + ": " + path + " is not one of the --free parameters");
+  run.model_labels = {"restricted", "free"};
+  run.models = {{"restricted", fixed, 1},
+                {"free", std::vector<double>(fixed.size(), std::numeric_limits<double>::quiet_NaN()), 1}};
+  run.models[0].name = "restricted (" + path + " = " + format_number(value) + ")";
+  run.models[1].name = "free (" + path + " with its prior)";
+}
+
+// ABC-SMC on the run's problem, each particle one study of the paper's size at abc.seed (with
+// model choice when the run has two models).
+AbcResult sample(const PosteriorRun& run, const AbcOptions& abc, const JobControl& control,
+                 const std::function<void(const AbcGeneration&)>& on_generation, const AbcCheckpoints& checkpoints) {
+  const CalibrationProblem& problem = run.problem;
+  const std::uint64_t seed = abc.seed;
+  const AbcSimulator simulate = [&problem, seed](const std::vector<double>& theta, std::uint64_t simulation) {
+    return target_distance(problem, targets_per_replication(problem, theta, seed, 1, simulation).front());
+  };
+  if (run.models.empty())
+    return abc_smc(run.parameters, simulate, abc, control, on_generation, checkpoints);
+  return abc_smc(
+      run.parameters, run.models,
+      [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
+        return simulate(theta, simulation); // theta already holds the model's fixed value
+      },
+      abc, control, on_generation, checkpoints);
+}
+
+// What an interrupted run says: where it stopped, and whether a journal keeps its finished
+// generations.
+std::string interrupted_text(const std::string& what, const std::string& out_dir, const std::string& journal_path) {
+  std::error_code ec;
+  const std::string where = what.substr(0, what.find(';'));
+  if (out_dir.empty())
+    return where + "; nothing was written";
+  if (!std::filesystem::exists(journal_path, ec)) // no generation finished
+    return where + "; nothing was written to " + out_dir + "; rerun the command to start again";
+  return where + "; nothing was written to " + out_dir + ", the finished generations are in " + journal_path +
+         " (--resume continues from them)";
+}
+
+// particles.csv and generations.csv, as text.
+void write_tables(PosteriorRun& run) {
+  const bool choice = run.models.size() > 1;
+  std::ostringstream particles, generations;
+  for (const auto& p : run.parameters)
+    particles << p.name << ',';
+  particles << (choice ? "model," : "") << "weight,distance\n";
+  for (std::size_t i = 0; i < run.result.particles.size(); ++i) {
+    for (double v : run.result.particles[i])
+      particles << format_number(v) << ',';
+    if (choice)
+      particles << run.model_labels[run.result.models[i]] << ',';
+    particles << format_number(run.result.weights[i]) << ',' << format_number(run.result.distances[i]) << '\n';
+  }
+  generations << "generation,tolerance,acceptance_rate,simulations,ess" << (choice ? ",p_restricted,p_free" : "") << '\n';
+  for (const auto& g : run.result.generations) {
+    generations << g.index << ',' << format_number(g.tolerance) << ',' << format_number(g.acceptance_rate)
+                << ',' << g.simulations << ',' << format_number(g.ess);
+    if (choice)
+      generations << ',' << format_number(g.model_probabilities[0]) << ',' << format_number(g.model_probabilities[1]);
+    generations << '\n';
+  }
+  run.particles_csv = particles.str();
+  run.generations_csv = generations.str();
+}
+
+// The posterior's highest-density particle, and whether it lies in each marginal 90 % interval:
+// a point of the posterior (its marginal medians are not one, the unknowns being correlated),
+// what a calibrated point should be taken from.
+nlohmann::json mode_json(const PosteriorRun& run) {
+  const std::size_t mode = highest_density_particle(run.result.particles, run.result.weights);
+  nlohmann::json point = nlohmann::json::object(), inside = nlohmann::json::object();
+  for (std::size_t k = 0; k < run.parameters.size(); ++k) {
+    const double v = run.result.particles[mode][k];
+    const auto& f = run.summary["free"][k];
+    point[run.parameters[k].name] = v;
+    inside[run.parameters[k].name] = v >= f["q05"].get<double>() && v <= f["q95"].get<double>();
+  }
+  return {{"particle", mode}, {"values", point}, {"inside_90", inside},
+          {"meaning", "the particle where a weighted Gaussian kernel density estimate "
+                      "of the posterior (Silverman's bandwidth) is highest"}};
+}
+
+// posterior.json's account of the run: the verdict, provenance, the priors with their sources,
+// the sampler's settings where they are not the defaults, the recycled pool.
+void describe_run(PosteriorRun& run, const PosteriorOptions& o, const Scenario& base, const std::string& targets_path) {
+  const CalibrationProblem& problem = run.problem;
+  const bool choice = run.models.size() > 1;
+  run.summary["diagnostics"] = judge_posterior(run.result).to_json();
+  run.summary["seed"] = base.study.seed;
+  run.summary["hrcsim"] = provenance();
+  run.summary["scenario_file"] = problem.source;
+  run.summary["scenario_base"] = base.base;
+  run.summary["targets_file"] = targets_path;
+  nlohmann::json priors = nlohmann::json::array();
+  for (const auto& fp : problem.parameters)
+    priors.push_back({{"path", fp.path},
+                      {"prior", stats::BoundedPrior(fp.shape, fp.lower, fp.upper).in_words()},
+                      {"source", fp.source.empty() ? "--free box (uniform)" : fp.source}});
+  run.summary["priors"] = {{"file", problem.priors_file.empty() ? nlohmann::json() : nlohmann::json(problem.priors_file)},
+                           {"entries", priors}};
+  // The sampler's settings beside its defaults, written only when one is changed (so a default
+  // run's posterior.json stays what it always was).
+  const AbcOptions defaults;
+  if (o.abc.kernel_scale != defaults.kernel_scale || o.abc.defensive != defaults.defensive ||
+      o.abc.target_tolerance != defaults.target_tolerance || o.abc.recycle != defaults.recycle)
+    run.summary["sampler"] = {{"kernel_scale", o.abc.kernel_scale},
+                              {"defensive", o.abc.defensive},
+                              {"defensive_widen", o.abc.defensive_widen},
+                              {"target_tolerance", o.abc.target_tolerance},
+                              {"recycle", o.abc.recycle}};
+  if (o.abc.recycle) {
+    std::size_t from = 0;
+    for (std::size_t n : run.result.recycled_per_generation)
+      from += n > 0 ? 1 : 0;
+    run.summary["recycled"] = {
+        {"particles", run.result.particles.size()},
+        {"generations_contributing", from},
+        {"per_generation", run.result.recycled_per_generation},
+        {"meaning", "every generation's accepted particles within the final tolerance, weighted by prior "
+                    "over the mixture of all generations' proposals by their shares of the simulations"}};
+  }
+  run.summary["min_acceptance"] = o.abc.min_acceptance;
+  run.summary["max_simulations"] = o.abc.max_simulations;
+  if (choice)
+    run.summary["null_model"] = o.null_model;
+  run.summary["distance"] = "sqrt(sum(((simulated - target) / scale)^2)) over the targets of one "
+                            "simulated study; scales 1 pp per percentage, 5 s for the mean time";
+}
+
 } // namespace
 
 double target_distance(const CalibrationProblem& p, const std::vector<double>& simulated) {
@@ -276,30 +426,8 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
                                                 problem.base_dir);
   run.parameters = abc_parameters(problem);
   check_abc_options(run.parameters, o.abc);
-  if (!o.null_model.empty()) { // checked before anything is written
-    const auto eq = o.null_model.find('=');
-    const std::string path = o.null_model.substr(0, eq);
-    double value = std::numeric_limits<double>::quiet_NaN();
-    std::size_t used = 0;
-    try {
-      if (eq != std::string::npos)
-        value = std::stod(o.null_model.substr(eq + 1), &used);
-    } catch (const std::exception&) {
-    }
-    if (eq == std::string::npos || used + eq + 1 != o.null_model.size() || !std::isfinite(value))
-      throw OptionError("--null-model " + o.null_model + ": expected key.path=number");
-    std::vector<double> fixed(run.parameters.size(), std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < run.parameters.size(); ++k)
-      if (run.parameters[k].name == path)
-        fixed[k] = value;
-    if (std::all_of(fixed.begin(), fixed.end(), [](double x) { return std::isnan(x); }))
-      throw OptionError("--null-model " + o.null_model + ": " + path + " is not one of the --free parameters");
-    run.model_labels = {"restricted", "free"};
-    run.models = {{"restricted", fixed, 1},
-                  {"free", std::vector<double>(fixed.size(), std::numeric_limits<double>::quiet_NaN()), 1}};
-    run.models[0].name = "restricted (" + path + " = " + format_number(value) + ")";
-    run.models[1].name = "free (" + path + " with its prior)";
-  }
+  if (!o.null_model.empty()) // checked before anything is written
+    set_null_models(run, o.null_model);
   if (o.resume && o.out_dir.empty())
     throw OptionError("--resume: needs --out DIR (the journal it continues is DIR.journal)");
   if (o.abc.recycle && !o.null_model.empty()) // before anything is written
@@ -326,119 +454,25 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   std::optional<OutputFolder> out_folder;
   if (!o.out_dir.empty() && !run.worker)
     out_folder.emplace(o.out_dir, "posterior.json");
-  const std::uint64_t seed = base.study.seed;
-  const AbcSimulator simulate = [&problem, seed](const std::vector<double>& theta, std::uint64_t simulation) {
-    return target_distance(problem, targets_per_replication(problem, theta, seed, 1, simulation).front());
-  };
   AbcOptions abc = o.abc;
-  abc.seed = seed; // one seed: the study's, which keys the sampler's streams and the studies'
+  abc.seed = base.study.seed; // one seed: the study's, which keys the sampler's streams and the studies'
   run.model_stay = abc.model_stay;
   try {
-    if (o.null_model.empty()) {
-      run.result = abc_smc(run.parameters, simulate, abc, control, on_generation, checkpoints);
-    } else {
-      run.result = abc_smc(
-          run.parameters, run.models,
-          [&simulate](std::size_t, const std::vector<double>& theta, std::uint64_t simulation) {
-            return simulate(theta, simulation); // theta already holds the model's fixed value
-          },
-          abc, control, on_generation, checkpoints);
-    }
+    run.result = sample(run, abc, control, on_generation, checkpoints);
   } catch (const Interrupted& e) {
     if (out_folder)
       out_folder->discard();
-    std::error_code ec;
-    const std::string where = std::string(e.what()).substr(0, std::string(e.what()).find(';'));
-    if (o.out_dir.empty())
-      throw Interrupted(where + "; nothing was written");
-    if (!std::filesystem::exists(journal_path, ec)) // no generation finished
-      throw Interrupted(where + "; nothing was written to " + o.out_dir + "; rerun the command to start again");
-    throw Interrupted(where + "; nothing was written to " + o.out_dir + ", the finished generations are in " +
-                      journal_path + " (--resume continues from them)");
+    throw Interrupted(interrupted_text(e.what(), o.out_dir, journal_path));
   } catch (...) { // a journal that does not replay, a failed worker: no folder left either
     if (out_folder)
       out_folder->discard();
     throw;
   }
-  const bool choice = run.models.size() > 1;
-
-  std::ostringstream particles, generations;
-  for (const auto& p : run.parameters)
-    particles << p.name << ',';
-  particles << (choice ? "model," : "") << "weight,distance\n";
-  for (std::size_t i = 0; i < run.result.particles.size(); ++i) {
-    for (double v : run.result.particles[i])
-      particles << format_number(v) << ',';
-    if (choice)
-      particles << run.model_labels[run.result.models[i]] << ',';
-    particles << format_number(run.result.weights[i]) << ',' << format_number(run.result.distances[i]) << '\n';
-  }
-  generations << "generation,tolerance,acceptance_rate,simulations,ess" << (choice ? ",p_restricted,p_free" : "") << '\n';
-  for (const auto& g : run.result.generations) {
-    generations << g.index << ',' << format_number(g.tolerance) << ',' << format_number(g.acceptance_rate)
-                << ',' << g.simulations << ',' << format_number(g.ess);
-    if (choice)
-      generations << ',' << format_number(g.model_probabilities[0]) << ',' << format_number(g.model_probabilities[1]);
-    generations << '\n';
-  }
-  run.particles_csv = particles.str();
-  run.generations_csv = generations.str();
+  write_tables(run);
   run.summary = weighted_summary(run);
-  if (!choice) {
-    // The posterior's highest-density particle: a point of the posterior (its marginal medians
-    // are not one, the unknowns being correlated), what a calibrated point should be taken from.
-    const std::size_t mode = highest_density_particle(run.result.particles, run.result.weights);
-    nlohmann::json point = nlohmann::json::object(), inside = nlohmann::json::object();
-    for (std::size_t k = 0; k < run.parameters.size(); ++k) {
-      const double v = run.result.particles[mode][k];
-      const auto& f = run.summary["free"][k];
-      point[run.parameters[k].name] = v;
-      inside[run.parameters[k].name] = v >= f["q05"].get<double>() && v <= f["q95"].get<double>();
-    }
-    run.summary["mode"] = {{"particle", mode}, {"values", point}, {"inside_90", inside},
-                           {"meaning", "the particle where a weighted Gaussian kernel density estimate "
-                                       "of the posterior (Silverman's bandwidth) is highest"}};
-  }
-  run.summary["diagnostics"] = judge_posterior(run.result).to_json();
-  run.summary["seed"] = seed;
-  run.summary["hrcsim"] = provenance();
-  run.summary["scenario_file"] = problem.source;
-  run.summary["scenario_base"] = base.base;
-  run.summary["targets_file"] = targets_path;
-  nlohmann::json priors = nlohmann::json::array();
-  for (const auto& fp : problem.parameters)
-    priors.push_back({{"path", fp.path},
-                      {"prior", stats::BoundedPrior(fp.shape, fp.lower, fp.upper).in_words()},
-                      {"source", fp.source.empty() ? "--free box (uniform)" : fp.source}});
-  run.summary["priors"] = {{"file", problem.priors_file.empty() ? nlohmann::json() : nlohmann::json(problem.priors_file)},
-                           {"entries", priors}};
-  // The sampler's settings beside its defaults, written only when one is changed (so a default
-  // run's posterior.json stays what it always was).
-  const AbcOptions defaults;
-  if (o.abc.kernel_scale != defaults.kernel_scale || o.abc.defensive != defaults.defensive ||
-      o.abc.target_tolerance != defaults.target_tolerance || o.abc.recycle != defaults.recycle)
-    run.summary["sampler"] = {{"kernel_scale", o.abc.kernel_scale},
-                              {"defensive", o.abc.defensive},
-                              {"defensive_widen", o.abc.defensive_widen},
-                              {"target_tolerance", o.abc.target_tolerance},
-                              {"recycle", o.abc.recycle}};
-  if (o.abc.recycle) {
-    std::size_t from = 0;
-    for (std::size_t n : run.result.recycled_per_generation)
-      from += n > 0 ? 1 : 0;
-    run.summary["recycled"] = {
-        {"particles", run.result.particles.size()},
-        {"generations_contributing", from},
-        {"per_generation", run.result.recycled_per_generation},
-        {"meaning", "every generation's accepted particles within the final tolerance, weighted by prior "
-                    "over the mixture of all generations' proposals by their shares of the simulations"}};
-  }
-  run.summary["min_acceptance"] = o.abc.min_acceptance;
-  run.summary["max_simulations"] = o.abc.max_simulations;
-  if (choice)
-    run.summary["null_model"] = o.null_model;
-  run.summary["distance"] = "sqrt(sum(((simulated - target) / scale)^2)) over the targets of one "
-                            "simulated study; scales 1 pp per percentage, 5 s for the mean time";
+  if (run.models.size() < 2)
+    run.summary["mode"] = mode_json(run);
+  describe_run(run, o, base, targets_path);
   if (!journal.resumed().empty()) // a resume on the same build gives the uninterrupted bytes
     run.summary["generations_from_other_builds"] = journal.resumed();
   if (!o.out_dir.empty() && !run.worker) {
