@@ -497,6 +497,372 @@ double weighted_share_se(const std::vector<double>& w, const std::vector<bool>& 
   return std::sqrt(v);
 }
 
+namespace {
+
+// OptionError for no model, a model whose `fixed` has the wrong length or a non-positive prior,
+// a model kernel out of range, or recycling with model choice; else the models' prior total.
+double checked_models(const std::vector<AbcParameter>& ps, const std::vector<AbcModel>& models, const AbcOptions& o) {
+  if (models.empty())
+    throw OptionError("model choice: at least one model is needed");
+  double total = 0;
+  for (const auto& m : models) {
+    if (m.fixed.size() != ps.size())
+      throw OptionError("model " + m.name + ": one fixed value (or NaN) per parameter expected");
+    if (!(m.prior > 0) || !std::isfinite(m.prior))
+      throw OptionError("model " + m.name + ": expected a positive prior probability");
+    total += m.prior;
+  }
+  if (models.size() > 1 && !(o.model_stay > 0 && o.model_stay < 1))
+    throw OptionError("model_stay: expected a number in (0, 1)");
+  if (models.size() > 1 && o.recycle)
+    throw OptionError("--recycle: recycling pools one model's generations; not with model choice");
+  return total;
+}
+
+// One ABC-SMC run's setting, and the steps of a generation: the kernels built from the
+// population before it, one proposal, the proposals simulated until the population is full, and
+// the new population's importance weights.
+class Sampler {
+public:
+  Sampler(const std::vector<AbcParameter>& ps, const std::vector<AbcModel>& models, const AbcModelSimulator& simulator,
+          const AbcOptions& o, const JobControl& control, double prior_total)
+      : ps(ps), models(models), simulator(simulator), o(o), control(control), prior_total(prior_total),
+        threads(thread_count(o.threads)), shape{o.defensive, o.defensive_widen}, cluster(Cluster::world()),
+        n(static_cast<std::size_t>(o.particles)), d(ps.size()), model_count(models.size()), choice(model_count > 1),
+        shaped(any_shaped(ps)), priors(priors_of(ps)) {
+    for (const auto& m : models)
+      model_cumulative.push_back((model_cumulative.empty() ? 0.0 : model_cumulative.back()) + m.prior / prior_total);
+  }
+
+  // The population a generation perturbs: its particles, their models, each model's share with
+  // its kernel, and the cumulative weights a parent is picked from.
+  struct Parents {
+    const Population& current;
+    const std::vector<std::size_t>& models;
+    const std::vector<ModelShare>& shares;
+    std::vector<double> cumulative;
+  };
+
+  // A generation's simulations: the accepted particles (weights still to come), their models,
+  // the proposals simulated and the draws they took to fall inside the support.
+  struct Simulated {
+    Population next;
+    std::vector<std::size_t> models;
+    std::uint64_t simulated = 0, attempts = 0;
+    bool budget_spent = false; ///< the budget ran out before the population was full
+  };
+
+  bool cancelled() const { return control.cancel && control.cancel->load(); }
+
+  // Per model, its share of `current` and the kernel that perturbs it for the new `tolerance`.
+  std::vector<ModelShare> shares(const Population& current, const std::vector<std::size_t>& current_models,
+                                 double tolerance) const {
+    std::vector<ModelShare> out;
+  for (std::size_t m = 0; m < model_count; ++m) {
+    ModelShare share = model_share(ps, models[m]);
+    if (!choice) { // one model: its share is the population itself
+      share.reduced = current;
+      share.members.resize(current.particles.size());
+      std::iota(share.members.begin(), share.members.end(), std::size_t{0});
+      share.mass = 1;
+    } else {
+      for (std::size_t i = 0; i < n; ++i)
+        if (current_models[i] == m) {
+          share.members.push_back(i);
+          share.mass += current.weights[i];
+        }
+      for (std::size_t i : share.members) {
+        std::vector<double> x;
+        for (std::size_t k : share.free)
+          x.push_back(current.particles[i][k]);
+        share.reduced.particles.push_back(std::move(x));
+        share.reduced.weights.push_back(current.weights[i] / share.mass);
+        share.reduced.distances.push_back(current.distances[i]);
+      }
+    }
+    share.from_prior = share.free.empty() || share.members.size() < share.free.size() + 1;
+    if (!share.from_prior) {
+      const double dims = static_cast<double>(share.free.size());
+      const double ess = effective_sample_size(share.reduced.weights);
+      // OLCM needs enough members within the new tolerance to span the model's free
+      // coordinates; a model with fewer falls back to all its members (twice their
+      // covariance, as Beaumont et al.): a covariance of one or two points would propose on
+      // a line, with densities (and so weights) out of all proportion to the rest.
+      const auto within = static_cast<std::size_t>(
+          std::count_if(share.reduced.distances.begin(), share.reduced.distances.end(),
+                        [&](double x) { return x <= tolerance; }));
+      switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
+      case AbcKernel::olcm:
+        share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, o.kernel_scale, threads);
+        break;
+      case AbcKernel::beaumont:
+        share.kernel = global_kernel(share.reduced, share.parameters, 2.0, o.kernel_scale);
+        break;
+      case AbcKernel::silverman:
+        share.kernel = global_kernel(share.reduced, share.parameters,
+                                     std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)),
+                                     o.kernel_scale);
+        break;
+      }
+      share.cumulative.resize(share.reduced.weights.size());
+      std::partial_sum(share.reduced.weights.begin(), share.reduced.weights.end(), share.cumulative.begin());
+    }
+    out.push_back(std::move(share));
+  }
+    return out;
+  }
+
+  // Proposal a of generation t: a prior draw (t = 0) or a perturbed particle, and its distance.
+  Proposal propose(int t, std::uint64_t a, const Parents& parents) const {
+    sim::Rng rng = sim::make_stream(o.seed, a, static_cast<std::uint64_t>(t), sampler_round);
+    Proposal p;
+    if (t == 0) {
+      p.model = choice ? pick(model_cumulative, uniform(rng)) : 0;
+      p.theta = draw_prior(ps, priors, rng);
+      hold(p.model, p.theta);
+    } else {
+      if (choice) { // the parent's model, moved by the model kernel
+        p.model = parents.models[pick(parents.cumulative, uniform(rng) * parents.cumulative.back())];
+        if (uniform(rng) >= o.model_stay) {
+          // One of the other models, uniformly: index the models with the parent's left out.
+          const std::size_t other = std::min(
+              static_cast<std::size_t>(uniform(rng) * static_cast<double>(model_count - 1)), model_count - 2);
+          p.model = other >= p.model ? other + 1 : other;
+        }
+      }
+      const ModelShare& share = parents.shares[p.model];
+      if (share.from_prior) {
+        p.theta = draw_prior(ps, priors, rng);
+      } else {
+        boost::random::normal_distribution<double> normal;
+        const std::size_t dm = share.free.size();
+        for (int attempt = 0;; ++attempt) {
+          // A new parent on every attempt (Toni et al. 2009, step S2.1): the proposal is then
+          // the kernel mixture restricted to the box, whose normalising constant is one number
+          // for all proposals, so the weights stay right. Redrawing around the same parent
+          // would weigh each parent by 1 / (its kernel's mass inside the box), overweighting
+          // the particles next to a bound.
+          const std::size_t j = pick(share.cumulative, uniform(rng) * share.cumulative.back());
+          // The defensive share's draws come from the widened component (no draw without one,
+          // so the streams of a sampler without it are what they always were).
+          const double stretch = o.defensive > 0 && uniform(rng) < o.defensive ? std::sqrt(o.defensive_widen) : 1.0;
+          Eigen::VectorXd z(static_cast<Eigen::Index>(dm));
+          for (std::size_t k = 0; k < dm; ++k)
+            z(static_cast<Eigen::Index>(k)) = normal(rng);
+          const Eigen::VectorXd step = stretch * (share.kernel.factor[j] * z);
+          p.theta = parents.current.particles[share.members[j]];
+          for (std::size_t k = 0; k < dm; ++k) {
+            const std::size_t c = share.free[k];
+            p.theta[c] += step(static_cast<Eigen::Index>(k));
+            if (ps[c].integer)
+              p.theta[c] = std::round(p.theta[c]); // the integer lattice
+          }
+          if (inside(ps, p.theta)) {
+            p.attempts = attempt + 1;
+            break;
+          }
+          if (attempt == max_redraws) {
+            p.attempts = attempt + 1;
+            for (std::size_t k = 0; k < d; ++k)
+              p.theta[k] = std::clamp(p.theta[k], ps[k].lower, ps[k].upper);
+            break;
+          }
+        }
+      }
+      hold(p.model, p.theta);
+    }
+    p.distance = simulator(p.model, p.theta, static_cast<std::uint64_t>(t) * generation_stride + a);
+    return p;
+  }
+
+  // Generation t's proposals in batches run in parallel (or farmed to MPI ranks), scanned in
+  // index order until n are accepted within `tolerance`; `spent` simulations came before it.
+  Simulated simulate(int t, double tolerance, std::uint64_t spent, const Parents& parents) const {
+    Simulated out;
+    // How many proposals run at once changes only the work past the last one accepted, never
+    // the result (proposals are scanned in index order).
+    const std::size_t batch = std::max<std::size_t>(
+        64, static_cast<std::size_t>(cluster.distributed() ? cluster.size() - 1 : threads) * 16);
+    while (out.next.particles.size() < n) {
+      if (cancelled())
+        throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
+      const std::uint64_t remaining = o.max_simulations - spent - out.simulated;
+      if (remaining == 0) {
+        out.budget_spent = true;
+        break;
+      }
+      const std::size_t size = static_cast<std::size_t>(std::min<std::uint64_t>(batch, remaining));
+      std::vector<Proposal> proposals(size);
+      const std::uint64_t first = out.simulated;
+      if (cluster.distributed()) {
+        proposals = farmed_batch(cluster, size, d, [&](std::size_t i) { return propose(t, first + i, parents); });
+      } else {
+        parallel_for(size, threads, [&](std::size_t i) {
+          if (cancelled())
+            return false;
+          proposals[i] = propose(t, first + i, parents);
+          return true;
+        });
+      }
+      if (cancelled())
+        throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
+      for (std::size_t i = 0; i < size && out.next.particles.size() < n; ++i) {
+        ++out.simulated;
+        out.attempts += static_cast<std::uint64_t>(proposals[i].attempts);
+        if (proposals[i].distance <= tolerance) {
+          out.next.particles.push_back(std::move(proposals[i].theta));
+          out.next.distances.push_back(proposals[i].distance);
+          out.models.push_back(proposals[i].model);
+        }
+      }
+      if (control.progress && cluster.rank() == 0)
+        control.progress(static_cast<std::size_t>(spent + out.simulated),
+                         static_cast<std::size_t>(o.max_simulations));
+    }
+    return out;
+  }
+
+  // Importance weights of a generation after the first: prior over proposal density. With one
+  // model the proposal is the kernel mixture (the prior is constant on the box when uniform);
+  // with several, the prior of (model, theta) over the model kernel's mass times the model's own
+  // kernel mixture (or its prior, when the ratio is the model's weight alone). Normalised.
+  std::vector<double> weights(const Population& next, const std::vector<std::size_t>& next_models,
+                              const std::vector<ModelShare>& shares) const {
+    // Per model, once (with model choice): the prior density of its free box over the kernel's
+    // (2 pi)^(-d/2) constant, so models of different dimension compare, and the model's prior
+    // over the model kernel's mass sum_m' P(m') K(m | m').
+    std::vector<double> model_density(model_count, 1.0), model_weight(model_count, 1.0);
+    for (std::size_t m = 0; choice && m < model_count; ++m) {
+      double kernel_mass = 0;
+      for (std::size_t from = 0; from < model_count; ++from)
+        kernel_mass += shares[from].mass *
+                       (from == m ? o.model_stay : (1 - o.model_stay) / static_cast<double>(model_count - 1));
+      model_density[m] = std::exp(shares[m].log_prior +
+                                  0.5 * static_cast<double>(shares[m].free.size()) * std::log(2 * std::numbers::pi));
+      model_weight[m] = (models[m].prior / prior_total) / kernel_mass;
+    }
+    std::vector<double> w(n);
+    parallel_for(n, threads, [&](std::size_t i) {
+      const std::size_t m = next_models[i];
+      const ModelShare& share = shares[m];
+      if (share.from_prior) {
+        w[i] = model_weight[m]; // the proposal is the prior: the density ratio is constant on the box
+      } else {
+        double mixture = 0;
+        const std::size_t dm = share.free.size();
+        Eigen::VectorXd x(static_cast<Eigen::Index>(dm));
+        for (std::size_t j = 0; j < share.members.size(); ++j) {
+          for (std::size_t k = 0; k < dm; ++k)
+            x(static_cast<Eigen::Index>(k)) = next.particles[i][share.free[k]] - share.reduced.particles[j][k];
+          const double q = (share.kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
+          mixture += share.reduced.weights[j] * shape.density(share.kernel.log_norm[j], q, dm);
+        }
+        double density = choice ? model_density[m] : 1.0;
+        if (shaped) {
+          double log_prior = 0;
+          for (std::size_t k = 0; k < dm; ++k)
+            log_prior += priors[share.free[k]].log_density(next.particles[i][share.free[k]]);
+          density = std::exp(log_prior + (choice ? 0.5 * static_cast<double>(dm) * std::log(2 * std::numbers::pi) : 0.0));
+        }
+        w[i] = choice ? density / mixture * model_weight[m] : density / mixture;
+      }
+      return true;
+    });
+    const double total = std::accumulate(w.begin(), w.end(), 0.0);
+    for (double& x : w)
+      x /= total;
+    return w;
+  }
+
+  // Generation t as an interrupted run's checkpoint holds it, checked to follow from the
+  // generations before it (the same tolerance, sizes and budget as this sampler's).
+  Simulated replayed(const AbcCheckpoint& c, int t, double tolerance, std::uint64_t spent) const {
+    if (c.generation.index != t || !(c.generation.tolerance == tolerance) || c.particles.size() != n ||
+        c.weights.size() != n || c.distances.size() != n || c.models.size() != n ||
+        c.generation.simulations > o.max_simulations - spent)
+      throw OptionError("--resume: generation " + std::to_string(t) +
+                        " of the journal does not follow from the generations before it (tolerance " +
+                        format_number(c.generation.tolerance) + ", this sampler's " + format_number(tolerance) +
+                        "); it was made by another sampler: remove it or run without --resume");
+    Simulated out;
+    out.next.particles = c.particles;
+    out.next.distances = c.distances;
+    out.models = c.models;
+    out.simulated = c.generation.simulations;
+    out.attempts = c.attempts;
+    return out;
+  }
+
+  // Generation t's record, its population weighted.
+  AbcGeneration generation(int t, double tolerance, const Simulated& made) const {
+    AbcGeneration g;
+    g.index = t;
+    g.tolerance = tolerance;
+    g.acceptance_rate = static_cast<double>(n) / static_cast<double>(made.simulated);
+    g.simulations = made.simulated;
+    g.ess = effective_sample_size(made.next.weights);
+    g.model_probabilities.assign(model_count, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      g.model_probabilities[made.models[i]] += made.next.weights[i];
+    return g;
+  }
+
+  // What recycling keeps of generation t: its population (weighted), its simulations and the
+  // density it proposed from (the prior for generation 0 or a model too small for a kernel).
+  RecycledGeneration recycled(int t, const Simulated& made, const std::vector<ModelShare>& shares) const {
+    const ModelShare* share = t > 0 && !shares[0].from_prior ? &shares[0] : nullptr;
+    return {made.next, made.simulated,
+            share ? ProposalDensity(priors, share->reduced, share->kernel,
+                                    static_cast<double>(made.simulated) / static_cast<double>(made.attempts), shape)
+                  : ProposalDensity(priors)};
+  }
+
+  // Why the sampler stops after generation g, in words; empty: it goes on.
+  std::string stop_reason(const AbcGeneration& g, bool at_target) const {
+    const std::string in = " in generation " + std::to_string(g.index);
+    if (at_target)
+      return "the tolerance reached --target-tolerance " + format_number(o.target_tolerance) + in;
+    if (g.index > 0 && g.acceptance_rate < o.min_acceptance)
+      return "the acceptance rate " + format_rounded(g.acceptance_rate, 3) + " fell below --min-acceptance " +
+             format_number(o.min_acceptance) + in;
+    if (g.index + 1 == o.max_generations)
+      return "the generation limit (" + std::to_string(o.max_generations) + ") was reached";
+    return "";
+  }
+
+  static std::size_t pick(const std::vector<double>& cumulative, double u) {
+    return static_cast<std::size_t>(
+        std::min<std::ptrdiff_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(),
+                                 static_cast<std::ptrdiff_t>(cumulative.size() - 1)));
+  }
+
+  // The fixed values of model m written into theta.
+  void hold(std::size_t m, std::vector<double>& theta) const {
+    for (std::size_t k = 0; k < d; ++k)
+      if (!std::isnan(models[m].fixed[k]))
+        theta[k] = models[m].fixed[k];
+  }
+
+  const std::vector<AbcParameter>& ps;
+  const std::vector<AbcModel>& models;
+  const AbcModelSimulator& simulator;
+  const AbcOptions& o;
+  const JobControl& control;
+  const double prior_total;
+  const int threads;
+  const ComponentShape shape;
+  Cluster& cluster;
+  const std::size_t n, d, model_count;
+  const bool choice;
+  // With every prior uniform the prior density is constant on each model's box and drops out of
+  // the weights (the arithmetic of uniform runs stays what it always was).
+  const bool shaped;
+  const std::vector<stats::BoundedPrior> priors;
+  std::vector<double> model_cumulative;
+};
+
+} // namespace
+
 AbcResult abc_smc(const std::vector<AbcParameter>& ps, const AbcSimulator& simulator,
                   const AbcOptions& o, const JobControl& control,
                   const std::function<void(const AbcGeneration&)>& on_generation, const AbcCheckpoints& checkpoints) {
@@ -513,46 +879,9 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
                   const AbcModelSimulator& simulator, const AbcOptions& o, const JobControl& control,
                   const std::function<void(const AbcGeneration&)>& on_generation, const AbcCheckpoints& checkpoints) {
   check_abc_options(ps, o);
-  if (models.empty())
-    throw OptionError("model choice: at least one model is needed");
-  double prior_total = 0;
-  for (const auto& m : models) {
-    if (m.fixed.size() != ps.size())
-      throw OptionError("model " + m.name + ": one fixed value (or NaN) per parameter expected");
-    if (!(m.prior > 0) || !std::isfinite(m.prior))
-      throw OptionError("model " + m.name + ": expected a positive prior probability");
-    prior_total += m.prior;
-  }
-  if (models.size() > 1 && !(o.model_stay > 0 && o.model_stay < 1))
-    throw OptionError("model_stay: expected a number in (0, 1)");
-  if (models.size() > 1 && o.recycle)
-    throw OptionError("--recycle: recycling pools one model's generations; not with model choice");
-  const int threads = thread_count(o.threads);
-  const ComponentShape shape{o.defensive, o.defensive_widen};
-  Cluster& cluster = Cluster::world();
-  const auto n = static_cast<std::size_t>(o.particles);
-  const auto d = ps.size();
-  const std::size_t model_count = models.size();
-  const bool choice = model_count > 1;
-  // With every prior uniform the prior density is constant on each model's box and drops out of
-  // the weights (the arithmetic of uniform runs stays what it always was).
-  const bool shaped = any_shaped(ps);
-  const std::vector<stats::BoundedPrior> priors = priors_of(ps);
-  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
-  std::vector<double> model_cumulative;
-  for (const auto& m : models)
-    model_cumulative.push_back((model_cumulative.empty() ? 0.0 : model_cumulative.back()) + m.prior / prior_total);
-  const auto pick = [](const std::vector<double>& cumulative, double u) {
-    return static_cast<std::size_t>(
-        std::min<std::ptrdiff_t>(std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(),
-                                 static_cast<std::ptrdiff_t>(cumulative.size() - 1)));
-  };
-  // The fixed values of model m written into theta.
-  const auto hold = [&](std::size_t m, std::vector<double>& theta) {
-    for (std::size_t k = 0; k < d; ++k)
-      if (!std::isnan(models[m].fixed[k]))
-        theta[k] = models[m].fixed[k];
-  };
+  const double prior_total = checked_models(ps, models, o);
+  const Sampler sampler(ps, models, simulator, o, control, prior_total);
+  const std::size_t n = sampler.n;
 
   AbcResult result;
   std::vector<RecycledGeneration> recycled;
@@ -571,288 +900,49 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
         at_target = true;
       }
     }
-    std::vector<ModelShare> shares;
-    std::vector<double> cumulative; // of the whole population's weights
+    const std::vector<ModelShare> shares =
+        t > 0 ? sampler.shares(current, current_models, tolerance) : std::vector<ModelShare>{};
+    Sampler::Parents parents{current, current_models, shares, {}};
     if (t > 0) {
-      for (std::size_t m = 0; m < model_count; ++m) {
-        ModelShare share = model_share(ps, models[m]);
-        if (!choice) { // one model: its share is the population itself
-          share.reduced = current;
-          share.members.resize(current.particles.size());
-          std::iota(share.members.begin(), share.members.end(), std::size_t{0});
-          share.mass = 1;
-        } else {
-          for (std::size_t i = 0; i < n; ++i)
-            if (current_models[i] == m) {
-              share.members.push_back(i);
-              share.mass += current.weights[i];
-            }
-          for (std::size_t i : share.members) {
-            std::vector<double> x;
-            for (std::size_t k : share.free)
-              x.push_back(current.particles[i][k]);
-            share.reduced.particles.push_back(std::move(x));
-            share.reduced.weights.push_back(current.weights[i] / share.mass);
-            share.reduced.distances.push_back(current.distances[i]);
-          }
-        }
-        share.from_prior = share.free.empty() || share.members.size() < share.free.size() + 1;
-        if (!share.from_prior) {
-          const double dims = static_cast<double>(share.free.size());
-          const double ess = effective_sample_size(share.reduced.weights);
-          // OLCM needs enough members within the new tolerance to span the model's free
-          // coordinates; a model with fewer falls back to all its members (twice their
-          // covariance, as Beaumont et al.): a covariance of one or two points would propose on
-          // a line, with densities (and so weights) out of all proportion to the rest.
-          const auto within = static_cast<std::size_t>(
-              std::count_if(share.reduced.distances.begin(), share.reduced.distances.end(),
-                            [&](double x) { return x <= tolerance; }));
-          switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
-          case AbcKernel::olcm:
-            share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, o.kernel_scale, threads);
-            break;
-          case AbcKernel::beaumont:
-            share.kernel = global_kernel(share.reduced, share.parameters, 2.0, o.kernel_scale);
-            break;
-          case AbcKernel::silverman:
-            share.kernel = global_kernel(share.reduced, share.parameters,
-                                         std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)),
-                                         o.kernel_scale);
-            break;
-          }
-          share.cumulative.resize(share.reduced.weights.size());
-          std::partial_sum(share.reduced.weights.begin(), share.reduced.weights.end(), share.cumulative.begin());
-        }
-        shares.push_back(std::move(share));
-      }
-      cumulative.resize(current.weights.size());
-      std::partial_sum(current.weights.begin(), current.weights.end(), cumulative.begin());
+      parents.cumulative.resize(current.weights.size());
+      std::partial_sum(current.weights.begin(), current.weights.end(), parents.cumulative.begin());
     }
-    // Proposal a of this generation: a prior draw (t = 0) or a perturbed particle.
-    const auto propose = [&](std::uint64_t a) {
-      sim::Rng rng = sim::make_stream(o.seed, a, static_cast<std::uint64_t>(t), sampler_round);
-      Proposal p;
-      if (t == 0) {
-        p.model = choice ? pick(model_cumulative, uniform(rng)) : 0;
-        p.theta = draw_prior(ps, priors, rng);
-        hold(p.model, p.theta);
-      } else {
-        if (choice) { // the parent's model, moved by the model kernel
-          p.model = current_models[pick(cumulative, uniform(rng) * cumulative.back())];
-          if (uniform(rng) >= o.model_stay) {
-            // One of the other models, uniformly: index the models with the parent's left out.
-            const std::size_t other = std::min(
-                static_cast<std::size_t>(uniform(rng) * static_cast<double>(model_count - 1)), model_count - 2);
-            p.model = other >= p.model ? other + 1 : other;
-          }
-        }
-        const ModelShare& share = shares[p.model];
-        if (share.from_prior) {
-          p.theta = draw_prior(ps, priors, rng);
-        } else {
-          boost::random::normal_distribution<double> normal;
-          const std::size_t dm = share.free.size();
-          for (int attempt = 0;; ++attempt) {
-            // A new parent on every attempt (Toni et al. 2009, step S2.1): the proposal is then
-            // the kernel mixture restricted to the box, whose normalising constant is one number
-            // for all proposals, so the weights stay right. Redrawing around the same parent
-            // would weigh each parent by 1 / (its kernel's mass inside the box), overweighting
-            // the particles next to a bound.
-            const std::size_t j = pick(share.cumulative, uniform(rng) * share.cumulative.back());
-            // The defensive share's draws come from the widened component (no draw without one,
-            // so the streams of a sampler without it are what they always were).
-            const double stretch = o.defensive > 0 && uniform(rng) < o.defensive ? std::sqrt(o.defensive_widen) : 1.0;
-            Eigen::VectorXd z(static_cast<Eigen::Index>(dm));
-            for (std::size_t k = 0; k < dm; ++k)
-              z(static_cast<Eigen::Index>(k)) = normal(rng);
-            const Eigen::VectorXd step = stretch * (share.kernel.factor[j] * z);
-            p.theta = current.particles[share.members[j]];
-            for (std::size_t k = 0; k < dm; ++k) {
-              const std::size_t c = share.free[k];
-              p.theta[c] += step(static_cast<Eigen::Index>(k));
-              if (ps[c].integer)
-                p.theta[c] = std::round(p.theta[c]); // the integer lattice
-            }
-            if (inside(ps, p.theta)) {
-              p.attempts = attempt + 1;
-              break;
-            }
-            if (attempt == max_redraws) {
-              p.attempts = attempt + 1;
-              for (std::size_t k = 0; k < d; ++k)
-                p.theta[k] = std::clamp(p.theta[k], ps[k].lower, ps[k].upper);
-              break;
-            }
-          }
-        }
-        hold(p.model, p.theta);
-      }
-      p.distance = simulator(p.model, p.theta, static_cast<std::uint64_t>(t) * generation_stride + a);
-      return p;
-    };
-
-    // Proposals in batches run in parallel, scanned in index order until n are accepted.
-    Population next;
-    std::vector<std::size_t> next_models;
-    std::uint64_t simulated = 0, attempts = 0;
-    bool budget_spent = false;
-    // How many proposals run at once changes only the work past the last one accepted, never
-    // the result (proposals are scanned in index order).
-    const std::size_t batch = std::max<std::size_t>(
-        64, static_cast<std::size_t>(cluster.distributed() ? cluster.size() - 1 : threads) * 16);
     // A generation an interrupted run finished is taken as it was; everything after this point
     // (weights aside) follows from it as from a simulated one.
     const AbcCheckpoint* replay =
         static_cast<std::size_t>(t) < checkpoints.finished.size() ? &checkpoints.finished[static_cast<std::size_t>(t)] : nullptr;
-    if (replay) {
-      const AbcCheckpoint& c = *replay;
-      if (c.generation.index != t || !(c.generation.tolerance == tolerance) || c.particles.size() != n ||
-          c.weights.size() != n || c.distances.size() != n || c.models.size() != n ||
-          c.generation.simulations > o.max_simulations - result.simulations)
-        throw OptionError("--resume: generation " + std::to_string(t) +
-                          " of the journal does not follow from the generations before it (tolerance " +
-                          format_number(c.generation.tolerance) + ", this sampler's " + format_number(tolerance) +
-                          "); it was made by another sampler: remove it or run without --resume");
-      next.particles = c.particles;
-      next.distances = c.distances;
-      next_models = c.models;
-      simulated = c.generation.simulations;
-      attempts = c.attempts;
-    }
-    while (!replay && next.particles.size() < n) {
-      if (cancelled())
-        throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
-      const std::uint64_t remaining = o.max_simulations - result.simulations - simulated;
-      if (remaining == 0) {
-        budget_spent = true;
-        break;
-      }
-      const std::size_t size = static_cast<std::size_t>(std::min<std::uint64_t>(batch, remaining));
-      std::vector<Proposal> proposals(size);
-      const std::uint64_t first = simulated;
-      if (cluster.distributed()) {
-        proposals = farmed_batch(cluster, size, d, [&](std::size_t i) { return propose(first + i); });
-      } else {
-        parallel_for(size, threads, [&](std::size_t i) {
-          if (cancelled())
-            return false;
-          proposals[i] = propose(first + i);
-          return true;
-        });
-      }
-      if (cancelled())
-        throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
-      for (std::size_t i = 0; i < size && next.particles.size() < n; ++i) {
-        ++simulated;
-        attempts += static_cast<std::uint64_t>(proposals[i].attempts);
-        if (proposals[i].distance <= tolerance) {
-          next.particles.push_back(std::move(proposals[i].theta));
-          next.distances.push_back(proposals[i].distance);
-          next_models.push_back(proposals[i].model);
-        }
-      }
-      if (control.progress && cluster.rank() == 0)
-        control.progress(static_cast<std::size_t>(result.simulations + simulated),
-                         static_cast<std::size_t>(o.max_simulations));
-    }
-    if (budget_spent) {
+    Sampler::Simulated made = replay ? sampler.replayed(*replay, t, tolerance, result.simulations)
+                                     : sampler.simulate(t, tolerance, result.simulations, parents);
+    if (made.budget_spent) {
       result.budget_exhausted = true;
       result.stopped = "the simulation budget (--max-simulations " + std::to_string(o.max_simulations) +
                        ") ran out in generation " + std::to_string(t) +
                        "; the result is generation " + std::to_string(t - 1);
       break;
     }
-    result.simulations += simulated;
-
-    // Importance weights: prior over proposal density. With one model the proposal is the kernel
-    // mixture (the prior is constant on the box when uniform); with several, the prior of
-    // (model, theta) over the model kernel's mass times the model's own kernel mixture (or its
-    // prior, when the ratio is the model's weight alone).
-    next.weights.assign(n, 1.0 / static_cast<double>(n));
-    if (replay) {
+    result.simulations += made.simulated;
+    Population& next = made.next;
+    std::vector<std::size_t>& next_models = made.models;
+    if (replay)
       next.weights = replay->weights;
-    } else if (t > 0) {
-      // Per model, once (with model choice): the prior density of its free box over the kernel's
-      // (2 pi)^(-d/2) constant, so models of different dimension compare, and the model's prior
-      // over the model kernel's mass sum_m' P(m') K(m | m').
-      std::vector<double> model_density(model_count, 1.0), model_weight(model_count, 1.0);
-      for (std::size_t m = 0; choice && m < model_count; ++m) {
-        double kernel_mass = 0;
-        for (std::size_t from = 0; from < model_count; ++from)
-          kernel_mass += shares[from].mass *
-                         (from == m ? o.model_stay : (1 - o.model_stay) / static_cast<double>(model_count - 1));
-        model_density[m] = std::exp(shares[m].log_prior +
-                                    0.5 * static_cast<double>(shares[m].free.size()) * std::log(2 * std::numbers::pi));
-        model_weight[m] = (models[m].prior / prior_total) / kernel_mass;
-      }
-      std::vector<double> w(n);
-      parallel_for(n, threads, [&](std::size_t i) {
-        const std::size_t m = next_models[i];
-        const ModelShare& share = shares[m];
-        if (share.from_prior) {
-          w[i] = model_weight[m]; // the proposal is the prior: the density ratio is constant on the box
-        } else {
-          double mixture = 0;
-          const std::size_t dm = share.free.size();
-          Eigen::VectorXd x(static_cast<Eigen::Index>(dm));
-          for (std::size_t j = 0; j < share.members.size(); ++j) {
-            for (std::size_t k = 0; k < dm; ++k)
-              x(static_cast<Eigen::Index>(k)) = next.particles[i][share.free[k]] - share.reduced.particles[j][k];
-            const double q = (share.kernel.inverse[j].triangularView<Eigen::Lower>() * x).squaredNorm();
-            mixture += share.reduced.weights[j] * shape.density(share.kernel.log_norm[j], q, dm);
-          }
-          double density = choice ? model_density[m] : 1.0;
-          if (shaped) {
-            double log_prior = 0;
-            for (std::size_t k = 0; k < dm; ++k)
-              log_prior += priors[share.free[k]].log_density(next.particles[i][share.free[k]]);
-            density = std::exp(log_prior + (choice ? 0.5 * static_cast<double>(dm) * std::log(2 * std::numbers::pi) : 0.0));
-          }
-          w[i] = choice ? density / mixture * model_weight[m] : density / mixture;
-        }
-        return true;
-      });
-      const double total = std::accumulate(w.begin(), w.end(), 0.0);
-      for (std::size_t i = 0; i < n; ++i)
-        next.weights[i] = w[i] / total;
-    }
-    AbcGeneration g;
-    g.index = t;
-    g.tolerance = tolerance;
-    g.acceptance_rate = static_cast<double>(n) / static_cast<double>(simulated);
-    g.simulations = simulated;
-    g.ess = effective_sample_size(next.weights);
-    g.model_probabilities.assign(model_count, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-      g.model_probabilities[next_models[i]] += next.weights[i];
+    else if (t > 0)
+      next.weights = sampler.weights(next, next_models, shares);
+    else
+      next.weights.assign(n, 1.0 / static_cast<double>(n));
+
+    const AbcGeneration g = sampler.generation(t, tolerance, made);
     result.generations.push_back(g);
     if (checkpoints.save && !replay)
-      checkpoints.save({g, next.particles, next.weights, next.distances, next_models, attempts});
-    if (o.recycle) {
-      const ModelShare* share = t > 0 && !shares[0].from_prior ? &shares[0] : nullptr;
-      recycled.push_back({next, simulated,
-                          share ? ProposalDensity(priors, share->reduced, share->kernel,
-                                                  static_cast<double>(simulated) / static_cast<double>(attempts),
-                                                  shape)
-                                : ProposalDensity(priors)});
-    }
+      checkpoints.save({g, next.particles, next.weights, next.distances, next_models, made.attempts});
+    if (o.recycle)
+      recycled.push_back(sampler.recycled(t, made, shares));
     current = std::move(next);
     current_models = std::move(next_models);
     if (on_generation)
       on_generation(g);
-    if (at_target) {
-      result.stopped = "the tolerance reached --target-tolerance " + format_number(o.target_tolerance) +
-                       " in generation " + std::to_string(t);
+    result.stopped = sampler.stop_reason(g, at_target);
+    if (!result.stopped.empty())
       break;
-    }
-    if (t > 0 && g.acceptance_rate < o.min_acceptance) {
-      result.stopped = "the acceptance rate " + format_rounded(g.acceptance_rate, 3) +
-                       " fell below --min-acceptance " + format_number(o.min_acceptance) +
-                       " in generation " + std::to_string(t);
-      break;
-    }
-    if (t + 1 == o.max_generations)
-      result.stopped = "the generation limit (" + std::to_string(o.max_generations) + ") was reached";
   }
   if (current.particles.empty())
     throw OptionError("--max-simulations: the budget ran out before the first generation was complete");
@@ -861,7 +951,7 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
   result.distances = std::move(current.distances);
   result.models = std::move(current_models);
   if (o.recycle && result.generations.size() > 1)
-    recycle_into(result, recycled, result.generations.back().tolerance, threads);
+    recycle_into(result, recycled, result.generations.back().tolerance, sampler.threads);
   return result;
 }
 
