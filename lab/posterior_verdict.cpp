@@ -102,8 +102,10 @@ nlohmann::json PosteriorVerdict::to_json() const {
 std::string PosteriorVerdict::in_words() const {
   const std::string facts = "ESS " + format_rounded(ess, 4) + " of " + std::to_string(particles) +
                             (population != particles
-                                 ? " pooled particles (" + format_rounded(100 * ess_fraction, 3) + " % of the " +
-                                       std::to_string(population) + " per generation"
+                                 ? " pooled particles (" +
+                                       (ess_fraction > 1 ? format_rounded(ess_fraction, 3) + " times"
+                                                         : format_rounded(100 * ess_fraction, 3) + " % of") +
+                                       " the " + std::to_string(population) + " per generation"
                                  : " particles (" + format_rounded(100 * ess_fraction, 3) + " %") +
                             "), largest weight " + format_rounded(100 * max_weight, 3) + " %, " +
                             std::to_string(generations) + " generations, final tolerance " +

@@ -60,6 +60,12 @@ TEST(PosteriorVerdict, ARecycledPoolIsJudgedByItsPopulationPerGeneration) {
   EXPECT_EQ(v.in_words().rfind("verdict: converged (ESS 300 of 2400 pooled particles (30 % of the 1000 per generation)", 0), 0u)
       << v.in_words();
   EXPECT_EQ(v.to_json()["population"], 1000);
+  // A pool's ESS can exceed one generation's size: then it is said as a multiple, not over 100 %.
+  AbcResult rich = population(std::vector<double>(2400, 1.0 / 2400), {inf, 10, 5, 4.9});
+  rich.recycled_per_generation = {0, 700, 700, 1000};
+  EXPECT_NE(judge_posterior(rich).in_words().find("(ESS 2400 of 2400 pooled particles (2.4 times the 1000 per generation)"),
+            std::string::npos)
+      << judge_posterior(rich).in_words();
   const PosteriorVerdict unpooled = judge_posterior(population(w, {inf, 10, 5, 4.9}));
   EXPECT_FALSE(unpooled.converged);
   EXPECT_FALSE(unpooled.to_json().contains("population"));
