@@ -72,6 +72,179 @@ struct UnitResult {
   std::vector<RoundRow> rows;       // kept only for the raw hook
 };
 
+
+// The grid indices to run: `points`, checked to be increasing indices, or every point.
+std::vector<std::size_t> selected_points(std::size_t grid_size, const std::vector<std::size_t>& points) {
+  std::vector<std::size_t> selected = points;
+  if (selected.empty())
+    for (std::size_t i = 0; i < grid_size; ++i)
+      selected.push_back(i);
+  for (std::size_t i = 0; i < selected.size(); ++i)
+    if (selected[i] >= grid_size || (i > 0 && selected[i] <= selected[i - 1]))
+      throw std::invalid_argument("run_sweep: points must be increasing grid indices");
+  return selected;
+}
+
+// Every point's scenario (null for a point that is not run, unless every point is to be
+// validated), its axis labels and the overrides its axis values make.
+struct GridScenarios {
+  std::vector<std::unique_ptr<Scenario>> scenarios;
+  std::vector<std::vector<std::string>> labels, axis_overrides;
+};
+
+GridScenarios grid_scenarios(const SweepProblem& p, const std::vector<std::vector<std::size_t>>& grid,
+                             const std::vector<std::size_t>& selected) {
+  std::vector<char> runs(grid.size(), 0);
+  for (std::size_t i : selected)
+    runs[i] = 1;
+  GridScenarios g;
+  for (const auto& point : grid) {
+    std::vector<std::string> overrides = p.overrides;
+    std::vector<std::string> point_labels;
+    g.axis_overrides.emplace_back();
+    for (std::size_t a = 0; a < p.axes.size(); ++a) {
+      const auto& axis = p.axes[a];
+      overrides.push_back(axis.path + "=" + axis.values[point[a]].dump());
+      g.axis_overrides.back().push_back(overrides.back());
+      point_labels.push_back(axis.labels[point[a]]);
+    }
+    const std::size_t index = g.scenarios.size();
+    g.scenarios.push_back(p.validate_all || runs[index]
+                              ? std::make_unique<Scenario>(sim::scenario_from_json(
+                                    p.scenario, p.source, overrides, p.base_dir))
+                              : nullptr);
+    g.labels.push_back(point_labels);
+  }
+  return g;
+}
+
+// The axes' notes, then one line per scenario key that warns: the first point's message and how
+// many points share the problem.
+void warn_once_per_key(const SweepProblem& p, const SweepHooks& hooks,
+                       const std::vector<std::unique_ptr<Scenario>>& scenarios) {
+  if (!hooks.warning)
+    return;
+  for (const auto& axis : p.axes)
+    if (!axis.note.empty())
+      hooks.warning(axis.note);
+  std::map<std::string, std::pair<std::string, std::size_t>> warned;
+  for (const auto& s : scenarios)
+    for (const auto& w : s ? s->warnings : std::vector<sim::ScenarioWarning>{}) {
+      auto& [first, points] = warned.try_emplace(w.path, w.message, 0).first->second;
+      ++points;
+    }
+  for (const auto& [path, warning] : warned) {
+    const auto& [message, points] = warning;
+    hooks.warning(points == 1 ? message
+                              : message + " (and " + std::to_string(points - 1) + " more of " +
+                                    std::to_string(scenarios.size()) + " points)");
+  }
+}
+
+// One replication of one point (unit = point's position * reps + rep): its rows summarised.
+UnitResult run_unit(const SweepProblem& p, const SweepHooks& hooks, const GridScenarios& grid,
+                    const std::vector<std::size_t>& selected, const std::vector<Model>& models,
+                    const std::vector<StudyComparison>& comparisons, std::size_t unit) {
+  const auto& scenarios = grid.scenarios;
+  const auto& axis_overrides = grid.axis_overrides;
+  const std::size_t point = selected[unit / static_cast<std::size_t>(p.reps)];
+  const int rep = static_cast<int>(unit % static_cast<std::size_t>(p.reps));
+  std::unique_ptr<Scenario> drawn;
+  if (p.posterior) { // the point's scenario with posterior draw `rep` beneath its axis values
+    std::vector<std::string> overrides = p.overrides;
+    for (auto& o : draw_overrides(*p.posterior, scenarios[point]->study.seed, static_cast<std::uint64_t>(rep)))
+      overrides.push_back(std::move(o));
+    overrides.insert(overrides.end(), p.held_overrides.begin(), p.held_overrides.end());
+    overrides.insert(overrides.end(), axis_overrides[point].begin(), axis_overrides[point].end());
+    drawn = std::make_unique<Scenario>(sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir));
+  }
+  const Scenario& s = drawn ? *drawn : *scenarios[point];
+  StudyRunner runner(s);
+  UnitResult u;
+  // Common random numbers: replication `rep` of every point draws the same humans (a round's
+  // streams are keyed by seed, replication, subject and round only), so the differences
+  // between points are the parameters' effect, not sampling noise, and a model that does not
+  // read a swept parameter gives identical rows at every point. A point's rows still do not
+  // depend on the rest of the grid.
+  const auto replication = static_cast<std::uint64_t>(rep);
+  u.rows = run_replication(runner, s, replication);
+  StudySummary summary = summarize_study(u.rows, models, comparisons, s.source, p.alpha);
+  u.model_means = std::move(summary.model_means);
+  u.percent = std::move(summary.percent);
+  u.significant = std::move(summary.significant);
+  if (!hooks.raw)
+    u.rows.clear();
+  return u;
+}
+
+// One point's replications folded in order: running means and CIs of every model-measure and
+// comparison, significant and negative shares, and (with a posterior) every value for the
+// predictive quantiles; `finish` writes the point's rows and starts the next point afresh.
+class PointAccumulator {
+public:
+  PointAccumulator(std::size_t model_measures, std::size_t comparisons, bool posterior)
+      : model_acc_(model_measures), comparison_acc_(comparisons), significant_(comparisons, 0),
+        less_(comparisons, 0), model_values_(model_measures), comparison_values_(comparisons),
+        posterior_(posterior) {}
+
+  void add(const UnitResult& u) {
+    for (std::size_t i = 0; i < u.model_means.size(); ++i) {
+      model_acc_[i].add(u.model_means[i]);
+      if (posterior_)
+        model_values_[i].push_back(u.model_means[i]);
+    }
+    for (std::size_t c = 0; c < comparison_acc_.size(); ++c) {
+      comparison_acc_[c].add(u.percent[c]);
+      significant_[c] += u.significant[c];
+      less_[c] += u.percent[c] < 0 ? 1 : 0;
+      if (posterior_)
+        comparison_values_[c].push_back(u.percent[c]);
+    }
+  }
+
+  void finish(PointResult& result, const std::vector<Model>& models, const std::vector<std::string>& measures,
+              const std::vector<StudyComparison>& comparisons, int reps) {
+    for (std::size_t slot = 0; slot < models.size(); ++slot)
+      for (std::size_t m = 0; m < measures.size(); ++m) {
+        const std::size_t slot_measure = slot * measures.size() + m;
+        const Running& r = model_acc_[slot_measure];
+        const auto [lo, hi] = r.ci();
+        const auto [q05, q95] = quantiles(model_values_[slot_measure]);
+        result.models.push_back({models[slot], measures[m], r.n, r.mean, r.sd(), lo, hi, q05, q95});
+      }
+    for (std::size_t c = 0; c < comparisons.size(); ++c) {
+      const Running& r = comparison_acc_[c];
+      const auto [lo, hi] = r.ci();
+      const auto [q05, q95] = quantiles(comparison_values_[c]);
+      result.comparisons.push_back({comparisons[c].measure, comparisons[c].a, comparisons[c].b,
+                                    r.n, r.mean, r.sd(), lo, hi,
+                                    static_cast<double>(significant_[c]) / reps, q05, q95,
+                                    posterior_ ? static_cast<double>(less_[c]) / reps : nan});
+    }
+    std::fill(model_acc_.begin(), model_acc_.end(), Running{});
+    std::fill(comparison_acc_.begin(), comparison_acc_.end(), Running{});
+    std::fill(significant_.begin(), significant_.end(), 0);
+    std::fill(less_.begin(), less_.end(), 0);
+    for (auto& v : model_values_)
+      v.clear();
+    for (auto& v : comparison_values_)
+      v.clear();
+  }
+
+private:
+  std::pair<double, double> quantiles(std::vector<double>& v) const {
+    if (!posterior_)
+      return {nan, nan};
+    std::sort(v.begin(), v.end());
+    return {stats::sorted_quantile(v, 0.05), stats::sorted_quantile(v, 0.95)};
+  }
+
+  std::vector<Running> model_acc_, comparison_acc_;
+  std::vector<int> significant_, less_;
+  std::vector<std::vector<double>> model_values_, comparison_values_;
+  bool posterior_;
+};
+
 } // namespace
 
 SweepAxis parse_axis(const std::string& spec) {
@@ -170,109 +343,24 @@ std::vector<std::vector<std::size_t>> expand_grid(const std::vector<SweepAxis>& 
 
 SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   const auto grid = expand_grid(p.axes);
-  std::vector<std::size_t> selected = p.points;
-  if (selected.empty())
-    for (std::size_t i = 0; i < grid.size(); ++i)
-      selected.push_back(i);
-  for (std::size_t i = 0; i < selected.size(); ++i)
-    if (selected[i] >= grid.size() || (i > 0 && selected[i] <= selected[i - 1]))
-      throw std::invalid_argument("run_sweep: points must be increasing grid indices");
-  std::vector<char> runs(grid.size(), 0);
-  for (std::size_t i : selected)
-    runs[i] = 1;
+  const std::vector<std::size_t> selected = selected_points(grid.size(), p.points);
   // Every point's scenario, validated before anything runs (or only the points to run).
-  std::vector<std::unique_ptr<Scenario>> scenarios;
-  std::vector<std::vector<std::string>> labels, axis_overrides;
-  for (const auto& point : grid) {
-    std::vector<std::string> overrides = p.overrides;
-    std::vector<std::string> point_labels;
-    axis_overrides.emplace_back();
-    for (std::size_t a = 0; a < p.axes.size(); ++a) {
-      const auto& axis = p.axes[a];
-      overrides.push_back(axis.path + "=" + axis.values[point[a]].dump());
-      axis_overrides.back().push_back(overrides.back());
-      point_labels.push_back(axis.labels[point[a]]);
-    }
-    const std::size_t index = scenarios.size();
-    scenarios.push_back(p.validate_all || runs[index]
-                            ? std::make_unique<Scenario>(sim::scenario_from_json(
-                                  p.scenario, p.source, overrides, p.base_dir))
-                            : nullptr);
-    labels.push_back(point_labels);
-  }
-  if (hooks.warning)
-    for (const auto& axis : p.axes)
-      if (!axis.note.empty())
-        hooks.warning(axis.note);
-  if (hooks.warning) {
-    // One line per key: the first point's message and how many points share the problem.
-    std::map<std::string, std::pair<std::string, std::size_t>> warned;
-    for (const auto& s : scenarios)
-      for (const auto& w : s ? s->warnings : std::vector<sim::ScenarioWarning>{}) {
-        auto& [first, points] = warned.try_emplace(w.path, w.message, 0).first->second;
-        ++points;
-      }
-    for (const auto& [path, warning] : warned) {
-      const auto& [message, points] = warning;
-      hooks.warning(points == 1 ? message
-                                : message + " (and " + std::to_string(points - 1) + " more of " +
-                                      std::to_string(scenarios.size()) + " points)");
-    }
-  }
-  const std::vector<Model> models = scenarios[selected.front()]->study.models;
-  for (const auto& s : scenarios)
+  const GridScenarios scenarios = grid_scenarios(p, grid, selected);
+  warn_once_per_key(p, hooks, scenarios.scenarios);
+  const std::vector<Model> models = scenarios.scenarios[selected.front()]->study.models;
+  for (const auto& s : scenarios.scenarios)
     if (s && s->study.models != models)
       throw ScenarioError("--vary study.models: every point must use the same models");
   const std::vector<StudyComparison> comparisons = study_comparisons(models);
   const auto& measures = measure_names();
 
   const std::size_t units = selected.size() * static_cast<std::size_t>(p.reps);
-  auto run_unit = [&](std::size_t unit) {
-    const std::size_t point = selected[unit / static_cast<std::size_t>(p.reps)];
-    const int rep = static_cast<int>(unit % static_cast<std::size_t>(p.reps));
-    std::unique_ptr<Scenario> drawn;
-    if (p.posterior) { // the point's scenario with posterior draw `rep` beneath its axis values
-      std::vector<std::string> overrides = p.overrides;
-      for (auto& o : draw_overrides(*p.posterior, scenarios[point]->study.seed, static_cast<std::uint64_t>(rep)))
-        overrides.push_back(std::move(o));
-      overrides.insert(overrides.end(), p.held_overrides.begin(), p.held_overrides.end());
-      overrides.insert(overrides.end(), axis_overrides[point].begin(), axis_overrides[point].end());
-      drawn = std::make_unique<Scenario>(sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir));
-    }
-    const Scenario& s = drawn ? *drawn : *scenarios[point];
-    StudyRunner runner(s);
-    UnitResult u;
-    // Common random numbers: replication `rep` of every point draws the same humans (a round's
-    // streams are keyed by seed, replication, subject and round only), so the differences
-    // between points are the parameters' effect, not sampling noise, and a model that does not
-    // read a swept parameter gives identical rows at every point. A point's rows still do not
-    // depend on the rest of the grid.
-    const auto replication = static_cast<std::uint64_t>(rep);
-    u.rows = run_replication(runner, s, replication);
-    StudySummary summary = summarize_study(u.rows, models, comparisons, s.source, p.alpha);
-    u.model_means = std::move(summary.model_means);
-    u.percent = std::move(summary.percent);
-    u.significant = std::move(summary.significant);
-    if (!hooks.raw)
-      u.rows.clear();
-    return u;
-  };
-
   SweepOutcome outcome;
   outcome.points_total = selected.size();
   std::mutex mutex;
   std::map<std::size_t, UnitResult> pending; // finished but not yet folded in, by unit
   std::size_t next_to_fold = 0, done = 0;
-  std::vector<Running> model_acc(models.size() * measures.size()), comparison_acc(comparisons.size());
-  std::vector<int> significant(comparisons.size(), 0), less(comparisons.size(), 0);
-  // With a posterior, every replication's value, for the predictive quantiles.
-  std::vector<std::vector<double>> model_values(model_acc.size()), comparison_values(comparisons.size());
-  const auto quantiles = [&](std::vector<double>& v) -> std::pair<double, double> {
-    if (!p.posterior)
-      return {nan, nan};
-    std::sort(v.begin(), v.end());
-    return {stats::sorted_quantile(v, 0.05), stats::sorted_quantile(v, 0.95)};
-  };
+  PointAccumulator point_acc(models.size() * measures.size(), comparisons.size(), p.posterior != nullptr);
 
   // Folds finished units in unit order (caller holds the mutex); emits each completed point.
   auto fold = [&] {
@@ -286,50 +374,15 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
       const int rep = static_cast<int>(next_to_fold % static_cast<std::size_t>(p.reps));
       PointResult result;
       result.index = point;
-      result.labels = labels[point];
+      result.labels = scenarios.labels[point];
       if (hooks.raw)
         hooks.raw(result, rep, u.rows);
-      for (std::size_t i = 0; i < u.model_means.size(); ++i) {
-        model_acc[i].add(u.model_means[i]);
-        if (p.posterior)
-          model_values[i].push_back(u.model_means[i]);
-      }
-      for (std::size_t c = 0; c < comparisons.size(); ++c) {
-        comparison_acc[c].add(u.percent[c]);
-        significant[c] += u.significant[c];
-        less[c] += u.percent[c] < 0 ? 1 : 0;
-        if (p.posterior)
-          comparison_values[c].push_back(u.percent[c]);
-      }
+      point_acc.add(u);
       ++next_to_fold;
       if (rep + 1 == p.reps) {
-        for (std::size_t slot = 0; slot < models.size(); ++slot)
-          for (std::size_t m = 0; m < measures.size(); ++m) {
-            const std::size_t slot_measure = slot * measures.size() + m;
-            const Running& r = model_acc[slot_measure];
-            const auto [lo, hi] = r.ci();
-            const auto [q05, q95] = quantiles(model_values[slot_measure]);
-            result.models.push_back({models[slot], measures[m], r.n, r.mean, r.sd(), lo, hi, q05, q95});
-          }
-        for (std::size_t c = 0; c < comparisons.size(); ++c) {
-          const Running& r = comparison_acc[c];
-          const auto [lo, hi] = r.ci();
-          const auto [q05, q95] = quantiles(comparison_values[c]);
-          result.comparisons.push_back({comparisons[c].measure, comparisons[c].a, comparisons[c].b,
-                                        r.n, r.mean, r.sd(), lo, hi,
-                                        static_cast<double>(significant[c]) / p.reps, q05, q95,
-                                        p.posterior ? static_cast<double>(less[c]) / p.reps : nan});
-        }
+        point_acc.finish(result, models, measures, comparisons, p.reps);
         hooks.point(result);
         ++outcome.points_done;
-        std::fill(model_acc.begin(), model_acc.end(), Running{});
-        std::fill(comparison_acc.begin(), comparison_acc.end(), Running{});
-        std::fill(significant.begin(), significant.end(), 0);
-        std::fill(less.begin(), less.end(), 0);
-        for (auto& v : model_values)
-          v.clear();
-        for (auto& v : comparison_values)
-          v.clear();
       }
     }
   };
@@ -337,7 +390,7 @@ SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
   parallel_for(units, p.threads, [&](std::size_t unit) {
     if (hooks.stop && hooks.stop->load())
       return false;
-    UnitResult u = run_unit(unit);
+    UnitResult u = run_unit(p, hooks, scenarios, selected, models, comparisons, unit);
     std::lock_guard<std::mutex> lock(mutex);
     pending.emplace(unit, std::move(u));
     ++done;
