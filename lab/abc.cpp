@@ -822,11 +822,16 @@ public:
     const std::string in = " in generation " + std::to_string(g.index);
     if (at_target)
       return "the tolerance reached --target-tolerance " + format_number(o.target_tolerance) + in;
+    // With a target not reached, say so: the run asked for a tolerance it does not have.
+    const std::string short_of_target =
+        o.target_tolerance > 0 ? ", before the tolerance reached --target-tolerance " + format_number(o.target_tolerance) +
+                                     " (it is " + format_rounded(g.tolerance, 4) + "; a lower --min-acceptance goes on)"
+                               : "";
     if (g.index > 0 && g.acceptance_rate < o.min_acceptance)
       return "the acceptance rate " + format_rounded(g.acceptance_rate, 3) + " fell below --min-acceptance " +
-             format_number(o.min_acceptance) + in;
+             format_number(o.min_acceptance) + in + short_of_target;
     if (g.index + 1 == o.max_generations)
-      return "the generation limit (" + std::to_string(o.max_generations) + ") was reached";
+      return "the generation limit (" + std::to_string(o.max_generations) + ") was reached" + short_of_target;
     return "";
   }
 

@@ -494,6 +494,16 @@ TEST(AbcSmc, StopsAtTheTargetTolerance) {
   EXPECT_GT(r.generations[r.generations.size() - 2].tolerance, 0.5) << "the first generation to reach it is the last";
   for (double d : r.distances)
     EXPECT_LE(d, 0.5);
+  // A target the acceptance rule stops short of is named in the reason, with the tolerance reached.
+  o.target_tolerance = 1e-6;
+  o.min_acceptance = 0.3;
+  const AbcResult short_of = abc_smc({{"mu", -10, 10}}, simulate_normal_mean, o);
+  EXPECT_GT(short_of.generations.back().tolerance, 1e-6);
+  EXPECT_NE(short_of.stopped.find("fell below --min-acceptance 0.3 in generation " +
+                                  std::to_string(short_of.generations.size() - 1) +
+                                  ", before the tolerance reached --target-tolerance 1e-06 (it is "),
+            std::string::npos)
+      << short_of.stopped;
   o.target_tolerance = -1;
   EXPECT_THROW(check_abc_options({{"mu", -10, 10}}, o), OptionError);
 }
