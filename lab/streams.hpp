@@ -54,7 +54,7 @@ struct Range {
   std::string_view shares_with;
 };
 
-inline constexpr std::uint64_t max_draws = 1000000;       // --posterior-draws, --draws
+inline constexpr std::uint64_t max_draws = 1000000;       // --posterior-draws, --draws, --reps
 inline constexpr std::uint64_t max_truths = 100000;       // --certify
 inline constexpr std::uint64_t max_table = two_to(48);    // --table must stay below the truths
 inline constexpr std::uint64_t max_generations = 1024;
@@ -84,12 +84,12 @@ inline constexpr std::array<Range, 12> table{{
      "target t < 1024, draw i < 1e6 (--draws)", ""},
     {"make-targets truth", 0, truth_replication, truth_replication, "one study", ""},
     {"abc sampler", abc_sampler_round, 0, two_to(32) - 1, "proposal a < 2^32 (subject: the generation)", ""},
-    {"posterior draws", posterior_draw_round, 0, two_to(40) - 1,
-     "draw i: a replication of replicate --posterior, sweep or plan (below 2^40)", ""},
+    {"posterior draws", posterior_draw_round, 0, max_draws - 1,
+     "draw i < 1e6: replicate's --posterior-draws, sweep's and plan's --reps (draw r of replication r)", ""},
     {"certificate draws", certificate_draw_round, certificate_table_first,
      certificate_truth_first + max_truths - 1, "the table's and the truths' replications",
      ""},
-    {"paired-t draws", paired_t_round, 0, two_to(40) - 1, "study r < 1e6 (--reps)", ""},
+    {"paired-t draws", paired_t_round, 0, max_draws - 1, "study r < 1e6 (--reps)", ""},
 }};
 
 } // namespace hrcsim::lab::streams
