@@ -558,57 +558,57 @@ public:
   std::vector<ModelShare> shares(const Population& current, const std::vector<std::size_t>& current_models,
                                  double tolerance) const {
     std::vector<ModelShare> out;
-  for (std::size_t m = 0; m < model_count; ++m) {
-    ModelShare share = model_share(ps, models[m]);
-    if (!choice) { // one model: its share is the population itself
-      share.reduced = current;
-      share.members.resize(current.particles.size());
-      std::iota(share.members.begin(), share.members.end(), std::size_t{0});
-      share.mass = 1;
-    } else {
-      for (std::size_t i = 0; i < n; ++i)
-        if (current_models[i] == m) {
-          share.members.push_back(i);
-          share.mass += current.weights[i];
+    for (std::size_t m = 0; m < model_count; ++m) {
+      ModelShare share = model_share(ps, models[m]);
+      if (!choice) { // one model: its share is the population itself
+        share.reduced = current;
+        share.members.resize(current.particles.size());
+        std::iota(share.members.begin(), share.members.end(), std::size_t{0});
+        share.mass = 1;
+      } else {
+        for (std::size_t i = 0; i < n; ++i)
+          if (current_models[i] == m) {
+            share.members.push_back(i);
+            share.mass += current.weights[i];
+          }
+        for (std::size_t i : share.members) {
+          std::vector<double> x;
+          for (std::size_t k : share.free)
+            x.push_back(current.particles[i][k]);
+          share.reduced.particles.push_back(std::move(x));
+          share.reduced.weights.push_back(current.weights[i] / share.mass);
+          share.reduced.distances.push_back(current.distances[i]);
         }
-      for (std::size_t i : share.members) {
-        std::vector<double> x;
-        for (std::size_t k : share.free)
-          x.push_back(current.particles[i][k]);
-        share.reduced.particles.push_back(std::move(x));
-        share.reduced.weights.push_back(current.weights[i] / share.mass);
-        share.reduced.distances.push_back(current.distances[i]);
       }
-    }
-    share.from_prior = share.free.empty() || share.members.size() < share.free.size() + 1;
-    if (!share.from_prior) {
-      const double dims = static_cast<double>(share.free.size());
-      const double ess = effective_sample_size(share.reduced.weights);
-      // OLCM needs enough members within the new tolerance to span the model's free
-      // coordinates; a model with fewer falls back to all its members (twice their
-      // covariance, as Beaumont et al.): a covariance of one or two points would propose on
-      // a line, with densities (and so weights) out of all proportion to the rest.
-      const auto within = static_cast<std::size_t>(
-          std::count_if(share.reduced.distances.begin(), share.reduced.distances.end(),
-                        [&](double x) { return x <= tolerance; }));
-      switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
-      case AbcKernel::olcm:
-        share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, o.kernel_scale, threads);
-        break;
-      case AbcKernel::beaumont:
-        share.kernel = global_kernel(share.reduced, share.parameters, 2.0, o.kernel_scale);
-        break;
-      case AbcKernel::silverman:
-        share.kernel = global_kernel(share.reduced, share.parameters,
-                                     std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)),
-                                     o.kernel_scale);
-        break;
+      share.from_prior = share.free.empty() || share.members.size() < share.free.size() + 1;
+      if (!share.from_prior) {
+        const double dims = static_cast<double>(share.free.size());
+        const double ess = effective_sample_size(share.reduced.weights);
+        // OLCM needs enough members within the new tolerance to span the model's free
+        // coordinates; a model with fewer falls back to all its members (twice their
+        // covariance, as Beaumont et al.): a covariance of one or two points would propose on
+        // a line, with densities (and so weights) out of all proportion to the rest.
+        const auto within = static_cast<std::size_t>(
+            std::count_if(share.reduced.distances.begin(), share.reduced.distances.end(),
+                          [&](double x) { return x <= tolerance; }));
+        switch (within > share.free.size() ? o.kernel : AbcKernel::beaumont) {
+        case AbcKernel::olcm:
+          share.kernel = olcm_kernel(share.reduced, share.parameters, tolerance, o.kernel_scale, threads);
+          break;
+        case AbcKernel::beaumont:
+          share.kernel = global_kernel(share.reduced, share.parameters, 2.0, o.kernel_scale);
+          break;
+        case AbcKernel::silverman:
+          share.kernel = global_kernel(share.reduced, share.parameters,
+                                       std::pow(4 / (dims + 2), 2 / (dims + 4)) * std::pow(ess, -2 / (dims + 4)),
+                                       o.kernel_scale);
+          break;
+        }
+        share.cumulative.resize(share.reduced.weights.size());
+        std::partial_sum(share.reduced.weights.begin(), share.reduced.weights.end(), share.cumulative.begin());
       }
-      share.cumulative.resize(share.reduced.weights.size());
-      std::partial_sum(share.reduced.weights.begin(), share.reduced.weights.end(), share.cumulative.begin());
+      out.push_back(std::move(share));
     }
-    out.push_back(std::move(share));
-  }
     return out;
   }
 

@@ -193,7 +193,6 @@ nlohmann::json posterior_fingerprint(const CalibrationProblem& problem, const Po
   return fingerprint;
 }
 
-
 // The two models of --null-model key.path=value: the one that holds the path at the value, and
 // the one that leaves it free.
 void set_null_models(PosteriorRun& run, const std::string& null_model) {
