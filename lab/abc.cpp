@@ -777,18 +777,18 @@ public:
   // Generation t as an interrupted run's checkpoint holds it, checked to follow from the
   // generations before it (the same tolerance, sizes and budget as this sampler's).
   Simulated replayed(const AbcCheckpoint& c, int t, double tolerance, std::uint64_t spent) const {
-    if (c.generation.index != t || !(c.generation.tolerance == tolerance) || c.particles.size() != n ||
+    if (c.index != t || !(c.tolerance == tolerance) || c.particles.size() != n ||
         c.weights.size() != n || c.distances.size() != n || c.models.size() != n ||
-        c.generation.simulations > o.max_simulations - spent)
+        c.simulations > o.max_simulations - spent)
       throw OptionError("--resume: generation " + std::to_string(t) +
                         " of the journal does not follow from the generations before it (tolerance " +
-                        format_number(c.generation.tolerance) + ", this sampler's " + format_number(tolerance) +
+                        format_number(c.tolerance) + ", this sampler's " + format_number(tolerance) +
                         "); it was made by another sampler: remove it or run without --resume");
     Simulated out;
     out.next.particles = c.particles;
     out.next.distances = c.distances;
     out.models = c.models;
-    out.simulated = c.generation.simulations;
+    out.simulated = c.simulations;
     out.attempts = c.attempts;
     return out;
   }
@@ -938,7 +938,8 @@ AbcResult abc_smc(const std::vector<AbcParameter>& ps, const std::vector<AbcMode
     const AbcGeneration g = sampler.generation(t, tolerance, made);
     result.generations.push_back(g);
     if (checkpoints.save && !replay)
-      checkpoints.save({g, next.particles, next.weights, next.distances, next_models, made.attempts});
+      checkpoints.save({t, tolerance, made.simulated, next.particles, next.weights, next.distances, next_models,
+                        made.attempts});
     if (o.recycle)
       recycled.push_back(sampler.recycled(t, made, shares));
     current = std::move(next);

@@ -127,9 +127,12 @@ struct AbcResult {
 
 /// A finished generation as a checkpoint keeps it: all the sampler needs to continue after it
 /// with the bytes of an uninterrupted run (each proposal draws from its own stream, so no random
-/// generator's state is kept).
+/// generator's state is kept). Its record (acceptance rate, ESS, model probabilities) follows
+/// from these, and is computed again as for a simulated generation.
 struct AbcCheckpoint {
-  AbcGeneration generation;
+  int index = 0;
+  double tolerance = 0;          ///< +inf for generation 0
+  std::uint64_t simulations = 0; ///< in this generation
   std::vector<std::vector<double>> particles;
   std::vector<double> weights, distances;
   std::vector<std::size_t> models;

@@ -139,13 +139,9 @@ nlohmann::json weighted_summary(const PosteriorRun& run) {
 // null: JSON has no infinity). Doubles are written to their last bit (nlohmann's shortest
 // round-trip form), so a replayed generation is the generation that was simulated.
 nlohmann::json checkpoint_json(const AbcCheckpoint& c) {
-  const AbcGeneration& g = c.generation;
-  return {{"index", g.index},
-          {"tolerance", std::isfinite(g.tolerance) ? nlohmann::json(g.tolerance) : nlohmann::json(nullptr)},
-          {"acceptance_rate", g.acceptance_rate},
-          {"simulations", g.simulations},
-          {"ess", g.ess},
-          {"model_probabilities", g.model_probabilities},
+  return {{"index", c.index},
+          {"tolerance", std::isfinite(c.tolerance) ? nlohmann::json(c.tolerance) : nlohmann::json(nullptr)},
+          {"simulations", c.simulations},
           {"attempts", c.attempts},
           {"particles", c.particles},
           {"weights", c.weights},
@@ -156,13 +152,10 @@ nlohmann::json checkpoint_json(const AbcCheckpoint& c) {
 AbcCheckpoint checkpoint_of(const nlohmann::json& j, const std::string& journal) {
   try {
     AbcCheckpoint c;
-    c.generation.index = j.at("index").get<int>();
-    c.generation.tolerance = j.at("tolerance").is_null() ? std::numeric_limits<double>::infinity()
-                                                         : j.at("tolerance").get<double>();
-    c.generation.acceptance_rate = j.at("acceptance_rate").get<double>();
-    c.generation.simulations = j.at("simulations").get<std::uint64_t>();
-    c.generation.ess = j.at("ess").get<double>();
-    c.generation.model_probabilities = j.at("model_probabilities").get<std::vector<double>>();
+    c.index = j.at("index").get<int>();
+    c.tolerance = j.at("tolerance").is_null() ? std::numeric_limits<double>::infinity()
+                                              : j.at("tolerance").get<double>();
+    c.simulations = j.at("simulations").get<std::uint64_t>();
     c.attempts = j.at("attempts").get<std::uint64_t>();
     c.particles = j.at("particles").get<std::vector<std::vector<double>>>();
     c.weights = j.at("weights").get<std::vector<double>>();
@@ -446,7 +439,7 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   }
   if (!run.worker && !journal_path.empty())
     checkpoints.save = [&journal](const AbcCheckpoint& c) {
-      journal.record(generation_stage(static_cast<std::size_t>(c.generation.index)), checkpoint_json(c));
+      journal.record(generation_stage(static_cast<std::size_t>(c.index)), checkpoint_json(c));
     };
   // A folder made here is removed again if the run is interrupted: nothing at --out may look
   // like a posterior that is not there.

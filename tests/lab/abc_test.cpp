@@ -180,7 +180,7 @@ TEST(AbcSmc, ResumedFromCheckpointsGivesTheUninterruptedResult) {
     // A checkpoint that does not follow from the ones before it (another sampler made it).
     AbcCheckpoints foreign;
     foreign.finished = first;
-    foreign.finished[2].generation.tolerance *= 1.5;
+    foreign.finished[2].tolerance *= 1.5;
     EXPECT_THROW(abc_smc(ps, simulate_normal_mean, o, {}, {}, foreign), OptionError);
   }
 }
