@@ -38,6 +38,8 @@ public:
 
   /// The finished stage's line ({stage, result, hrcsim}), or nullptr.
   const nlohmann::json* finished(const std::string& stage) const;
+  /// Whether it holds any finished stage (continued or recorded): what --resume would keep.
+  bool holds_stages() const { return !done_.empty(); }
 
   /// Appends a finished stage (the first record rewrites the file atomically with the
   /// fingerprint and every stage the earlier journal held; each record is flushed at once).

@@ -14,7 +14,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -232,14 +231,14 @@ AbcResult sample(const PosteriorRun& run, const AbcOptions& abc, const JobContro
       abc, control, on_generation, checkpoints);
 }
 
-// What an interrupted run says: where it stopped, and whether a journal keeps its finished
-// generations.
-std::string interrupted_text(const std::string& what, const std::string& out_dir, const std::string& journal_path) {
-  std::error_code ec;
+// What an interrupted run says: where it stopped, and whether its journal keeps finished
+// generations (a journal file of an earlier run that this one discarded keeps none of its own).
+std::string interrupted_text(const std::string& what, const std::string& out_dir, const std::string& journal_path,
+                             bool kept) {
   const std::string where = what.substr(0, what.find(';'));
   if (out_dir.empty())
     return where + "; nothing was written";
-  if (!std::filesystem::exists(journal_path, ec)) // no generation finished
+  if (!kept)
     return where + "; nothing was written to " + out_dir + "; rerun the command to start again";
   return where + "; nothing was written to " + out_dir + ", the finished generations are in " + journal_path +
          " (--resume continues from them)";
@@ -454,7 +453,7 @@ PosteriorRun run_posterior(const PosteriorOptions& o, const JobControl& control,
   } catch (const Interrupted& e) {
     if (out_folder)
       out_folder->discard();
-    throw Interrupted(interrupted_text(e.what(), o.out_dir, journal_path));
+    throw Interrupted(interrupted_text(e.what(), o.out_dir, journal_path, journal.holds_stages()));
   } catch (...) { // a journal that does not replay, a failed worker: no folder left either
     if (out_folder)
       out_folder->discard();

@@ -215,6 +215,18 @@ TEST(Posterior, ResumeContinuesFromTheJournalToTheUninterruptedBytes) {
   EXPECT_FALSE(std::filesystem::exists(o.out_dir));
   ASSERT_TRUE(std::filesystem::exists(o.out_dir + ".journal"));
 
+  // Without --resume the earlier journal is discarded: stopped before a generation of its own,
+  // the run has none to offer, whatever file lies beside the folder.
+  std::atomic<bool> at_once{true};
+  JobControl stop_now;
+  stop_now.cancel = &at_once;
+  try {
+    run_posterior(o, stop_now);
+    ADD_FAILURE() << "not interrupted";
+  } catch (const Interrupted& e) {
+    EXPECT_NE(std::string(e.what()).find("rerun the command to start again"), std::string::npos) << e.what();
+  }
+
   PosteriorOptions other = o;
   other.resume = true;
   other.abc.particles += 1;
