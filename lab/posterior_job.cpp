@@ -172,14 +172,8 @@ std::string generation_stage(std::size_t t) { return "generation " + std::to_str
 // Everything a posterior's generations depend on (threads do not: the bytes are the same at any
 // count).
 nlohmann::json posterior_fingerprint(const CalibrationProblem& problem, const PosteriorOptions& o, std::uint64_t seed) {
-  const AbcOptions& a = o.abc;
   nlohmann::json fingerprint = problem_fingerprint(problem);
-  fingerprint["abc"] = {{"particles", a.particles}, {"kernel", static_cast<int>(a.kernel)},
-                        {"kernel_scale", a.kernel_scale}, {"defensive", a.defensive},
-                        {"defensive_widen", a.defensive_widen}, {"min_acceptance", a.min_acceptance},
-                        {"target_tolerance", a.target_tolerance}, {"max_simulations", a.max_simulations},
-                        {"max_generations", a.max_generations}, {"quantile", a.quantile},
-                        {"model_stay", a.model_stay}, {"recycle", a.recycle}};
+  fingerprint["abc"] = sampler_fingerprint(o.abc);
   fingerprint["null_model"] = o.null_model;
   fingerprint["seed"] = seed;
   return fingerprint;
@@ -385,6 +379,15 @@ nlohmann::json problem_fingerprint(const CalibrationProblem& full) {
   for (const auto& t : full.targets)
     targets.push_back({t.name, t.measure, t.a, t.b, t.value, t.scale});
   return {{"scenario", scenario}, {"overrides", full.overrides}, {"parameters", parameters}, {"targets", targets}};
+}
+
+nlohmann::json sampler_fingerprint(const AbcOptions& a) {
+  return {{"particles", a.particles},           {"kernel", static_cast<int>(a.kernel)},
+          {"kernel_scale", a.kernel_scale},     {"defensive", a.defensive},
+          {"defensive_widen", a.defensive_widen}, {"min_acceptance", a.min_acceptance},
+          {"target_tolerance", a.target_tolerance}, {"max_simulations", a.max_simulations},
+          {"max_generations", a.max_generations}, {"quantile", a.quantile},
+          {"model_stay", a.model_stay},         {"recycle", a.recycle}};
 }
 
 nlohmann::json simulated_targets_document(const PosteriorOptions& o) {

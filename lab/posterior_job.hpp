@@ -70,6 +70,11 @@ CalibrationProblem posterior_problem(const PosteriorOptions& options, std::strin
 /// the free parameters with their priors, and the targets.
 nlohmann::json problem_fingerprint(const CalibrationProblem& problem);
 
+/// Every sampler option a posterior's generations depend on, by name, for a journal's
+/// fingerprint (not the threads, which change no byte, nor the seed: a posterior takes the
+/// scenario's).
+nlohmann::json sampler_fingerprint(const AbcOptions& abc);
+
 /// The problem's free parameters as ABC's unknowns, with their priors.
 std::vector<AbcParameter> abc_parameters(const CalibrationProblem& problem);
 

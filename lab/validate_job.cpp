@@ -64,18 +64,12 @@ nlohmann::json verdict_json(const PosteriorRun& run) {
           {"final_tolerance", v.final_tolerance}, {"simulations", v.simulations}};
 }
 
-// Everything loo.json's numbers depend on: the posterior problem's, the sampler's and the draws.
-nlohmann::json validation_fingerprint(const CalibrationProblem& full, const ValidateOptions& o) {
-  const AbcOptions& abc = o.posterior.abc;
-  nlohmann::json abc_options = {abc.particles, static_cast<int>(abc.kernel), abc.min_acceptance,
-                                abc.max_simulations, abc.max_generations, abc.quantile, abc.seed};
-  // Only when set, so that the journals of runs without them keep their fingerprint.
-  if (abc.recycle)
-    abc_options.push_back("recycle");
-  if (abc.kernel_scale != 1)
-    abc_options.push_back({{"kernel_scale", abc.kernel_scale}});
+// Everything loo.json's numbers depend on: the posterior problem's, the sampler's (as a
+// posterior's journal names them), the seed every stage takes from the scenario, and the draws.
+nlohmann::json validation_fingerprint(const CalibrationProblem& full, const ValidateOptions& o, std::uint64_t seed) {
   nlohmann::json fingerprint = problem_fingerprint(full);
-  fingerprint["abc"] = abc_options;
+  fingerprint["abc"] = sampler_fingerprint(o.posterior.abc);
+  fingerprint["seed"] = seed;
   fingerprint["draws"] = o.draws;
   return fingerprint;
 }
@@ -120,7 +114,7 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   const auto draws = static_cast<std::size_t>(o.draws);
   const int threads = thread_count(base.abc.threads);
 
-  Journal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o),
+  Journal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o, scenario.study.seed),
                   earlier_journal_text(journal_path_of(o.out_dir), o.resume, control), "validation");
   ValidateRun out;
   nlohmann::json rows = nlohmann::json::array();
