@@ -9,6 +9,7 @@
 #include "common/format.hpp"
 #include "lab/html_report.hpp"
 #include "lab/plan_job.hpp"
+#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -123,7 +124,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--set", o->scenario.sets, "Overrides any scenario value: key.path=value (repeatable)");
   cmd->add_option("--subjects", o->job.subjects, "Numbers of subjects, from:to:step or a,b,c")->required();
   cmd->add_option("--reps", o->job.reps, "Simulated studies per number of subjects")
-      ->check(integer_in(1, 1000000))
+      ->check(integer_in(1, static_cast<long>(lab::streams::max_draws)))
       ->capture_default_str();
   cmd->add_option("--posterior", o->job.posterior,
                   "particles.csv of hrcsim posterior (default for the shipped scenario: data/posterior/particles.csv)");

@@ -11,6 +11,7 @@
 #include "lab/html_report.hpp"
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
+#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -333,7 +334,7 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--allow-unconverged", o->allow_unconverged,
                 "Use a --posterior that did not converge (its verdict is printed and kept in the outputs)");
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
-      ->check(integer_in(1, 1000000))
+      ->check(integer_in(1, static_cast<long>(lab::streams::max_draws)))
       ->capture_default_str();
   cmd->add_option("--report", o->report,
                   "Also a self-contained HTML report: claims, audit, ANOVA, Tukey, fluency, figures "

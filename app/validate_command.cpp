@@ -6,6 +6,7 @@
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
+#include "lab/streams.hpp"
 #include "lab/validate_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -111,7 +112,7 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--recycle", o->job.posterior.abc.recycle,
                 "Each posterior pools every generation's particles within its final tolerance (as posterior --recycle)");
   cmd->add_option("--draws", o->job.draws, "Predictive studies per left-out figure and for the statements")
-      ->check(integer_in(10, 1000000))
+      ->check(integer_in(10, static_cast<long>(lab::streams::max_draws)))
       ->capture_default_str();
   cmd->add_flag("--no-statements", o->no_statements,
                 "Only the left-out figures: no posterior given every figure, no statements (for synthetic truths)");

@@ -250,13 +250,14 @@ Verdict verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, dou
 } // namespace
 
 CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
-  if (o.truths < 20 || o.truths > 100'000)
-    throw OptionError("--certify: truths must be in 20..100000, got " + std::to_string(o.truths));
+  if (o.truths < 20 || static_cast<std::uint64_t>(o.truths) > streams::max_truths)
+    throw OptionError("--certify: truths must be in 20.." + std::to_string(streams::max_truths) + ", got " +
+                      std::to_string(o.truths));
   if (o.accept < 10)
     throw OptionError("--accept: at least 10 posterior draws per truth, got " + std::to_string(o.accept));
-  if (o.table < 10 * static_cast<std::uint64_t>(o.accept) || o.table > 100'000'000)
+  if (o.table < 10 * static_cast<std::uint64_t>(o.accept) || o.table > streams::max_table)
     throw OptionError("--table: " + std::to_string(o.table) + " studies; expected 10 x --accept (" +
-                      std::to_string(10 * o.accept) + ") to 100000000");
+                      std::to_string(10 * o.accept) + ") to " + std::to_string(streams::max_table));
   if (!o.posterior.null_model.empty())
     throw OptionError("--certify: not with --null-model (the certificate is of one model's posterior)");
   std::string targets_path;

@@ -296,7 +296,7 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
 
 PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   PlanOptions o = o_in;
-  check_option_range("reps", o.reps, 1, 1000000);
+  check_option_range("reps", o.reps, 1, static_cast<long long>(streams::max_draws));
   if (o.analysis != "paper" && o.analysis != "rm")
     throw OptionError("--analysis: expected paper or rm, got '" + o.analysis + "'");
   if (o.analysis != "paper" && !o.function.empty())

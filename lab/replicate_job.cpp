@@ -205,7 +205,7 @@ double joint_predictive_p_value(const std::vector<std::vector<double>>& figures,
 PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
                                          const ParticleSet& particles, int draws, int threads,
                                          const std::vector<std::string>& held) {
-  check_option_range("posterior-draws", draws, 1, 1000000);
+  check_option_range("posterior-draws", draws, 1, static_cast<long long>(streams::max_draws));
   // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths
   // (lab/streams.hpp; the certificate's table shares them, never compared with these).
   constexpr std::uint64_t first = streams::predictive_first;

@@ -54,9 +54,12 @@ struct Range {
   std::string_view shares_with;
 };
 
+// The option limits that keep the ranges apart; the jobs check their options against these.
 inline constexpr std::uint64_t max_draws = 1000000;       // --posterior-draws, --draws, --reps
 inline constexpr std::uint64_t max_truths = 100000;       // --certify
-inline constexpr std::uint64_t max_table = two_to(48);    // --table must stay below the truths
+inline constexpr std::uint64_t max_table = 100000000;     // --table, far below the truths' 2^48
+// Bounds no option reaches (AbcOptions::max_generations is 50 and not an option; a targets file
+// has a handful of targets), assumed here rather than checked.
 inline constexpr std::uint64_t max_generations = 1024;
 inline constexpr std::uint64_t max_targets = 1024;
 
@@ -75,7 +78,7 @@ inline constexpr std::array<Range, 12> table{{
      "draw i < 1e6 (--posterior-draws)",
      "certificate table: the certificate's check and replicate's answer are never compared"},
     {"certificate table", 0, certificate_table_first, certificate_table_first + max_table - 1,
-     "study j < 2^48 (--table)",
+     "study j < 1e8 (--table)",
      "posterior predictive: as there"},
     {"certificate truths", 0, certificate_truth_first, certificate_truth_first + max_truths - 1,
      "truth i < 1e5 (--certify)", ""},

@@ -7,6 +7,7 @@
 #include "lab/farm.hpp"
 #include "lab/html_report.hpp"
 #include "lab/parts.hpp"
+#include "lab/streams.hpp"
 #include "lab/tables.hpp"
 
 #include <cstdio>
@@ -100,7 +101,7 @@ std::size_t grid_size(const std::vector<SweepAxis>& axes) {
 }
 
 SweepProblem make_problem(const SweepJobOptions& o) {
-  check_option_range("reps", o.reps, 1, 1000000);
+  check_option_range("reps", o.reps, 1, static_cast<long long>(streams::max_draws));
   if (!(o.alpha >= 1e-12 && o.alpha <= 0.5))
     throw OptionError("--alpha: expected a number in [1e-12, 0.5], got " + format_number(o.alpha));
   if (o.vary.empty())
