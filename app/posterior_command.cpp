@@ -12,6 +12,7 @@
 #include "lab/cluster.hpp"
 #include "lab/posterior_job.hpp"
 #include "lab/posterior_verdict.hpp"
+#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -229,7 +230,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   CLI::Option* certify_option = cmd->add_option("--certify", o->certify,
                   "Instead: the calibration certificate (simulation-based calibration) over N truths "
                   "drawn from the prior, into --out")
-      ->check(integer_in(20, 100000));
+      ->check(integer_in(20, static_cast<long>(lab::streams::max_truths)));
   cmd->add_option("--table", o->certificate.table,
                   "--certify: reference-table studies shared by every truth")
       ->capture_default_str()
