@@ -20,10 +20,17 @@ if(HRCSIM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "HRCSIM_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # Coverage feedback for every library the targets reach; libFuzzer's main only in the targets.
-  add_compile_options(-fsanitize=fuzzer-no-link)
   set(HRCSIM_SANITIZE ON)
 endif()
+
+# libFuzzer's coverage feedback, for the code the fuzz targets reach: their entry points and the
+# libraries they link (common, sim, stats); libFuzzer's main only in the targets. Not in lab, the
+# CLI or the tests, where it fed no fuzzer and cost 8 % of their compile time.
+function(hrcsim_fuzz_coverage target)
+  if(HRCSIM_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 
 if(HRCSIM_SANITIZE)
   # Any report is a failure: UBSan aborts instead of printing and continuing.
@@ -87,6 +94,9 @@ add_subdirectory(stats)
 add_subdirectory(sim)
 add_subdirectory(lab)
 add_subdirectory(app)
+foreach(fuzzed hrcsim_common hrcsim_sim hrcsim_stats)
+  hrcsim_fuzz_coverage(${fuzzed})
+endforeach()
 
 # `cmake --install build --prefix ~/.local`: the program, and the files it ships with (the paper
 # scenario and its calibration, the paper's claims, the plotting scripts) in share/hrcsim, where

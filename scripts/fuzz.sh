@@ -20,11 +20,10 @@ source "$here/scripts/packages.sh"
 "$here/scripts/install_packages.sh" "${hrcsim_clang_packages[@]}"
 generator=()
 [ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
-# The tests keep the build's -O1 here (HRCSIM_TEST_FLAGS empty): at -O0 the linker takes the
-# tests' unoptimised, instrumented copies of shared templates for the library too, and the
-# sanitizer ctest took 312 s against 142 s, for 76 s less build.
+# The libraries at -O1, the tests at -O0 (HRCSIM_TEST_FLAGS' default): tests/CMakeLists.txt links
+# the libraries' objects first, so their -O1 copies of shared templates are the ones kept.
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_TEST_FLAGS= -DHRCSIM_FUZZ=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON \
       -DHRCSIM_PYTHON=OFF >/dev/null
 if [ $build_only = 1 ]; then
   cmake --build "$build" -j2

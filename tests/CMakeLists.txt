@@ -1,19 +1,42 @@
 include(GoogleTest)
 
 # The test executables hold assertions and fixtures; the code they test is the libraries', compiled
-# with the build's own flags. Compiling the tests unoptimised took a clean build from 331 to 235 s
-# (2 cores, Ninja, side by side). The cost: where a test and a library instantiate the same
-# template (nlohmann-json, Eigen), the linker may keep the test's unoptimised copy, so the suite
-# ran 58 s against 51 s; the values are the same (IEEE doubles, no contraction either way).
-# -DHRCSIM_TEST_FLAGS= (empty) compiles them with the build's flags instead.
+# with the build's own flags, so the tests are compiled unoptimised (HRCSIM_TEST_FLAGS, -O0 by
+# default; -DHRCSIM_TEST_FLAGS= gives them the build's flags): a clean build took 235 s against
+# 331 s (2 cores, Ninja, side by side); under clang's sanitizers one test batch compiles in 17 s
+# at -O0 against 42 s at -O1.
+#
+# Where a test and a library instantiate the same template or inline function (nlohmann-json,
+# Eigen, std::string), the linker keeps the first copy it meets and drops the rest. Linked the
+# usual way (the test's objects, then the libraries' archives) that first copy was the test's
+# unoptimised one, so the library ran partly at -O0: the plain suite took 58 s against 51 s, and
+# under the sanitizers 312 s against 142 s. So each test executable is linked from the libraries'
+# objects first and its own objects after them: the library's optimised copies win, and the code
+# the tests run is the code that ships.
 set(HRCSIM_TEST_FLAGS "-O0" CACHE STRING "Extra compile flags for the GoogleTest executables")
+set(hrcsim_library_objects)
+foreach(library hrcsim_cli hrcsim_lab hrcsim_sim hrcsim_stats hrcsim_common)
+  list(APPEND hrcsim_library_objects $<TARGET_OBJECTS:${library}>)
+endforeach()
 
 function(hrcsim_test name)
-  add_executable(${name} ${ARGN})
-  target_compile_options(${name} PRIVATE ${HRCSIM_TEST_FLAGS})
+  add_library(${name}_code OBJECT ${ARGN})
+  target_compile_options(${name}_code PRIVATE ${HRCSIM_TEST_FLAGS})
+  target_link_libraries(${name}_code PUBLIC hrcsim_cli GTest::gtest_main)
+  target_compile_definitions(${name}_code PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # One precompiled header for every test target (their flags are the same): five copies of it
+  # took 40 s of a clean build's compile time.
+  if(NOT hrcsim_test_pch_owner)
+    hrcsim_precompile(${name}_code <fstream> <sstream> <string> <vector> <gtest/gtest.h> <nlohmann/json.hpp>)
+    set(hrcsim_test_pch_owner ${name}_code PARENT_SCOPE)
+  elseif(HRCSIM_PCH)
+    target_precompile_headers(${name}_code REUSE_FROM ${hrcsim_test_pch_owner})
+  endif()
+  add_executable(${name} ${hrcsim_library_objects} $<TARGET_OBJECTS:${name}_code>)
+  set_target_properties(${name} PROPERTIES LINKER_LANGUAGE CXX)
+  # The archives after the objects add nothing the objects define; they bring the libraries'
+  # own dependencies (Boost, NLopt, OpenSSL, GoogleTest's main) onto the link line.
   target_link_libraries(${name} PRIVATE hrcsim_cli GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  hrcsim_precompile(${name} <fstream> <sstream> <string> <vector> <gtest/gtest.h> <nlohmann/json.hpp>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -46,6 +69,7 @@ if(NOT HRCSIM_SANITIZE)
   # uninterrupted bytes.
   add_test(NAME resume_after_kill
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/resume_after_kill_test.sh $<TARGET_FILE:hrcsim>)
+
 endif()
 
 # The Slurm job-array script, its tasks run by hand, merged: the unsharded bytes.

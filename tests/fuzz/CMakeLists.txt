@@ -7,6 +7,7 @@ set(HRCSIM_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 function(hrcsim_fuzz_target name source library)
   # The entry point is compiled once for both drivers.
   add_library(${name}_entry OBJECT ${source})
+  hrcsim_fuzz_coverage(${name}_entry)
   target_link_libraries(${name}_entry PUBLIC ${library})
   add_executable(${name}_replay replay_main.cpp)
   target_link_libraries(${name}_replay PRIVATE ${name}_entry)

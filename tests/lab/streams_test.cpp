@@ -47,15 +47,17 @@ TEST(Streams, RangesAtOneRoundAreApartUnlessBothDeclareTheOverlap) {
   EXPECT_EQ(overlaps, 3);
   for (const auto& a : table)
     for (const auto& b : table)
-      if (&a != &b && declares(a, b.name))
+      if (&a != &b && declares(a, b.name)) {
         EXPECT_TRUE(a.round == b.round && a.first <= b.last && b.first <= a.last)
             << a.name << " declares an overlap with " << b.name << " that is not there";
+      }
 }
 
 TEST(Streams, SideRoundsLieAboveEveryStudysRounds) {
   for (const auto& r : table)
-    if (r.round != 0)
+    if (r.round != 0) {
       EXPECT_GE(r.round, two_to(62)) << r.name; // a study has R + 1 rounds, R far below 2^62
+    }
 }
 
 // The jobs' own formulas, at their extremes, inside their ranges (the constants they use are
