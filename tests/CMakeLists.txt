@@ -56,9 +56,9 @@ hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.
 
 add_subdirectory(fuzz)
 
-# Shell-level checks of files and bytes (the plots drawn, a SIGKILLed job resumed): the plain build
-# runs them; under the sanitizers they would re-run code the unit tests already cover there, for
-# about 40 s of CI.
+# Shell-level checks of files and bytes (the plots drawn, a SIGKILLed job resumed, the quoted
+# figures): the plain build runs them; under the sanitizers they would re-run code the unit tests
+# already cover there, for about 70 s of CI.
 if(NOT HRCSIM_SANITIZE)
   # The plotting scripts, end to end on real hrcsim output.
   add_test(NAME plot_scripts
@@ -70,6 +70,12 @@ if(NOT HRCSIM_SANITIZE)
   add_test(NAME resume_after_kill
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/resume_after_kill_test.sh $<TARGET_FILE:hrcsim>)
 
+  # The figures README.md and docs/ quote from the program, against a fresh run (and, to show the
+  # check can fail, each checked passage with one figure changed). Numbers, which the sanitizers
+  # do not change: under them it reran `replicate` four times (33 s), as golden_cli does there.
+  add_test(NAME docs_figures
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --hrcsim $<TARGET_FILE:hrcsim>
+                   --self-test)
 endif()
 
 # The Slurm job-array script, its tasks run by hand, merged: the unsharded bytes.
@@ -85,12 +91,6 @@ add_test(NAME simpy_crosscheck
 # Every README command's output bytes on the default seed, against the committed golden files.
 add_test(NAME golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
-
-# The figures README.md and docs/ quote from the program, against a fresh run (and, to show the
-# check can fail, each checked passage with one figure changed).
-add_test(NAME docs_figures
-         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --hrcsim $<TARGET_FILE:hrcsim>
-                 --self-test)
 
 # `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
 add_test(NAME install_and_move

@@ -194,12 +194,12 @@ TEST(Cli, VersionPrintsTheVersionAndTheSourceCommit) {
 }
 
 TEST(Cli, ReplicateWarnsWhenASmallSeedLooksLikeSeeds) {
-  const auto r = cli({"replicate", "--seed", "50", "--subjects", "4"});
+  const auto r = cli(hrcsim::testing::replicate_args({"--seed", "50", "--subjects", "4"}));
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: --seed 50 sets the study's random seed and runs one study; for "
                        "50 studies use --seeds 50"),
             std::string::npos)
       << r.err;
-  EXPECT_EQ(cli({"replicate", "--seed", "20161", "--subjects", "4"}).err.find("warning"),
+  EXPECT_EQ(cli(hrcsim::testing::replicate_args({"--seed", "20161", "--subjects", "4"})).err.find("warning"),
             std::string::npos);
 }

@@ -10,14 +10,15 @@
 
 using hrcsim::testing::cli;
 using hrcsim::testing::fresh_dir;
+using hrcsim::testing::replicate_args;
 using hrcsim::testing::slurp;
 using hrcsim::testing::source_path;
 
 TEST(ReplicateCommand, OutDirWritesEveryFileTheyParseAndSameSeedIsIdentical) {
   const std::string a = fresh_dir("replicate_a"), b = fresh_dir("replicate_b");
   const std::string paper = source_path("scenarios/paper.json");
-  ASSERT_EQ(cli({"replicate", "--scenario", paper, "--out-dir", a}).code, 0);
-  const auto second = cli({"replicate", "--scenario", paper, "--out-dir", b, "--json"});
+  ASSERT_EQ(cli(replicate_args({"--scenario", paper, "--out-dir", a})).code, 0);
+  const auto second = cli(replicate_args({"--scenario", paper, "--out-dir", b, "--json"}));
   ASSERT_EQ(second.code, 0) << second.err;
   for (const char* file : {"results.csv", "cycles.csv", "analysis.json", "replication.json"}) {
     const std::string text = slurp(a + "/" + file);
@@ -60,7 +61,7 @@ TEST(ReplicateCommand, OutDirWritesEveryFileTheyParseAndSameSeedIsIdentical) {
 }
 
 TEST(ReplicateCommand, HumanReportHasTheSideBySideTableAndAudit) {
-  const auto r = cli({"replicate", "--scenario", source_path("scenarios/paper.json")});
+  const auto r = cli(replicate_args({"--scenario", source_path("scenarios/paper.json")}));
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* part : {"Paper vs simulation", "assembly_time: adaptive vs sensor = -7%",
                            "Consistency audit of the paper's own claims", "cannot hold together",
@@ -172,7 +173,7 @@ TEST(ReplicateCommand, PosteriorPredictiveProbabilities) {
                         "--posterior-draws", "24", "--threads", "2", "--json", "--allow-unconverged"});
   EXPECT_EQ(one.out, two.out);
   const auto with = nlohmann::json::parse(one.out);
-  const auto without = nlohmann::json::parse(cli({"replicate", "--scenario", paper, "--json"}).out);
+  const auto without = nlohmann::json::parse(cli(replicate_args({"--scenario", paper, "--json"})).out);
   ASSERT_EQ(with["claims"].size(), without["claims"].size());
   for (std::size_t i = 0; i < with["claims"].size(); ++i) {
     const auto& c = with["claims"][i];
@@ -251,7 +252,8 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
 // figures as inline SVG, and nothing fetched from elsewhere. (The browser test renders it.)
 TEST(ReplicateCommand, ReportIsOneSelfContainedFileWithEveryClaim) {
   const std::string dir = fresh_dir("replicate_report");
-  const auto r = cli({"replicate", "--subjects", "10", "--report", dir + "/report.html", "--out-dir", dir});
+  const auto args = replicate_args({"--subjects", "10", "--report", dir + "/report.html", "--out-dir", dir});
+  const auto r = cli(args);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string html = slurp(dir + "/report.html");
   const auto replication = nlohmann::json::parse(slurp(dir + "/replication.json"));
@@ -266,9 +268,10 @@ TEST(ReplicateCommand, ReportIsOneSelfContainedFileWithEveryClaim) {
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
   // It says what made it, defines its terms, and reads the paper's side as the CLI does.
-  EXPECT_NE(html.find("Made by <code>hrcsim replicate --subjects 10 --report " + dir + "/report.html --out-dir " +
-                      dir + "</code>"),
-            std::string::npos);
+  std::string made_by = "Made by <code>hrcsim";
+  for (const auto& a : args)
+    made_by += " " + a;
+  EXPECT_NE(html.find(made_by + "</code>"), std::string::npos) << made_by;
   for (const char* term : {"<dt>reproduced</dt>", "<dt>satisfiable</dt>", "<dt>alpha</dt>", "&plusmn;2 pp",
                            "&plusmn;10 s"})
     EXPECT_NE(html.find(term), std::string::npos) << term;
@@ -278,7 +281,7 @@ TEST(ReplicateCommand, ReportIsOneSelfContainedFileWithEveryClaim) {
       << "NA only where the simulated p is undefined (the mean time row)";
   // The same seed gives the same report, byte for byte, apart from the command line.
   const std::string again = fresh_dir("replicate_report_again");
-  ASSERT_EQ(cli({"replicate", "--subjects", "10", "--report", again + "/report.html", "--out-dir", dir}).code, 0);
+  ASSERT_EQ(cli(replicate_args({"--subjects", "10", "--report", again + "/report.html", "--out-dir", dir})).code, 0);
   std::string second = slurp(again + "/report.html");
   const auto at = second.find(again + "/report.html");
   ASSERT_NE(at, std::string::npos);

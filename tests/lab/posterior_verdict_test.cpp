@@ -115,7 +115,7 @@ TEST(PosteriorVerdict, FewGenerationsFail) {
 TEST(PosteriorVerdict, ASmallBudgetRunSaysSoLastAndInItsJson) {
   const std::string dir = hrcsim::testing::fresh_dir("posterior_verdict");
   const auto r = hrcsim::testing::cli({"posterior", "--particles", "50", "--max-simulations", "600",
-                                       "--out", dir, "--quiet"});
+                                       "--subjects", "12", "--out", dir, "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err; // a verdict, not a failure
   const std::string last = r.out.substr(r.out.rfind("verdict: "));
   EXPECT_EQ(last.rfind("verdict: NOT converged: ESS ", 0), 0u) << r.out;

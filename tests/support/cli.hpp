@@ -3,6 +3,8 @@
 
 #include "app/cli.hpp"
 
+#include "scenarios.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +26,18 @@ inline CliResult cli(const std::vector<std::string>& args) {
   std::ostringstream out, err;
   const int code = app::run_cli(args, out, err);
   return {code, out.str(), err.str()};
+}
+
+/// `hrcsim replicate ARGS` for a test of shapes and words rather than of the posterior's numbers
+/// (golden_cli checks those): under the sanitizers with 20 posterior-predictive draws instead of
+/// the default 400, which took 7 s a run there and run the same code.
+inline std::vector<std::string> replicate_args(std::vector<std::string> args) {
+  args.insert(args.begin(), "replicate");
+  if (sanitized_build()) {
+    args.push_back("--posterior-draws");
+    args.push_back("20");
+  }
+  return args;
 }
 
 inline std::string slurp(const std::string& path) {
