@@ -6,9 +6,11 @@
 # Building and running hrcsim; GoogleTest because the build configures its tests.
 hrcsim_core_packages=(g++ cmake ninja-build libboost-dev libboost-math-dev libeigen3-dev libcli11-dev
   nlohmann-json3-dev libgtest-dev libnlopt-cxx-dev librandom123-dev libssl-dev)
-# The rest of the plain build and its suite: the plots, the SimPy cross-check, the Python module
-# and its tests (present before configuring: without pybind11 the module is not built).
-hrcsim_test_packages=(gnuplot-nox python3-simpy pybind11-dev python3-pybind11 python3-dev python3-numpy
+# The Python module's build: present before configuring, or the module is not built.
+hrcsim_module_packages=(pybind11-dev python3-pybind11 python3-dev)
+# The rest of the plain build and its suite: the Python module, the plots, the SimPy cross-check
+# and the Python tests (needed from the suite on, not by the build).
+hrcsim_test_packages=("${hrcsim_module_packages[@]}" gnuplot-nox python3-simpy python3-numpy
   python3-pandas python3-scipy python3-pytest python3-matplotlib jupyter-nbconvert python3-ipykernel
   python3-venv python3-setuptools python3-wheel)
 # The HTML reports in a real browser (scripts/test_browser.sh).

@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
 # Installs the Debian packages hrcsim needs (only those missing), then configures and builds.
-# Usage: scripts/setup.sh [--main] [build-dir]   (default: build). Needs root for apt-get on a
-# fresh machine.
-#   --main  only what `hrcsim replicate` needs: the compiler and the libraries the program links,
-#           and only the hrcsim executable (the test command installs and builds the rest)
+# Usage: scripts/setup.sh [--main | --no-install] [build-dir]   (default: build). Needs root for
+# apt-get on a fresh machine.
+#   --main        only what `hrcsim replicate` needs: the compiler and the libraries the program
+#                 links, and only the hrcsim executable (the test command installs and builds the rest)
+#   --no-install  build everything and install nothing: the caller has installed what the build
+#                 needs (scripts/test.sh installs the suite's packages beside the build)
 # Prints one line per stage with its elapsed time, and the build's progress in steps of 10 %;
 # the build's full output goes to BUILD/setup.log.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-main=0
-if [ "${1:-}" = --main ]; then main=1; shift; fi
+main=0 install=1
+if [ "${1:-}" = --main ]; then main=1; shift; elif [ "${1:-}" = --no-install ]; then install=0; shift; fi
+case "${1:-}" in
+  -*) echo "setup: unknown option '$1' (expected --main, --no-install or a build folder)" >&2; exit 2 ;;
+esac
 build=${1:-$here/build}
 start=$SECONDS
 stage() { echo "setup: $1 ($((SECONDS - start)) s)" >&2; }
@@ -17,7 +22,7 @@ stage() { echo "setup: $1 ($((SECONDS - start)) s)" >&2; }
 source "$here/scripts/packages.sh"
 if ((main)); then
   "$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}"
-else
+elif ((install)); then
   "$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}" "${hrcsim_test_packages[@]}"
 fi
 stage "packages present"

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Sets everything up (scripts/setup.sh), builds, and runs the whole test suite with CTest; then
+# Installs what the build needs, builds (scripts/setup.sh) while the rest of the packages install
+# beside it, and runs the whole test suite with CTest; then
 # builds again with clang, AddressSanitizer + UndefinedBehaviorSanitizer (any report fails the
 # run), runs the suite once more there, and runs each libFuzzer target of that same build for
 # HRCSIM_FUZZ_SECONDS (default 60).
@@ -14,21 +15,18 @@ build=${BUILD_DIR:-$here/build}
 started=$SECONDS
 stage() { echo "test.sh: $1 took $((SECONDS - started)) s"; started=$SECONDS; }
 source "$here/scripts/packages.sh"
-"$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}" "${hrcsim_test_packages[@]}"
-# The later stages' packages (browser, MPI, clang) install in the background while the plain
-# build compiles: apt and dpkg wait mostly on the network and the disk, the build on the cores.
-# On a bare Debian 12 root they took about 60 s inside the stages that need them.
-later=("${hrcsim_browser_packages[@]}" "${hrcsim_mpi_packages[@]}")
+# What the build needs first; everything else the stages need (the suite's Python, gnuplot and
+# SimPy, the browser, MPI, clang) in one apt-get run in the background while the plain build
+# compiles: apt and dpkg wait mostly on the network and the disk, the build on the cores.
+"$here/scripts/install_packages.sh" "${hrcsim_core_packages[@]}" "${hrcsim_module_packages[@]}"
+stage "build packages"
+later=("${hrcsim_test_packages[@]}" "${hrcsim_browser_packages[@]}" "${hrcsim_mpi_packages[@]}")
 [ "${HRCSIM_SKIP_SANITIZE:-0}" = 1 ] || later+=("${hrcsim_clang_packages[@]}")
 mkdir -p "$build"
 "$here/scripts/install_packages.sh" "${later[@]}" >"$build/later_packages.log" 2>&1 &
 later_pid=$!
-"$here/scripts/setup.sh" "$build"
+"$here/scripts/setup.sh" --no-install "$build"
 stage "setup and build"
-ctest --test-dir "$build" --output-on-failure -j2
-stage "ctest"
-"$here/scripts/test_python.sh" "$build"
-stage "python"
 if ! wait "$later_pid"; then
   echo "test.sh: installing ${later[*]} failed:" >&2
   cat "$build/later_packages.log" >&2
@@ -36,6 +34,10 @@ if ! wait "$later_pid"; then
 fi
 cat "$build/later_packages.log" >&2
 stage "waiting for the later packages"
+ctest --test-dir "$build" --output-on-failure -j2
+stage "ctest"
+"$here/scripts/test_python.sh" "$build"
+stage "python"
 "$here/scripts/test_browser.sh" "$build"
 stage "browser"
 "$here/scripts/test_mpi.sh" "$build"
