@@ -21,6 +21,7 @@ import json
 import math
 import numbers
 import os
+import re
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -46,12 +47,52 @@ __all__ = [
 __version__ = "0.1.0"
 
 
+# The CLI options whose parameter here has another name; every other option --x-y is x_y.
+_PARAMETER_OF_OPTION = {"set": "overrides", "measure": "measures"}
+# --set KEY[=VALUE] or --vary KEY[=VALUE] (with or without a colon after the option), VALUE ending
+# where the message goes on (": ") or ends.
+_KEYED_OPTION = re.compile(r"--(set|vary):? ([A-Za-z_][\w.\[\]]*)(?:=(.*?))?(?=: |$| )")
+# --x-y, and a number or a list of numbers right after it (--seeds 50, --subjects 1,10).
+_OPTION = re.compile(r"(?<![\w-])--([a-z][a-z0-9-]*)(?: (-?\d[\w.+-]*(?:,-?\d[\w.+-]*)*))?")
+
+
+def _keyed_option(m: re.Match) -> str:
+    name, key, value = _PARAMETER_OF_OPTION.get(m[1], m[1]), m[2], m[3]
+    text = f"{name}[{key!r}]"
+    if value is None:
+        return text
+    if m[1] == "vary" and value.count(":") == 1:
+        return text + " = ({}, {})".format(*value.split(":"))
+    if m[1] == "vary" and "," in value:
+        return text + " = [" + ", ".join(value.split(",")) + "]"
+    return f"{text} = {value}"
+
+
+def _option(m: re.Match) -> str:
+    name = _PARAMETER_OF_OPTION.get(m[1], m[1].replace("-", "_"))
+    if m[2] is None:
+        return name
+    return f"{name}=[{', '.join(m[2].split(','))}]" if "," in m[2] else f"{name}={m[2]}"
+
+
+def _python_words(message: str) -> str:
+    """The core's one-line message (the CLI's) with its options named as this module's
+    parameters: ``--set timing.x: unknown key`` is ``overrides['timing.x']: unknown key``,
+    ``--subjects: expected ...`` is ``subjects: expected ...``, ``use --seeds 50`` is
+    ``use seeds=50``."""
+    return _OPTION.sub(_option, _KEYED_OPTION.sub(_keyed_option, message))
+
+
 class InputError(ValueError):
     """Bad input: a malformed or misspelt scenario, option or table, or a value out of range.
 
     The message is the one-line message the CLI prints for the same input (without its
-    ``hrcsim:`` prefix): it names the file, field, line or option, and what was expected.
+    ``hrcsim:`` prefix), in this module's words: it names the file, field, line or parameter
+    (``overrides['timing.intervall']``, ``subjects``, never a CLI option), and what was expected.
     """
+
+    def __init__(self, message: Any = "", *args: Any) -> None:
+        super().__init__(_python_words(str(message)), *args)
 
 
 _hrcsim._set_input_error(InputError)

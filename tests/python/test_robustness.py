@@ -1,4 +1,5 @@
-"""Bad input raises hrcsim.InputError with the CLI's message; nothing crashes the interpreter; the
+"""Bad input raises hrcsim.InputError with the CLI's message in Python's words (parameters, not
+options); nothing crashes the interpreter; the
 GIL is released while the core works; a sweep equals the CLI's and stops cleanly on Ctrl-C."""
 import hashlib
 import io
@@ -29,14 +30,14 @@ def test_scenario_errors_carry_the_cli_message(cli, override, option):
     expected = cli.error("run", "--set", option)
     with pytest.raises(hrcsim.InputError) as e:
         hrcsim.run(hrcsim.Scenario(overrides=override))
-    assert str(e.value) == expected
+    assert str(e.value) == hrcsim._python_words(expected)
 
 
 def test_a_missing_scenario_file_has_the_cli_message(cli):
     expected = cli.error("run", "--scenario", "no/such.json")
     with pytest.raises(hrcsim.InputError) as e:
         hrcsim.load_scenario("no/such.json")
-    assert str(e.value) == expected
+    assert str(e.value) == hrcsim._python_words(expected)
 
 
 def test_analysis_errors_carry_the_cli_message(cli, tmp_path):
@@ -45,18 +46,38 @@ def test_analysis_errors_carry_the_cli_message(cli, tmp_path):
     expected = cli.error("analyze", path)
     with pytest.raises(hrcsim.InputError) as e:
         hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"))
-    assert str(e.value) == expected.replace(str(path), "<DataFrame>")
+    assert str(e.value) == hrcsim._python_words(expected.replace(str(path), "<DataFrame>"))
     expected = cli.error("analyze", path, "--subject", "participant")
     with pytest.raises(hrcsim.InputError) as e:
         hrcsim.analyze(pd.read_csv(path, float_precision="round_trip"), subject="participant")
-    assert str(e.value) == expected.replace(str(path), "<DataFrame>")
+    assert str(e.value) == hrcsim._python_words(expected.replace(str(path), "<DataFrame>"))
 
 
 def test_sweep_errors_carry_the_cli_message(cli):
     expected = cli.error("sweep", "--vary", "timing.intervall=40,50", "--reps", 1)
     with pytest.raises(hrcsim.InputError) as e:
         hrcsim.sweep({"timing.intervall": [40, 50]}, reps=1)
-    assert str(e.value) == expected
+    assert str(e.value) == hrcsim._python_words(expected)
+
+
+@pytest.mark.parametrize("cli_message, python_message", [
+    ("--set timing.intervall: unknown key (did you mean 'timing.interval'?)",
+     "overrides['timing.intervall']: unknown key (did you mean 'timing.interval'?)"),
+    ("--set: timing.interval: expected a number > 0, got -5", "overrides['timing.interval']: expected a number > 0, got -5"),
+    ("--vary timing.intervall: unknown scenario path", "vary['timing.intervall']: unknown scenario path"),
+    ("--vary timing.interval=60.0:50.0: expected lower < upper", "vary['timing.interval'] = (60.0, 50.0): expected lower < upper"),
+    ("--subjects: expected an integer in [1, 1000000], got 0", "subjects: expected an integer in [1, 1000000], got 0"),
+    ("--posterior-draws: expected an integer", "posterior_draws: expected an integer"),
+    ("--measure t: no column", "measures t: no column"),
+    ("warning: --seed 50 sets the study's random seed; for 50 studies use --seeds 50",
+     "warning: seed=50 sets the study's random seed; for 50 studies use seeds=50"),
+    ("raise --samples or --reps", "raise samples or reps"),
+    ("--subjects 1,10: expected whole numbers", "subjects=[1, 10]: expected whole numbers"),
+    ("scenarios/paper.json: timing.interval: expected a number > 0", "scenarios/paper.json: timing.interval: expected a number > 0"),
+])
+def test_the_cli_message_in_python_words(cli_message, python_message):
+    assert hrcsim._python_words(cli_message) == python_message
+    assert str(hrcsim.InputError(cli_message)) == python_message
 
 
 @pytest.mark.parametrize("call", [
@@ -92,9 +113,10 @@ def test_sweep_errors_carry_the_cli_message(cli):
     lambda: hrcsim.srange.cdf("three", 3, 10),
     lambda: hrcsim.srange.cdf([1, 2], [3, 4, 5], 10),
 ])
-def test_bad_input_raises_input_error(call):
-    with pytest.raises(hrcsim.InputError):
+def test_bad_input_raises_input_error_in_python_words(call):
+    with pytest.raises(hrcsim.InputError) as e:
         call()
+    assert str(e.value) and "--" not in str(e.value), "a CLI option in a Python message: " + str(e.value)
 
 
 def test_gil_is_released_while_the_core_works():
@@ -159,7 +181,7 @@ def test_sweep_over_a_posterior_equals_the_cli_and_gains_its_columns(cli, tmp_pa
     particles.write_text("human.proximity_slowdown,robot.deliver_s,weight,distance\n"
                          "0.2,3,0.25,1\n0.6,8,0.75,2\n")
     # Two particles are no converged posterior: refused unless allowed, as by the CLI.
-    with pytest.raises(hrcsim.InputError, match="the posterior did not converge .*--allow-unconverged"):
+    with pytest.raises(hrcsim.InputError, match="the posterior did not converge .*allow_unconverged"):
         hrcsim.sweep({"timing.interval": [60, 80]}, reps=3, subjects=12, posterior=particles)
     expected = pd.read_csv(io.StringIO(cli("sweep", "--vary", "timing.interval=60,80", "--reps", 3, "--subjects", 12,
                                            "--posterior", particles, "--allow-unconverged", "--quiet").stdout),
@@ -294,4 +316,4 @@ def test_plan_equals_the_cli_and_the_closed_form(cli):
     assert cli.error("plan", "--subjects", "1,10", "--reps", 2) == "--subjects 1,10: expected whole numbers of subjects in [2, 1000000], got 1"
     with pytest.raises(hrcsim.InputError) as raised:
         hrcsim.plan([1, 10], reps=2)
-    assert str(raised.value) == "--subjects 1,10: expected whole numbers of subjects in [2, 1000000], got 1"
+    assert str(raised.value) == "subjects=[1, 10]: expected whole numbers of subjects in [2, 1000000], got 1"

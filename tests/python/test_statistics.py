@@ -62,7 +62,7 @@ def test_within_subject_checks_and_pairwise_frame(cli, tmp_path):
     wide = df.pivot(index="subject", columns="model", values="total_idle")
     d = wide[pairs["a"][0]] - wide[pairs["b"][0]]
     assert pairs["t"][0] == pytest.approx(d.mean() / (d.std() / math.sqrt(len(d))), rel=1e-12)
-    with pytest.raises(hrcsim.InputError, match="--correction"):
+    with pytest.raises(hrcsim.InputError, match="^correction: "):
         hrcsim.analyze(df, correction="greenhouse")
 
 
@@ -88,7 +88,7 @@ def test_replicate_equals_replicate_json(cli):
     point = hrcsim.replicate(point=True, seed=7)
     assert point == json.loads(cli("replicate", "--json", "--point", "--seed", 7).stdout)
     assert "posterior" not in point and "posterior_probability" not in point["claims"][0]
-    with pytest.raises(hrcsim.InputError, match="--point goes with one replication"):
+    with pytest.raises(hrcsim.InputError, match="point goes with one replication"):
         hrcsim.replicate(seeds=3, point=True)
 
 
@@ -165,7 +165,7 @@ def test_factor_levels_keep_their_text_and_a_categorical_its_order():
     one = hrcsim.analyze(complete, treatment="dose", measures=["y"])
     assert [g["level"] for g in one["measures"]["y"]["groups"]] == ["1", "2"]
     # With d under one level only, --treatment could be misreading the design: refused.
-    with pytest.raises(hrcsim.InputError, match="declare the design: --within dose"):
+    with pytest.raises(hrcsim.InputError, match="declare the design: within dose"):
         hrcsim.analyze(df, treatment="dose", measures=["y"], drop_incomplete=True)
     declared = hrcsim.analyze(df, within="dose", measures=["y"], drop_incomplete=True)
     assert list(declared.cells_frame("y")["dose"]) == ["1", "2"]
