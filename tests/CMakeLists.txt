@@ -92,6 +92,10 @@ add_test(NAME simpy_crosscheck
 add_test(NAME golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
 
+# The README's Layout table against every library include: no folder includes one above it.
+add_test(NAME include_layers
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/include_layers_test.py ${PROJECT_SOURCE_DIR})
+
 # `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
 add_test(NAME install_and_move
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})
