@@ -240,7 +240,7 @@ void add_bench_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--quick", o->quick, "A smaller run (a few seconds)");
   cmd->add_flag("--json", o->json, "Print the figures as JSON");
   cmd->add_option("--threads", o->threads, "Threads for the threaded figure (default: all cores)")
-      ->check(integer_in(1, 1024));
+      ->check(integer_in(lab::limits::threads));
   cmd->add_option("--simpy4", o->simpy4_path,
                   "Folder holding SimPy 4's simpy/ package (default: HRCSIM_SIMPY4, or import simpy; "
                   "Debian packages only SimPy 2.3)");

@@ -95,32 +95,32 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--priors", o->priors_file,
                   "The unknowns' priors; the fit stays inside their supports (default: data/priors.json; not with --free)");
   cmd->add_option("--replications", o->replications, "Replications per evaluation (common random numbers)")
-      ->check(integer_in(1, 10000))
+      ->check(integer_in(lab::limits::replications))
       ->capture_default_str();
   cmd->add_option("--max-evals", o->max_evaluations, "Objective evaluations per local search")
-      ->check(integer_in(1, 1000000))
+      ->check(integer_in(lab::limits::max_evaluations))
       ->capture_default_str();
   cmd->add_option("--starts", o->starts, "Local searches (the scenario's values, then Halton points)")
-      ->check(integer_in(1, 1000))
+      ->check(integer_in(lab::limits::starts))
       ->capture_default_str();
   cmd->add_option("--global-evals", o->global_evaluations,
                   "Evaluations of a global search (CRS2) whose best point is one more start")
-      ->check(integer_in(0, 10000000))
+      ->check(integer_in(lab::limits::global_evaluations))
       ->capture_default_str();
   cmd->add_option("--global-replications", o->global_replications,
                   "Replications per global-search evaluation (default: --replications)")
-      ->check(integer_in(0, 10000));
+      ->check(integer_in(lab::limits::global_replications));
   cmd->add_option("--polish-replications", o->polish_replications,
                   "A last local search from the best fit over this many replications (0: none)")
-      ->check(integer_in(0, 100000))
+      ->check(integer_in(lab::limits::polish_replications))
       ->capture_default_str();
   cmd->add_option("--polish-evals", o->polish_evaluations, "Evaluations of that last search")
-      ->check(integer_in(1, 1000000))
+      ->check(integer_in(lab::limits::polish_evaluations))
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--holdout", o->holdout,
                   "Held-out replications that judge the fit out of sample (0: none)")
-      ->check(integer_in(0, 1000000))
+      ->check(integer_in(lab::limits::holdout))
       ->capture_default_str();
   cmd->add_option("--holdout-seed", o->holdout_seed,
                   "Seed of the held-out replications (not the scenario's, which the fit uses)")
@@ -129,11 +129,11 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
                 "Leave the Jacobian, singular values and profile intervals out of --report");
   cmd->add_option("--profile-points", o->profile_points,
                   "Profile steps from a bound to the other (the walk's step: range / (points - 1))")
-      ->check(integer_in(2, 1000))
+      ->check(integer_in(lab::limits::profile_points))
       ->capture_default_str();
   cmd->add_option("--profile-evals", o->profile_evaluations,
                   "Evaluations re-fitting the other parameters at each profile point")
-      ->check(integer_in(1, 1000000))
+      ->check(integer_in(lab::limits::profile_evaluations))
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Write the fitted partial scenario here (e.g. data/calibrated.json)");
   cmd->add_option("--report", o->report, "Write the fit's parameters and residuals here");

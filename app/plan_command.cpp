@@ -9,7 +9,6 @@
 #include "common/format.hpp"
 #include "lab/html_report.hpp"
 #include "lab/plan_job.hpp"
-#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -124,7 +123,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--set", o->scenario.sets, "Overrides any scenario value: key.path=value (repeatable)");
   cmd->add_option("--subjects", o->job.subjects, "Numbers of subjects, from:to:step or a,b,c")->required();
   cmd->add_option("--reps", o->job.reps, "Simulated studies per number of subjects")
-      ->check(integer_in(1, static_cast<long>(lab::streams::max_draws)))
+      ->check(integer_in(lab::limits::study_reps))
       ->capture_default_str();
   cmd->add_option("--posterior", o->job.posterior,
                   "particles.csv of hrcsim posterior (default for the shipped scenario: data/posterior/particles.csv)");
@@ -142,7 +141,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--sd", o->job.sd, "paired-t: the differences' sd")->capture_default_str();
   cmd->add_option("--alpha", o->job.alpha, "paired-t: the test's level")->capture_default_str();
   cmd->add_option("--threads", o->job.threads, "Threads (default: all cores); the same bytes for any count")
-      ->check(integer_in(1, 1024));
+      ->check(integer_in(lab::limits::threads));
   cmd->add_option("--out", o->job.out,
                   "The table as CSV (finished studies are journalled to OUT.journal until it is written)");
   cmd->add_option("--shard", o->job.shard,

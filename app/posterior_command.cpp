@@ -12,7 +12,6 @@
 #include "lab/cluster.hpp"
 #include "lab/posterior_job.hpp"
 #include "lab/posterior_verdict.hpp"
-#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -214,7 +213,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--recycle", o->job.abc.recycle,
                 "The result pools every generation's particles within the final tolerance, weighted "
                 "over the mixture of all generations' proposals (not with --compare-models)");
-  cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
   cmd->add_flag("--resume", o->job.resume,
                 "Continue an interrupted run from the generations in DIR.journal (the same bytes as an "
@@ -230,7 +229,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   CLI::Option* certify_option = cmd->add_option("--certify", o->certify,
                   "Instead: the calibration certificate (simulation-based calibration) over N truths "
                   "drawn from the prior, into --out")
-      ->check(integer_in(20, static_cast<long>(lab::streams::max_truths)));
+      ->check(integer_in(lab::limits::certify));
   cmd->add_option("--table", o->certificate.table,
                   "--certify: reference-table studies shared by every truth")
       ->capture_default_str()

@@ -11,7 +11,6 @@
 #include "lab/html_report.hpp"
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
-#include "lab/streams.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -317,7 +316,7 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--seeds", o->seeds, "Run N independent replications and report how often each "
                                        "claim reproduces (without --seed, of seed 900001 when the "
                                        "scenario's is 20161: the shipped calibration fitted that one)")
-      ->check(integer_in(1, 100000));
+      ->check(integer_in(lab::limits::seeds));
   cmd->add_option("--shard", o->shard,
                   "K/N with --seeds: run every N-th replication from the K-th into the part file --out");
   cmd->add_option("--out", o->out, "The part file of --shard (hrcsim merge joins the parts)");
@@ -334,13 +333,13 @@ void add_replicate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--allow-unconverged", o->allow_unconverged,
                 "Use a --posterior that did not converge (its verdict is printed and kept in the outputs)");
   cmd->add_option("--posterior-draws", o->posterior_draws, "Studies drawn from the posterior")
-      ->check(integer_in(1, static_cast<long>(lab::streams::max_draws)))
+      ->check(integer_in(lab::limits::posterior_draws))
       ->capture_default_str();
   cmd->add_option("--report", o->report,
                   "Also a self-contained HTML report: claims, audit, ANOVA, Tukey, fluency, figures "
                   "(and with --seeds the reproduction rates)");
   cmd->add_option("--threads", o->threads, "Threads for --seeds and --posterior (default: all cores)")
-      ->check(integer_in(1, 1024));
+      ->check(integer_in(lab::limits::threads));
   cmd->callback([o, &ctx] { replicate(*o, ctx); });
 }
 

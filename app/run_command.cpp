@@ -136,7 +136,7 @@ void add_run_command(CLI::App& app, Context& ctx) {
                   "One row per agent state interval (for Gantt charts; scripts/plot_gantt.sh)");
   cmd->add_option("--threads", options->threads,
                   "Threads (default: all cores; subjects split over them, the same tables for any count)")
-      ->check(integer_in(1, 1024));
+      ->check(integer_in(lab::limits::threads));
   cmd->callback([options, &ctx] { run(*options, ctx); });
 }
 

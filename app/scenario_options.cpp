@@ -11,7 +11,7 @@ void ScenarioOptions::add_to(CLI::App& command) {
   command.add_option("--scenario", path, "Scenario JSON (default: scenarios/paper.json)");
   command.add_option("--seed", seed, "Overrides study.seed")->check(non_negative_integer());
   command.add_option("--subjects", subjects, "Overrides study.subjects")
-      ->check(integer_in(1, 1000000));
+      ->check(integer_in(lab::limits::subjects));
   command.add_option("--set", sets, "Overrides any scenario value: key.path=value (repeatable)");
 }
 

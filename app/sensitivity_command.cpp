@@ -79,7 +79,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--second-order", o->job.second_order, "Sobol': also S2 of every pair of inputs");
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")->capture_default_str();
-  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--out", o->out,
                   "Output file (default: stdout); finished points are journalled to OUT.journal until it is written");
   cmd->add_flag("--resume", o->job.resume,

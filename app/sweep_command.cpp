@@ -5,7 +5,6 @@
 #include "app/scenario_options.hpp"
 #include "app/terminal_job.hpp"
 
-#include "lab/streams.hpp"
 #include "lab/sweep_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -53,10 +52,10 @@ void add_sweep_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--vary", o->job.vary, "key.path=from:to:step or key.path=a,b,c (repeatable: a full grid)")
       ->required();
   cmd->add_option("--reps", o->job.reps, "Replications of the study per point")
-      ->check(integer_in(1, static_cast<long>(lab::streams::max_draws)))
+      ->check(integer_in(lab::limits::study_reps))
       ->capture_default_str();
   cmd->add_option("--models", o->models, "Comma list of models (default: the scenario's)");
-  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->job.threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--alpha", o->job.alpha, "Significance level of the Tukey comparisons")
       ->check(CLI::Range(1e-12, 0.5))
       ->capture_default_str();

@@ -6,7 +6,6 @@
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
-#include "lab/streams.hpp"
 #include "lab/validate_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -99,7 +98,7 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--priors", o->job.posterior.priors_file,
                   "The unknowns' priors, each with its source (default: data/priors.json; not with --free)");
   cmd->add_option("--particles", o->job.posterior.abc.particles, "Particles per posterior")
-      ->check(integer_in(10, 1000000))
+      ->check(integer_in(lab::limits::particles))
       ->capture_default_str();
   cmd->add_option("--max-simulations", o->job.posterior.abc.max_simulations, "Simulation budget per posterior")
       ->capture_default_str();
@@ -112,11 +111,11 @@ void add_validate_command(CLI::App& app, Context& ctx) {
   cmd->add_flag("--recycle", o->job.posterior.abc.recycle,
                 "Each posterior pools every generation's particles within its final tolerance (as posterior --recycle)");
   cmd->add_option("--draws", o->job.draws, "Predictive studies per left-out figure and for the statements")
-      ->check(integer_in(10, static_cast<long>(lab::streams::max_draws)))
+      ->check(integer_in(lab::limits::validate_draws))
       ->capture_default_str();
   cmd->add_flag("--no-statements", o->no_statements,
                 "Only the left-out figures: no posterior given every figure, no statements (for synthetic truths)");
-  cmd->add_option("--threads", o->job.posterior.abc.threads, "Threads (default: all cores)")->check(integer_in(1, 1024));
+  cmd->add_option("--threads", o->job.posterior.abc.threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--out", o->job.out_dir, "The folder of loo.json");
   cmd->add_flag("--quiet", o->quiet, "No stage lines");
   cmd->add_flag("--resume", o->job.resume,

@@ -1,6 +1,8 @@
 // Option validators shared by the subcommands, with messages that say what was expected.
 #pragma once
 
+#include "lab/limits.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <optional>
@@ -69,6 +71,11 @@ inline CLI::Validator integer_in(long lo, long hi) {
                          std::to_string(hi) + "], got " + text;
       },
       "in " + std::to_string(lo) + ".." + std::to_string(hi));
+}
+
+/// The same for a row of lab/limits.hpp, the one table the library's checks read too.
+inline CLI::Validator integer_in(const lab::CountLimit& limit) {
+  return integer_in(static_cast<long>(limit.lo), static_cast<long>(limit.hi));
 }
 
 } // namespace hrcsim::app

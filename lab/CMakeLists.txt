@@ -5,7 +5,7 @@ add_library(hrcsim_lab STATIC
   experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp
   tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp analysis_tables.cpp
   sweep_job.cpp replicate_job.cpp calibrate_job.cpp abc.cpp posterior_job.cpp posterior_verdict.cpp particles.cpp validate_job.cpp journal.cpp
-  study_summary.cpp sensitivity_job.cpp html_report.cpp priors.cpp plan_job.cpp farm.cpp merge_job.cpp certificate.cpp)
+  study_summary.cpp sensitivity_job.cpp html_report.cpp priors.cpp plan_job.cpp farm.cpp merge_job.cpp certificate.cpp limits.cpp)
 # Where the installed program finds the shipped files, relative to its own folder (the layout of
 # the install rules in the top-level CMakeLists.txt; the same under any --prefix).
 file(RELATIVE_PATH hrcsim_install_data_relative /prefix/${CMAKE_INSTALL_BINDIR}

@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "common/parallel.hpp"
 #include "lab/cluster.hpp"
+#include "lab/limits.hpp"
 #include "lab/streams.hpp"
 #include "sim/random.hpp"
 
@@ -390,7 +391,7 @@ double weighted_quantile(std::vector<double> values, std::vector<double> weights
 }
 
 void check_abc_options(const std::vector<AbcParameter>& ps, const AbcOptions& o) {
-  check_option_range("particles", o.particles, 10, 10000000);
+  check_count(limits::particles, o.particles);
   if (!(o.kernel_scale > 0 && o.kernel_scale <= 100))
     throw OptionError("--kernel-scale: expected a number in (0, 100], got " + format_number(o.kernel_scale));
   if (!(o.target_tolerance >= 0 && std::isfinite(o.target_tolerance)))

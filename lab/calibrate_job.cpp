@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "common/text_file.hpp"
 #include "lab/job.hpp"
+#include "lab/limits.hpp"
 #include "lab/priors.hpp"
 #include "sim/error.hpp"
 #include "stats/error.hpp"
@@ -123,20 +124,24 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
   CalibrationProblem& problem = run.problem;
   const std::string& scenario_path = problem.source;
+  check_count(limits::replications, o.replications);
+  check_count(limits::max_evaluations, o.max_evaluations);
+  check_count(limits::starts, o.starts);
+  check_count(limits::global_evaluations, o.global_evaluations);
   problem.replications = o.replications;
   problem.max_evaluations = o.max_evaluations;
   problem.starts = o.starts;
   problem.global_evaluations = o.global_evaluations;
-  check_option_range("global-replications", o.global_replications, 0, 10000);
+  check_count(limits::global_replications, o.global_replications);
   problem.global_replications = o.global_replications;
-  check_option_range("polish-replications", o.polish_replications, 0, 100000);
-  check_option_range("polish-evals", o.polish_evaluations, 1, 1000000);
+  check_count(limits::polish_replications, o.polish_replications);
+  check_count(limits::polish_evaluations, o.polish_evaluations);
   problem.polish_replications = o.polish_replications;
   problem.polish_evaluations = o.polish_evaluations;
   problem.threads = thread_count(o.threads);
-  check_option_range("holdout", o.holdout, 0, 1000000);
-  check_option_range("profile-points", o.profile_points, 2, 1000);
-  check_option_range("profile-evals", o.profile_evaluations, 1, 1000000);
+  check_count(limits::holdout, o.holdout);
+  check_count(limits::profile_points, o.profile_points);
+  check_count(limits::profile_evaluations, o.profile_evaluations);
   const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
                                                 problem.base_dir);
   if (o.holdout > 0 && o.holdout_seed == base.study.seed)

@@ -5,6 +5,7 @@
 #include "common/parallel.hpp"
 #include "lab/abc.hpp"
 #include "lab/calibration.hpp"
+#include "lab/limits.hpp"
 #include "lab/streams.hpp"
 #include "sim/scenario.hpp"
 #include "stats/descriptive.hpp"
@@ -250,9 +251,9 @@ Verdict verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, dou
 } // namespace
 
 CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
-  if (o.truths < 20 || static_cast<std::uint64_t>(o.truths) > streams::max_truths)
-    throw OptionError("--certify: truths must be in 20.." + std::to_string(streams::max_truths) + ", got " +
-                      std::to_string(o.truths));
+  if (o.truths < limits::certify.lo || o.truths > limits::certify.hi)
+    throw OptionError("--certify: truths must be in " + std::to_string(limits::certify.lo) + ".." +
+                      std::to_string(limits::certify.hi) + ", got " + std::to_string(o.truths));
   if (o.accept < 10)
     throw OptionError("--accept: at least 10 posterior draws per truth, got " + std::to_string(o.accept));
   if (o.table < 10 * static_cast<std::uint64_t>(o.accept) || o.table > streams::max_table)

@@ -3,6 +3,7 @@
 #include "common/atomic_file.hpp"
 #include "common/version.hpp"
 #include "lab/cluster.hpp"
+#include "lab/limits.hpp"
 #include "lab/parts.hpp"
 #include "sim/error.hpp"
 #include "stats/error.hpp"
@@ -33,7 +34,8 @@ void check_option_range(const std::string& name, long long value, long long lo, 
 }
 
 int thread_count(int requested) {
-  check_option_range("threads", requested, 0, 1024);
+  // 0 is the library's "all cores" (the faces' default), so its range starts there.
+  check_option_range("threads", requested, 0, limits::threads.hi);
   if (requested > 0)
     return requested;
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -8,6 +8,7 @@
 #include "lab/cluster.hpp"
 #include "lab/farm.hpp"
 #include "lab/json_number.hpp"
+#include "lab/limits.hpp"
 #include "lab/particles.hpp"
 #include "lab/replicate_job.hpp"
 #include "lab/replication.hpp"
@@ -296,7 +297,7 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
 
 PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   PlanOptions o = o_in;
-  check_option_range("reps", o.reps, 1, static_cast<long long>(streams::max_draws));
+  check_count(limits::study_reps, o.reps);
   if (o.analysis != "paper" && o.analysis != "rm")
     throw OptionError("--analysis: expected paper or rm, got '" + o.analysis + "'");
   if (o.analysis != "paper" && !o.function.empty())

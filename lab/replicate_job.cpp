@@ -6,6 +6,7 @@
 #include "lab/farm.hpp"
 #include "lab/job.hpp"
 #include "lab/json_number.hpp"
+#include "lab/limits.hpp"
 #include "lab/particles.hpp"
 #include "lab/parts.hpp"
 #include "lab/streams.hpp"
@@ -205,7 +206,7 @@ double joint_predictive_p_value(const std::vector<std::vector<double>>& figures,
 PosteriorPredictive posterior_predictive(const Scenario& scenario, const ReplicationSetup& setup,
                                          const ParticleSet& particles, int draws, int threads,
                                          const std::vector<std::string>& held) {
-  check_option_range("posterior-draws", draws, 1, static_cast<long long>(streams::max_draws));
+  check_count(limits::posterior_draws, draws);
   // Draw i simulates replication 2^61 + i: apart from replicate --seeds (0..N-1), ABC and truths
   // (lab/streams.hpp; the certificate's table shares them, never compared with these).
   constexpr std::uint64_t first = streams::predictive_first;
@@ -303,7 +304,7 @@ std::string seed_study_sample_note(const Scenario& scenario, bool seed_given) {
 
 SeedStudy replicate_seed_study(const Scenario& scenario, const ReplicationSetup& setup,
                                const SeedStudyOptions& o, const JobControl& control) {
-  check_option_range("seeds", o.seeds, 1, 100000);
+  check_count(limits::seeds, o.seeds);
   SeedStudy study;
   study.threads = thread_count(o.threads);
   const bool sharded = !o.shard.empty();

@@ -8,6 +8,7 @@
 #include "lab/experiment.hpp"
 #include "lab/farm.hpp"
 #include "lab/job.hpp"
+#include "lab/limits.hpp"
 #include "lab/particles.hpp"
 #include "lab/streams.hpp"
 #include "lab/study_summary.hpp"
@@ -147,11 +148,11 @@ Problem make_problem(const SensitivityOptions& o) {
     throw OptionError("--method shapley --function: expected correlated-linear, got '" + o.function + "'");
   if (!(o.rho > -1 && o.rho < 1))
     throw OptionError("--rho: expected a correlation strictly between -1 and 1, got " + format_number(o.rho));
-  check_option_range("reps", o.reps, 1, 100000);
-  check_option_range("bootstrap", o.bootstrap, 0, 100000);
-  check_option_range("trajectories", o.trajectories, 2, 10000000);
-  check_option_range("noise-points", o.noise_points, 0, 100000);
-  check_option_range("noise-studies", o.noise_studies, 2, 100000);
+  check_count(limits::sensitivity_reps, o.reps);
+  check_count(limits::bootstrap, o.bootstrap);
+  check_count(limits::trajectories, o.trajectories);
+  check_count(limits::noise_points, o.noise_points);
+  check_count(limits::noise_studies, o.noise_studies);
   if (o.levels < 2 || o.levels % 2 != 0 || o.levels > 1000)
     throw OptionError("--levels: expected an even number from 2 to 1000, got " + std::to_string(o.levels));
   if (o.method == "sobol" && (o.samples < 2 || (o.samples & (o.samples - 1)) != 0))

@@ -6,6 +6,7 @@
 #include "lab/cluster.hpp"
 #include "lab/farm.hpp"
 #include "lab/html_report.hpp"
+#include "lab/limits.hpp"
 #include "lab/parts.hpp"
 #include "lab/streams.hpp"
 #include "lab/tables.hpp"
@@ -101,7 +102,7 @@ std::size_t grid_size(const std::vector<SweepAxis>& axes) {
 }
 
 SweepProblem make_problem(const SweepJobOptions& o) {
-  check_option_range("reps", o.reps, 1, static_cast<long long>(streams::max_draws));
+  check_count(limits::study_reps, o.reps);
   if (!(o.alpha >= 1e-12 && o.alpha <= 0.5))
     throw OptionError("--alpha: expected a number in [1e-12, 0.5], got " + format_number(o.alpha));
   if (o.vary.empty())

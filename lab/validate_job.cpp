@@ -5,6 +5,7 @@
 #include "lab/calibrate_job.hpp"
 #include "lab/calibration.hpp"
 #include "lab/journal.hpp"
+#include "lab/limits.hpp"
 #include "lab/particles.hpp"
 #include "lab/posterior_verdict.hpp"
 #include "lab/replicate_job.hpp"
@@ -92,7 +93,7 @@ PosteriorRun stage_posterior(const PosteriorOptions& options, const JobControl& 
 
 ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& control,
                               const std::function<void(const std::string&)>& on_stage) {
-  check_option_range("draws", o.draws, 10, static_cast<long long>(streams::max_draws));
+  check_count(limits::validate_draws, o.draws);
   if (!o.out_dir.empty()) { // a new folder is made at the end, so an interrupted run leaves none
     std::error_code ec;
     const std::string journal = journal_path_of(o.out_dir); // the folder's name without a trailing slash

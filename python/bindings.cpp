@@ -5,6 +5,7 @@
 // raises hrcsim.InputError with the CLI's one-line message.
 #include "lab/analyze_job.hpp"
 #include "lab/job.hpp"
+#include "lab/limits.hpp"
 #include "lab/plan_job.hpp"
 #include "lab/replicate_job.hpp"
 #include "lab/sensitivity_job.hpp"
@@ -321,6 +322,13 @@ PYBIND11_MODULE(_hrcsim, m) {
   py::module_::import("atexit").attr("register")(py::cpp_function([] { input_error = py::object(); }));
 
   m.def("shipped_file", &lab::shipped_file);
+  // lab/limits.hpp's table: key -> (option, lo, hi), so the package checks the library's ranges.
+  m.def("count_limits", [] {
+    py::dict limits;
+    for (const auto& l : lab::limits::all)
+      limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), l.lo, l.hi);
+    return limits;
+  });
   m.def("scenario_info", &scenario_info, py::arg("path"), py::arg("overrides"));
   m.def("run_tables", &run_tables, py::arg("path"), py::arg("overrides"), py::arg("tables"),
         py::arg("threads"));

@@ -44,7 +44,7 @@ hrcsim_test(sim_tests
   sim/simulation_test.cpp sim/scenario_test.cpp sim/policies_test.cpp sim/work_cell_test.cpp
   sim/study_test.cpp sim/fluency_test.cpp sim/random_test.cpp sim/fast_path_test.cpp)
 hrcsim_test(lab_tests lab/profile_interval_test.cpp lab/replication_test.cpp lab/sweep_test.cpp lab/tables_test.cpp lab/abc_test.cpp lab/streams_test.cpp lab/posterior_test.cpp
-  lab/sensitivity_test.cpp lab/posterior_verdict_test.cpp lab/validate_test.cpp lab/priors_test.cpp lab/plan_test.cpp lab/certificate_test.cpp)
+  lab/sensitivity_test.cpp lab/posterior_verdict_test.cpp lab/validate_test.cpp lab/priors_test.cpp lab/plan_test.cpp lab/certificate_test.cpp lab/limits_test.cpp)
 hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp app/analyze_real_data_test.cpp
   app/replicate_command_test.cpp app/sweep_command_test.cpp app/bad_input_test.cpp
   app/scenario_command_test.cpp app/analyze_factorial_test.cpp)

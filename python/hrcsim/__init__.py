@@ -127,6 +127,17 @@ def _override_list(overrides: Mapping[str, Any] | Iterable[str] | None) -> list[
     return items
 
 
+# The whole-number options' ranges: key -> (CLI option, lo, hi), from lab/limits.hpp, the table
+# the library and the CLI check against too.
+_LIMITS: dict[str, tuple[str, int, int]] = _hrcsim.count_limits()
+
+
+def _limited(key: str, value: Any, allow_none: bool = True) -> int:
+    """A whole-number argument in its range of lab/limits.hpp (None: the job's default, 0)."""
+    option, lo, hi = _LIMITS[key]
+    return _count(option, value, lo, hi, allow_none)
+
+
 def _count(name: str, value: Any, lo: int, hi: int, allow_none: bool = True) -> int:
     """A whole-number option, checked like the CLI's (InputError naming the option)."""
     if value is None and allow_none:
@@ -226,7 +237,7 @@ def _scenario_args(scenario: Scenario | str | None, seed: Any, subjects: Any) ->
     if seed is not None:
         overrides.append(f"study.seed={_count('seed', seed, 0, 2**64 - 1)}")
     if subjects is not None:
-        overrides.append(f"study.subjects={_count('subjects', subjects, 1, 1_000_000)}")
+        overrides.append(f"study.subjects={_limited('subjects', subjects)}")
     return path, overrides
 
 
@@ -286,7 +297,7 @@ def run(
         if name not in _TABLES:
             raise InputError(f"tables: expected some of rounds, cycles, trace, timeline, got {name!r}")
     path, overrides = _scenario_args(scenario, seed, subjects)
-    result = _hrcsim.run_tables(path, overrides, names, _count("threads", threads, 1, 1024))
+    result = _hrcsim.run_tables(path, overrides, names, _limited("threads", threads))
     frames = {name: _frame(result[name]) for name in names}
     return frames[names[0]] if single or len(names) == 1 else frames
 
@@ -584,14 +595,14 @@ def replicate(
         The ``replication.json`` (or seeds report) dict; ``.claims_frame`` is its claim table.
     """
     path, overrides = _scenario_args(scenario, seed, None)
-    n = 0 if seeds is None else _count("seeds", seeds, 1, 100_000)
+    n = 0 if seeds is None else _limited("replicate.seeds", seeds)
     if targets is not None and not isinstance(targets, str):
         raise InputError(f"--targets: expected a file path, got {targets!r}")
     if posterior is not None and not isinstance(posterior, (str, os.PathLike)):
         raise InputError(f"posterior: expected a particles.csv path, got {posterior!r}")
-    text = _hrcsim.replicate_json(path, overrides, n, _count("threads", threads, 1, 1024), targets or "",
+    text = _hrcsim.replicate_json(path, overrides, n, _limited("threads", threads), targets or "",
                                   seed is not None, os.fspath(posterior) if posterior is not None else "",
-                                  bool(point), _count("posterior-draws", posterior_draws, 1, 1_000_000),
+                                  bool(point), _limited("replicate.posterior_draws", posterior_draws),
                                   bool(allow_unconverged))
     return Replication(json.loads(text))
 
@@ -695,8 +706,8 @@ def sweep(
         raise InputError(f"--alpha: expected a number in [1e-12, 0.5], got {alpha!r}")
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
-    text = _hrcsim.sweep_csv(path, overrides, axes, _count("reps", reps, 1, 1_000_000, allow_none=False),
-                             models or [], float(alpha), _count("threads", threads, 1, 1024),
+    text = _hrcsim.sweep_csv(path, overrides, axes, _limited("sweep.reps", reps, allow_none=False),
+                             models or [], float(alpha), _limited("threads", threads),
                              "" if posterior is None else os.fspath(posterior),
                              bool(allow_unconverged), progress, bool(point))
     provenance = None
@@ -777,11 +788,11 @@ def plan(
         if not isinstance(value, numbers.Real) or isinstance(value, bool):
             raise InputError(f"--{name}: expected a number, got {value!r}")
     report = json.loads(_hrcsim.plan_json(
-        path, overrides, spec, _count("reps", reps, 1, 1_000_000, allow_none=False),
+        path, overrides, spec, _limited("sweep.reps", reps, allow_none=False),
         "" if posterior is None else os.fspath(posterior), bool(point), bool(allow_unconverged),
         "" if targets is None else os.fspath(targets), function or "", float(effect), float(sd), float(alpha),
         0 if seed is None else _count("seed", seed, 0, 2**64 - 1), seed is not None,
-        _count("threads", threads, 1, 1024), analysis if isinstance(analysis, str) else repr(analysis)))
+        _limited("threads", threads), analysis if isinstance(analysis, str) else repr(analysis)))
     frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode",
                                                   "ci_half_width_pp"])
     frame["ci_half_width_pp"] = frame["ci_half_width_pp"].astype(float)  # null (no percentage): NaN
@@ -864,10 +875,10 @@ def sensitivity(
     text = _hrcsim.sensitivity_csv(
         path, overrides, axes, str(method), "" if function is None else str(function),
         _count("samples", samples, 1, 2**30, allow_none=False),
-        _count("trajectories", trajectories, 1, 10_000_000, allow_none=False),
-        _count("levels", levels, 1, 1000, allow_none=False), _count("reps", reps, 1, 100_000, allow_none=False),
-        _count("bootstrap", bootstrap, 0, 100_000, allow_none=False), bool(second_order), models or [],
-        float(alpha), _count("threads", threads, 1, 1024), "" if posterior is None else os.fspath(posterior),
+        _limited("sensitivity.trajectories", trajectories, allow_none=False),
+        _count("levels", levels, 1, 1000, allow_none=False), _limited("sensitivity.reps", reps, allow_none=False),
+        _limited("sensitivity.bootstrap", bootstrap, allow_none=False), bool(second_order), models or [],
+        float(alpha), _limited("threads", threads), "" if posterior is None else os.fspath(posterior),
         float(rho), bool(allow_unconverged), progress)
     return pd.read_csv(io.StringIO(text), float_precision="round_trip")
 

@@ -317,3 +317,23 @@ def test_plan_equals_the_cli_and_the_closed_form(cli):
     with pytest.raises(hrcsim.InputError) as raised:
         hrcsim.plan([1, 10], reps=2)
     assert str(raised.value) == "subjects=[1, 10]: expected whole numbers of subjects in [2, 1000000], got 1"
+
+
+@pytest.mark.parametrize("call, key", [
+    (lambda v: hrcsim.run(subjects=2, threads=v), "threads"),
+    (lambda v: hrcsim.run(subjects=v), "subjects"),
+    (lambda v: hrcsim.replicate(seeds=v), "replicate.seeds"),
+    (lambda v: hrcsim.replicate(posterior_draws=v), "replicate.posterior_draws"),
+    (lambda v: hrcsim.sweep({"timing.interval": [60]}, reps=v), "sweep.reps"),
+    (lambda v: hrcsim.plan([10], reps=v), "sweep.reps"),
+    (lambda v: hrcsim.sensitivity(method="morris", trajectories=v), "sensitivity.trajectories"),
+    (lambda v: hrcsim.sensitivity(reps=v), "sensitivity.reps"),
+    (lambda v: hrcsim.sensitivity(bootstrap=v), "sensitivity.bootstrap"),
+])
+def test_the_limits_are_the_librarys(call, key):
+    """The package's argument ranges are lab/limits.hpp's rows (the CLI's and the library's)."""
+    option, lo, hi = hrcsim._LIMITS[key]
+    for outside in (lo - 1, hi + 1):
+        with pytest.raises(hrcsim.InputError) as e:
+            call(outside)
+        assert str(e.value) == f"{option.replace('-', '_')}: expected an integer in [{lo}, {hi}], got {outside}"

@@ -1,0 +1,69 @@
+// The ranges of the whole-number options, one row each. The library checks them (check_count), the
+// CLI's CLI11 checks and help print them (app::integer_in(limit)), and the Python module checks its
+// arguments against them before calling in (hrcsim._count, from _hrcsim.count_limits()). A range
+// written anywhere else is a copy that can drift: before this table, Python took --trajectories
+// from 1 where the library starts at 2, and the thread limit was written in nine places.
+#pragma once
+
+#include "lab/streams.hpp"
+
+#include <array>
+#include <string_view>
+
+namespace hrcsim::lab {
+
+struct CountLimit {
+  std::string_view key;    // unique: how the Python module and the tests look a row up
+  std::string_view option; // the CLI's option, without "--", as messages name it
+  long long lo;
+  long long hi;
+};
+
+namespace limits {
+
+inline constexpr long long max_draws = static_cast<long long>(streams::max_draws);
+
+// Every job.
+inline constexpr CountLimit threads{"threads", "threads", 1, 1024};
+inline constexpr CountLimit subjects{"subjects", "subjects", 1, 1000000};
+// replicate
+inline constexpr CountLimit seeds{"replicate.seeds", "seeds", 1, 100000};
+inline constexpr CountLimit posterior_draws{"replicate.posterior_draws", "posterior-draws", 1, max_draws};
+// sweep and plan: replications per point or per subject count
+inline constexpr CountLimit study_reps{"sweep.reps", "reps", 1, max_draws};
+// sensitivity
+inline constexpr CountLimit sensitivity_reps{"sensitivity.reps", "reps", 1, 100000};
+inline constexpr CountLimit bootstrap{"sensitivity.bootstrap", "bootstrap", 0, 100000};
+inline constexpr CountLimit trajectories{"sensitivity.trajectories", "trajectories", 2, 10000000};
+inline constexpr CountLimit noise_points{"sensitivity.noise_points", "noise-points", 0, 100000};
+inline constexpr CountLimit noise_studies{"sensitivity.noise_studies", "noise-studies", 2, 100000};
+// posterior and validate: the ABC sampler's particles per generation; the certificate's truths
+inline constexpr CountLimit particles{"posterior.particles", "particles", 10, 10000000};
+inline constexpr CountLimit certify{"posterior.certify", "certify", 20, static_cast<long long>(streams::max_truths)};
+// validate
+inline constexpr CountLimit validate_draws{"validate.draws", "draws", 10, max_draws};
+// calibrate
+inline constexpr CountLimit replications{"calibrate.replications", "replications", 1, 10000};
+inline constexpr CountLimit max_evaluations{"calibrate.max_evals", "max-evals", 1, 1000000};
+inline constexpr CountLimit starts{"calibrate.starts", "starts", 1, 1000};
+inline constexpr CountLimit global_evaluations{"calibrate.global_evals", "global-evals", 0, 10000000};
+inline constexpr CountLimit global_replications{"calibrate.global_replications", "global-replications", 0, 10000};
+inline constexpr CountLimit polish_replications{"calibrate.polish_replications", "polish-replications", 0, 100000};
+inline constexpr CountLimit polish_evaluations{"calibrate.polish_evals", "polish-evals", 1, 1000000};
+inline constexpr CountLimit holdout{"calibrate.holdout", "holdout", 0, 1000000};
+inline constexpr CountLimit profile_points{"calibrate.profile_points", "profile-points", 2, 1000};
+inline constexpr CountLimit profile_evaluations{"calibrate.profile_evals", "profile-evals", 1, 1000000};
+
+inline constexpr std::array all{
+    threads,          subjects,           seeds,              posterior_draws,     study_reps,
+    sensitivity_reps, bootstrap,          trajectories,       noise_points,        noise_studies,
+    particles,        certify,          validate_draws,     replications,       max_evaluations,     starts,
+    global_evaluations, global_replications, polish_replications, polish_evaluations, holdout,
+    profile_points,   profile_evaluations};
+
+} // namespace limits
+
+/// OptionError "--OPTION: expected an integer in [lo, hi], got V" unless lo <= value <= hi.
+void check_count(const CountLimit& limit, long long value);
+
+} // namespace hrcsim::lab
