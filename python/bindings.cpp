@@ -270,7 +270,7 @@ py::array_t<double> srange_apply(SrangeFunction f, const Values& x, const Values
     py::gil_scoped_release release;
     for (py::ssize_t i = 0; i < n; ++i) {
       const double nan = std::numeric_limits<double>::quiet_NaN();
-      if (!(ks[i] >= 2) || !(dfs[i] > 0) || std::isnan(xs[i])) {
+      if (!stats::in_domain(ks[i], dfs[i]) || std::isnan(xs[i])) {
         o[i] = nan;
         continue;
       }

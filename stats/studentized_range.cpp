@@ -300,13 +300,15 @@ double solve(const StudentizedRange& d, double target, bool upper) {
 
 } // namespace
 
+bool in_domain(double groups, double df) { return groups >= 2 && !std::isinf(groups) && df > 0; }
+
 StudentizedRange::StudentizedRange(double groups, double df) : groups_(groups), df_(df) {
+  if (in_domain(groups, df))
+    return;
   if (!(groups >= 2) || std::isinf(groups))
     throw std::domain_error("studentized range: groups must be a finite number >= 2, got " +
                             std::to_string(groups));
-  if (!(df > 0))
-    throw std::domain_error("studentized range: df must be > 0 (or infinity), got " +
-                            std::to_string(df));
+  throw std::domain_error("studentized range: df must be > 0 (or infinity), got " + std::to_string(df));
 }
 
 double cdf(const StudentizedRange& d, double q) { return probability(d, q, false); }

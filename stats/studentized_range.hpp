@@ -11,8 +11,13 @@
 
 namespace hrcsim::stats {
 
+/// Whether (groups, df) are parameters of the distribution: groups a finite number >= 2, df > 0
+/// (+infinity, the known-variance limit, included). The one statement of the domain: the
+/// constructor throws outside it, the Python module's array functions give NaN there.
+bool in_domain(double groups, double df);
+
 /// Parameters of the distribution, checked on construction (Boost.Math style: std::domain_error
-/// for groups < 2, df <= 0 or NaN). df = +infinity is the known-variance limit.
+/// outside in_domain). df = +infinity is the known-variance limit.
 class StudentizedRange {
 public:
   StudentizedRange(double groups, double df);

@@ -117,9 +117,10 @@ def test_srange_vectorised_equals_scalar_calls():
 
 
 def test_srange_outside_the_domain_is_nan_like_scipy():
-    out = hrcsim.srange.cdf([1.0, 1.0, math.nan, 1.0], [1, 3, 3, 3], [10, -1, 10, 10])
-    assert np.isnan(out[:3]).all() and 0 < out[3] < 1
+    out = hrcsim.srange.cdf([1.0, 1.0, math.nan, 1.0, 1.0], [1, 3, 3, math.inf, 3], [10, -1, 10, 10, 10])
+    assert np.isnan(out[:4]).all() and 0 < out[4] < 1
     assert math.isnan(hrcsim.srange.ppf(1.5, 3, 10))
+    assert math.isnan(hrcsim.srange.sf(1.0, math.inf, 10))  # an infinite k: NaN, not an internal error
 
 
 def test_srange_agrees_with_scipy_where_scipy_is_reliable():
