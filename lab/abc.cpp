@@ -525,14 +525,16 @@ double checked_models(const std::vector<AbcParameter>& ps, const std::vector<Abc
 // the new population's importance weights.
 class Sampler {
 public:
-  Sampler(const std::vector<AbcParameter>& ps, const std::vector<AbcModel>& models, const AbcModelSimulator& simulator,
-          const AbcOptions& o, const JobControl& control, double prior_total)
-      : ps(ps), models(models), simulator(simulator), o(o), control(control), prior_total(prior_total),
-        threads(thread_count(o.threads)), shape{o.defensive, o.defensive_widen}, cluster(Cluster::world()),
-        n(static_cast<std::size_t>(o.particles)), d(ps.size()), model_count(models.size()), choice(model_count > 1),
-        shaped(any_shaped(ps)), priors(priors_of(ps)) {
-    for (const auto& m : models)
-      model_cumulative.push_back((model_cumulative.empty() ? 0.0 : model_cumulative.back()) + m.prior / prior_total);
+  Sampler(const std::vector<AbcParameter>& parameters, const std::vector<AbcModel>& candidates,
+          const AbcModelSimulator& simulate, const AbcOptions& options, const JobControl& job_control,
+          double total_prior)
+      : ps(parameters), models(candidates), simulator(simulate), o(options), control(job_control),
+        prior_total(total_prior), threads(thread_count(options.threads)),
+        shape{options.defensive, options.defensive_widen}, cluster(Cluster::world()),
+        n(static_cast<std::size_t>(options.particles)), d(parameters.size()), model_count(candidates.size()),
+        choice(model_count > 1), shaped(any_shaped(parameters)), priors(priors_of(parameters)) {
+    for (const auto& m : candidates)
+      model_cumulative.push_back((model_cumulative.empty() ? 0.0 : model_cumulative.back()) + m.prior / total_prior);
   }
 
   // The population a generation perturbs: its particles, their models, each model's share with
