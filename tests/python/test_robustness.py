@@ -132,16 +132,19 @@ def test_gil_is_released_while_the_core_works():
     counter = threading.Thread(target=count)
     counter.start()
     try:
+        # Studies until 0.2 s have passed: long enough to measure on any machine (one study took
+        # 50 ms on a fast day and failed a fixed 50 ms bound).
         start_ticks, start = ticks, time.perf_counter()
-        hrcsim.run(subjects=3000, threads=1)
+        while time.perf_counter() - start < 0.2:
+            hrcsim.run(subjects=3000, threads=1)
         elapsed = time.perf_counter() - start
         during = ticks - start_ticks
     finally:
         running = False
         counter.join()
-    assert elapsed > 0.05, "the study should take long enough to measure"
-    # With the GIL held the counter would not advance at all during the call.
-    assert during > 0.2 * elapsed / 0.001 * 0.1, (during, elapsed)
+    # With the GIL held the counter would advance only between the calls (a tick or two each);
+    # released, it ticks about once a millisecond throughout.
+    assert during > 0.2 * elapsed / 0.001, (during, elapsed)
 
 
 def test_sweep_equals_the_cli_csv(cli):
