@@ -37,6 +37,11 @@ inline constexpr CountLimit bootstrap{"sensitivity.bootstrap", "bootstrap", 0, 1
 inline constexpr CountLimit trajectories{"sensitivity.trajectories", "trajectories", 2, 10000000};
 inline constexpr CountLimit noise_points{"sensitivity.noise_points", "noise-points", 0, 100000};
 inline constexpr CountLimit noise_studies{"sensitivity.noise_studies", "noise-studies", 2, 100000};
+// --samples means two things: Sobol' base samples (a power of two, checked beside) and Shapley's
+// evaluation budget; Morris does not read it.
+inline constexpr CountLimit sobol_samples{"sensitivity.sobol_samples", "samples", 2, 1LL << 30};
+inline constexpr CountLimit shapley_samples{"sensitivity.shapley_samples", "samples", 100, 100000000};
+inline constexpr CountLimit levels{"sensitivity.levels", "levels", 2, 1000}; // and even
 // posterior and validate: the ABC sampler's particles per generation; the certificate's truths
 inline constexpr CountLimit particles{"posterior.particles", "particles", 10, 10000000};
 inline constexpr CountLimit certify{"posterior.certify", "certify", 20, static_cast<long long>(streams::max_truths)};
@@ -57,6 +62,7 @@ inline constexpr CountLimit profile_evaluations{"calibrate.profile_evals", "prof
 inline constexpr std::array all{
     threads,          subjects,           seeds,              posterior_draws,     study_reps,
     sensitivity_reps, bootstrap,          trajectories,       noise_points,        noise_studies,
+    sobol_samples,    shapley_samples,    levels,
     particles,        certify,          validate_draws,     replications,       max_evaluations,     starts,
     global_evaluations, global_replications, polish_replications, polish_evaluations, holdout,
     profile_points,   profile_evaluations};

@@ -136,9 +136,10 @@ Problem make_problem(const SensitivityOptions& o) {
     if (!o.vary.empty())
       throw OptionError("--method shapley: the inputs are the posterior's unknowns (or the function's); "
                         "leave out --vary");
-    if (o.samples < 100 || o.samples > 100000000)
-      throw OptionError("--samples: expected an evaluation budget in [100, 100000000] for --method shapley, got " +
-                        std::to_string(o.samples));
+    const auto& budget = limits::shapley_samples;
+    if (o.samples < budget.lo || o.samples > budget.hi)
+      throw OptionError("--samples: expected an evaluation budget in [" + std::to_string(budget.lo) + ", " +
+                        std::to_string(budget.hi) + "] for --method shapley, got " + std::to_string(o.samples));
   } else if (!o.posterior.empty()) {
     throw OptionError("--posterior goes with --method shapley (Sobol' and Morris assume independent inputs)");
   }
@@ -153,13 +154,20 @@ Problem make_problem(const SensitivityOptions& o) {
   check_count(limits::trajectories, o.trajectories);
   check_count(limits::noise_points, o.noise_points);
   check_count(limits::noise_studies, o.noise_studies);
-  if (o.levels < 2 || o.levels % 2 != 0 || o.levels > 1000)
-    throw OptionError("--levels: expected an even number from 2 to 1000, got " + std::to_string(o.levels));
-  if (o.method == "sobol" && (o.samples < 2 || (o.samples & (o.samples - 1)) != 0))
-    throw OptionError("--samples: expected a power of two (the Sobol' sequence is balanced only then), got " +
-                      std::to_string(o.samples) + "; the nearest are " +
-                      std::to_string(1 << static_cast<int>(std::floor(std::log2(std::max(2, o.samples))))) +
-                      " and " + std::to_string(1 << static_cast<int>(std::ceil(std::log2(std::max(2, o.samples))))));
+  check_count(limits::levels, o.levels);
+  if (o.levels % 2 != 0)
+    throw OptionError("--levels: expected an even number (Morris' step is half the grid), got " +
+                      std::to_string(o.levels));
+  if (o.method == "sobol") {
+    // The range first: the nearest powers of two below are then within long long.
+    check_count(limits::sobol_samples, o.samples);
+    if ((o.samples & (o.samples - 1)) != 0) {
+      const auto below = 1LL << static_cast<int>(std::floor(std::log2(static_cast<double>(o.samples))));
+      throw OptionError("--samples: expected a power of two (the Sobol' sequence is balanced only then), got " +
+                        std::to_string(o.samples) + "; the nearest are " + std::to_string(below) + " and " +
+                        std::to_string(2 * below));
+    }
+  }
   if (!(o.alpha >= 1e-12 && o.alpha <= 0.5))
     throw OptionError("--alpha: expected a number in [1e-12, 0.5], got " + format_number(o.alpha));
   thread_count(o.threads);

@@ -247,6 +247,11 @@ std::vector<BadInput> cases() {
       {"calibrate_holdout_seed_is_the_fits", {"calibrate", s, p, "--holdout-seed", "20161", "--starts", "1", "--max-evals", "2"}, 2, "--holdout-seed: 20161 is the scenario's seed, whose replications the fit uses; choose another"},
       // sensitivity
       {"sensitivity_samples_not_power_of_two", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--samples", "1000"}, 2, "--samples: expected a power of two (the Sobol' sequence is balanced only then), got 1000; the nearest are 512 and 1024"},
+      // 2^31 - 1 is not a power of two and over the range: the range speaks first (the nearest
+      // powers were once computed as int shifts, 1 << 31 overflowing)
+      {"sensitivity_samples_over_range", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--samples", "2147483647"}, 2, "--samples: expected an integer in [2, 1073741824], got 2147483647"},
+      {"sensitivity_levels_odd", {"sensitivity", s, p, "--method", "morris", "--vary", "human.proximity_slowdown=0:1", "--levels", "5"}, 2, "--levels: expected an even number (Morris' step is half the grid), got 5"},
+      {"sensitivity_levels_over_range", {"sensitivity", s, p, "--method", "morris", "--vary", "human.proximity_slowdown=0:1", "--levels", "1002"}, 2, "--levels: expected an integer in [2, 1000], got 1002"},
       {"sensitivity_one_input", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1"}, 2, "--method sobol: at least 2 inputs are needed"},
       {"sensitivity_reversed_range", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=1:0", "--vary", "robot.deliver_s=1:5"}, 2, "--vary human.proximity_slowdown=1:0: expected lower < upper"},
       {"sensitivity_not_numeric", {"sensitivity", s, p, "--vary", "timing.anchor=0:1", "--vary", "robot.deliver_s=1:5"}, 2, "--vary timing.anchor: not a numeric scenario value"},
