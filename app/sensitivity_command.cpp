@@ -43,7 +43,7 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
   for (const auto& w : run.warnings)
     ctx.err << "hrcsim: warning: " << w << '\n';
   if (o.out.empty()) // with --out the job wrote it (and removed its journal)
-    ctx.out << (o.json ? run.report.dump(2) + "\n" : run.csv);
+    ctx.out << (o.json ? run.report.dump(2) + "\n" : run.table.csv());
 }
 
 } // namespace

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <memory>
@@ -246,13 +247,25 @@ struct Point {
 
 } // namespace
 
-std::string sensitivity_csv_header(const std::string& method, bool second_order) {
+Table sensitivity_table(const std::string& method, bool second_order) {
+  std::vector<std::string> indices;
   if (method == "shapley")
-    return "method,kind,level,measure,input,shapley,shapley_low,shapley_high,noise_share,reliable\n";
-  if (method == "morris")
-    return "method,kind,level,measure,input,mu_star,mu,sigma,noise_share,reliable\n";
-  return std::string("method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share") +
-         (second_order ? ",S2,S2_lwr,S2_upr,reliable\n" : ",reliable\n");
+    indices = {"shapley", "shapley_low", "shapley_high"};
+  else if (method == "morris")
+    indices = {"mu_star", "mu", "sigma"};
+  else
+    indices = {"S1", "S1_lwr", "S1_upr", "ST", "ST_lwr", "ST_upr"};
+  indices.emplace_back("noise_share");
+  if (method == "sobol" && second_order)
+    for (const char* name : {"S2", "S2_lwr", "S2_upr"})
+      indices.emplace_back(name);
+  std::vector<std::pair<std::string, Table::Type>> columns;
+  for (const char* name : {"method", "kind", "level", "measure", "input"})
+    columns.emplace_back(name, Table::Type::text);
+  for (auto& name : indices)
+    columns.emplace_back(std::move(name), Table::Type::real);
+  columns.emplace_back("reliable", Table::Type::boolean);
+  return Table(columns);
 }
 
 namespace {
@@ -284,7 +297,18 @@ std::vector<std::string> unreliable_reasons(double noise_share, const std::vecto
   return reasons;
 }
 
-const char* csv_bool(bool b) { return b ? "true" : "false"; }
+// One row: the output's names, the input, its index values in the table's order, reliable.
+void add_index_row(Table& table, const std::string& method, const Output& output, const std::string& input,
+                   std::initializer_list<double> values, bool reliable) {
+  std::size_t c = 0;
+  for (const std::string* text : {&method, &output.kind, &output.level, &output.measure, &input})
+    table.add(c++, std::string_view(*text));
+  for (double v : values)
+    table.add(c++, v);
+  table.add(c, reliable);
+}
+
+const double none = std::numeric_limits<double>::quiet_NaN(); // written NA
 
 } // namespace
 
@@ -440,8 +464,7 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   run.evaluations = design.points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
                     noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
 
-  std::ostringstream csv;
-  csv << sensitivity_csv_header("shapley", false);
+  run.table = sensitivity_table("shapley");
   nlohmann::json outputs = nlohmann::json::array();
   ReliabilityTally tally;
   for (std::size_t out = 0; out < p.outputs.size(); ++out) {
@@ -453,13 +476,12 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
                                               p.outputs.size(), out, y);
     const stats::ShapleyEffects e = stats::shapley_effects(design, y, o.bootstrap, 20161 + out);
     nlohmann::json indices = nlohmann::json::array();
-    const std::string prefix = "shapley," + name.kind + "," + name.level + "," + name.measure + ",";
     for (std::size_t i = 0; i < d; ++i) {
       const auto& x = e.inputs[i];
       const auto reasons = unreliable_reasons(noise_share, {{"shapley", x.effect, x.lower, x.upper}}, true);
       tally.note(reasons);
-      csv << prefix << p.inputs[i].path << ',' << format_number(x.effect) << ',' << format_number(x.lower) << ','
-          << format_number(x.upper) << ',' << format_number(noise_share) << ',' << csv_bool(reasons.empty()) << '\n';
+      add_index_row(run.table, "shapley", name, p.inputs[i].path, {x.effect, x.lower, x.upper, noise_share},
+                    reasons.empty());
       indices.push_back({{"input", p.inputs[i].path},
                          {"shapley", x.effect},
                          {"shapley_low", std::isfinite(x.lower) ? nlohmann::json(x.lower) : nlohmann::json(nullptr)},
@@ -509,7 +531,6 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
     run.report["exact"] = stats::correlated_linear_effects(o.rho);
   }
   tally.warn(run.warnings, "an effect");
-  run.csv = csv.str();
   return run;
 }
 
@@ -585,8 +606,7 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
   // Per output: the design's values, then the indices. Rows whose indices are noise are counted
   // for one warning line.
   ReliabilityTally tally;
-  std::ostringstream csv;
-  csv << sensitivity_csv_header(o.method, second);
+  run.table = sensitivity_table(o.method, second);
   nlohmann::json outputs = nlohmann::json::array();
   for (std::size_t out = 0; out < p.outputs.size(); ++out) {
     const Output& name = p.outputs[out];
@@ -596,7 +616,6 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
     const double noise_share = noise_share_of(results, points.size(), noise_points, o.noise_studies,
                                               p.outputs.size(), out, design_values);
     nlohmann::json indices = nlohmann::json::array(), second_order_json;
-    const std::string prefix = o.method + "," + name.kind + "," + name.level + "," + name.measure + ",";
     if (o.method == "sobol") {
       std::vector<double> fa, fb;
       std::vector<std::vector<double>> fab(d), fba(second ? d : 0);
@@ -614,10 +633,13 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
         const auto& x = s.inputs[i];
         const auto reasons = unreliable_reasons(
             noise_share, {{"S1", x.s1, x.s1_lower, x.s1_upper}, {"ST", x.st, x.st_lower, x.st_upper}}, true);
-        csv << prefix << p.inputs[i].path << ',' << format_number(x.s1) << ',' << format_number(x.s1_lower) << ','
-            << format_number(x.s1_upper) << ',' << format_number(x.st) << ',' << format_number(x.st_lower) << ','
-            << format_number(x.st_upper) << ',' << format_number(noise_share) << (second ? ",NA,NA,NA," : ",")
-            << csv_bool(reasons.empty()) << '\n';
+        if (second)
+          add_index_row(run.table, o.method, name, p.inputs[i].path,
+                        {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share, none, none, none},
+                        reasons.empty());
+        else
+          add_index_row(run.table, o.method, name, p.inputs[i].path,
+                        {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share}, reasons.empty());
         tally.note(reasons);
         indices.push_back({{"input", p.inputs[i].path},
                            {"S1", x.s1},
@@ -632,9 +654,9 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
         for (const auto& pair : stats::sobol_second_order(fa, fb, fab, fba, o.bootstrap, 20161 + out)) {
           const std::string pair_name = p.inputs[pair.i].path + ":" + p.inputs[pair.j].path;
           const auto reasons = unreliable_reasons(noise_share, {{"S2", pair.s2, pair.lower, pair.upper}}, false);
-          csv << prefix << pair_name << ",NA,NA,NA,NA,NA,NA," << format_number(noise_share) << ','
-              << format_number(pair.s2) << ',' << format_number(pair.lower) << ',' << format_number(pair.upper)
-              << ',' << csv_bool(reasons.empty()) << '\n';
+          add_index_row(run.table, o.method, name, pair_name,
+                        {none, none, none, none, none, none, noise_share, pair.s2, pair.lower, pair.upper},
+                        reasons.empty());
           tally.note(reasons);
           pairs.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
                            {"S2", pair.s2},
@@ -653,9 +675,8 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
       const auto m = stats::morris_indices(morris, f);
       for (std::size_t i = 0; i < d; ++i) {
         const auto reasons = unreliable_reasons(noise_share, {}, false); // Morris has no intervals
-        csv << prefix << p.inputs[i].path << ',' << format_number(m[i].mu_star) << ',' << format_number(m[i].mu)
-            << ',' << format_number(m[i].sigma) << ',' << format_number(noise_share) << ','
-            << csv_bool(reasons.empty()) << '\n';
+        add_index_row(run.table, o.method, name, p.inputs[i].path, {m[i].mu_star, m[i].mu, m[i].sigma, noise_share},
+                      reasons.empty());
         tally.note(reasons);
         indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
                            {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
@@ -700,7 +721,6 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
                                {"index_range", {SensitivityRules{}.lowest_index, SensitivityRules{}.highest_index}},
                                {"unreliable_rows", tally.unreliable},
                                {"rows", tally.rows}};
-  run.csv = csv.str();
   return run;
 }
 
@@ -712,7 +732,7 @@ SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& co
   const Problem p = make_problem(o);
   SensitivityRun run = compute_sensitivity(o, p, control);
   if (!run.worker && !o.out.empty()) {
-    write_file_atomically(o.out, o.out_json ? run.report.dump(2) + "\n" : run.csv);
+    write_file_atomically(o.out, o.out_json ? run.report.dump(2) + "\n" : run.table.csv());
     std::filesystem::remove(o.out + ".journal");
   }
   return run;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "lab/job.hpp"
+#include "lab/tables.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -65,15 +66,17 @@ struct SensitivityRules {
 
 struct SensitivityRun {
   nlohmann::json report;  ///< the --json document
-  std::string csv;        ///< the tidy table (its last column: reliable, true or false)
+  Table table;            ///< the tidy table (its last column: reliable, true or false)
   std::vector<std::string> warnings; ///< one line when some index rows are not reliable
   std::size_t evaluations = 0;
   bool worker = false;    ///< an MPI worker rank: computed points, holds no result
 };
 
-/// The CSV header for a method ("sobol" or "morris"; Sobol' with second order adds S2, S2_lwr,
-/// S2_upr, filled on the pair rows, whose input is "a:b").
-std::string sensitivity_csv_header(const std::string& method, bool second_order = false);
+/// The empty tidy table for a method ("sobol", "morris" or "shapley"; Sobol' with second order
+/// adds S2, S2_lwr, S2_upr, filled on the pair rows, whose input is "a:b"): method, kind, level,
+/// measure and input as text, the indices as reals (NA where a row has none), reliable as a
+/// boolean.
+Table sensitivity_table(const std::string& method, bool second_order = false);
 
 /// Runs the analysis. OptionError for an unknown method or function, a bad --samples (not a power
 /// of two), fewer than 2 inputs for Sobol', options out of range; ScenarioError for a --vary that

@@ -11,12 +11,16 @@
 #include "lab/streams.hpp"
 #include "lab/tables.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 namespace hrcsim::lab {
 
@@ -28,29 +32,116 @@ std::string sweep_csv_header(const std::vector<SweepAxis>& axes, bool posterior)
          (posterior ? ",q05,q95,prob_less\n" : "\n");
 }
 
+namespace {
+
+using Type = Table::Type;
+
+bool reads_as_integer(const std::string& label) {
+  std::int64_t v = 0;
+  const auto r = std::from_chars(label.data(), label.data() + label.size(), v);
+  return r.ec == std::errc() && r.ptr == label.data() + label.size();
+}
+
+bool reads_as_real(const std::string& label) {
+  double v = 0;
+  const auto r = std::from_chars(label.data(), label.data() + label.size(), v);
+  return r.ec == std::errc() && r.ptr == label.data() + label.size();
+}
+
+Type axis_type(const SweepAxis& axis) {
+  const auto all = [&axis](auto reads) { return std::all_of(axis.labels.begin(), axis.labels.end(), reads); };
+  if (all(reads_as_integer))
+    return Type::integer;
+  if (all(reads_as_real))
+    return Type::real;
+  return Type::text;
+}
+
+void add_label(Table& table, std::size_t c, const std::string& label) {
+  switch (table.columns()[c].type) {
+  case Type::integer: {
+    std::int64_t v = 0;
+    std::from_chars(label.data(), label.data() + label.size(), v);
+    table.add(c, v);
+    break;
+  }
+  case Type::real: {
+    double v = 0;
+    std::from_chars(label.data(), label.data() + label.size(), v);
+    table.add(c, v);
+    break;
+  }
+  default: // text: no scenario value is a boolean
+    table.add(c, std::string_view(label));
+    break;
+  }
+}
+
+const double not_applicable = std::numeric_limits<double>::quiet_NaN(); // written NA
+
+// The point's rows into `table` from column `first` on (the columns after the axes).
+void add_point_rows(Table& table, std::size_t first, const std::vector<std::string>& labels,
+                    const PointResult& p, bool posterior) {
+  const auto row = [&](std::string_view kind, std::string_view level, std::string_view measure, std::int64_t n,
+                       double mean, double sd, double ci_low, double ci_high, double share, double q05, double q95,
+                       double prob_less) {
+    for (std::size_t a = 0; a < first; ++a)
+      add_label(table, a, labels[a]);
+    std::size_t c = first;
+    table.add(c++, kind);
+    table.add(c++, level);
+    table.add(c++, measure);
+    table.add(c++, n);
+    for (double x : {mean, sd, ci_low, ci_high, share})
+      table.add(c++, x);
+    if (posterior)
+      for (double x : {q05, q95, prob_less})
+        table.add(c++, x);
+  };
+  for (const auto& m : p.models)
+    row("model", to_string(m.model), m.measure, static_cast<std::int64_t>(m.n), m.mean, m.sd, m.ci_low, m.ci_high,
+        not_applicable, m.q05, m.q95, not_applicable);
+  for (const auto& c : p.comparisons)
+    row("comparison", c.a + "-" + c.b, c.measure, static_cast<std::int64_t>(c.n), c.mean, c.sd, c.ci_low, c.ci_high,
+        c.significant_share, c.q05, c.q95, c.prob_less);
+}
+
+std::vector<std::pair<std::string, Type>> point_columns(bool posterior) {
+  std::vector<std::pair<std::string, Type>> columns = {
+      {"kind", Type::text}, {"level", Type::text},  {"measure", Type::text}, {"n", Type::integer},
+      {"mean", Type::real}, {"sd", Type::real},     {"ci_low", Type::real},  {"ci_high", Type::real},
+      {"significant_share", Type::real}};
+  if (posterior)
+    for (const char* name : {"q05", "q95", "prob_less"})
+      columns.emplace_back(name, Type::real);
+  return columns;
+}
+
+} // namespace
+
 std::string sweep_csv_rows(const PointResult& p, bool posterior) {
-  std::ostringstream out;
+  // The labels go in as the prefix, as typed: the CSV shows them as the grid wrote them.
+  Table rows(point_columns(posterior));
+  add_point_rows(rows, 0, {}, p, posterior);
   std::string prefix;
   for (const auto& label : p.labels)
     prefix += label + ",";
-  for (const auto& m : p.models) {
-    out << prefix << "model," << to_string(m.model) << ',' << m.measure << ',' << m.n << ','
-        << format_number(m.mean) << ',' << format_number(m.sd) << ','
-        << format_number(m.ci_low) << ',' << format_number(m.ci_high) << ",NA";
-    if (posterior)
-      out << ',' << format_number(m.q05) << ',' << format_number(m.q95) << ",NA";
-    out << '\n';
-  }
-  for (const auto& c : p.comparisons) {
-    out << prefix << "comparison," << c.a << '-' << c.b << ',' << c.measure << ',' << c.n << ','
-        << format_number(c.mean) << ',' << format_number(c.sd) << ','
-        << format_number(c.ci_low) << ',' << format_number(c.ci_high) << ','
-        << format_number(c.significant_share);
-    if (posterior)
-      out << ',' << format_number(c.q05) << ',' << format_number(c.q95) << ',' << format_number(c.prob_less);
-    out << '\n';
-  }
+  std::ostringstream out;
+  rows.write_rows(out, 0, prefix);
   return out.str();
+}
+
+Table sweep_table(const std::vector<SweepAxis>& axes, bool posterior) {
+  std::vector<std::pair<std::string, Type>> columns;
+  for (const auto& a : axes)
+    columns.emplace_back(a.path, axis_type(a));
+  for (auto& c : point_columns(posterior))
+    columns.push_back(std::move(c));
+  return Table(columns);
+}
+
+void add_sweep_point(Table& table, const std::vector<SweepAxis>& axes, const PointResult& p, bool posterior) {
+  add_point_rows(table, axes.size(), p.labels, p, posterior);
 }
 
 namespace {
@@ -173,12 +264,22 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   const std::vector<std::size_t> wanted = header.shard.points(header.points_total);
   SweepJobResult result;
   result.points_wanted = wanted.size();
+  if (o.table) {
+    // Programming errors of a face, not the user's: the faces never ask for both.
+    if (!o.out.empty() || sharded)
+      throw std::logic_error("sweep: the typed table is for a sweep without --out or --shard");
+    result.table = sweep_table(problem.axes, posterior);
+    const std::string first_line = posterior_preamble(problem);
+    result.preamble = first_line.substr(2, first_line.size() - 3);
+  }
 
   // Under mpirun every rank gets here with the same validated problem; the workers compute the
   // points rank 0 hands them and write nothing.
   Cluster& cluster = Cluster::world();
   if (cluster.distributed() && !o.raw.empty())
     throw PartError("--raw is not available under mpirun (run the points you need on one rank)");
+  if (cluster.distributed() && o.table)
+    throw std::logic_error("sweep: the typed table is not made under mpirun");
   const auto compute_point = [&problem, posterior](std::size_t point) {
     SweepProblem one = problem;
     one.points = {point};
@@ -235,7 +336,11 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     journal.append(point, rows, finished);
     finished.emplace(point, rows);
   };
-  hooks.point = [&](const PointResult& p) { keep(p.index, sweep_csv_rows(p, posterior)); };
+  hooks.point = [&](const PointResult& p) {
+    keep(p.index, sweep_csv_rows(p, posterior));
+    if (o.table)
+      add_sweep_point(result.table, problem.axes, p, posterior);
+  };
   if (raw_file)
     hooks.raw = [&](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
       std::string prefix;

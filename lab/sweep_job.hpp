@@ -5,6 +5,7 @@
 
 #include "lab/job.hpp"
 #include "lab/sweep.hpp"
+#include "lab/tables.hpp"
 
 #include <cstddef>
 #include <functional>
@@ -40,12 +41,20 @@ struct SweepJobOptions {
   /// A self-contained HTML report of the finished sweep (lab/html_report.hpp); not with `shard`.
   std::string report;
   std::string command; ///< the command line the report quotes (empty: none)
+  /// Also hand back the rows as typed columns (SweepJobResult::table): the Python module's
+  /// DataFrame, with no CSV text between. Not with `out`, `shard` or under MPI.
+  bool table = false;
 };
 
 struct SweepJobResult {
   std::size_t points_wanted = 0; ///< in this shard
   std::size_t points_kept = 0;   ///< finished (earlier runs' included)
   bool worker = false;           ///< an MPI worker rank: computed points, wrote nothing
+  /// With SweepJobOptions::table: the CSV's cells as columns, in its order (sweep_table).
+  Table table;
+  /// The CSV's first line without its "# " and newline ("posterior: {...}" or "point: ..."), or
+  /// empty: what the rows' intervals describe.
+  std::string preamble;
 };
 
 /// The CSV header of a sweep over `axes` (with the posterior columns q05, q95, prob_less).
@@ -57,6 +66,14 @@ inline constexpr const char* point_preamble =
 
 /// A finished point's CSV rows (kind = model, then kind = comparison).
 std::string sweep_csv_rows(const PointResult& point, bool posterior = false);
+
+/// The empty typed table of a sweep's CSV: a column per axis, typed as its labels all read
+/// (integer, else real, else text: the types pandas.read_csv and R's read.csv infer from the
+/// CSV), then the columns sweep_csv_header names.
+Table sweep_table(const std::vector<SweepAxis>& axes, bool posterior = false);
+/// Appends a finished point's rows to a table made by sweep_table (`axes` as given to it).
+void add_sweep_point(Table& table, const std::vector<SweepAxis>& axes, const PointResult& point,
+                     bool posterior = false);
 
 /// Runs the job. Without `out`, the CSV goes to `csv` in pieces as points finish, in grid order
 /// (under MPI, whole at the end); with it, to the file, written atomically when the sweep

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 namespace hrcsim::lab {
 
@@ -20,6 +21,7 @@ Table::Table(const std::vector<std::pair<std::string, Type>>& columns) {
 std::size_t Table::size_of(const Column& c) {
   switch (c.type) {
   case Type::integer:
+  case Type::boolean:
     return c.integers.size();
   case Type::real:
     return c.reals.size();
@@ -76,6 +78,9 @@ void Table::write_rows(std::ostream& out, std::size_t first, const std::string& 
       case Type::text:
         line += col.categories[col.codes[r]];
         break;
+      case Type::boolean:
+        line += col.integers[r] ? "true" : "false";
+        break;
       }
     }
     line += '\n';
@@ -86,6 +91,12 @@ void Table::write_rows(std::ostream& out, std::size_t first, const std::string& 
 void Table::write_csv(std::ostream& out) const {
   write_header(out);
   write_rows(out);
+}
+
+std::string Table::csv() const {
+  std::ostringstream out;
+  write_csv(out);
+  return out.str();
 }
 
 Table rounds_table() {

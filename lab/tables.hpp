@@ -21,11 +21,11 @@ namespace hrcsim::lab {
 /// into the column's categories, in order of first appearance), as pandas' Categorical is.
 class Table {
 public:
-  enum class Type { integer, real, text };
+  enum class Type { integer, real, text, boolean };
   struct Column {
     std::string name;
     Type type;
-    std::vector<std::int64_t> integers;
+    std::vector<std::int64_t> integers; ///< integer, and boolean as 0 or 1 (written false, true)
     std::vector<double> reals; ///< NaN is written "NA"
     std::vector<std::uint32_t> codes;
     std::vector<std::string> categories;
@@ -41,6 +41,9 @@ public:
   void add(std::size_t c, std::int64_t value) { columns_[c].integers.push_back(value); }
   void add(std::size_t c, double value) { columns_[c].reals.push_back(value); }
   void add(std::size_t c, std::string_view text);
+  void add(std::size_t c, bool value) { columns_[c].integers.push_back(value ? 1 : 0); }
+  /// Text-typed strings must not reach add(c, bool): a string literal would convert to bool.
+  void add(std::size_t c, const char* text) { add(c, std::string_view(text)); }
 
   /// Appends every row of `other`, which has the same columns.
   void append(const Table& other);
@@ -51,6 +54,8 @@ public:
   void write_rows(std::ostream& out, std::size_t first = 0, const std::string& prefix = "") const;
   /// Header and every row.
   void write_csv(std::ostream& out) const;
+  /// Header and every row, as text.
+  std::string csv() const;
 
 private:
   static std::size_t size_of(const Column& c);

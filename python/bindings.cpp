@@ -20,13 +20,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <functional>
 #include <cstring>
 #include <exception>
+#include <stdexcept>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -72,8 +75,8 @@ template <class T> py::array_t<T> to_array(const std::vector<T>& values) {
   return a;
 }
 
-// A table as [(name, kind, values, categories)], kind "int", "float" or "category"; categorical
-// values are the codes (int32), as pandas.Categorical.from_codes takes them.
+// A table as [(name, kind, values, categories)], kind "int", "float", "bool" or "category";
+// categorical values are the codes (int32), as pandas.Categorical.from_codes takes them.
 py::list table_columns(const lab::Table& table) {
   py::list columns;
   for (const auto& c : table.columns()) {
@@ -84,6 +87,13 @@ py::list table_columns(const lab::Table& table) {
     case lab::Table::Type::real:
       columns.append(py::make_tuple(c.name, "float", to_array(c.reals), py::none()));
       break;
+    case lab::Table::Type::boolean: {
+      py::array_t<bool> a(static_cast<py::ssize_t>(c.integers.size()));
+      for (std::size_t i = 0; i < c.integers.size(); ++i)
+        a.mutable_at(static_cast<py::ssize_t>(i)) = c.integers[i] != 0;
+      columns.append(py::make_tuple(c.name, "bool", a, py::none()));
+      break;
+    }
     case lab::Table::Type::text: {
       std::vector<std::int32_t> codes(c.codes.begin(), c.codes.end());
       columns.append(py::make_tuple(c.name, "category", to_array(codes), c.categories));
@@ -125,10 +135,70 @@ py::dict run_tables(const std::string& path, const std::vector<std::string>& ove
   return out;
 }
 
-// analyze on columns of text cells (the Python side formats each value so that it reads back
-// as the same double), as if read from a CSV.
-std::string analyze_cells(const std::vector<std::string>& header,
-                          const std::vector<std::vector<std::string>>& columns,
+// One DataFrame column as the cells of a CSV, without a Python string per row: numbers as
+// arrays (NaN missing), text and factor columns as codes into their distinct texts (-1 missing),
+// as pandas.factorize gives them.
+struct FrameColumn {
+  enum class Kind { real, integer, codes } kind = Kind::real;
+  std::vector<double> reals;
+  std::vector<std::int64_t> integers; ///< integer values, or codes
+  std::vector<std::string> texts;
+  std::size_t size() const { return kind == Kind::real ? reals.size() : integers.size(); }
+};
+
+template <class T> std::vector<T> array_values(const py::handle& values) {
+  const auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(values);
+  if (!a || a.ndim() != 1)
+    throw std::logic_error("analyze: a column is not a one-dimensional array");
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+FrameColumn frame_column(const py::tuple& column) {
+  const auto kind = column[0].cast<std::string>();
+  FrameColumn c;
+  if (kind == "real") {
+    c.reals = array_values<double>(column[1]);
+  } else if (kind == "int") {
+    c.kind = FrameColumn::Kind::integer;
+    c.integers = array_values<std::int64_t>(column[1]);
+  } else if (kind == "codes") {
+    c.kind = FrameColumn::Kind::codes;
+    c.integers = array_values<std::int64_t>(column[1]);
+    c.texts = column[2].cast<std::vector<std::string>>();
+  } else {
+    throw std::logic_error("analyze: column kind '" + kind + "'");
+  }
+  return c;
+}
+
+// The cell of row r, in `buffer` for a number: the shortest text that reads back as the same
+// double; NA for a missing value.
+std::string_view frame_cell(const FrameColumn& c, std::size_t r, std::array<char, 32>& buffer) {
+  switch (c.kind) {
+  case FrameColumn::Kind::real: {
+    if (std::isnan(c.reals[r]))
+      return "NA";
+    const auto end = std::to_chars(buffer.data(), buffer.data() + buffer.size(), c.reals[r]).ptr;
+    return {buffer.data(), static_cast<std::size_t>(end - buffer.data())};
+  }
+  case FrameColumn::Kind::integer: {
+    const auto end = std::to_chars(buffer.data(), buffer.data() + buffer.size(), c.integers[r]).ptr;
+    return {buffer.data(), static_cast<std::size_t>(end - buffer.data())};
+  }
+  case FrameColumn::Kind::codes: {
+    const std::int64_t code = c.integers[r];
+    if (code < 0)
+      return "NA";
+    if (static_cast<std::size_t>(code) >= c.texts.size())
+      throw std::logic_error("analyze: a code past its column's texts");
+    return c.texts[static_cast<std::size_t>(code)];
+  }
+  }
+  return {};
+}
+
+// analyze on a DataFrame's columns, as if read from a CSV of them.
+std::string analyze_frame(const std::vector<std::string>& header, const std::vector<FrameColumn>& columns,
                           const std::string& source, const lab::AnalyzeRequest& request) {
   py::gil_scoped_release release;
   stats::CsvFile csv;
@@ -139,9 +209,10 @@ std::string analyze_cells(const std::vector<std::string>& header,
     if (columns[c].size() != rows)
       throw stats::DataError(source + ": column '" + header[c] + "' has a different length");
   std::vector<std::string_view> row(columns.size());
+  std::vector<std::array<char, 32>> buffers(columns.size());
   for (std::size_t r = 0; r < rows; ++r) {
     for (std::size_t c = 0; c < columns.size(); ++c)
-      row[c] = columns[c][r];
+      row[c] = frame_cell(columns[c], r, buffers[c]);
     csv.rows.add_row(row);
   }
   for (std::size_t r = 0; r < rows; ++r)
@@ -181,19 +252,17 @@ std::string replicate_json(const std::string& path, const std::vector<std::strin
   return lab::replicate_study_with_posterior(scenario, setup, po).study.replication.dump();
 }
 
-// Runs a job (`run(control)` returns its CSV) on a thread of its own while this (the
-// interpreter's main) thread waits, calling `progress(done, total)` and checking for Ctrl-C
-// (PyErr_CheckSignals works only here) every 50 ms. Ctrl-C cancels the job, which keeps nothing,
-// and re-raises KeyboardInterrupt.
-std::string run_cancellable(const std::function<std::string(const lab::JobControl&)>& run,
-                            const py::object& progress) {
+// Runs a job (`run(control)`, which keeps its result where the caller reads it) on a thread of
+// its own while this (the interpreter's main) thread waits, calling `progress(done, total)` and
+// checking for Ctrl-C (PyErr_CheckSignals works only here) every 50 ms. Ctrl-C cancels the job,
+// which keeps nothing, and re-raises KeyboardInterrupt.
+void run_cancellable(const std::function<void(const lab::JobControl&)>& run, const py::object& progress) {
   std::atomic<bool> cancel{false};
   std::atomic<std::size_t> done{0}, total{0};
   std::mutex mutex;
   std::condition_variable finished_cv;
   bool finished = false;
   std::exception_ptr failure;
-  std::string csv;
   lab::JobControl control;
   control.cancel = &cancel;
   control.progress = [&](std::size_t d, std::size_t t) {
@@ -202,7 +271,7 @@ std::string run_cancellable(const std::function<std::string(const lab::JobContro
   };
   std::thread worker([&] {
     try {
-      csv = run(control);
+      run(control);
     } catch (...) {
       failure = std::current_exception();
     }
@@ -242,17 +311,18 @@ std::string run_cancellable(const std::function<std::string(const lab::JobContro
   report_progress();
   if (failure)
     std::rethrow_exception(failure);
-  return csv;
 }
 
-std::string sweep_csv(const lab::SweepJobOptions& options, const py::object& progress) {
-  return run_cancellable(
-      [&options](const lab::JobControl& control) {
-        std::string csv;
-        lab::run_sweep_job(options, control, [&csv](const std::string& text) { csv += text; });
-        return csv;
+// The sweep as (preamble, columns): its rows typed by the library, no CSV text between.
+py::tuple sweep_table(lab::SweepJobOptions options, const py::object& progress) {
+  options.table = true;
+  lab::SweepJobResult result;
+  run_cancellable(
+      [&options, &result](const lab::JobControl& control) {
+        result = lab::run_sweep_job(options, control, [](const std::string&) {});
       },
       progress);
+  return py::make_tuple(result.preamble, table_columns(result.table));
 }
 
 // P(Q <= q), P(Q > q) or the quantile, element by element over equal-length arrays; NaN where
@@ -347,8 +417,8 @@ PYBIND11_MODULE(_hrcsim, m) {
       },
       py::arg("path"), py::arg("overrides"), py::arg("threads"));
   m.def(
-      "analyze_cells",
-      [](const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& columns,
+      "analyze_frame",
+      [](const std::vector<std::string>& header, const py::list& column_list,
          const std::string& source, const std::string& subject, const std::string& treatment,
          const std::vector<std::string>& measures, const std::string& design, double alpha,
          double conf, bool drop_incomplete, const std::string& correction, bool subject_given,
@@ -375,7 +445,10 @@ PYBIND11_MODULE(_hrcsim, m) {
         r.analysis.alpha = alpha;
         r.analysis.conf_level = conf;
         r.analysis.drop_incomplete = drop_incomplete;
-        return analyze_cells(header, columns, source, r);
+        std::vector<FrameColumn> columns;
+        for (const auto& column : column_list)
+          columns.push_back(frame_column(column.cast<py::tuple>()));
+        return analyze_frame(header, columns, source, r);
       },
       py::arg("header"), py::arg("columns"), py::arg("source"), py::arg("subject"),
       py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
@@ -388,7 +461,7 @@ PYBIND11_MODULE(_hrcsim, m) {
         py::arg("threads"), py::arg("targets"), py::arg("seed_given"), py::arg("posterior"), py::arg("point"),
         py::arg("posterior_draws"), py::arg("allow_unconverged"));
   m.def(
-      "sweep_csv",
+      "sweep_table",
       [](const std::string& path, const std::vector<std::string>& overrides,
          const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
          double alpha, int threads, const std::string& posterior, bool allow_unconverged,
@@ -404,13 +477,13 @@ PYBIND11_MODULE(_hrcsim, m) {
         o.models = models;
         o.alpha = alpha;
         o.threads = threads;
-        return sweep_csv(o, progress);
+        return sweep_table(o, progress);
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
       py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("allow_unconverged"),
       py::arg("progress"), py::arg("point") = false);
   m.def(
-      "sensitivity_csv",
+      "sensitivity_table",
       [](const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& vary,
          const std::string& method, const std::string& function, int samples, int trajectories, int levels,
          int reps, int bootstrap, bool second_order, const std::vector<std::string>& models, double alpha,
@@ -433,8 +506,10 @@ PYBIND11_MODULE(_hrcsim, m) {
         o.models = models;
         o.alpha = alpha;
         o.threads = threads;
-        return run_cancellable([&o](const lab::JobControl& control) { return lab::run_sensitivity(o, control).csv; },
-                               progress);
+        lab::Table table;
+        run_cancellable([&o, &table](const lab::JobControl& control) { table = lab::run_sensitivity(o, control).table; },
+                        progress);
+        return table_columns(table);
       },
       py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("method"), py::arg("function"),
       py::arg("samples"), py::arg("trajectories"), py::arg("levels"), py::arg("reps"), py::arg("bootstrap"),
@@ -463,8 +538,10 @@ PYBIND11_MODULE(_hrcsim, m) {
         o.seed = seed;
         o.seed_given = seed_given;
         o.threads = threads;
-        return run_cancellable([&o](const lab::JobControl& control) { return lab::run_plan(o, control).report.dump(); },
-                               py::none());
+        std::string report;
+        run_cancellable([&o, &report](const lab::JobControl& control) { report = lab::run_plan(o, control).report.dump(); },
+                        py::none());
+        return report;
       },
       py::arg("path"), py::arg("overrides"), py::arg("subjects"), py::arg("reps"), py::arg("posterior"),
       py::arg("point"), py::arg("allow_unconverged"), py::arg("targets"), py::arg("function"), py::arg("effect"),

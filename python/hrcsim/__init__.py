@@ -16,7 +16,6 @@ Examples
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import numbers
@@ -254,7 +253,7 @@ def _frame(columns: list[tuple[str, str, np.ndarray, list[str] | None]]) -> pd.D
             # plain strings pandas.read_csv gives.
             data[name] = categorical if name in ("model", "actor") else np.asarray(categorical, dtype=object)
         else:
-            data[name] = values
+            data[name] = values  # int64, float64 or bool, as pandas.read_csv types the CSV's column
     return pd.DataFrame(data)
 
 
@@ -302,14 +301,6 @@ def run(
     return frames[names[0]] if single or len(names) == 1 else frames
 
 
-def _factor_text(series: pd.Series) -> list[str]:
-    """A factor column as text: a level keeps its text (1 stays "1", even in a float column that
-    pandas made float by a missing value); missing stays missing."""
-    if isinstance(series.dtype, pd.CategoricalDtype):
-        return ["NA" if pd.isna(v) else _level_text(v) for v in series.tolist()]
-    return ["NA" if pd.isna(v) else _level_text(v) for v in series.tolist()]
-
-
 def _level_text(v: Any) -> str:
     if isinstance(v, (bool, np.bool_)):
         return str(int(v))
@@ -327,17 +318,21 @@ def _categorical_levels(series: pd.Series) -> list[str] | None:
     return [_level_text(c) for c in series.cat.categories if c in present]
 
 
-def _cell_text(series: pd.Series) -> list[str]:
-    """A column as the text cells of a CSV, each number in a form that reads back exactly."""
-    if pd.api.types.is_bool_dtype(series):
-        return series.astype(int).astype(str).tolist()
-    if pd.api.types.is_integer_dtype(series) and not series.isna().any():
-        return [str(v) for v in series.tolist()]
-    if pd.api.types.is_numeric_dtype(series):
-        values = series.to_numpy(dtype=float, na_value=np.nan)
-        # repr() of a float is the shortest text that reads back as the same double.
-        return ["NA" if math.isnan(v) else repr(float(v)) for v in values]
-    return ["NA" if pd.isna(v) else str(v) for v in series.tolist()]
+def _frame_column(series: pd.Series, is_factor: bool) -> tuple[Any, ...]:
+    """A column as the core reads it, with no Python string per row: numbers as an array (NaN
+    missing), text as codes into its distinct texts (pandas.factorize; -1 missing). A factor's
+    level keeps its text (1 stays "1", even in a float column that pandas made float by a
+    missing value)."""
+    if not is_factor:
+        if pd.api.types.is_bool_dtype(series):
+            return ("int", series.to_numpy(dtype=np.int64))
+        if pd.api.types.is_integer_dtype(series) and not series.isna().any():
+            return ("int", series.to_numpy(dtype=np.int64))
+        if pd.api.types.is_numeric_dtype(series):
+            return ("real", series.to_numpy(dtype=float, na_value=np.nan))
+    codes, uniques = pd.factorize(series, use_na_sentinel=True)
+    texts = [_level_text(v) if is_factor else str(v) for v in uniques]
+    return ("codes", codes.astype(np.int64, copy=False), texts)
 
 
 class AnalysisResult(dict):
@@ -515,7 +510,7 @@ def analyze(
     for i, name in enumerate(header):
         series = df.iloc[:, i]
         is_factor = name in factors or name == subject_name
-        columns.append(_factor_text(series) if is_factor else _cell_text(series))
+        columns.append(_frame_column(series, is_factor))
         order = _categorical_levels(series) if name in factors else None
         if order is not None:
             factor_levels[name] = order
@@ -535,7 +530,7 @@ def analyze(
             plain_levels = factor_levels[treatment]
         factor_levels = {}
     measures = [] if measures is None else [str(m) for m in measures]
-    text = _hrcsim.analyze_cells(header, columns, "<DataFrame>", subject_name,
+    text = _hrcsim.analyze_frame(header, columns, "<DataFrame>", subject_name,
                                  treatment, measures, design, float(alpha), float(conf),
                                  bool(drop_incomplete), correction, subject_given, aggregate,
                                  plain_levels, within_names, between_names, bool(ids_restart),
@@ -706,25 +701,18 @@ def sweep(
         raise InputError(f"--alpha: expected a number in [1e-12, 0.5], got {alpha!r}")
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
-    text = _hrcsim.sweep_csv(path, overrides, axes, _limited("sweep.reps", reps, allow_none=False),
-                             models or [], float(alpha), _limited("threads", threads),
-                             "" if posterior is None else os.fspath(posterior),
-                             bool(allow_unconverged), progress, bool(point))
-    provenance = None
-    point_note = None
-    marker = "# posterior: "
-    if text.startswith(marker):
-        first, text = text.split("\n", 1)
-        provenance = json.loads(first[len(marker):])
-    elif text.startswith("# point: "):
-        first, text = text.split("\n", 1)
-        point_note = first[len("# point: "):]
-    # round_trip: pandas' default float parser is off by an ulp on some values.
-    frame = pd.read_csv(io.StringIO(text), float_precision="round_trip")
-    if provenance is not None:
-        frame.attrs["posterior"] = provenance
-    if point_note is not None:
-        frame.attrs["point"] = point_note
+    preamble, columns = _hrcsim.sweep_table(path, overrides, axes, _limited("sweep.reps", reps, allow_none=False),
+                                            models or [], float(alpha), _limited("threads", threads),
+                                            "" if posterior is None else os.fspath(posterior),
+                                            bool(allow_unconverged), progress, bool(point))
+    frame = _frame(columns)
+    # The CSV's first line: the posterior's provenance (JSON, as the CLI writes it) or what a
+    # point sweep's intervals are.
+    kind, _, note = preamble.partition(": ")
+    if kind == "posterior":
+        frame.attrs["posterior"] = json.loads(note)
+    elif kind == "point":
+        frame.attrs["point"] = note
     return frame
 
 
@@ -803,6 +791,15 @@ def plan(
     return frame
 
 
+def _sensitivity_samples(method: str, samples: Any) -> int:
+    """--samples is the Sobol' base samples or Shapley's budget (two rows of lab/limits.hpp); Morris
+    does not read it, so only its type is checked then, as the library does."""
+    key = {"sobol": "sensitivity.sobol_samples", "shapley": "sensitivity.shapley_samples"}.get(method)
+    if key is None:
+        return _count("samples", samples, -(2**31), 2**31 - 1, allow_none=False)
+    return _limited(key, samples, allow_none=False)
+
+
 def sensitivity(
     vary: Mapping[str, tuple[float, float]] | None = None,
     method: str = "sobol",
@@ -872,15 +869,15 @@ def sensitivity(
         models = models.split(",") if isinstance(models, str) else [str(m) for m in models]
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
-    text = _hrcsim.sensitivity_csv(
+    columns = _hrcsim.sensitivity_table(
         path, overrides, axes, str(method), "" if function is None else str(function),
-        _count("samples", samples, 1, 2**30, allow_none=False),
+        _sensitivity_samples(str(method), samples),
         _limited("sensitivity.trajectories", trajectories, allow_none=False),
-        _count("levels", levels, 1, 1000, allow_none=False), _limited("sensitivity.reps", reps, allow_none=False),
+        _limited("sensitivity.levels", levels, allow_none=False), _limited("sensitivity.reps", reps, allow_none=False),
         _limited("sensitivity.bootstrap", bootstrap, allow_none=False), bool(second_order), models or [],
         float(alpha), _limited("threads", threads), "" if posterior is None else os.fspath(posterior),
         float(rho), bool(allow_unconverged), progress)
-    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+    return _frame(columns)
 
 
 class _StudentizedRange:

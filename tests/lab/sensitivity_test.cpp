@@ -64,18 +64,19 @@ TEST(Sensitivity, AnInputAModelNeverReadsGetsTotalIndexZeroOnCommonRandomNumbers
     ++checked;
   }
   EXPECT_EQ(checked, 8); // every measure of the Timing model
-  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+  const std::string csv = run.table.csv();
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,reliable");
 }
 
 TEST(Sensitivity, SameBytesForOneAndTwoThreadsAndMorrisToo) {
-  EXPECT_EQ(run_sensitivity(small_study(1)).csv, run_sensitivity(small_study(2)).csv);
+  EXPECT_EQ(run_sensitivity(small_study(1)).table.csv(), run_sensitivity(small_study(2)).table.csv());
   SensitivityOptions m = small_study(1);
   m.method = "morris";
   m.trajectories = 6;
-  const std::string one = run_sensitivity(m).csv;
+  const std::string one = run_sensitivity(m).table.csv();
   m.threads = 2;
-  EXPECT_EQ(one, run_sensitivity(m).csv);
+  EXPECT_EQ(one, run_sensitivity(m).table.csv());
   EXPECT_EQ(one.substr(0, one.find('\n')), "method,kind,level,measure,input,mu_star,mu,sigma,noise_share,reliable");
 }
 
@@ -105,7 +106,7 @@ TEST(Sensitivity, RejectsBadInput) {
 // says so in one warning line; the closed-form Ishigami at 4096 samples has none.
 TEST(Sensitivity, ReliableFollowsTheRulesRowByRowAndTheWarningCountsThem) {
   const SensitivityRun noisy = run_sensitivity(small_study(2));
-  std::istringstream in(noisy.csv);
+  std::istringstream in(noisy.table.csv());
   std::string line;
   std::getline(in, line);
   std::size_t rows = 0, unreliable = 0;
@@ -154,9 +155,13 @@ TEST(Sensitivity, SecondOrderAddsEveryPairAndFindsIshigamisOneInteraction) {
   EXPECT_EQ(pairs[1]["inputs"], nlohmann::json({"x1", "x3"}));
   EXPECT_NEAR(pairs[1]["S2"].get<double>(), 0.2437, 0.05);
   EXPECT_NEAR(pairs[0]["S2"].get<double>(), 0.0, 0.05);
-  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+  const std::string csv = run.table.csv();
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "method,kind,level,measure,input,S1,S1_lwr,S1_upr,ST,ST_lwr,ST_upr,noise_share,S2,S2_lwr,S2_upr,reliable");
-  EXPECT_NE(run.csv.find("sobol,function,ishigami,f,x1:x3,NA,NA,NA,NA,NA,NA,NA,"), std::string::npos);
+  EXPECT_NE(csv.find("sobol,function,ishigami,f,x1:x3,NA,NA,NA,NA,NA,NA,NA,"), std::string::npos);
+  // The reliable column is a boolean (pandas reads true/false as bool): the typed table says so.
+  EXPECT_EQ(run.table.columns().back().name, "reliable");
+  EXPECT_EQ(run.table.columns().back().type, Table::Type::boolean);
 }
 
 TEST(Sensitivity, CancelStopsWithInterruptedAndKeepsNothing) {
@@ -180,7 +185,7 @@ TEST(Sensitivity, AnInterruptedRunResumesFromItsJournalToTheSameBytes) {
   SensitivityOptions whole = small_study(2);
   whole.out = dir + "/whole.csv";
   const SensitivityRun full = run_sensitivity(whole);
-  EXPECT_EQ(hrcsim::testing::slurp(whole.out), full.csv);
+  EXPECT_EQ(hrcsim::testing::slurp(whole.out), full.table.csv());
   EXPECT_FALSE(std::filesystem::exists(whole.out + ".journal"));
 
   hrcsim::testing::StopAfter nine(9);
@@ -196,8 +201,8 @@ TEST(Sensitivity, AnInterruptedRunResumesFromItsJournalToTheSameBytes) {
   o.resume = true;
   o.threads = 2;
   const SensitivityRun resumed = run_sensitivity(o);
-  EXPECT_EQ(resumed.csv, full.csv);
-  EXPECT_EQ(hrcsim::testing::slurp(o.out), full.csv);
+  EXPECT_EQ(resumed.table.csv(), full.table.csv());
+  EXPECT_EQ(hrcsim::testing::slurp(o.out), full.table.csv());
   EXPECT_FALSE(std::filesystem::exists(o.out + ".journal"));
   SensitivityOptions no_out = small_study(1);
   no_out.resume = true;
@@ -226,7 +231,8 @@ TEST(Sensitivity, ShapleyOnTheCorrelatedLinearFunctionEqualsTheClosedForm) {
     EXPECT_GE(indices[k]["shapley_high"].get<double>(), exact[k]) << indices[k].dump();
   }
   EXPECT_EQ(run.report["evaluations"], 20000);
-  EXPECT_EQ(run.csv.substr(0, run.csv.find('\n')),
+  const std::string csv = run.table.csv();
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "method,kind,level,measure,input,shapley,shapley_low,shapley_high,noise_share,reliable");
 }
 
@@ -252,7 +258,7 @@ TEST(Sensitivity, ShapleyOverAPosteriorSharesEachOutputAmongItsUnknowns) {
   o.threads = 1;
   const SensitivityRun one = run_sensitivity(o);
   o.threads = 2;
-  EXPECT_EQ(run_sensitivity(o).csv, one.csv);
+  EXPECT_EQ(run_sensitivity(o).table.csv(), one.table.csv());
   EXPECT_NEAR(one.report["correlation"][0][1].get<double>(), 1.0, 1e-5) << "the particles' rank correlation";
   EXPECT_EQ(one.report["inputs"][0]["path"], "human.proximity_slowdown");
   EXPECT_EQ(one.report["posterior"]["particles"], 8);

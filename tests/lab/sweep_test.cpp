@@ -8,9 +8,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 using namespace hrcsim::sim;
 using namespace hrcsim::lab;
@@ -239,4 +241,36 @@ TEST(SweepPosterior, SameBytesForAnyThreadCountAndProbabilitiesAreShares) {
     EXPECT_LE(prob_less, 1);
   }
   EXPECT_EQ(comparisons, 2 * 3 * 2); // 2 points x 3 pairs x 2 measures
+}
+
+// The typed table the Python module turns into a DataFrame holds the CSV's cells: written as CSV
+// it is the job's CSV (after its first line), and each axis column has the type its labels read
+// as (integer labels, a label with a decimal point, words).
+TEST(SweepTable, HoldsTheCsvCellsWithEachAxisTypedAsItsLabelsRead) {
+  SweepJobOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=6"};
+  o.vary = {"sensor.trigger_pick=10,12", "timing.interval=60,60.5", "timing.anchor=task_start,handover"};
+  o.reps = 2;
+  o.threads = 2;
+  o.point = true;
+  std::string csv;
+  run_sweep_job(o, {}, [&csv](const std::string& text) { csv += text; });
+  o.table = true;
+  const SweepJobResult typed = run_sweep_job(o, {}, [](const std::string&) {});
+  std::ostringstream written;
+  typed.table.write_csv(written);
+  EXPECT_EQ(written.str(), csv.substr(csv.find('\n') + 1));
+  EXPECT_EQ("# " + typed.preamble + "\n", std::string(point_preamble));
+  const auto& columns = typed.table.columns();
+  ASSERT_GE(columns.size(), 4u);
+  EXPECT_EQ(columns[0].type, Table::Type::integer);
+  EXPECT_EQ(columns[1].type, Table::Type::real);
+  EXPECT_EQ(columns[2].type, Table::Type::text);
+  EXPECT_EQ(columns[3].name, "kind");
+  EXPECT_EQ(typed.table.rows(), static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n') - 2));
+  // Not with an output file: a sweep there is the file's, and the table would hold only the
+  // points this run computed.
+  o.out = hrcsim::testing::fresh_dir("sweep_table") + "/s.csv";
+  EXPECT_THROW(run_sweep_job(o, {}, [](const std::string&) {}), std::logic_error);
 }

@@ -168,6 +168,19 @@ def test_sweep_of_words_and_a_model_subset_equals_the_cli(cli):
     pd.testing.assert_frame_equal(ours, expected)
 
 
+def test_sweep_columns_have_the_types_read_csv_gives_the_cli_csv(cli):
+    """The frame comes from the library's typed columns, not CSV text: an integer axis is int64,
+    an axis with a decimal label float64, words object, as pandas reads the CLI's CSV."""
+    args = ["--vary", "sensor.trigger_pick=10,12", "--vary", "timing.interval=60,60.5", "--reps", 2,
+            "--subjects", 6, "--point", "--quiet"]
+    expected = pd.read_csv(io.StringIO(cli("sweep", *args).stdout), float_precision="round_trip", comment="#")
+    ours = hrcsim.sweep({"sensor.trigger_pick": [10, 12], "timing.interval": [60, 60.5]}, reps=2, subjects=6,
+                        point=True)
+    pd.testing.assert_frame_equal(ours, expected)
+    assert ours["sensor.trigger_pick"].dtype == np.int64 and ours["timing.interval"].dtype == np.float64
+    assert ours["significant_share"].isna().sum() == (ours["kind"] == "model").sum()
+
+
 def test_sweep_answers_over_the_shipped_posterior_unless_point():
     over = hrcsim.sweep({"timing.interval": [60, 80]}, reps=2, subjects=12)
     assert over.attrs["posterior"]["file"].endswith("data/posterior/particles.csv")
@@ -332,6 +345,10 @@ def test_plan_equals_the_cli_and_the_closed_form(cli):
     (lambda v: hrcsim.sensitivity(method="morris", trajectories=v), "sensitivity.trajectories"),
     (lambda v: hrcsim.sensitivity(reps=v), "sensitivity.reps"),
     (lambda v: hrcsim.sensitivity(bootstrap=v), "sensitivity.bootstrap"),
+    (lambda v: hrcsim.sensitivity(samples=v), "sensitivity.sobol_samples"),
+    (lambda v: hrcsim.sensitivity(method="shapley", function="correlated-linear", samples=v),
+     "sensitivity.shapley_samples"),
+    (lambda v: hrcsim.sensitivity(method="morris", levels=v), "sensitivity.levels"),
 ])
 def test_the_limits_are_the_librarys(call, key):
     """The package's argument ranges are lab/limits.hpp's rows (the CLI's and the library's)."""
