@@ -1,5 +1,5 @@
 // The analysis of a measure as a compact SPSS/R-style text report, shared by `analyze` and
-// `replicate` (its JSON shape is lab/analysis_json.hpp).
+// `replicate` (its JSON shape is jobs/analysis_json.hpp).
 #pragma once
 
 #include "stats/analysis.hpp"

@@ -3,8 +3,8 @@
 #include "app/context.hpp"
 #include "app/validators.hpp"
 
-#include "lab/analysis_tables.hpp"
-#include "lab/analyze_job.hpp"
+#include "jobs/analysis_tables.hpp"
+#include "jobs/analyze_job.hpp"
 #include "stats/error.hpp"
 #include "stats/long_table.hpp"
 

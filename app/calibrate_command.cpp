@@ -4,7 +4,7 @@
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
-#include "lab/calibrate_job.hpp"
+#include "jobs/calibrate_job.hpp"
 
 #include <CLI/CLI.hpp>
 

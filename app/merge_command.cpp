@@ -3,7 +3,7 @@
 // the seeds.json report (`replicate --seeds N --shard K/N`) or a plan's CSV (`plan --shard K/N`).
 #include "app/context.hpp"
 #include "common/atomic_file.hpp"
-#include "lab/merge_job.hpp"
+#include "jobs/merge_job.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -7,8 +7,8 @@
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
-#include "lab/html_report.hpp"
-#include "lab/plan_job.hpp"
+#include "jobs/html_report.hpp"
+#include "jobs/plan_job.hpp"
 
 #include <CLI/CLI.hpp>
 

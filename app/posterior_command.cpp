@@ -8,9 +8,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
-#include "lab/certificate.hpp"
+#include "jobs/certificate.hpp"
 #include "lab/cluster.hpp"
-#include "lab/posterior_job.hpp"
+#include "jobs/posterior_job.hpp"
 #include "lab/posterior_verdict.hpp"
 
 #include <CLI/CLI.hpp>

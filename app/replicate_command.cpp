@@ -8,9 +8,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
-#include "lab/html_report.hpp"
+#include "jobs/html_report.hpp"
 #include "lab/particles.hpp"
-#include "lab/replicate_job.hpp"
+#include "jobs/replicate_job.hpp"
 
 #include <CLI/CLI.hpp>
 

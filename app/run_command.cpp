@@ -4,7 +4,7 @@
 #include "app/scenario_options.hpp"
 
 #include "common/atomic_file.hpp"
-#include "lab/tables.hpp"
+#include "jobs/tables.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -6,7 +6,7 @@
 #include "app/terminal_job.hpp"
 
 #include "common/atomic_file.hpp"
-#include "lab/sensitivity_job.hpp"
+#include "jobs/sensitivity_job.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -5,7 +5,7 @@
 #include "app/scenario_options.hpp"
 #include "app/terminal_job.hpp"
 
-#include "lab/sweep_job.hpp"
+#include "jobs/sweep_job.hpp"
 
 #include <CLI/CLI.hpp>
 

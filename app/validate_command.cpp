@@ -6,7 +6,7 @@
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
-#include "lab/validate_job.hpp"
+#include "jobs/validate_job.hpp"
 
 #include <CLI/CLI.hpp>
 

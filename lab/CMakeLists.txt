@@ -1,11 +1,11 @@
-# The experiment layer: studies as rows and long tables, the paper's claims, replication, sweeps,
-# calibration and benchmarks, and the jobs that run them (shards, journals, MPI) for the CLI and
-# the Python module alike.
+# The experiment layer: studies as rows, the paper's claims, replication, the sweep engine,
+# calibration, the priors, ABC and the posterior's verdict; and what every job shares with it and
+# with its callers (job.hpp: errors, progress and cancellation, exit codes; the option limits; the
+# random streams; the MPI world the ABC sampler farms its proposals over). The jobs that run these
+# for the CLI and the Python module are one floor up, in jobs/.
 add_library(hrcsim_lab STATIC
-  experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp
-  tables.cpp parts.cpp cluster.cpp seeds_report.cpp job.cpp analysis_json.cpp analyze_job.cpp analysis_tables.cpp
-  sweep_job.cpp replicate_job.cpp calibrate_job.cpp abc.cpp posterior_job.cpp posterior_verdict.cpp particles.cpp validate_job.cpp journal.cpp
-  study_summary.cpp sensitivity_job.cpp html_report.cpp priors.cpp plan_job.cpp farm.cpp merge_job.cpp certificate.cpp limits.cpp)
+  experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp cluster.cpp job.cpp
+  abc.cpp posterior_verdict.cpp particles.cpp study_summary.cpp priors.cpp limits.cpp)
 # Where the installed program finds the shipped files, relative to its own folder (the layout of
 # the install rules in the top-level CMakeLists.txt; the same under any --prefix).
 file(RELATIVE_PATH hrcsim_install_data_relative /prefix/${CMAKE_INSTALL_BINDIR}

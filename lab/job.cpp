@@ -4,7 +4,6 @@
 #include "common/version.hpp"
 #include "lab/cluster.hpp"
 #include "lab/limits.hpp"
-#include "lab/parts.hpp"
 #include "sim/error.hpp"
 #include "stats/error.hpp"
 

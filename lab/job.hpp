@@ -27,6 +27,14 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// A part file, a journal or a set of parts that cannot be used (malformed, foreign, missing,
+/// duplicated). Declared here, where the errors of the jobs' layer start, so the exit-code map
+/// below needs nothing from the jobs above it (jobs/parts.hpp reads and writes the files).
+class PartError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 /// OptionError "--NAME: expected an integer in [lo, hi], got V" unless lo <= value <= hi.
 void check_option_range(const std::string& name, long long value, long long lo, long long hi);
 

@@ -2,7 +2,7 @@
 # build/python so that PYTHONPATH=build/python python3 -c "import hrcsim" works.
 # NO_EXTRAS: no link-time optimisation (it doubles the link time for no measurable gain here).
 pybind11_add_module(_hrcsim NO_EXTRAS bindings.cpp)
-target_link_libraries(_hrcsim PRIVATE hrcsim::lab)
+target_link_libraries(_hrcsim PRIVATE hrcsim::jobs)
 set(HRCSIM_PYTHON_PACKAGE ${CMAKE_CURRENT_BINARY_DIR}/hrcsim)
 set_target_properties(_hrcsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${HRCSIM_PYTHON_PACKAGE})
 # The pure-Python files are copied next to the extension whenever they change.

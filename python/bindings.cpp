@@ -3,14 +3,14 @@
 // with the GIL released, and returns plain values, JSON text or columns as NumPy arrays; the
 // pandas-facing API is hrcsim/__init__.py. Errors map through lab::exit_code_of, so bad input
 // raises hrcsim.InputError with the CLI's one-line message.
-#include "lab/analyze_job.hpp"
+#include "jobs/analyze_job.hpp"
 #include "lab/job.hpp"
 #include "lab/limits.hpp"
-#include "lab/plan_job.hpp"
-#include "lab/replicate_job.hpp"
-#include "lab/sensitivity_job.hpp"
-#include "lab/sweep_job.hpp"
-#include "lab/tables.hpp"
+#include "jobs/plan_job.hpp"
+#include "jobs/replicate_job.hpp"
+#include "jobs/sensitivity_job.hpp"
+#include "jobs/sweep_job.hpp"
+#include "jobs/tables.hpp"
 #include "sim/scenario.hpp"
 #include "stats/error.hpp"
 #include "stats/long_table.hpp"

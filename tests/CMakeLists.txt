@@ -15,7 +15,7 @@ include(GoogleTest)
 # the tests run is the code that ships.
 set(HRCSIM_TEST_FLAGS "-O0" CACHE STRING "Extra compile flags for the GoogleTest executables")
 set(hrcsim_library_objects)
-foreach(library hrcsim_cli hrcsim_lab hrcsim_sim hrcsim_stats hrcsim_common)
+foreach(library hrcsim_cli hrcsim_jobs hrcsim_lab hrcsim_sim hrcsim_stats hrcsim_common)
   list(APPEND hrcsim_library_objects $<TARGET_OBJECTS:${library}>)
 endforeach()
 
@@ -43,8 +43,12 @@ endfunction()
 hrcsim_test(sim_tests
   sim/simulation_test.cpp sim/scenario_test.cpp sim/policies_test.cpp sim/work_cell_test.cpp
   sim/study_test.cpp sim/fluency_test.cpp sim/random_test.cpp sim/fast_path_test.cpp)
-hrcsim_test(lab_tests lab/profile_interval_test.cpp lab/replication_test.cpp lab/sweep_test.cpp lab/tables_test.cpp lab/abc_test.cpp lab/streams_test.cpp lab/posterior_test.cpp
-  lab/sensitivity_test.cpp lab/posterior_verdict_test.cpp lab/validate_test.cpp lab/priors_test.cpp lab/plan_test.cpp lab/certificate_test.cpp lab/limits_test.cpp)
+# lab/ and jobs/ in one executable: the job tests drive the science through its jobs, and one
+# link is cheaper than two.
+hrcsim_test(lab_tests lab/profile_interval_test.cpp lab/replication_test.cpp lab/sweep_test.cpp lab/abc_test.cpp
+  lab/streams_test.cpp lab/posterior_verdict_test.cpp lab/priors_test.cpp lab/limits_test.cpp
+  jobs/tables_test.cpp jobs/posterior_test.cpp jobs/sensitivity_test.cpp jobs/validate_test.cpp jobs/plan_test.cpp
+  jobs/certificate_test.cpp)
 hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp app/analyze_real_data_test.cpp
   app/replicate_command_test.cpp app/sweep_command_test.cpp app/bad_input_test.cpp
   app/scenario_command_test.cpp app/analyze_factorial_test.cpp)

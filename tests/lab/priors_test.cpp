@@ -1,4 +1,4 @@
-#include "lab/calibrate_job.hpp"
+#include "jobs/calibrate_job.hpp"
 #include "lab/job.hpp"
 #include "lab/priors.hpp"
 #include "sim/scenario.hpp"

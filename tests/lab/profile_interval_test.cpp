@@ -2,7 +2,7 @@
 // where it should, a flat profile is bounded by the prior, a profile that jumps at the fit has
 // not moved, and a bound reached first ends its side there. None of the last three is
 // "identified".
-#include "lab/calibrate_job.hpp"
+#include "jobs/calibrate_job.hpp"
 #include "lab/calibration.hpp"
 #include "stats/error.hpp"
 

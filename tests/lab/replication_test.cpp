@@ -2,8 +2,8 @@
 // calibration recovering known parameters.
 #include "lab/calibration.hpp"
 #include "lab/paper_claims.hpp"
-#include "lab/replicate_job.hpp"
-#include "lab/parts.hpp"
+#include "jobs/replicate_job.hpp"
+#include "jobs/parts.hpp"
 #include "lab/replication.hpp"
 
 #include "../support/jobs.hpp"

@@ -3,7 +3,7 @@
 // replications fall inside the ranges the table gives them.
 #include "lab/streams.hpp"
 
-#include "lab/posterior_job.hpp"
+#include "jobs/posterior_job.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 #include "sim/error.hpp"
 #include "lab/sweep.hpp"
-#include "lab/sweep_job.hpp"
+#include "jobs/sweep_job.hpp"
 
 #include "../support/cli.hpp"
 #include "../support/scenarios.hpp"

@@ -52,8 +52,8 @@ def violations(table: dict[str, set[str]], files: dict[str, str]) -> list[str]:
 def main() -> int:
     source = Path(sys.argv[1])
     table = layers((source / "README.md").read_text())
-    if len(table) < 6:
-        print(f"include_layers: the README's Layout table has {len(table)} folder rows, expected the 6 "
+    if len(table) < 7:
+        print(f"include_layers: the README's Layout table has {len(table)} folder rows, expected the 7 "
               "library and face folders", file=sys.stderr)
         return 1
     files = {str(p.relative_to(source)): p.read_text()
@@ -62,11 +62,13 @@ def main() -> int:
     found = violations(table, files)
     for v in found:
         print("include_layers: " + v, file=sys.stderr)
-    # The check itself: a stats/ file that included app/ would be caught.
-    planted = violations(table, {"stats/planted.cpp": '#include "app/cli.hpp"\n'})
-    if len(planted) != 1:
-        print("include_layers: a planted stats/ -> app/ include was not reported", file=sys.stderr)
-        return 1
+    # The check itself: a stats/ file that included app/, or the science (lab/) a job (jobs/),
+    # would be caught.
+    for planted_path, planted_include in (("stats/planted.cpp", "app/cli.hpp"), ("lab/planted.cpp", "jobs/farm.hpp")):
+        if len(violations(table, {planted_path: f'#include "{planted_include}"\n'})) != 1:
+            print(f"include_layers: a planted {planted_path} -> {planted_include} include was not reported",
+                  file=sys.stderr)
+            return 1
     print(f"include_layers: {len(files)} files in {', '.join(sorted(table))}: every include follows the "
           f"Layout table ({'no' if not found else len(found)} violations)")
     return 1 if found else 0

@@ -2,7 +2,7 @@
 // shipped scenario, two unknowns the figures inform (the slowdown weakly, the cube median well).
 #pragma once
 
-#include "lab/posterior_job.hpp"
+#include "jobs/posterior_job.hpp"
 
 #include "scenarios.hpp"
 

@@ -1,0 +1,290 @@
+#include "jobs/calibrate_job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/text_file.hpp"
+#include "lab/job.hpp"
+#include "lab/limits.hpp"
+#include "lab/priors.hpp"
+#include "sim/error.hpp"
+#include "stats/error.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+namespace hrcsim::lab {
+
+FreeParameter parse_free_parameter(const std::string& text, const std::string& option) {
+  const auto eq = text.find('='), colon = text.rfind(':');
+  if (eq == std::string::npos || colon == std::string::npos || colon < eq)
+    throw ScenarioError(option + " " + text + ": expected key.path=lower:upper");
+  FreeParameter p;
+  p.path = text.substr(0, eq);
+  try {
+    p.lower = std::stod(text.substr(eq + 1, colon - eq - 1));
+    p.upper = std::stod(text.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw ScenarioError(option + " " + text + ": expected numbers in lower:upper");
+  }
+  if (!(p.lower < p.upper))
+    throw ScenarioError(option + " " + text + ": expected lower < upper");
+  return p;
+}
+
+CalibrationProblem calibration_problem(const std::string& scenario_file,
+                                       const std::vector<std::string>& overrides,
+                                       const std::string& targets_file,
+                                       const std::vector<std::string>& free,
+                                       const std::string& priors_file,
+                                       std::string& targets_path, const std::string& option) {
+  if (!free.empty() && !priors_file.empty())
+    throw OptionError(option + " and --priors both given: " + option +
+                      " sets uniform priors on its boxes, --priors reads them from a file; give one");
+  CalibrationProblem problem;
+  problem.source = scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
+  problem.scenario = sim::read_scenario_document(problem.source, default_scenario_base());
+  problem.base_dir = std::filesystem::path(problem.source).parent_path().string();
+  problem.overrides = overrides;
+  targets_path = targets_file.empty() ? shipped_file("data/paper_targets.json") : targets_file;
+  problem.targets = paper_calibration_targets(load_targets(targets_path));
+  if (free.empty()) {
+    const PriorSet priors = priors_file.empty() ? shipped_priors() : load_priors(priors_file);
+    problem.priors_file = priors.file;
+    for (const auto& e : priors.entries)
+      problem.parameters.push_back({e.path, e.prior.lower(), e.prior.upper(), false, e.prior.shape(), e.source});
+  }
+  for (const auto& f : free)
+    problem.parameters.push_back(parse_free_parameter(f, option));
+  const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
+                                                problem.base_dir);
+  for (auto& fp : problem.parameters) {
+    const nlohmann::json* value = sim::numeric_value(base, fp.path);
+    if (!value && !problem.priors_file.empty())
+      throw ScenarioError(problem.priors_file + ": " + fp.path + ": not a numeric value of the scenario " +
+                          problem.source);
+    if (!value)
+      throw ScenarioError(problem.source + ": " + option + " " + fp.path + ": not a numeric scenario value");
+    fp.integer = value->is_number_integer();
+  }
+  return problem;
+}
+
+namespace {
+struct Interval90 {
+  double q05 = 0, q95 = 0;
+};
+
+// Per unknown, [q05, q95] of a posterior.json ("free": [{path, q05, q95}, ...]).
+std::map<std::string, Interval90> posterior_intervals_90(const std::string& path) {
+  std::string problem;
+  const auto text = read_text_file(path, "posterior summary", problem);
+  if (!text)
+    throw stats::DataError(path + ": " + problem);
+  std::map<std::string, Interval90> intervals;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(*text);
+    for (const auto& f : j.at("free"))
+      intervals[f.at("path").get<std::string>()] = {f.at("q05").get<double>(), f.at("q95").get<double>()};
+  } catch (const nlohmann::json::exception& e) {
+    throw stats::DataError(path + ": expected hrcsim posterior's posterior.json with free[].path, q05, q95 (" +
+                           std::string(e.what()) + ")");
+  }
+  return intervals;
+}
+
+// The problem whose search box is each unknown's posterior 90 % interval cut to its support.
+// An unknown the posterior does not cover, or an interval that misses the support, is an error:
+// the fit would otherwise search a box nobody asked for.
+CalibrationProblem inside_intervals(const CalibrationProblem& problem, const std::string& path,
+                                    const std::map<std::string, Interval90>& intervals) {
+  CalibrationProblem box = problem;
+  for (auto& fp : box.parameters) {
+    const auto it = intervals.find(fp.path);
+    if (it == intervals.end())
+      throw stats::DataError(path + ": no posterior interval for " + fp.path +
+                             "; --inside-posterior needs a posterior over the unknowns the fit moves");
+    const double lower = std::max(fp.lower, it->second.q05), upper = std::min(fp.upper, it->second.q95);
+    if (!(lower < upper))
+      throw stats::DataError(path + ": " + fp.path + ": its 90 % interval [" + std::to_string(it->second.q05) +
+                             ", " + std::to_string(it->second.q95) + "] leaves nothing of the support [" +
+                             std::to_string(fp.lower) + ", " + std::to_string(fp.upper) + "]");
+    fp.lower = lower;
+    fp.upper = upper;
+  }
+  return box;
+}
+} // namespace
+
+CalibrationRun run_calibration(const CalibrateJobOptions& o) {
+  for (const std::string* path : {&o.out, &o.report})
+    if (!path->empty())
+      check_writable(*path);
+  CalibrationRun run;
+  std::string targets_path;
+  run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
+  CalibrationProblem& problem = run.problem;
+  const std::string& scenario_path = problem.source;
+  check_count(limits::replications, o.replications);
+  check_count(limits::max_evaluations, o.max_evaluations);
+  check_count(limits::starts, o.starts);
+  check_count(limits::global_evaluations, o.global_evaluations);
+  problem.replications = o.replications;
+  problem.max_evaluations = o.max_evaluations;
+  problem.starts = o.starts;
+  problem.global_evaluations = o.global_evaluations;
+  check_count(limits::global_replications, o.global_replications);
+  problem.global_replications = o.global_replications;
+  check_count(limits::polish_replications, o.polish_replications);
+  check_count(limits::polish_evaluations, o.polish_evaluations);
+  problem.polish_replications = o.polish_replications;
+  problem.polish_evaluations = o.polish_evaluations;
+  problem.threads = thread_count(o.threads);
+  check_count(limits::holdout, o.holdout);
+  check_count(limits::profile_points, o.profile_points);
+  check_count(limits::profile_evaluations, o.profile_evaluations);
+  const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
+                                                problem.base_dir);
+  if (o.holdout > 0 && o.holdout_seed == base.study.seed)
+    throw OptionError("--holdout-seed: " + std::to_string(o.holdout_seed) +
+                      " is the scenario's seed, whose replications the fit uses; choose another");
+
+  const std::string& summary_file = o.posterior_summary.empty() ? o.inside_posterior : o.posterior_summary;
+  std::map<std::string, Interval90> intervals;
+  if (!summary_file.empty())
+    intervals = posterior_intervals_90(summary_file);
+  std::optional<CalibrationProblem> box;
+  if (!o.inside_posterior.empty())
+    box = inside_intervals(problem,
+                           o.inside_posterior,
+                           o.inside_posterior == summary_file ? intervals : posterior_intervals_90(o.inside_posterior));
+  run.fit = calibrate(box ? *box : problem);
+  const CalibrationFit& fit = run.fit;
+  run.fitted = calibrated_document(problem, fit);
+  nlohmann::json& report = run.report;
+  report["algorithm"] = fit.algorithm;
+  report["evaluations"] = fit.evaluations;
+  report["starts"] = o.starts;
+  report["global_evaluations"] = o.global_evaluations;
+  if (o.global_replications > 0)
+    report["global_replications"] = o.global_replications;
+  report["best_start"] = fit.best_start;
+  report["objective"] = fit.objective;
+  report["hrcsim"] = provenance();
+  report["scenario"] = scenario_path;
+  report["scenario_base"] = base.base;
+  report["targets_file"] = targets_path;
+  report["replications"] = o.replications;
+  if (o.polish_replications > 0) {
+    report["polish_replications"] = o.polish_replications;
+    report["polish_evaluations"] = o.polish_evaluations;
+  }
+  if (box)
+    report["search"] = {{"inside_posterior", o.inside_posterior},
+                        {"meaning", "each unknown searched only inside its posterior 90 % interval [q05, q95], cut to "
+                                    "the prior's support (search_lower, search_upper)"}};
+  for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
+    nlohmann::json row = {{"path", problem.parameters[i].path},
+                          {"lower", problem.parameters[i].lower},
+                          {"upper", problem.parameters[i].upper},
+                          {"start", fit.start[i]},
+                          {"fitted", fit.values[i]}};
+    if (box) {
+      const FreeParameter& searched = box->parameters[i];
+      row["search_lower"] = searched.lower;
+      row["search_upper"] = searched.upper;
+      // A fit on an edge of the box wanted to leave it: the paper's figures pull beyond what the
+      // posterior finds credible there.
+      row["at_search_edge"] = fit.values[i] <= searched.lower ? "lower"
+                              : fit.values[i] >= searched.upper ? "upper"
+                                                                : "no";
+    }
+    report["parameters"].push_back(row);
+  }
+  for (std::size_t i = 0; i < problem.targets.size(); ++i)
+    report["targets"].push_back({{"name", problem.targets[i].name},
+                                 {"target", problem.targets[i].value},
+                                 {"simulated", fit.simulated[i]},
+                                 {"scale", problem.targets[i].scale},
+                                 {"residual", fit.residuals[i]}});
+  if (o.holdout > 0) {
+    run.holdout = holdout_check(problem, fit.values, o.holdout_seed, o.holdout);
+    nlohmann::json targets = nlohmann::json::array();
+    for (const auto& t : run.holdout.targets)
+      targets.push_back({{"name", t.name}, {"target", t.target}, {"mean", t.mean}, {"se", t.se},
+                         {"residual", t.residual}});
+    report["holdout"] = {{"seed", o.holdout_seed},
+                         {"replications", o.holdout},
+                         {"fit_seed", base.study.seed},
+                         {"fit_replications", std::max(o.replications, o.polish_replications)},
+                         {"targets", targets}};
+  }
+  if (o.identifiability && !o.report.empty()) {
+    std::map<std::string, double> posterior_widths;
+    for (const auto& [path, interval] : intervals)
+      posterior_widths[path] = interval.q95 - interval.q05;
+    run.identifiability =
+        identifiability(problem, fit, o.profile_points, o.profile_evaluations);
+    const Identifiability& id = *run.identifiability;
+    nlohmann::json j;
+    j["step_fraction"] = id.step_fraction;
+    j["jacobian"] = id.jacobian;
+    j["parameters"] = nlohmann::json::array();
+    for (const auto& fp : problem.parameters)
+      j["parameters"].push_back(fp.path);
+    j["targets"] = nlohmann::json::array();
+    for (const auto& t : problem.targets)
+      j["targets"].push_back(t.name);
+    j["singular_values"] = id.singular_values;
+    j["directions"] = id.directions;
+    const double largest = id.singular_values.empty() ? 0 : id.singular_values.front();
+    j["weakly_identified"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < id.singular_values.size(); ++k)
+      if (id.singular_values[k] < 0.1 * largest) {
+        nlohmann::json direction;
+        for (std::size_t p = 0; p < problem.parameters.size(); ++p)
+          if (std::abs(id.directions[k][p]) >= 0.05 * (problem.parameters[p].upper - problem.parameters[p].lower))
+            direction[problem.parameters[p].path] = id.directions[k][p];
+        j["weakly_identified"].push_back({{"singular_value", id.singular_values[k]}, {"per_unit", direction}});
+      }
+    j["profile_margin"] = id.profile_margin;
+    j["profile_method"] = "from the fit outward in steps of range / (profile_points - 1), the others re-fitted at each "
+                          "point, until the objective exceeds the fit's by the margin, then 4 bisections and linear "
+                          "interpolation; status: identified, bounded by the prior, or not moved (no probe but the "
+                          "fit within the margin)";
+    if (!summary_file.empty())
+      j["posterior_summary"] = summary_file;
+    j["profile_points"] = id.profile_points;
+    j["profile_evaluations"] = id.profile_evaluations;
+    for (std::size_t k = 0; k < id.profiles.size(); ++k) {
+      const auto& pr = id.profiles[k];
+      const auto& fp = problem.parameters[k];
+      nlohmann::json row = {{"path", fp.path},
+                            {"fitted", fit.values[k]},
+                            {"lower", pr.lower},
+                            {"upper", pr.upper},
+                            {"status", pr.status},
+                            {"identified", pr.identified},
+                            {"lower_bounded", pr.lower_bounded},
+                            {"upper_bounded", pr.upper_bounded},
+                            {"prior_width", fp.upper - fp.lower},
+                            {"profile_width", pr.upper - pr.lower},
+                            {"grid", pr.grid},
+                            {"objective", pr.objective}};
+      // What the posterior (the paper's evidence, one study) leaves: its 90 % width against the
+      // prior's.
+      if (posterior_widths.count(fp.path)) {
+        row["posterior_width_90"] = posterior_widths.at(fp.path);
+        row["posterior_to_prior"] = posterior_widths.at(fp.path) / (fp.upper - fp.lower);
+      }
+      j["profiles"].push_back(row);
+    }
+    report["identifiability"] = j;
+  }
+  if (!o.out.empty())
+    write_file_atomically(o.out, run.fitted.dump(2) + "\n");
+  if (!o.report.empty())
+    write_file_atomically(o.report, report.dump(2) + "\n");
+  return run;
+}
+
+} // namespace hrcsim::lab

@@ -1,0 +1,407 @@
+#include "jobs/certificate.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/format.hpp"
+#include "common/parallel.hpp"
+#include "lab/abc.hpp"
+#include "lab/calibration.hpp"
+#include "lab/limits.hpp"
+#include "lab/streams.hpp"
+#include "sim/scenario.hpp"
+#include "stats/descriptive.hpp"
+#include "stats/rank_ecdf.hpp"
+
+#include <Eigen/Dense>
+#include <boost/random/uniform_01.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <sstream>
+
+namespace hrcsim::lab {
+
+namespace {
+
+// Table study j is replication 2^61 + j, truth i's study 2^61 + 2^48 + i; their parameter
+// draws come from the same replications' streams at a side round (lab/streams.hpp: the table
+// shares its studies with the posterior predictive draws of replicate, never compared with it).
+constexpr std::uint64_t table_replication = streams::certificate_table_first;
+constexpr std::uint64_t truth_offset = streams::certificate_truth_first - streams::certificate_table_first;
+constexpr std::uint64_t draw_round = streams::certificate_draw_round;
+
+// The posterior intervals reported per truth: central 50, 80, 90 and 95 % and the median.
+constexpr double reported_quantiles[] = {0.025, 0.05, 0.1, 0.25, 0.5, 0.75, 0.9, 0.95, 0.975};
+constexpr const char* reported_names[] = {"q025", "q05", "q10", "q25", "q50", "q75", "q90", "q95", "q975"};
+
+struct Draws {
+  std::vector<double> theta;   // n x d, row-major
+  std::vector<double> figures; // n x m
+};
+
+// n studies, each at a draw from the prior: study i is replication first + i.
+Draws simulate_draws(const CalibrationProblem& problem, const std::vector<AbcParameter>& ps,
+                     std::uint64_t seed, std::uint64_t first, std::size_t n, int threads,
+                     const JobControl& control, std::size_t& done, std::size_t total) {
+  const std::size_t d = ps.size(), m = problem.targets.size();
+  const std::vector<stats::BoundedPrior> priors = priors_of(ps);
+  Draws out;
+  out.theta.resize(n * d);
+  out.figures.resize(n * m);
+  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
+  // In batches, so progress is reported from this thread (JobControl's rule) between them.
+  constexpr std::size_t batch = 2048;
+  for (std::size_t first_in_batch = 0; first_in_batch < n && !cancelled(); first_in_batch += batch) {
+    const std::size_t size = std::min(batch, n - first_in_batch);
+    parallel_for(size, threads, [&](std::size_t b) {
+      if (cancelled())
+        return false;
+      const std::size_t i = first_in_batch + b;
+      sim::Rng rng = sim::make_stream(seed, first + i, 0, draw_round);
+      const std::vector<double> theta = draw_prior(ps, priors, rng);
+      const std::vector<double> figures = targets_per_replication(problem, theta, seed, 1, first + i).front();
+      std::copy(theta.begin(), theta.end(), out.theta.begin() + static_cast<std::ptrdiff_t>(i * d));
+      std::copy(figures.begin(), figures.end(), out.figures.begin() + static_cast<std::ptrdiff_t>(i * m));
+      return true;
+    });
+    done += size;
+    if (control.progress)
+      control.progress(done, total);
+  }
+  if (cancelled())
+    throw Interrupted("interrupted while simulating the certificate's studies; nothing was written");
+  return out;
+}
+
+// One truth's posterior: its accept nearest table studies, per unknown the truth's rank among
+// their values (ties, on an integer lattice, broken at random) and the reported quantiles.
+struct TruthPosterior {
+  double tolerance = 0;                  // the accept-th nearest distance
+  std::vector<int> ranks;                // per unknown, in 0..accept
+  std::vector<std::vector<double>> quantiles; // per unknown, at reported_quantiles
+};
+
+// Beaumont, Zhang & Balding (2002)'s local-linear regression adjustment of one unknown's draws:
+// on the logit of its support (so the adjusted draws stay inside), regress the draws on their
+// studies' scaled figures minus the truth's, weighted by the Epanechnikov kernel of the distance,
+// and subtract the fitted slope times each study's offset. False (draws untouched) when the
+// offsets do not span the figures' space.
+bool regression_adjust(std::vector<double>& values, const std::vector<double>& weights,
+                       const Eigen::MatrixXd& offsets, double lower, double upper) {
+  const auto k = static_cast<Eigen::Index>(values.size());
+  const double span = upper - lower;
+  const auto logit = [&](double v) {
+    const double u = std::clamp((v - lower) / span, 1e-9, 1 - 1e-9);
+    return std::log(u / (1 - u));
+  };
+  Eigen::MatrixXd design(k, offsets.cols() + 1);
+  Eigen::VectorXd target(k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double root = std::sqrt(weights[static_cast<std::size_t>(j)]);
+    design(j, 0) = root;
+    design.row(j).tail(offsets.cols()) = root * offsets.row(j);
+    target(j) = root * logit(values[static_cast<std::size_t>(j)]);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+  if (qr.rank() < design.cols())
+    return false;
+  const Eigen::VectorXd slope = qr.solve(target).tail(offsets.cols());
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double x = logit(values[static_cast<std::size_t>(j)]) - offsets.row(j).dot(slope);
+    values[static_cast<std::size_t>(j)] = lower + span / (1 + std::exp(-x));
+  }
+  return true;
+}
+
+TruthPosterior posterior_of_truth(const Draws& table, const Draws& truths, std::size_t truth,
+                                  const std::vector<double>& scales, const std::vector<AbcParameter>& ps,
+                                  int accept, bool adjust, std::uint64_t seed) {
+  const std::size_t d = ps.size(), m = scales.size(), n = table.figures.size() / m;
+  const double* s = truths.figures.data() + truth * m;
+  std::vector<std::pair<double, std::size_t>> distance(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double* t = table.figures.data() + j * m;
+    double sum = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const double r = (t[k] - s[k]) / scales[k];
+      sum += r * r;
+    }
+    distance[j] = {sum, j}; // squared: the order is the same
+  }
+  const auto kept = static_cast<std::ptrdiff_t>(accept);
+  // Ties in distance break by table index, so the set kept is one set whatever the threads.
+  std::nth_element(distance.begin(), distance.begin() + kept - 1, distance.end());
+  std::sort(distance.begin(), distance.begin() + kept);
+  TruthPosterior p;
+  p.tolerance = std::sqrt(distance[static_cast<std::size_t>(kept - 1)].first);
+  const auto nearest = [&](std::ptrdiff_t a) { return distance[static_cast<std::size_t>(a)].second; };
+  std::vector<double> weights(static_cast<std::size_t>(accept), 1.0);
+  Eigen::MatrixXd offsets;
+  if (adjust) {
+    offsets.resize(kept, static_cast<Eigen::Index>(m));
+    for (std::ptrdiff_t a = 0; a < kept; ++a) {
+      const double* t = table.figures.data() + nearest(a) * m;
+      for (std::size_t k = 0; k < m; ++k)
+        offsets(a, static_cast<Eigen::Index>(k)) = (t[k] - s[k]) / scales[k];
+      const double x = p.tolerance > 0 ? std::sqrt(distance[static_cast<std::size_t>(a)].first) / p.tolerance : 0.0;
+      weights[static_cast<std::size_t>(a)] = std::max(0.0, 1 - x * x);
+    }
+  }
+  // Every accepted study at the one largest distance (a tolerance of 0 among them) leaves the
+  // kernel no weight anywhere: weigh them alike.
+  if (std::accumulate(weights.begin(), weights.end(), 0.0) <= 0)
+    std::fill(weights.begin(), weights.end(), 1.0);
+  const double total_weight = std::accumulate(weights.begin(), weights.end(), 0.0);
+  sim::Rng rng = sim::make_stream(seed, table_replication + truth_offset + truth, 1, draw_round);
+  for (std::size_t k = 0; k < d; ++k) {
+    std::vector<double> values;
+    values.reserve(static_cast<std::size_t>(accept));
+    for (std::ptrdiff_t a = 0; a < kept; ++a)
+      values.push_back(table.theta[nearest(a) * d + k]);
+    const double v = truths.theta[truth * d + k];
+    const double u = boost::random::uniform_01<double>()(rng);
+    std::vector<double> q;
+    if (adjust && !ps[k].integer && regression_adjust(values, weights, offsets, ps[k].lower, ps[k].upper)) {
+      // The truth's place in the weighted draws (a PIT value; ties share their weight at
+      // random), binned into the accept + 1 ranks.
+      double below = 0, equal = 0;
+      for (std::size_t a = 0; a < values.size(); ++a) {
+        if (values[a] < v)
+          below += weights[a];
+        else if (values[a] == v)
+          equal += weights[a];
+      }
+      const double pit = (below + u * equal) / total_weight;
+      p.ranks.push_back(std::min(accept, static_cast<int>(pit * (accept + 1))));
+      for (double level : reported_quantiles)
+        q.push_back(weighted_quantile(values, weights, level));
+    } else {
+      std::sort(values.begin(), values.end());
+      const auto below = std::lower_bound(values.begin(), values.end(), v) - values.begin();
+      const auto equal = std::upper_bound(values.begin(), values.end(), v) - values.begin() - below;
+      const auto extra = std::min<std::ptrdiff_t>(equal, static_cast<std::ptrdiff_t>(u * static_cast<double>(equal + 1)));
+      p.ranks.push_back(static_cast<int>(below + extra));
+      for (double level : reported_quantiles)
+        q.push_back(stats::sorted_quantile(values, level));
+    }
+    p.quantiles.push_back(std::move(q));
+  }
+  return p;
+}
+
+std::size_t quantile_index(double p) {
+  for (std::size_t i = 0; i < std::size(reported_quantiles); ++i)
+    if (std::abs(reported_quantiles[i] - p) < 1e-12)
+      return i;
+  throw std::logic_error("certificate: quantile " + format_number(p) + " not reported");
+}
+
+// The verdict on one unknown, in words. The simultaneous band is the test (one test for all the
+// ranks, at 95 %); the coverage rows say which way a failure goes: intervals too narrow
+// (overconfident), too wide (conservative), or shifted (the truth sits low or high).
+struct Verdict {
+  bool calibrated = false;
+  std::string words;
+};
+
+Verdict verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, double width_share) {
+  const auto at = [&](double level) -> const nlohmann::json& {
+    for (const auto& c : coverage)
+      if (std::abs(c["level"].get<double>() - level) < 1e-12)
+        return c;
+    throw std::logic_error("certificate: no coverage row at " + format_number(level));
+  };
+  const auto holds = [&](const nlohmann::json& c) {
+    return "the " + format_printf("%.0f", 100 * c["level"].get<double>()) + " % interval holds " +
+           format_printf("%.1f", 100 * c["share"].get<double>()) + " % of truths (Wilson 95 %: " +
+           format_printf("%.1f", 100 * c["low"].get<double>()) + "-" +
+           format_printf("%.1f", 100 * c["high"].get<double>()) + ")";
+  };
+  // Any level whose Wilson interval excludes it says which way; else the band decides.
+  std::string direction;
+  for (double level : {0.9, 0.5, 0.8, 0.95}) {
+    const auto& c = at(level);
+    if (c["high"].get<double>() < level)
+      direction = "overconfident (intervals too narrow): " + holds(c);
+    else if (c["low"].get<double>() > level)
+      direction = "conservative (intervals wider than needed; safe, not sharp): " + holds(c);
+    if (!direction.empty())
+      break;
+  }
+  const std::string band = e.inside ? "the ranks stay inside their simultaneous 95 % band"
+                                    : "the ranks leave their simultaneous 95 % band";
+  Verdict verdict;
+  std::string& v = verdict.words;
+  verdict.calibrated = direction.empty() && e.inside;
+  if (!direction.empty())
+    v = direction + "; " + band;
+  else if (verdict.calibrated)
+    v = "calibrated: " + band + " and every interval's coverage is within Wilson 95 % of its level; " + holds(at(0.9));
+  else
+    v = "miscalibrated: " + band + " although every interval's coverage is within Wilson 95 % of its level (the truth sits " +
+        (e.mean_fraction < 0.5 ? "low" : "high") + " in its posterior: the posterior leans " +
+        (e.mean_fraction < 0.5 ? "high" : "low") + ")";
+  if (width_share > 0.8)
+    v += "; barely informed by the figures (the 90 % interval keeps " + format_printf("%.0f", 100 * width_share) +
+         " % of the prior's width), so calibration says little";
+  return verdict;
+}
+
+} // namespace
+
+CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
+  if (o.truths < limits::certify.lo || o.truths > limits::certify.hi)
+    throw OptionError("--certify: truths must be in " + std::to_string(limits::certify.lo) + ".." +
+                      std::to_string(limits::certify.hi) + ", got " + std::to_string(o.truths));
+  if (o.accept < 10)
+    throw OptionError("--accept: at least 10 posterior draws per truth, got " + std::to_string(o.accept));
+  if (o.table < 10 * static_cast<std::uint64_t>(o.accept) || o.table > streams::max_table)
+    throw OptionError("--table: " + std::to_string(o.table) + " studies; expected 10 x --accept (" +
+                      std::to_string(10 * o.accept) + ") to " + std::to_string(streams::max_table));
+  if (!o.posterior.null_model.empty())
+    throw OptionError("--certify: not with --null-model (the certificate is of one model's posterior)");
+  std::string targets_path;
+  const CalibrationProblem problem = posterior_problem(o.posterior, targets_path);
+  const sim::Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
+                                                     problem.base_dir);
+  const std::vector<AbcParameter> ps = abc_parameters(problem);
+  check_abc_options(ps, AbcOptions{});
+  // Made and checked before the table's minutes; removed again if interrupted while empty.
+  std::optional<OutputFolder> out_folder;
+  const std::string& out_dir = o.posterior.out_dir;
+  if (!out_dir.empty())
+    out_folder.emplace(out_dir, "certificate.json");
+  const std::uint64_t seed = base.study.seed;
+  const int threads = thread_count(o.posterior.abc.threads);
+  const std::size_t d = ps.size(), n_truths = static_cast<std::size_t>(o.truths);
+  std::vector<double> scales;
+  for (const auto& t : problem.targets)
+    scales.push_back(t.scale);
+
+  std::size_t done = 0;
+  const std::size_t total = static_cast<std::size_t>(o.table) + n_truths;
+  Draws table, truths;
+  try {
+    table = simulate_draws(problem, ps, seed, table_replication, static_cast<std::size_t>(o.table), threads,
+                           control, done, total);
+    truths = simulate_draws(problem, ps, seed, table_replication + truth_offset, n_truths, threads, control,
+                            done, total);
+  } catch (const Interrupted&) {
+    if (out_folder)
+      out_folder->discard();
+    throw;
+  }
+  std::vector<TruthPosterior> posteriors(n_truths);
+  parallel_for(n_truths, threads, [&](std::size_t i) {
+    posteriors[i] = posterior_of_truth(table, truths, i, scales, ps, o.accept, o.adjust, seed);
+    return true;
+  });
+
+  CertifyRun run;
+  std::ostringstream ranks, ecdf, coverage_csv;
+  ranks << "truth,path,value,rank";
+  for (const char* q : reported_names)
+    ranks << ',' << q;
+  ranks << ",tolerance\n";
+  for (std::size_t i = 0; i < n_truths; ++i)
+    for (std::size_t k = 0; k < d; ++k) {
+      ranks << i + 1 << ',' << ps[k].name << ',' << format_number(truths.theta[i * d + k]) << ','
+            << posteriors[i].ranks[k];
+      for (double q : posteriors[i].quantiles[k])
+        ranks << ',' << format_number(q);
+      ranks << ',' << format_number(posteriors[i].tolerance) << '\n';
+    }
+  ecdf << "path,z,difference,lower,upper\n";
+  coverage_csv << "path,level,inside,of,share,low,high\n";
+  const std::vector<stats::BoundedPrior> priors = priors_of(ps);
+  nlohmann::json unknowns = nlohmann::json::array();
+  bool all_calibrated = true;
+  for (std::size_t k = 0; k < d; ++k) {
+    std::vector<int> rk;
+    for (const auto& p : posteriors)
+      rk.push_back(p.ranks[k]);
+    const stats::RankEcdf e = stats::rank_ecdf(rk, o.accept);
+    for (std::size_t z = 0; z < e.z.size(); ++z)
+      ecdf << ps[k].name << ',' << format_number(e.z[z]) << ',' << format_number(e.difference[z]) << ','
+           << format_number(e.lower[z]) << ',' << format_number(e.upper[z]) << '\n';
+    nlohmann::json cover = nlohmann::json::array();
+    for (double level : certify_levels) {
+      const std::size_t lo = quantile_index((1 - level) / 2), hi = quantile_index((1 + level) / 2);
+      std::size_t inside = 0;
+      for (std::size_t i = 0; i < n_truths; ++i) {
+        const double v = truths.theta[i * d + k];
+        inside += v >= posteriors[i].quantiles[k][lo] && v <= posteriors[i].quantiles[k][hi] ? 1 : 0;
+      }
+      const auto [low, high] = stats::wilson_interval(static_cast<double>(inside), static_cast<double>(n_truths));
+      const double share = static_cast<double>(inside) / static_cast<double>(n_truths);
+      cover.push_back({{"level", level}, {"inside", inside}, {"of", n_truths}, {"share", share},
+                       {"low", low}, {"high", high}});
+      coverage_csv << ps[k].name << ',' << format_number(level) << ',' << inside << ',' << n_truths << ','
+                   << format_number(share) << ',' << format_number(low) << ',' << format_number(high) << '\n';
+    }
+    // How much the figures narrow the unknown: the posterior's 90 % width over the prior's.
+    std::vector<double> widths;
+    const double prior_width = priors[k].q95() - priors[k].q05();
+    for (const auto& p : posteriors)
+      widths.push_back((p.quantiles[k][quantile_index(0.95)] - p.quantiles[k][quantile_index(0.05)]) / prior_width);
+    std::sort(widths.begin(), widths.end());
+    const double width_share = stats::sorted_quantile(widths, 0.5);
+    const Verdict verdict = verdict_of(cover, e, width_share);
+    all_calibrated = all_calibrated && verdict.calibrated;
+    unknowns.push_back({{"path", ps[k].name},
+                        {"prior", priors[k].in_words()},
+                        {"coverage", cover},
+                        {"ranks_inside_band", e.inside},
+                        {"band_gamma", e.gamma},
+                        {"mean_rank_fraction", e.mean_fraction},
+                        {"width_share_90", width_share},
+                        {"verdict", verdict.words}});
+  }
+  std::vector<double> tolerances;
+  for (const auto& p : posteriors)
+    tolerances.push_back(p.tolerance);
+  std::sort(tolerances.begin(), tolerances.end());
+  run.report = {
+      {"method",
+       "simulation-based calibration (Talts et al. 2018) of rejection ABC on one reference table: each "
+       "truth is a prior draw with one simulated study; its posterior is the --accept table studies "
+       "nearest its figures in the posterior's distance; ranks against the uniform with the "
+       "simultaneous 95 % ECDF band of Saeilynoja, Buerkner & Vehtari (2022); coverage of the central "
+       "intervals with Wilson 95 % intervals" +
+           std::string(o.adjust ? "; each truth's draws regression-adjusted (Beaumont, Zhang & Balding 2002: "
+                                  "local-linear on the logit of the support, Epanechnikov weights) and "
+                                  "ranked by their weighted share below the truth"
+                                : "")},
+      {"regression_adjusted", o.adjust},
+      {"truths", n_truths},
+      {"table", o.table},
+      {"accept", o.accept},
+      {"acceptance_rate", static_cast<double>(o.accept) / static_cast<double>(o.table)},
+      {"tolerance", {{"q10", stats::sorted_quantile(tolerances, 0.1)},
+                     {"median", stats::sorted_quantile(tolerances, 0.5)},
+                     {"q90", stats::sorted_quantile(tolerances, 0.9)},
+                     {"meaning", "each truth's accept-th nearest distance; an ABC posterior is the "
+                                 "exact one only as this goes to 0: compare posterior.json's tolerance"}}},
+      {"unknowns", unknowns},
+      {"all_calibrated", all_calibrated},
+      {"distance", "sqrt(sum(((simulated - truth's figure) / scale)^2)) over the targets; scales 1 pp per "
+                   "percentage, 5 s for the mean time"},
+      {"seed", seed},
+      {"scenario_file", problem.source},
+      {"targets_file", targets_path},
+      {"priors_file", problem.priors_file},
+      {"hrcsim", provenance()}};
+  run.ranks_csv = ranks.str();
+  run.ecdf_csv = ecdf.str();
+  run.coverage_csv = coverage_csv.str();
+  if (!out_dir.empty()) {
+    write_file_atomically(out_dir + "/ranks.csv", run.ranks_csv);
+    write_file_atomically(out_dir + "/ecdf.csv", run.ecdf_csv);
+    write_file_atomically(out_dir + "/coverage.csv", run.coverage_csv);
+    write_file_atomically(out_dir + "/certificate.json", run.report.dump(2) + "\n");
+  }
+  return run;
+}
+
+} // namespace hrcsim::lab

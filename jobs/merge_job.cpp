@@ -1,0 +1,25 @@
+#include "jobs/merge_job.hpp"
+
+#include "jobs/parts.hpp"
+#include "jobs/plan_job.hpp"
+#include "jobs/seeds_report.hpp"
+
+namespace hrcsim::lab {
+
+std::string merge_part_files(const std::vector<std::string>& paths) {
+  std::vector<Part> parts;
+  for (const auto& path : paths)
+    parts.push_back(read_part(path));
+  if (parts.empty())
+    throw PartError("merge: no part files given");
+  const std::string command = parts.front().header.identity.value("command", "");
+  if (command == "replicate --seeds")
+    return seeds_report(parts.front().header.identity.at("report"), summarize_check_texts(join_parts(parts)))
+               .dump(2) +
+           "\n";
+  if (command == "plan")
+    return merge_plan_parts(parts).csv;
+  return merge_sweep_parts(parts);
+}
+
+} // namespace hrcsim::lab

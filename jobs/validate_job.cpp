@@ -1,0 +1,248 @@
+#include "jobs/validate_job.hpp"
+
+#include "common/atomic_file.hpp"
+#include "common/parallel.hpp"
+#include "jobs/calibrate_job.hpp"
+#include "lab/calibration.hpp"
+#include "jobs/journal.hpp"
+#include "lab/limits.hpp"
+#include "lab/particles.hpp"
+#include "lab/posterior_verdict.hpp"
+#include "jobs/replicate_job.hpp"
+#include "lab/streams.hpp"
+#include "stats/bounded_prior.hpp"
+#include "stats/descriptive.hpp"
+
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/uniform_01.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+namespace hrcsim::lab {
+
+namespace {
+
+// Left-out figure t's predictive studies simulate replications 2^61 + 2^50 (t + 1) + i: apart
+// from every seed study, ABC proposal, truth and replicate --posterior draw.
+std::uint64_t predictive_replication(std::size_t target, std::size_t draw) {
+  return streams::validate_predictive_first + streams::validate_target_stride * (target + 1) + draw;
+}
+
+// Particle i of `run` with probability its weight, for draw `draw` of stream `key`.
+std::size_t draw_particle(const AbcResult& r, std::uint64_t key, std::size_t draw) {
+  boost::random::mt19937_64 rng(key * 1000003 + draw);
+  const double u = boost::random::uniform_01<double>()(rng);
+  double cumulative = 0;
+  for (std::size_t i = 0; i < r.weights.size(); ++i) {
+    cumulative += r.weights[i];
+    if (u < cumulative)
+      return i;
+  }
+  return r.weights.size() - 1;
+}
+
+// A posterior run as the particle set replicate --posterior draws from.
+ParticleSet particles_of(const PosteriorRun& run) {
+  ParticleSet set;
+  set.source = "(the posterior given every figure, in memory)";
+  for (const auto& p : run.parameters) {
+    set.paths.push_back(p.name);
+    set.integer.push_back(p.integer);
+  }
+  set.values = run.result.particles;
+  set.weights = run.result.weights;
+  const PosteriorVerdict v = judge_posterior(run.result);
+  set.provenance = {set.source, "", set.weights.size(), v.ess, v.final_tolerance, v.converged, v.reasons,
+                    "posterior.json"};
+  return set;
+}
+
+nlohmann::json verdict_json(const PosteriorRun& run) {
+  const PosteriorVerdict v = judge_posterior(run.result);
+  return {{"converged", v.converged}, {"reasons", v.reasons}, {"ess", v.ess},
+          {"final_tolerance", v.final_tolerance}, {"simulations", v.simulations}};
+}
+
+// Everything loo.json's numbers depend on: the posterior problem's, the sampler's (as a
+// posterior's journal names them), the seed every stage takes from the scenario, and the draws.
+nlohmann::json validation_fingerprint(const CalibrationProblem& full, const ValidateOptions& o, std::uint64_t seed) {
+  nlohmann::json fingerprint = problem_fingerprint(full);
+  fingerprint["abc"] = sampler_fingerprint(o.posterior.abc);
+  fingerprint["seed"] = seed;
+  fingerprint["draws"] = o.draws;
+  return fingerprint;
+}
+
+std::string interrupted_message(const std::string& journal) {
+  return journal.empty() ? "validate: interrupted; nothing was written"
+                         : "validate: interrupted; the finished stages are in " + journal + " (--resume continues)";
+}
+
+// One stage's posterior; an interruption says where the finished stages are.
+PosteriorRun stage_posterior(const PosteriorOptions& options, const JobControl& control, const std::string& journal) {
+  try {
+    return run_posterior(options, control);
+  } catch (const Interrupted&) {
+    throw Interrupted(interrupted_message(journal));
+  }
+}
+
+} // namespace
+
+ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& control,
+                              const std::function<void(const std::string&)>& on_stage) {
+  check_count(limits::validate_draws, o.draws);
+  if (!o.out_dir.empty()) { // a new folder is made at the end, so an interrupted run leaves none
+    std::error_code ec;
+    const std::string journal = journal_path_of(o.out_dir); // the folder's name without a trailing slash
+    check_writable(std::filesystem::is_directory(o.out_dir, ec) ? o.out_dir + "/loo.json"
+                                                                : journal.substr(0, journal.size() - 8));
+  }
+  PosteriorOptions base = o.posterior;
+  base.out_dir.clear();
+  base.null_model.clear();
+  // The targets, from a posterior problem built as the sampler builds it.
+  std::string targets_path;
+  const CalibrationProblem full =
+      calibration_problem(base.scenario_file, base.overrides, base.targets_file, base.free, base.priors_file, targets_path);
+  const std::size_t n = full.targets.size();
+  if (n < 2)
+    throw OptionError("validate --leave-one-out: " + targets_path + " has " + std::to_string(n) +
+                      " calibration target(s); leaving one out needs at least 2");
+  const Scenario scenario = sim::scenario_from_json(full.scenario, full.source, full.overrides, full.base_dir);
+  const auto draws = static_cast<std::size_t>(o.draws);
+  const int threads = thread_count(base.abc.threads);
+
+  Journal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o, scenario.study.seed),
+                  earlier_journal_text(journal_path_of(o.out_dir), o.resume, control), "validation");
+  ValidateRun out;
+  nlohmann::json rows = nlohmann::json::array();
+  std::size_t inside = 0;
+  bool all_converged = true;
+  const auto count_row = [&](const nlohmann::json& row) {
+    inside += row["inside_90"].get<bool>() ? 1 : 0;
+    all_converged = all_converged && row["posterior"]["converged"].get<bool>();
+    rows.push_back(row);
+  };
+  // " (K of STAGES)": a posterior per left-out figure, then the one given every figure.
+  const std::size_t stages = o.statements ? n + 1 : n;
+  const auto stage_of = [stages](std::size_t k) {
+    return " (" + std::to_string(k) + " of " + std::to_string(stages) + ")";
+  };
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::string stage = "posterior without " + full.targets[t].name;
+    const std::string of = stage_of(t + 1);
+    if (const nlohmann::json* done = journal.finished(stage)) {
+      if (on_stage)
+        on_stage(stage + of + ": kept from the journal");
+      journal.mark_resumed(stage);
+      count_row(done->at("result"));
+      continue;
+    }
+    if (on_stage)
+      on_stage(stage + of);
+    PosteriorOptions loo = base;
+    loo.leave_out = {full.targets[t].name};
+    const PosteriorRun run = stage_posterior(loo, control, journal_path_of(o.out_dir));
+    if (run.worker) {
+      out.worker = true;
+      continue;
+    }
+    // The left-out figure in `draws` studies of the paper's size, the unknowns drawn from it.
+    CalibrationProblem predict = full;
+    predict.replications = 1;
+    predict.threads = 1;
+    std::vector<double> figure(draws);
+    parallel_for(draws, threads, [&](std::size_t i) {
+      const std::vector<double>& theta = run.result.particles[draw_particle(run.result, t + 1, i)];
+      figure[i] = targets_per_replication(predict, theta, scenario.study.seed, 1, predictive_replication(t, i))
+                      .front()[t];
+      return true;
+    });
+    if (control.cancel && control.cancel->load())
+      throw Interrupted(interrupted_message(journal_path_of(o.out_dir)));
+    std::sort(figure.begin(), figure.end());
+    const double q05 = stats::sorted_quantile(figure, 0.05), q50 = stats::sorted_quantile(figure, 0.5),
+                 q95 = stats::sorted_quantile(figure, 0.95);
+    const double paper = full.targets[t].value;
+    const nlohmann::json row = {{"target", full.targets[t].name}, {"paper", paper}, {"q05", q05}, {"q50", q50},
+                                {"q95", q95}, {"inside_90", paper >= q05 && paper <= q95},
+                                {"posterior", verdict_json(run)}};
+    journal.record(stage, row);
+    count_row(row);
+  }
+  const std::string all_stage = "posterior given every figure";
+  nlohmann::json statements = nlohmann::json::array();
+  nlohmann::json all_verdict;
+  if (o.statements) { // without them the left-out rows are the whole answer
+    if (const nlohmann::json* done = journal.finished(all_stage)) {
+      if (on_stage)
+        on_stage(all_stage + stage_of(n + 1) + ": kept from the journal");
+      journal.mark_resumed(all_stage);
+      statements = done->at("result").at("statements");
+      all_verdict = done->at("result").at("verdict");
+    } else {
+      if (on_stage)
+        on_stage(all_stage + stage_of(n + 1));
+      const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
+      if (all.worker || out.worker) {
+        out.worker = true;
+        return out;
+      }
+      // The statements that are no calibration target: every significance and block decision.
+      const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
+      const PosteriorPredictive predictive =
+          posterior_predictive(scenario, setup, particles_of(all), o.draws, base.abc.threads);
+      for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+        const ClaimRow& row = setup.rows[r];
+        if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
+          continue;
+        const auto& c = predictive.claims[r];
+        statements.push_back({{"claim", row.claim},
+                              {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
+                                                              : nlohmann::json(row.paper)},
+                              {"paper_significant", row.paper_significant},
+                              {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
+                              {"probability", c.fraction_reproduced},
+                              {"probability_95", {c.fraction_lo, c.fraction_hi}}});
+      }
+      all_verdict = verdict_json(all);
+      journal.record(all_stage, {{"statements", statements}, {"verdict", all_verdict}});
+    }
+  }
+  if (out.worker)
+    return out;
+  if (o.statements)
+    all_converged = all_converged && all_verdict["converged"].get<bool>();
+  out.report = {{"hrcsim", provenance()},
+                {"scenario_file", full.source},
+                {"targets_file", targets_path},
+                {"method", "for each calibration target, ABC-SMC given the other figures, then the left-out "
+                           "figure in `draws` studies of the paper's size with the unknowns drawn from that "
+                           "posterior; inside_90: the paper's figure within the predictive q05..q95"},
+                {"targets", rows},
+                {"coverage", {{"inside", inside}, {"of", n}, {"share", static_cast<double>(inside) / static_cast<double>(n)}}},
+                {"statements", statements},
+                {"posterior_given_all", all_verdict},
+                {"all_converged", all_converged},
+                {"draws", o.draws},
+                {"particles", base.abc.particles},
+                {"max_simulations", base.abc.max_simulations}};
+  if (base.abc.recycle)
+    out.report["recycle"] = true;
+  if (base.abc.kernel_scale != 1)
+    out.report["kernel_scale"] = base.abc.kernel_scale;
+  if (!journal.resumed().empty())
+    out.report["stages_from_other_builds"] = journal.resumed();
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    write_file_atomically(o.out_dir + "/loo.json", out.report.dump(2) + "\n");
+    journal.remove();
+  }
+  return out;
+}
+
+} // namespace hrcsim::lab
