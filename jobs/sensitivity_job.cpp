@@ -534,6 +534,160 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   return run;
 }
 
+// One output's index rows (into the table and the tally) and their JSON.
+struct OutputIndices {
+  nlohmann::json indices = nlohmann::json::array();
+  nlohmann::json second_order; ///< with --second-order: the pairs
+};
+
+// Sobol' first and total order of output `out` (and with --second-order every pair) from the
+// Saltelli design's values, row by row: A, B, then AB_i (and BA_i).
+OutputIndices sobol_output(const SensitivityOptions& o, const Problem& p, std::size_t out,
+                           const std::vector<double>& design_values, double noise_share, Table& table,
+                           ReliabilityTally& tally) {
+  const std::size_t d = p.inputs.size();
+  const auto n = static_cast<std::size_t>(o.samples);
+  const bool second = o.second_order;
+  const std::size_t per_row = second ? 2 * d + 2 : d + 2;
+  const Output& name = p.outputs[out];
+  OutputIndices result;
+  std::vector<double> fa, fb;
+  std::vector<std::vector<double>> fab(d), fba(second ? d : 0);
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t base = j * per_row;
+    fa.push_back(design_values[base]);
+    fb.push_back(design_values[base + 1]);
+    for (std::size_t i = 0; i < d; ++i)
+      fab[i].push_back(design_values[base + 2 + i]);
+    for (std::size_t i = 0; second && i < d; ++i)
+      fba[i].push_back(design_values[base + 2 + d + i]);
+  }
+  const stats::SobolIndices s = stats::sobol_indices(fa, fb, fab, o.bootstrap, 20161 + out);
+  for (std::size_t i = 0; i < d; ++i) {
+    const auto& x = s.inputs[i];
+    const auto reasons = unreliable_reasons(
+        noise_share, {{"S1", x.s1, x.s1_lower, x.s1_upper}, {"ST", x.st, x.st_lower, x.st_upper}}, true);
+    if (second)
+      add_index_row(table, o.method, name, p.inputs[i].path,
+                    {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share, none, none, none},
+                    reasons.empty());
+    else
+      add_index_row(table, o.method, name, p.inputs[i].path,
+                    {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share}, reasons.empty());
+    tally.note(reasons);
+    result.indices.push_back({{"input", p.inputs[i].path},
+                              {"S1", x.s1},
+                              {"S1_ci", {x.s1_lower, x.s1_upper}},
+                              {"ST", x.st},
+                              {"ST_ci", {x.st_lower, x.st_upper}},
+                              {"reliable", reasons.empty()},
+                              {"unreliable_because", reasons}});
+  }
+  if (!second)
+    return result;
+  result.second_order = nlohmann::json::array();
+  for (const auto& pair : stats::sobol_second_order(fa, fb, fab, fba, o.bootstrap, 20161 + out)) {
+    const std::string pair_name = p.inputs[pair.i].path + ":" + p.inputs[pair.j].path;
+    const auto reasons = unreliable_reasons(noise_share, {{"S2", pair.s2, pair.lower, pair.upper}}, false);
+    add_index_row(table, o.method, name, pair_name,
+                  {none, none, none, none, none, none, noise_share, pair.s2, pair.lower, pair.upper}, reasons.empty());
+    tally.note(reasons);
+    result.second_order.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
+                                   {"S2", pair.s2},
+                                   {"S2_ci", {pair.lower, pair.upper}},
+                                   {"reliable", reasons.empty()},
+                                   {"unreliable_because", reasons}});
+  }
+  return result;
+}
+
+// Morris' elementary effects of output `out` from the trajectories' values (d + 1 per trajectory).
+OutputIndices morris_output(const SensitivityOptions& o, const Problem& p, std::size_t out,
+                            const stats::MorrisDesign& morris, const std::vector<double>& design_values,
+                            double noise_share, Table& table, ReliabilityTally& tally) {
+  const std::size_t d = p.inputs.size();
+  OutputIndices result;
+  std::vector<std::vector<double>> f(morris.points.size());
+  std::size_t t = 0;
+  for (std::size_t r = 0; r < morris.points.size(); ++r)
+    for (std::size_t s = 0; s <= d; ++s)
+      f[r].push_back(design_values[t++]);
+  const auto m = stats::morris_indices(morris, f);
+  for (std::size_t i = 0; i < d; ++i) {
+    const auto reasons = unreliable_reasons(noise_share, {}, false); // Morris has no intervals
+    add_index_row(table, o.method, p.outputs[out], p.inputs[i].path, {m[i].mu_star, m[i].mu, m[i].sigma, noise_share},
+                  reasons.empty());
+    tally.note(reasons);
+    result.indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
+                              {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
+                              {"unreliable_because", reasons}});
+  }
+  return result;
+}
+
+// The --json document of a Sobol' or Morris run, less its reliability tally: what was run, on
+// what, and every output's indices.
+nlohmann::json sobol_morris_report(const SensitivityOptions& o, const Problem& p, const nlohmann::json& outputs,
+                                   std::size_t evaluations, std::size_t noise_points) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& in : p.inputs)
+    inputs.push_back({{"path", in.path}, {"lo", in.lower}, {"hi", in.upper}, {"integer", in.integer}});
+  nlohmann::json report = {{"hrcsim", provenance()}, {"method", o.method}, {"inputs", inputs},
+                           {"outputs", outputs}, {"evaluations", evaluations}};
+  if (o.method == "sobol") {
+    report["samples"] = o.samples;
+    report["bootstrap"] = o.bootstrap;
+    report["estimators"] = "Saltelli et al. (2010) first order, Jansen (1999) total order; percentile "
+                           "bootstrap 95 % intervals over the N base rows";
+  } else {
+    report["trajectories"] = o.trajectories;
+    report["levels"] = o.levels;
+  }
+  if (p.function.empty()) {
+    report["reps"] = o.reps;
+    report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) +
+                      " extra studies at each of " + std::to_string(noise_points) +
+                      " sample points, over the output's variance across the design";
+    report["scenario_file"] = p.source;
+    report["scenario_base"] = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir).base;
+  } else {
+    report["function"] = o.function;
+  }
+  return report;
+}
+
+// The design's points in a fixed order (the task order): Sobol' base row by base row (A, B,
+// then AB_i and with --second-order BA_i), Morris trajectory by trajectory.
+struct Design {
+  std::vector<Point> points;
+  stats::SaltelliDesign saltelli;
+  stats::MorrisDesign morris;
+};
+
+Design sensitivity_design(const SensitivityOptions& o, std::size_t d) {
+  Design design;
+  if (o.method == "sobol") {
+    const auto n = static_cast<std::size_t>(o.samples);
+    design.saltelli = stats::saltelli_design(n, d);
+    const auto& saltelli = design.saltelli;
+    for (std::size_t j = 0; j < n; ++j) {
+      design.points.push_back({saltelli.a[j], j});
+      design.points.push_back({saltelli.b[j], j});
+      for (std::size_t i = 0; i < d; ++i)
+        design.points.push_back({saltelli.ab(i, j), j});
+      for (std::size_t i = 0; o.second_order && i < d; ++i)
+        design.points.push_back({saltelli.ba(i, j), j});
+    }
+  } else {
+    design.morris = stats::morris_design(static_cast<std::size_t>(o.trajectories), d,
+                                         static_cast<std::size_t>(o.levels), 20161);
+    for (std::size_t t = 0; t < design.morris.points.size(); ++t)
+      for (const auto& x : design.morris.points[t])
+        design.points.push_back({x, t});
+  }
+  return design;
+}
+
 } // namespace
 
 SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p, const JobControl& control) {
@@ -546,30 +700,11 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
   if (o.second_order && o.method != "sobol")
     throw OptionError("--second-order goes with --method sobol");
   const bool second = o.second_order;
-  const std::size_t per_row = second ? 2 * d + 2 : d + 2;
-
-  // The design's points, in a fixed order.
-  std::vector<Point> points;
-  stats::SaltelliDesign saltelli;
-  stats::MorrisDesign morris;
+  const Design design = sensitivity_design(o, d);
+  const std::vector<Point>& points = design.points;
+  const stats::SaltelliDesign& saltelli = design.saltelli;
+  const stats::MorrisDesign& morris = design.morris;
   const auto n = static_cast<std::size_t>(o.samples);
-  if (o.method == "sobol") {
-    saltelli = stats::saltelli_design(n, d);
-    for (std::size_t j = 0; j < n; ++j) {
-      points.push_back({saltelli.a[j], j});
-      points.push_back({saltelli.b[j], j});
-      for (std::size_t i = 0; i < d; ++i)
-        points.push_back({saltelli.ab(i, j), j});
-      for (std::size_t i = 0; second && i < d; ++i)
-        points.push_back({saltelli.ba(i, j), j});
-    }
-  } else {
-    morris = stats::morris_design(static_cast<std::size_t>(o.trajectories), d,
-                                  static_cast<std::size_t>(o.levels), 20161);
-    for (std::size_t t = 0; t < morris.points.size(); ++t)
-      for (const auto& x : morris.points[t])
-        points.push_back({x, t});
-  }
   // Noise: a few rows of the design's first matrix (A, or the trajectories' first points) re-run
   // on studies no row uses.
   const bool simulated = p.function.empty();
@@ -615,106 +750,17 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
       design_values.push_back(results[t][out]);
     const double noise_share = noise_share_of(results, points.size(), noise_points, o.noise_studies,
                                               p.outputs.size(), out, design_values);
-    nlohmann::json indices = nlohmann::json::array(), second_order_json;
-    if (o.method == "sobol") {
-      std::vector<double> fa, fb;
-      std::vector<std::vector<double>> fab(d), fba(second ? d : 0);
-      for (std::size_t j = 0; j < n; ++j) {
-        const std::size_t base = j * per_row;
-        fa.push_back(design_values[base]);
-        fb.push_back(design_values[base + 1]);
-        for (std::size_t i = 0; i < d; ++i)
-          fab[i].push_back(design_values[base + 2 + i]);
-        for (std::size_t i = 0; second && i < d; ++i)
-          fba[i].push_back(design_values[base + 2 + d + i]);
-      }
-      const stats::SobolIndices s = stats::sobol_indices(fa, fb, fab, o.bootstrap, 20161 + out);
-      for (std::size_t i = 0; i < d; ++i) {
-        const auto& x = s.inputs[i];
-        const auto reasons = unreliable_reasons(
-            noise_share, {{"S1", x.s1, x.s1_lower, x.s1_upper}, {"ST", x.st, x.st_lower, x.st_upper}}, true);
-        if (second)
-          add_index_row(run.table, o.method, name, p.inputs[i].path,
-                        {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share, none, none, none},
-                        reasons.empty());
-        else
-          add_index_row(run.table, o.method, name, p.inputs[i].path,
-                        {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share}, reasons.empty());
-        tally.note(reasons);
-        indices.push_back({{"input", p.inputs[i].path},
-                           {"S1", x.s1},
-                           {"S1_ci", {x.s1_lower, x.s1_upper}},
-                           {"ST", x.st},
-                           {"ST_ci", {x.st_lower, x.st_upper}},
-                           {"reliable", reasons.empty()},
-                           {"unreliable_because", reasons}});
-      }
-      if (second) {
-        nlohmann::json pairs = nlohmann::json::array();
-        for (const auto& pair : stats::sobol_second_order(fa, fb, fab, fba, o.bootstrap, 20161 + out)) {
-          const std::string pair_name = p.inputs[pair.i].path + ":" + p.inputs[pair.j].path;
-          const auto reasons = unreliable_reasons(noise_share, {{"S2", pair.s2, pair.lower, pair.upper}}, false);
-          add_index_row(run.table, o.method, name, pair_name,
-                        {none, none, none, none, none, none, noise_share, pair.s2, pair.lower, pair.upper},
-                        reasons.empty());
-          tally.note(reasons);
-          pairs.push_back({{"inputs", {p.inputs[pair.i].path, p.inputs[pair.j].path}},
-                           {"S2", pair.s2},
-                           {"S2_ci", {pair.lower, pair.upper}},
-                           {"reliable", reasons.empty()},
-                           {"unreliable_because", reasons}});
-        }
-        second_order_json = pairs;
-      }
-    } else {
-      std::vector<std::vector<double>> f(morris.points.size());
-      std::size_t t = 0;
-      for (std::size_t r = 0; r < morris.points.size(); ++r)
-        for (std::size_t s = 0; s <= d; ++s)
-          f[r].push_back(design_values[t++]);
-      const auto m = stats::morris_indices(morris, f);
-      for (std::size_t i = 0; i < d; ++i) {
-        const auto reasons = unreliable_reasons(noise_share, {}, false); // Morris has no intervals
-        add_index_row(run.table, o.method, name, p.inputs[i].path, {m[i].mu_star, m[i].mu, m[i].sigma, noise_share},
-                      reasons.empty());
-        tally.note(reasons);
-        indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
-                           {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
-                           {"unreliable_because", reasons}});
-      }
-    }
-    nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
+    const OutputIndices x = o.method == "sobol"
+                                ? sobol_output(o, p, out, design_values, noise_share, run.table, tally)
+                                : morris_output(o, p, out, morris, design_values, noise_share, run.table, tally);
+    nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", x.indices},
                              {"noise_share", noise_share}};
     if (second)
-      output["second_order"] = second_order_json;
+      output["second_order"] = x.second_order;
     name_output(output, name);
     outputs.push_back(output);
   }
-  nlohmann::json inputs = nlohmann::json::array();
-  for (const auto& in : p.inputs)
-    inputs.push_back({{"path", in.path}, {"lo", in.lower}, {"hi", in.upper}, {"integer", in.integer}});
-  run.report = {{"hrcsim", provenance()}, {"method", o.method}, {"inputs", inputs},
-                {"outputs", outputs}, {"evaluations", run.evaluations}};
-  if (o.method == "sobol") {
-    run.report["samples"] = o.samples;
-    run.report["bootstrap"] = o.bootstrap;
-    run.report["estimators"] = "Saltelli et al. (2010) first order, Jansen (1999) total order; percentile "
-                               "bootstrap 95 % intervals over the N base rows";
-  } else {
-    run.report["trajectories"] = o.trajectories;
-    run.report["levels"] = o.levels;
-  }
-  if (simulated) {
-    run.report["reps"] = o.reps;
-    run.report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) +
-                          " extra studies at each of " + std::to_string(noise_points) +
-                          " sample points, over the output's variance across the design";
-    run.report["scenario_file"] = p.source;
-    run.report["scenario_base"] =
-        sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir).base;
-  } else {
-    run.report["function"] = o.function;
-  }
+  run.report = sobol_morris_report(o, p, outputs, run.evaluations, noise_points);
   tally.warn(run.warnings, "S1/ST");
   run.report["reliability"] = {{"max_noise_share", SensitivityRules{}.max_noise_share},
                                {"max_interval_width", SensitivityRules{}.max_interval_width},
