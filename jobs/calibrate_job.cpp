@@ -113,17 +113,8 @@ CalibrationProblem inside_intervals(const CalibrationProblem& problem, const std
   }
   return box;
 }
-} // namespace
-
-CalibrationRun run_calibration(const CalibrateJobOptions& o) {
-  for (const std::string* path : {&o.out, &o.report})
-    if (!path->empty())
-      check_writable(*path);
-  CalibrationRun run;
-  std::string targets_path;
-  run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
-  CalibrationProblem& problem = run.problem;
-  const std::string& scenario_path = problem.source;
+// The search's sizes from the options, each checked against its row of lab/limits.hpp.
+void apply_search_options(const CalibrateJobOptions& o, CalibrationProblem& problem) {
   check_count(limits::replications, o.replications);
   check_count(limits::max_evaluations, o.max_evaluations);
   check_count(limits::starts, o.starts);
@@ -142,6 +133,136 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   check_count(limits::holdout, o.holdout);
   check_count(limits::profile_points, o.profile_points);
   check_count(limits::profile_evaluations, o.profile_evaluations);
+}
+
+// The report's identifiability section: the local Jacobian's weak directions and every
+// unknown's profile interval with its status, beside the posterior's 90 % width where known.
+nlohmann::json identifiability_json(const CalibrationProblem& problem, const CalibrationFit& fit,
+                                    const Identifiability& id, const std::map<std::string, Interval90>& intervals,
+                                    const std::string& summary_file) {
+  std::map<std::string, double> posterior_widths;
+  for (const auto& [path, interval] : intervals)
+    posterior_widths[path] = interval.q95 - interval.q05;
+  nlohmann::json j;
+  j["step_fraction"] = id.step_fraction;
+  j["jacobian"] = id.jacobian;
+  j["parameters"] = nlohmann::json::array();
+  for (const auto& fp : problem.parameters)
+    j["parameters"].push_back(fp.path);
+  j["targets"] = nlohmann::json::array();
+  for (const auto& t : problem.targets)
+    j["targets"].push_back(t.name);
+  j["singular_values"] = id.singular_values;
+  j["directions"] = id.directions;
+  const double largest = id.singular_values.empty() ? 0 : id.singular_values.front();
+  j["weakly_identified"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < id.singular_values.size(); ++k)
+    if (id.singular_values[k] < 0.1 * largest) {
+      nlohmann::json direction;
+      for (std::size_t p = 0; p < problem.parameters.size(); ++p)
+        if (std::abs(id.directions[k][p]) >= 0.05 * (problem.parameters[p].upper - problem.parameters[p].lower))
+          direction[problem.parameters[p].path] = id.directions[k][p];
+      j["weakly_identified"].push_back({{"singular_value", id.singular_values[k]}, {"per_unit", direction}});
+    }
+  j["profile_margin"] = id.profile_margin;
+  j["profile_method"] = "from the fit outward in steps of range / (profile_points - 1), the others re-fitted at each "
+                        "point, until the objective exceeds the fit's by the margin, then 4 bisections and linear "
+                        "interpolation; status: identified, bounded by the prior, or not moved (no probe but the "
+                        "fit within the margin)";
+  if (!summary_file.empty())
+    j["posterior_summary"] = summary_file;
+  j["profile_points"] = id.profile_points;
+  j["profile_evaluations"] = id.profile_evaluations;
+  for (std::size_t k = 0; k < id.profiles.size(); ++k) {
+    const auto& pr = id.profiles[k];
+    const auto& fp = problem.parameters[k];
+    nlohmann::json row = {{"path", fp.path},
+                          {"fitted", fit.values[k]},
+                          {"lower", pr.lower},
+                          {"upper", pr.upper},
+                          {"status", pr.status},
+                          {"identified", pr.identified},
+                          {"lower_bounded", pr.lower_bounded},
+                          {"upper_bounded", pr.upper_bounded},
+                          {"prior_width", fp.upper - fp.lower},
+                          {"profile_width", pr.upper - pr.lower},
+                          {"grid", pr.grid},
+                          {"objective", pr.objective}};
+    // What the posterior (the paper's evidence, one study) leaves: its 90 % width against the
+    // prior's.
+    if (posterior_widths.count(fp.path)) {
+      row["posterior_width_90"] = posterior_widths.at(fp.path);
+      row["posterior_to_prior"] = posterior_widths.at(fp.path) / (fp.upper - fp.lower);
+    }
+    j["profiles"].push_back(row);
+  }
+  return j;
+}
+// The report's fit: how it was searched (and inside which box), every unknown's start and fit,
+// every target's simulated value and residual.
+nlohmann::json fit_report(const CalibrateJobOptions& o, const CalibrationProblem& problem, const CalibrationFit& fit,
+                          const CalibrationProblem* box, const std::string& scenario_base,
+                          const std::string& targets_path) {
+  nlohmann::json report;
+  report["algorithm"] = fit.algorithm;
+  report["evaluations"] = fit.evaluations;
+  report["starts"] = o.starts;
+  report["global_evaluations"] = o.global_evaluations;
+  if (o.global_replications > 0)
+    report["global_replications"] = o.global_replications;
+  report["best_start"] = fit.best_start;
+  report["objective"] = fit.objective;
+  report["hrcsim"] = provenance();
+  report["scenario"] = problem.source;
+  report["scenario_base"] = scenario_base;
+  report["targets_file"] = targets_path;
+  report["replications"] = o.replications;
+  if (o.polish_replications > 0) {
+    report["polish_replications"] = o.polish_replications;
+    report["polish_evaluations"] = o.polish_evaluations;
+  }
+  if (box != nullptr)
+    report["search"] = {{"inside_posterior", o.inside_posterior},
+                        {"meaning", "each unknown searched only inside its posterior 90 % interval [q05, q95], cut to "
+                                    "the prior's support (search_lower, search_upper)"}};
+  for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
+    nlohmann::json row = {{"path", problem.parameters[i].path},
+                          {"lower", problem.parameters[i].lower},
+                          {"upper", problem.parameters[i].upper},
+                          {"start", fit.start[i]},
+                          {"fitted", fit.values[i]}};
+    if (box != nullptr) {
+      const FreeParameter& searched = box->parameters[i];
+      row["search_lower"] = searched.lower;
+      row["search_upper"] = searched.upper;
+      // A fit on an edge of the box wanted to leave it: the paper's figures pull beyond what the
+      // posterior finds credible there.
+      row["at_search_edge"] = fit.values[i] <= searched.lower ? "lower"
+                              : fit.values[i] >= searched.upper ? "upper"
+                                                                : "no";
+    }
+    report["parameters"].push_back(row);
+  }
+  for (std::size_t i = 0; i < problem.targets.size(); ++i)
+    report["targets"].push_back({{"name", problem.targets[i].name},
+                                 {"target", problem.targets[i].value},
+                                 {"simulated", fit.simulated[i]},
+                                 {"scale", problem.targets[i].scale},
+                                 {"residual", fit.residuals[i]}});
+  return report;
+}
+
+} // namespace
+
+CalibrationRun run_calibration(const CalibrateJobOptions& o) {
+  for (const std::string* path : {&o.out, &o.report})
+    if (!path->empty())
+      check_writable(*path);
+  CalibrationRun run;
+  std::string targets_path;
+  run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
+  CalibrationProblem& problem = run.problem;
+  apply_search_options(o, problem);
   const Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
                                                 problem.base_dir);
   if (o.holdout > 0 && o.holdout_seed == base.study.seed)
@@ -161,51 +282,7 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
   const CalibrationFit& fit = run.fit;
   run.fitted = calibrated_document(problem, fit);
   nlohmann::json& report = run.report;
-  report["algorithm"] = fit.algorithm;
-  report["evaluations"] = fit.evaluations;
-  report["starts"] = o.starts;
-  report["global_evaluations"] = o.global_evaluations;
-  if (o.global_replications > 0)
-    report["global_replications"] = o.global_replications;
-  report["best_start"] = fit.best_start;
-  report["objective"] = fit.objective;
-  report["hrcsim"] = provenance();
-  report["scenario"] = scenario_path;
-  report["scenario_base"] = base.base;
-  report["targets_file"] = targets_path;
-  report["replications"] = o.replications;
-  if (o.polish_replications > 0) {
-    report["polish_replications"] = o.polish_replications;
-    report["polish_evaluations"] = o.polish_evaluations;
-  }
-  if (box)
-    report["search"] = {{"inside_posterior", o.inside_posterior},
-                        {"meaning", "each unknown searched only inside its posterior 90 % interval [q05, q95], cut to "
-                                    "the prior's support (search_lower, search_upper)"}};
-  for (std::size_t i = 0; i < problem.parameters.size(); ++i) {
-    nlohmann::json row = {{"path", problem.parameters[i].path},
-                          {"lower", problem.parameters[i].lower},
-                          {"upper", problem.parameters[i].upper},
-                          {"start", fit.start[i]},
-                          {"fitted", fit.values[i]}};
-    if (box) {
-      const FreeParameter& searched = box->parameters[i];
-      row["search_lower"] = searched.lower;
-      row["search_upper"] = searched.upper;
-      // A fit on an edge of the box wanted to leave it: the paper's figures pull beyond what the
-      // posterior finds credible there.
-      row["at_search_edge"] = fit.values[i] <= searched.lower ? "lower"
-                              : fit.values[i] >= searched.upper ? "upper"
-                                                                : "no";
-    }
-    report["parameters"].push_back(row);
-  }
-  for (std::size_t i = 0; i < problem.targets.size(); ++i)
-    report["targets"].push_back({{"name", problem.targets[i].name},
-                                 {"target", problem.targets[i].value},
-                                 {"simulated", fit.simulated[i]},
-                                 {"scale", problem.targets[i].scale},
-                                 {"residual", fit.residuals[i]}});
+  report = fit_report(o, problem, fit, box ? &*box : nullptr, base.base, targets_path);
   if (o.holdout > 0) {
     run.holdout = holdout_check(problem, fit.values, o.holdout_seed, o.holdout);
     nlohmann::json targets = nlohmann::json::array();
@@ -219,66 +296,8 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
                          {"targets", targets}};
   }
   if (o.identifiability && !o.report.empty()) {
-    std::map<std::string, double> posterior_widths;
-    for (const auto& [path, interval] : intervals)
-      posterior_widths[path] = interval.q95 - interval.q05;
-    run.identifiability =
-        identifiability(problem, fit, o.profile_points, o.profile_evaluations);
-    const Identifiability& id = *run.identifiability;
-    nlohmann::json j;
-    j["step_fraction"] = id.step_fraction;
-    j["jacobian"] = id.jacobian;
-    j["parameters"] = nlohmann::json::array();
-    for (const auto& fp : problem.parameters)
-      j["parameters"].push_back(fp.path);
-    j["targets"] = nlohmann::json::array();
-    for (const auto& t : problem.targets)
-      j["targets"].push_back(t.name);
-    j["singular_values"] = id.singular_values;
-    j["directions"] = id.directions;
-    const double largest = id.singular_values.empty() ? 0 : id.singular_values.front();
-    j["weakly_identified"] = nlohmann::json::array();
-    for (std::size_t k = 0; k < id.singular_values.size(); ++k)
-      if (id.singular_values[k] < 0.1 * largest) {
-        nlohmann::json direction;
-        for (std::size_t p = 0; p < problem.parameters.size(); ++p)
-          if (std::abs(id.directions[k][p]) >= 0.05 * (problem.parameters[p].upper - problem.parameters[p].lower))
-            direction[problem.parameters[p].path] = id.directions[k][p];
-        j["weakly_identified"].push_back({{"singular_value", id.singular_values[k]}, {"per_unit", direction}});
-      }
-    j["profile_margin"] = id.profile_margin;
-    j["profile_method"] = "from the fit outward in steps of range / (profile_points - 1), the others re-fitted at each "
-                          "point, until the objective exceeds the fit's by the margin, then 4 bisections and linear "
-                          "interpolation; status: identified, bounded by the prior, or not moved (no probe but the "
-                          "fit within the margin)";
-    if (!summary_file.empty())
-      j["posterior_summary"] = summary_file;
-    j["profile_points"] = id.profile_points;
-    j["profile_evaluations"] = id.profile_evaluations;
-    for (std::size_t k = 0; k < id.profiles.size(); ++k) {
-      const auto& pr = id.profiles[k];
-      const auto& fp = problem.parameters[k];
-      nlohmann::json row = {{"path", fp.path},
-                            {"fitted", fit.values[k]},
-                            {"lower", pr.lower},
-                            {"upper", pr.upper},
-                            {"status", pr.status},
-                            {"identified", pr.identified},
-                            {"lower_bounded", pr.lower_bounded},
-                            {"upper_bounded", pr.upper_bounded},
-                            {"prior_width", fp.upper - fp.lower},
-                            {"profile_width", pr.upper - pr.lower},
-                            {"grid", pr.grid},
-                            {"objective", pr.objective}};
-      // What the posterior (the paper's evidence, one study) leaves: its 90 % width against the
-      // prior's.
-      if (posterior_widths.count(fp.path)) {
-        row["posterior_width_90"] = posterior_widths.at(fp.path);
-        row["posterior_to_prior"] = posterior_widths.at(fp.path) / (fp.upper - fp.lower);
-      }
-      j["profiles"].push_back(row);
-    }
-    report["identifiability"] = j;
+    run.identifiability = identifiability(problem, fit, o.profile_points, o.profile_evaluations);
+    report["identifiability"] = identifiability_json(problem, fit, *run.identifiability, intervals, summary_file);
   }
   if (!o.out.empty())
     write_file_atomically(o.out, run.fitted.dump(2) + "\n");
