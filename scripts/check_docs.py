@@ -9,7 +9,11 @@ and compares every figure of:
     held-out 200-study columns) and the line under it (every claim, every satisfiable claim,
     the joint predictive p);
   - the fluency table, in README.md and in docs/fluency.md;
-  - the robot's holding times per round and per cycle in docs/human_model.md.
+  - the robot's holding times per round and per cycle in docs/human_model.md;
+  - the what-if tables over the shipped posterior (`sweep` at 400 draws: Adaptive and Sensor
+    against Timing per interval, Adaptive against Sensor per trigger pick) and the line that
+    reads Adaptive vs Sensor; only the quoted grid points are rerun (about 8 s), since a point's
+    studies and draws do not depend on the rest of its grid.
 A quoted number matches when it equals the program's value rounded to the decimals it is quoted
 with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
 there is any.
@@ -82,6 +86,7 @@ def table_rows(text):
     """The body rows of the first markdown table in `text`, as lists of cells."""
     rows = []
     for line in text.splitlines():
+        line = line.strip()  # a table inside a list item is indented
         if line.startswith("|") and not line.startswith("|---"):
             rows.append([c.strip() for c in line.strip().strip("|").split("|")])
     return rows[1:]
@@ -191,8 +196,61 @@ def check_holding(c, text, results_csv, cycles):
               [mean["sensor"], mean["sensor"] / cycles, mean["adaptive"], mean["timing"]])
 
 
-def check_all(docs, one, seeds, results_csv):
+# The grid points the what-if tables quote (README, "The same question over the posterior").
+INTERVALS = ["40", "50", "55", "58", "60", "61", "65", "70", "80", "90", "100", "110", "120"]
+TRIGGER_PICKS = ["8", "13", "15", "16", "17", "18"]
+
+
+def sweep_rows(text, axis):
+    """A sweep CSV's comparison rows by (grid value, level, measure)."""
+    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
+    return {(r[axis], r["level"], r["measure"]): r for r in rows if r["kind"] == "comparison"}
+
+
+def predictive(row):
+    """mean, q05, q95, prob_less of a comparison row, as the tables quote them."""
+    return [float(row[k]) for k in ("mean", "q05", "q95", "prob_less")]
+
+
+def check_what_if(c, readme, by_interval, by_trigger):
+    def at(point, level, measure, table=by_interval):
+        return predictive(table[(point, level, measure)])
+    passage = section(readme, "| interval | adaptive vs timing, assembly", "(58 and 61 s from")
+    for cells in table_rows(passage):
+        where = f"README what-if table over the posterior, row {cells[0]!r}"
+        point = cells[0].split()[0]
+        if point in INTERVALS:
+            a, s = at(point, "adaptive-timing", "assembly_time"), at(point, "sensor-timing", "assembly_time")
+            expected = a + s + [at(point, "adaptive-timing", "total_idle")[3]]
+        elif point == "80-120":
+            span = [p for p in INTERVALS if int(p) >= 80]
+            a = [at(p, "adaptive-timing", "assembly_time") for p in span]
+            s = [at(p, "sensor-timing", "assembly_time") for p in span]
+            idle = [at(p, "adaptive-timing", "total_idle")[3] for p in span]
+            expected = [a[0][0], a[-1][0], min(x[3] for x in a), s[0][0], s[-1][0], min(x[3] for x in s), min(idle)]
+        else:
+            c.problems.append(f"{where}: not a grid point this check runs")
+            continue
+        c.numbers(where, " ".join(cells[1:]), expected)
+    passage = section(readme, "| trigger pick | adaptive vs sensor, assembly", "A Sensor robot that fires")
+    for cells in table_rows(passage):
+        where = f"README trigger-pick table over the posterior, row {cells[0]!r}"
+        point = cells[0].split()[0]
+        if point not in TRIGGER_PICKS:
+            c.problems.append(f"{where}: not a grid point this check runs")
+            continue
+        c.numbers(where, " ".join(cells[1:]), at(point, "adaptive-sensor", "assembly_time", by_trigger) +
+                  at(point, "adaptive-sensor", "total_idle", by_trigger))
+    passage = section(readme, "Adaptive vs Sensor does not depend on the interval (", "the same bytes at every point")
+    a = at("13", "adaptive-sensor", "assembly_time", by_trigger)
+    idle = at("13", "adaptive-sensor", "total_idle", by_trigger)
+    c.numbers("README, Adaptive vs Sensor over the posterior", passage,
+              [a[0], None, a[1], a[2], idle[0], idle[1], idle[2], min(a[3], idle[3])])
+
+
+def check_all(docs, one, seeds, results_csv, what_if):
     c = Checker()
+    check_what_if(c, docs["README.md"], *what_if)
     check_replication_table(c, docs["README.md"], one, seeds)
     check_reading(c, docs["README.md"], one, seeds)
     check_fluency(c, "README.md", docs["README.md"], one)
@@ -221,12 +279,16 @@ def main():
     for name in ("README.md", "docs/fluency.md", "docs/human_model.md"):
         with open(os.path.join(ROOT, name), encoding="utf-8") as f:
             docs[name] = f.read()
+    what_if = (sweep_rows(run(a.hrcsim, "sweep", "--vary", "timing.interval=" + ",".join(INTERVALS), "--reps", "400",
+                              "--quiet"), "timing.interval"),
+               sweep_rows(run(a.hrcsim, "sweep", "--vary", "sensor.trigger_pick=" + ",".join(TRIGGER_PICKS), "--reps",
+                              "400", "--quiet"), "sensor.trigger_pick"))
     one = json.loads(run(a.hrcsim, "replicate", "--json"))
     seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
     with tempfile.TemporaryDirectory() as tmp:
         run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
         results_csv = os.path.join(tmp, "out", "results.csv")
-        c = check_all(docs, one, seeds, results_csv)
+        c = check_all(docs, one, seeds, results_csv, what_if)
         for p in c.problems:
             print(p)
         print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
@@ -239,13 +301,17 @@ def main():
                                  ("README.md", "misses by "),
                                  ("README.md", "| C-ACT |"),
                                  ("docs/fluency.md", "| F-DEL |"),
-                                 ("docs/human_model.md", "it holds the cube there")):
+                                 ("docs/human_model.md", "it holds the cube there"),
+                                 ("README.md", "| 58 s |"),
+                                 ("README.md", "| 80-120 s |"),
+                                 ("README.md", "| 16 |"),
+                                 ("README.md", "not depend on the interval (")):
                 changed = dict(docs, **{name: mutated(docs[name], anchor)})
-                if not check_all(changed, one, seeds, results_csv).problems:
+                if not check_all(changed, one, seeds, results_csv, what_if).problems:
                     print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
                     status = 1
             if status == 0:
-                print("self-test: a changed figure in each of the 8 checked passages is caught")
+                print("self-test: a changed figure in each of the 12 checked passages is caught")
     return status
 
 
