@@ -293,6 +293,112 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
   return run;
 }
 
+// --function paired-t: study r's outcome at every number of subjects, from the closed-form test.
+std::function<std::string(std::size_t)> paired_t_studies(PlanOptions& o, PlanDesign& design, nlohmann::json& inputs) {
+  if (o.function != "paired-t")
+    throw OptionError("--function: expected paired-t, got '" + o.function + "'");
+  if (!o.posterior.empty())
+    throw OptionError("--function paired-t has no unknowns to draw: leave out --posterior");
+  if (!(o.sd > 0) || !std::isfinite(o.sd) || !std::isfinite(o.effect))
+    throw OptionError("--sd: expected a positive number, --effect a finite one");
+  if (!(o.alpha > 0 && o.alpha < 1))
+    throw OptionError("--alpha: expected a number strictly between 0 and 1, got " + format_number(o.alpha));
+  if (!o.seed_given)
+    o.seed = 1;
+  design.mode = "power";
+  design.claims = {"paired t significant"};
+  design.satisfiable = {true};
+  inputs = {{"function", o.function}, {"effect", o.effect}, {"sd", o.sd}, {"alpha", o.alpha}};
+  return [&o, counts = design.counts](std::size_t r) {
+    Outcomes reproduced;
+    HalfWidths widths;
+    for (int n : counts) {
+      reproduced.push_back(paired_t_study(o, n, r));
+      widths.push_back({nan});
+    }
+    return study_text(reproduced, widths);
+  };
+}
+
+// Simulated studies of the scenario: study r is replication r of the seed at every number of
+// subjects (so its first subjects are the same people), with draw r of the posterior beneath the
+// --set values that hold; its text holds each judged claim's outcome and half-width.
+class SimulatedStudies {
+public:
+  SimulatedStudies(PlanOptions& o, PlanDesign& design, nlohmann::json& inputs) : o_(o), counts_(design.counts) {
+    judge_ = o.analysis == "rm" ? ClaimJudge::rm : ClaimJudge::paper;
+    const std::string file = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
+    base_ = sim::load_scenario(file, o.overrides, default_scenario_base());
+    o.seed = o.seed_given ? o.seed : default_seed_study_seed(base_);
+    overrides_ = o.overrides;
+    overrides_.push_back("study.seed=" + std::to_string(o.seed));
+    base_ = sim::load_scenario(file, overrides_, default_scenario_base());
+    setup_ = std::make_shared<ReplicationSetup>(prepare_replication(base_, o.targets_file));
+    // The rows this analysis judges: all under the paper's; no block row under rm.
+    for (std::size_t r = 0; r < setup_->rows.size(); ++r) {
+      if (judge_ == ClaimJudge::rm && setup_->rows[r].kind == ClaimRow::Kind::block) {
+        design.not_judged.push_back(setup_->rows[r].claim);
+        continue;
+      }
+      judged_.push_back(r);
+      design.claims.push_back(setup_->rows[r].claim);
+      design.satisfiable.push_back(setup_->audit.satisfiable[r]);
+    }
+    const AnswerPosterior drawn =
+        answer_posterior(o.posterior, o.point, o.scenario_file, base_, o.overrides, o.allow_unconverged);
+    particles_ = drawn.particles;
+    held_ = drawn.held_overrides;
+    if (particles_) {
+      design.posterior = particles_->provenance.to_json(static_cast<std::size_t>(o.reps));
+      design.posterior["held_at_set_value"] = held_;
+      design.posterior["common_draws"] = "study r at every number of subjects uses draw r";
+    }
+    design.mode = particles_ ? "assurance" : "power";
+    document_ = sim::overridable_document(base_);
+    inputs = {{"scenario_hash", fnv1a_hex(base_.resolved.dump())},
+              {"targets_hash", targets_hash(o.targets_file)},
+              {"held", held_},
+              {"streams", "study r: replication r of the seed"}};
+  }
+
+  std::string operator()(std::size_t r) const {
+    Outcomes reproduced;
+    HalfWidths widths;
+    for (int n : counts_) {
+      std::vector<std::string> layers = overrides_;
+      if (particles_)
+        for (auto& d : draw_overrides(*particles_, o_.seed, r))
+          layers.push_back(std::move(d));
+      layers.insert(layers.end(), held_.begin(), held_.end());
+      layers.push_back("study.subjects=" + std::to_string(n));
+      const Scenario s = sim::scenario_from_json(document_, base_.source, layers, "");
+      StudyRunner runner(s);
+      const ReplicationOutcome outcome =
+          replicate_once(runner, s, setup_->targets, setup_->rows, r, nullptr, false, judge_);
+      std::vector<bool> claim_reproduced;
+      std::vector<double> claim_widths;
+      for (std::size_t c : judged_) {
+        claim_reproduced.push_back(outcome.checks[c].reproduced);
+        claim_widths.push_back(percent_half_width(outcome, setup_->targets, setup_->rows[c], judge_));
+      }
+      reproduced.push_back(std::move(claim_reproduced));
+      widths.push_back(std::move(claim_widths));
+    }
+    return study_text(reproduced, widths);
+  }
+
+private:
+  const PlanOptions& o_;
+  std::vector<int> counts_;
+  ClaimJudge judge_ = ClaimJudge::paper;
+  Scenario base_;
+  std::vector<std::string> overrides_, held_;
+  std::shared_ptr<const ReplicationSetup> setup_;
+  std::vector<std::size_t> judged_;
+  std::shared_ptr<const ParticleSet> particles_;
+  nlohmann::json document_;
+};
+
 } // namespace
 
 PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
@@ -307,108 +413,15 @@ PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
     throw PartError("--resume needs --out: the journal of finished studies lives beside it");
   if (!o.out.empty())
     check_writable(o.out);
-  const ClaimJudge judge = o.analysis == "rm" ? ClaimJudge::rm : ClaimJudge::paper;
   PlanDesign design;
   design.counts = subject_counts(o.subjects);
   design.analysis = o.analysis;
   design.reps = o.reps;
-  const std::vector<int>& counts = design.counts;
   // Everything else a study's text depends on, for the identity of journals and parts.
   nlohmann::json inputs;
-  // Study r at every number of subjects: its claims' outcomes and half-widths, as one text.
-  std::function<std::string(std::size_t)> study;
-  std::unique_ptr<ReplicationSetup> setup;
-  std::vector<std::size_t> judged;
-  std::shared_ptr<const ParticleSet> particles;
-  std::vector<std::string> held, overrides;
-  nlohmann::json document;
-  Scenario base;
-  if (!o.function.empty()) {
-    if (o.function != "paired-t")
-      throw OptionError("--function: expected paired-t, got '" + o.function + "'");
-    if (!o.posterior.empty())
-      throw OptionError("--function paired-t has no unknowns to draw: leave out --posterior");
-    if (!(o.sd > 0) || !std::isfinite(o.sd) || !std::isfinite(o.effect))
-      throw OptionError("--sd: expected a positive number, --effect a finite one");
-    if (!(o.alpha > 0 && o.alpha < 1))
-      throw OptionError("--alpha: expected a number strictly between 0 and 1, got " + format_number(o.alpha));
-    if (!o.seed_given)
-      o.seed = 1;
-    design.mode = "power";
-    design.claims = {"paired t significant"};
-    design.satisfiable = {true};
-    inputs = {{"function", o.function}, {"effect", o.effect}, {"sd", o.sd}, {"alpha", o.alpha}};
-    study = [&o, &counts](std::size_t r) {
-      Outcomes reproduced;
-      HalfWidths widths;
-      for (int n : counts) {
-        reproduced.push_back(paired_t_study(o, n, r));
-        widths.push_back({nan});
-      }
-      return study_text(reproduced, widths);
-    };
-  } else {
-    const std::string file = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
-    base = sim::load_scenario(file, o.overrides, default_scenario_base());
-    o.seed = o.seed_given ? o.seed : default_seed_study_seed(base);
-    overrides = o.overrides;
-    overrides.push_back("study.seed=" + std::to_string(o.seed));
-    base = sim::load_scenario(file, overrides, default_scenario_base());
-    setup = std::make_unique<ReplicationSetup>(prepare_replication(base, o.targets_file));
-    // The rows this analysis judges: all under the paper's; no block row under rm.
-    for (std::size_t r = 0; r < setup->rows.size(); ++r) {
-      if (judge == ClaimJudge::rm && setup->rows[r].kind == ClaimRow::Kind::block) {
-        design.not_judged.push_back(setup->rows[r].claim);
-        continue;
-      }
-      judged.push_back(r);
-      design.claims.push_back(setup->rows[r].claim);
-      design.satisfiable.push_back(setup->audit.satisfiable[r]);
-    }
-    const AnswerPosterior drawn =
-        answer_posterior(o.posterior, o.point, o.scenario_file, base, o.overrides, o.allow_unconverged);
-    particles = drawn.particles;
-    held = drawn.held_overrides;
-    if (particles) {
-      design.posterior = particles->provenance.to_json(static_cast<std::size_t>(o.reps));
-      design.posterior["held_at_set_value"] = held;
-      design.posterior["common_draws"] = "study r at every number of subjects uses draw r";
-    }
-    design.mode = particles ? "assurance" : "power";
-    // One scenario per (subjects, study): the draw beneath the --set values that hold, then the
-    // number of subjects. Study r is replication r of the seed at every number of subjects, so
-    // its first subjects are the same people.
-    document = sim::overridable_document(base);
-    inputs = {{"scenario_hash", fnv1a_hex(base.resolved.dump())},
-              {"targets_hash", targets_hash(o.targets_file)},
-              {"held", held},
-              {"streams", "study r: replication r of the seed"}};
-    study = [&](std::size_t r) {
-      Outcomes reproduced;
-      HalfWidths widths;
-      for (int n : counts) {
-        std::vector<std::string> layers = overrides;
-        if (particles)
-          for (auto& d : draw_overrides(*particles, o.seed, r))
-            layers.push_back(std::move(d));
-        layers.insert(layers.end(), held.begin(), held.end());
-        layers.push_back("study.subjects=" + std::to_string(n));
-        const Scenario s = sim::scenario_from_json(document, base.source, layers, "");
-        StudyRunner runner(s);
-        const ReplicationOutcome outcome =
-            replicate_once(runner, s, setup->targets, setup->rows, r, nullptr, false, judge);
-        std::vector<bool> claim_reproduced;
-        std::vector<double> claim_widths;
-        for (std::size_t c : judged) {
-          claim_reproduced.push_back(outcome.checks[c].reproduced);
-          claim_widths.push_back(percent_half_width(outcome, setup->targets, setup->rows[c], judge));
-        }
-        reproduced.push_back(std::move(claim_reproduced));
-        widths.push_back(std::move(claim_widths));
-      }
-      return study_text(reproduced, widths);
-    };
-  }
+  const std::function<std::string(std::size_t)> study =
+      o.function.empty() ? std::function<std::string(std::size_t)>(SimulatedStudies(o, design, inputs))
+                         : paired_t_studies(o, design, inputs);
   design.seed = o.seed;
 
   FarmOptions farm;
