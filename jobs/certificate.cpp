@@ -248,9 +248,7 @@ Verdict verdict_of(const nlohmann::json& coverage, const stats::RankEcdf& e, dou
   return verdict;
 }
 
-} // namespace
-
-CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
+void check_certify_options(const CertifyOptions& o) {
   if (o.truths < limits::certify.lo || o.truths > limits::certify.hi)
     throw OptionError("--certify: truths must be in " + std::to_string(limits::certify.lo) + ".." +
                       std::to_string(limits::certify.hi) + ", got " + std::to_string(o.truths));
@@ -261,6 +259,84 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
                       std::to_string(10 * o.accept) + ") to " + std::to_string(streams::max_table));
   if (!o.posterior.null_model.empty())
     throw OptionError("--certify: not with --null-model (the certificate is of one model's posterior)");
+}
+
+// ranks.csv: every truth's rank and reported quantiles per unknown, and its tolerance.
+std::string ranks_csv(const std::vector<AbcParameter>& ps, const Draws& truths,
+                      const std::vector<TruthPosterior>& posteriors) {
+  const std::size_t d = ps.size();
+  std::ostringstream ranks;
+  ranks << "truth,path,value,rank";
+  for (const char* q : reported_names)
+    ranks << ',' << q;
+  ranks << ",tolerance\n";
+  for (std::size_t i = 0; i < posteriors.size(); ++i)
+    for (std::size_t k = 0; k < d; ++k) {
+      ranks << i + 1 << ',' << ps[k].name << ',' << format_number(truths.theta[i * d + k]) << ','
+            << posteriors[i].ranks[k];
+      for (double q : posteriors[i].quantiles[k])
+        ranks << ',' << format_number(q);
+      ranks << ',' << format_number(posteriors[i].tolerance) << '\n';
+    }
+  return ranks.str();
+}
+
+// One unknown's rank ECDF (its rows into ecdf), its coverage at each level (into coverage_csv),
+// how much the figures narrow it, and the verdict on all three.
+struct UnknownSummary {
+  nlohmann::json json;
+  bool calibrated = false;
+};
+
+UnknownSummary summarize_unknown(std::size_t k, const std::vector<AbcParameter>& ps, const Draws& truths,
+                                 const std::vector<TruthPosterior>& posteriors, const stats::BoundedPrior& prior,
+                                 int accept, std::ostream& ecdf, std::ostream& coverage_csv) {
+  const std::size_t d = ps.size(), n_truths = posteriors.size();
+  std::vector<int> rk;
+  for (const auto& p : posteriors)
+    rk.push_back(p.ranks[k]);
+  const stats::RankEcdf e = stats::rank_ecdf(rk, accept);
+  for (std::size_t z = 0; z < e.z.size(); ++z)
+    ecdf << ps[k].name << ',' << format_number(e.z[z]) << ',' << format_number(e.difference[z]) << ','
+         << format_number(e.lower[z]) << ',' << format_number(e.upper[z]) << '\n';
+  nlohmann::json cover = nlohmann::json::array();
+  for (double level : certify_levels) {
+    const std::size_t lo = quantile_index((1 - level) / 2), hi = quantile_index((1 + level) / 2);
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < n_truths; ++i) {
+      const double v = truths.theta[i * d + k];
+      inside += v >= posteriors[i].quantiles[k][lo] && v <= posteriors[i].quantiles[k][hi] ? 1 : 0;
+    }
+    const auto [low, high] = stats::wilson_interval(static_cast<double>(inside), static_cast<double>(n_truths));
+    const double share = static_cast<double>(inside) / static_cast<double>(n_truths);
+    cover.push_back({{"level", level}, {"inside", inside}, {"of", n_truths}, {"share", share},
+                     {"low", low}, {"high", high}});
+    coverage_csv << ps[k].name << ',' << format_number(level) << ',' << inside << ',' << n_truths << ','
+                 << format_number(share) << ',' << format_number(low) << ',' << format_number(high) << '\n';
+  }
+  // How much the figures narrow the unknown: the posterior's 90 % width over the prior's.
+  std::vector<double> widths;
+  const double prior_width = prior.q95() - prior.q05();
+  for (const auto& p : posteriors)
+    widths.push_back((p.quantiles[k][quantile_index(0.95)] - p.quantiles[k][quantile_index(0.05)]) / prior_width);
+  std::sort(widths.begin(), widths.end());
+  const double width_share = stats::sorted_quantile(widths, 0.5);
+  const Verdict verdict = verdict_of(cover, e, width_share);
+  return {{{"path", ps[k].name},
+           {"prior", prior.in_words()},
+           {"coverage", cover},
+           {"ranks_inside_band", e.inside},
+           {"band_gamma", e.gamma},
+           {"mean_rank_fraction", e.mean_fraction},
+           {"width_share_90", width_share},
+           {"verdict", verdict.words}},
+          verdict.calibrated};
+}
+
+} // namespace
+
+CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
+  check_certify_options(o);
   std::string targets_path;
   const CalibrationProblem problem = posterior_problem(o.posterior, targets_path);
   const sim::Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
@@ -299,64 +375,16 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
   });
 
   CertifyRun run;
-  std::ostringstream ranks, ecdf, coverage_csv;
-  ranks << "truth,path,value,rank";
-  for (const char* q : reported_names)
-    ranks << ',' << q;
-  ranks << ",tolerance\n";
-  for (std::size_t i = 0; i < n_truths; ++i)
-    for (std::size_t k = 0; k < d; ++k) {
-      ranks << i + 1 << ',' << ps[k].name << ',' << format_number(truths.theta[i * d + k]) << ','
-            << posteriors[i].ranks[k];
-      for (double q : posteriors[i].quantiles[k])
-        ranks << ',' << format_number(q);
-      ranks << ',' << format_number(posteriors[i].tolerance) << '\n';
-    }
+  std::ostringstream ecdf, coverage_csv;
   ecdf << "path,z,difference,lower,upper\n";
   coverage_csv << "path,level,inside,of,share,low,high\n";
   const std::vector<stats::BoundedPrior> priors = priors_of(ps);
   nlohmann::json unknowns = nlohmann::json::array();
   bool all_calibrated = true;
   for (std::size_t k = 0; k < d; ++k) {
-    std::vector<int> rk;
-    for (const auto& p : posteriors)
-      rk.push_back(p.ranks[k]);
-    const stats::RankEcdf e = stats::rank_ecdf(rk, o.accept);
-    for (std::size_t z = 0; z < e.z.size(); ++z)
-      ecdf << ps[k].name << ',' << format_number(e.z[z]) << ',' << format_number(e.difference[z]) << ','
-           << format_number(e.lower[z]) << ',' << format_number(e.upper[z]) << '\n';
-    nlohmann::json cover = nlohmann::json::array();
-    for (double level : certify_levels) {
-      const std::size_t lo = quantile_index((1 - level) / 2), hi = quantile_index((1 + level) / 2);
-      std::size_t inside = 0;
-      for (std::size_t i = 0; i < n_truths; ++i) {
-        const double v = truths.theta[i * d + k];
-        inside += v >= posteriors[i].quantiles[k][lo] && v <= posteriors[i].quantiles[k][hi] ? 1 : 0;
-      }
-      const auto [low, high] = stats::wilson_interval(static_cast<double>(inside), static_cast<double>(n_truths));
-      const double share = static_cast<double>(inside) / static_cast<double>(n_truths);
-      cover.push_back({{"level", level}, {"inside", inside}, {"of", n_truths}, {"share", share},
-                       {"low", low}, {"high", high}});
-      coverage_csv << ps[k].name << ',' << format_number(level) << ',' << inside << ',' << n_truths << ','
-                   << format_number(share) << ',' << format_number(low) << ',' << format_number(high) << '\n';
-    }
-    // How much the figures narrow the unknown: the posterior's 90 % width over the prior's.
-    std::vector<double> widths;
-    const double prior_width = priors[k].q95() - priors[k].q05();
-    for (const auto& p : posteriors)
-      widths.push_back((p.quantiles[k][quantile_index(0.95)] - p.quantiles[k][quantile_index(0.05)]) / prior_width);
-    std::sort(widths.begin(), widths.end());
-    const double width_share = stats::sorted_quantile(widths, 0.5);
-    const Verdict verdict = verdict_of(cover, e, width_share);
-    all_calibrated = all_calibrated && verdict.calibrated;
-    unknowns.push_back({{"path", ps[k].name},
-                        {"prior", priors[k].in_words()},
-                        {"coverage", cover},
-                        {"ranks_inside_band", e.inside},
-                        {"band_gamma", e.gamma},
-                        {"mean_rank_fraction", e.mean_fraction},
-                        {"width_share_90", width_share},
-                        {"verdict", verdict.words}});
+    const UnknownSummary summary = summarize_unknown(k, ps, truths, posteriors, priors[k], o.accept, ecdf, coverage_csv);
+    all_calibrated = all_calibrated && summary.calibrated;
+    unknowns.push_back(summary.json);
   }
   std::vector<double> tolerances;
   for (const auto& p : posteriors)
@@ -392,7 +420,7 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
       {"targets_file", targets_path},
       {"priors_file", problem.priors_file},
       {"hrcsim", provenance()}};
-  run.ranks_csv = ranks.str();
+  run.ranks_csv = ranks_csv(ps, truths, posteriors);
   run.ecdf_csv = ecdf.str();
   run.coverage_csv = coverage_csv.str();
   if (!out_dir.empty()) {
