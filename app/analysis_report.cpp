@@ -251,9 +251,14 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
                   "estimate", "SE", "df", "95% CI (unadjusted)", "t", "p", "p holm", "d");
     out << line;
     for (const auto& p : m.pairs) {
+      // Appended piece by piece: GCC 12 at -O2 reports a false overflow in "[" + std::string&&.
+      std::string interval = "[";
+      interval += g4(p.lower);
+      interval += ", ";
+      interval += g4(p.upper);
+      interval += "]";
       std::snprintf(line, sizeof line, "  %-34s %11s %10s %6s %23s %9s %9s %9s %8s\n", p.contrast.c_str(),
-                    g4(p.estimate).c_str(), g4(p.se).c_str(), g4(p.df).c_str(),
-                    ("[" + g4(p.lower) + ", " + g4(p.upper) + "]").c_str(), g4(p.t).c_str(),
+                    g4(p.estimate).c_str(), g4(p.se).c_str(), g4(p.df).c_str(), interval.c_str(), g4(p.t).c_str(),
                     format_p_value(p.p).c_str(), format_p_value(p.p_holm).c_str(), g4(p.d).c_str());
       out << line;
     }

@@ -92,21 +92,21 @@ FarmRun run_farm(const FarmOptions& o, const std::function<std::string(std::size
   run.wanted = wanted.size();
   run.texts = read_journal(o.journal, o.resume, run.header, control, "run");
   run.resumed = run.texts.size();
-  std::vector<std::size_t> left;
+  std::vector<std::size_t> to_run;
   for (std::size_t task : wanted)
     if (!run.texts.count(task))
-      left.push_back(task);
+      to_run.push_back(task);
   if (control.progress && run.resumed > 0) // what the journal holds, before the first new task
     control.progress(run.texts.size(), run.wanted);
   Keeper keeper(o, run, control);
   const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
   if (cluster.distributed()) {
-    cluster.farm(left, compute, [&](std::size_t task, const std::string& text) { keeper.keep(task, text); });
+    cluster.farm(to_run, compute, [&](std::size_t task, const std::string& text) { keeper.keep(task, text); });
   } else {
-    parallel_for(left.size(), o.threads, [&](std::size_t i) {
+    parallel_for(to_run.size(), o.threads, [&](std::size_t i) {
       if (cancelled())
         return false;
-      keeper.keep(left[i], compute(left[i]));
+      keeper.keep(to_run[i], compute(to_run[i]));
       return !cancelled();
     });
   }
