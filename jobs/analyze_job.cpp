@@ -340,16 +340,10 @@ std::vector<std::string> paper_model_order() {
   return order;
 }
 
-AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& given) {
-  AnalyzeRequest request = given;
-  const stats::CsvFile csv = request.wide.empty() ? input : wide_to_long(input, request);
-  if (!request.wide.empty() && request.measures.empty())
-    request.measures = {"value"};
-  AnalyzeReport report;
-  report.file = csv.source;
-  report.request = request;
-  report.rows = input.rows.size();
-  report.notes = csv.notes;
+namespace {
+
+// The one-factor analysis's choices from the request: its design and sphericity correction.
+stats::AnalysisOptions analysis_options(const AnalyzeRequest& request) {
   stats::AnalysisOptions options = request.analysis;
   if (request.design == "block")
     options.design = stats::DesignChoice::block;
@@ -366,6 +360,11 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
   } catch (const std::invalid_argument& e) {
     throw stats::DataError(std::string("correction: ") + e.what());
   }
+  return options;
+}
+
+// How each measure's long table is read: level order, the paper's model order first, aggregation.
+stats::LongTableOptions long_table_options(const AnalyzeRequest& request) {
   stats::LongTableOptions table_options;
   table_options.level_order = request.levels;
   table_options.sort_levels = true;
@@ -376,6 +375,63 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
     table_options.aggregate = stats::Aggregate::median;
   else if (request.aggregate != "none")
     throw stats::DataError("aggregate: expected none, mean or median, got '" + request.aggregate + "'");
+  return table_options;
+}
+
+// The long table of every measure to analyse: the named ones, or every numeric column but the
+// subject and the treatment, less those with nothing to compare (each skip said in the report).
+// All are read before any is skipped, so bad data is an error first.
+std::vector<stats::LongTable> measure_tables(const stats::CsvFile& csv, const AnalyzeRequest& request,
+                                             const std::string& subject,
+                                             const stats::LongTableOptions& table_options, AnalyzeReport& report) {
+  std::vector<std::string> exclude{request.treatment};
+  if (!subject.empty())
+    exclude.push_back(subject);
+  const bool named = !request.measures.empty();
+  const std::vector<std::string> candidates =
+      named ? request.measures : stats::numeric_columns(csv, exclude);
+  std::vector<stats::LongTable> tables;
+  const std::size_t t_col = stats::column_index(csv, request.treatment);
+  for (const auto& m : candidates) {
+    if (!named) {
+      // A column filled for one level only (what only the adaptive model predicts, in
+      // cycles.csv) compares nothing.
+      const std::size_t m_col = stats::column_index(csv, m);
+      std::vector<std::string> levels;
+      for (const auto& row : csv.rows)
+        if (!stats::is_missing(row[m_col]) &&
+            std::find(levels.begin(), levels.end(), row[t_col]) == levels.end())
+          levels.emplace_back(row[t_col]);
+      if (levels.size() < 2) {
+        report.skipped.push_back({m, "values for one level only (" + join_names(levels) +
+                                         "): nothing to compare"});
+        continue;
+      }
+    }
+    stats::LongTable table = stats::long_table(csv, subject, request.treatment, m, table_options);
+    const std::string reason = skip_reason(csv, stats::column_index(csv, m), subject, named, table);
+    if (reason.empty())
+      tables.push_back(std::move(table));
+    else
+      report.skipped.push_back({m, reason});
+  }
+  return tables;
+}
+
+} // namespace
+
+AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& given) {
+  AnalyzeRequest request = given;
+  const stats::CsvFile csv = request.wide.empty() ? input : wide_to_long(input, request);
+  if (!request.wide.empty() && request.measures.empty())
+    request.measures = {"value"};
+  AnalyzeReport report;
+  report.file = csv.source;
+  report.request = request;
+  report.rows = input.rows.size();
+  report.notes = csv.notes;
+  const stats::AnalysisOptions options = analysis_options(request);
+  const stats::LongTableOptions table_options = long_table_options(request);
   if (request.declared()) {
     if (!request.wide.empty())
       throw stats::DataError("--wide reads one factor: use --treatment, not --within/--between");
@@ -410,37 +466,7 @@ AnalyzeReport analyze_table(const stats::CsvFile& input, const AnalyzeRequest& g
   if (!subject.empty())
     refuse_ambiguous_design(csv, subject, request.treatment, request.measures,
                             request.aggregate != "none");
-  std::vector<std::string> exclude{request.treatment};
-  if (!subject.empty())
-    exclude.push_back(subject);
-  const bool named = !request.measures.empty();
-  const std::vector<std::string> candidates =
-      named ? request.measures : stats::numeric_columns(csv, exclude);
-  std::vector<stats::LongTable> tables; // read first: bad data is an error before any skipping
-  const std::size_t t_col = stats::column_index(csv, request.treatment);
-  for (const auto& m : candidates) {
-    if (!named) {
-      // A column filled for one level only (what only the adaptive model predicts, in
-      // cycles.csv) compares nothing.
-      const std::size_t m_col = stats::column_index(csv, m);
-      std::vector<std::string> levels;
-      for (const auto& row : csv.rows)
-        if (!stats::is_missing(row[m_col]) &&
-            std::find(levels.begin(), levels.end(), row[t_col]) == levels.end())
-          levels.emplace_back(row[t_col]);
-      if (levels.size() < 2) {
-        report.skipped.push_back({m, "values for one level only (" + join_names(levels) +
-                                         "): nothing to compare"});
-        continue;
-      }
-    }
-    stats::LongTable table = stats::long_table(csv, subject, request.treatment, m, table_options);
-    const std::string reason = skip_reason(csv, stats::column_index(csv, m), subject, named, table);
-    if (reason.empty())
-      tables.push_back(std::move(table));
-    else
-      report.skipped.push_back({m, reason});
-  }
+  const std::vector<stats::LongTable> tables = measure_tables(csv, request, subject, table_options, report);
   if (tables.empty()) {
     std::string msg = csv.source + ": no numeric column besides '" + request.subject + "' and '" +
                       request.treatment + "' to analyse (name one with --measure)";
