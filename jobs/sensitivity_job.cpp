@@ -297,7 +297,10 @@ std::vector<std::string> unreliable_reasons(double noise_share, const std::vecto
   return reasons;
 }
 
-// One row: the output's names, the input, its index values in the table's order, reliable.
+const double none = std::numeric_limits<double>::quiet_NaN(); // written NA
+
+// One row: the output's names, the input, its index values in the table's order (the index
+// columns after them NA: a first-order row of a table with S2 columns), reliable.
 void add_index_row(Table& table, const std::string& method, const Output& output, const std::string& input,
                    std::initializer_list<double> values, bool reliable) {
   std::size_t c = 0;
@@ -305,10 +308,11 @@ void add_index_row(Table& table, const std::string& method, const Output& output
     table.add(c++, std::string_view(*text));
   for (double v : values)
     table.add(c++, v);
+  const std::size_t reliable_column = table.columns().size() - 1;
+  while (c < reliable_column)
+    table.add(c++, none);
   table.add(c, reliable);
 }
-
-const double none = std::numeric_limits<double>::quiet_NaN(); // written NA
 
 } // namespace
 
@@ -567,13 +571,8 @@ OutputIndices sobol_output(const SensitivityOptions& o, const Problem& p, std::s
     const auto& x = s.inputs[i];
     const auto reasons = unreliable_reasons(
         noise_share, {{"S1", x.s1, x.s1_lower, x.s1_upper}, {"ST", x.st, x.st_lower, x.st_upper}}, true);
-    if (second)
-      add_index_row(table, o.method, name, p.inputs[i].path,
-                    {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share, none, none, none},
-                    reasons.empty());
-    else
-      add_index_row(table, o.method, name, p.inputs[i].path,
-                    {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share}, reasons.empty());
+    add_index_row(table, o.method, name, p.inputs[i].path,
+                  {x.s1, x.s1_lower, x.s1_upper, x.st, x.st_lower, x.st_upper, noise_share}, reasons.empty());
     tally.note(reasons);
     result.indices.push_back({{"input", p.inputs[i].path},
                               {"S1", x.s1},

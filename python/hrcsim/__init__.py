@@ -324,10 +324,8 @@ def _frame_column(series: pd.Series, is_factor: bool) -> tuple[Any, ...]:
     level keeps its text (1 stays "1", even in a float column that pandas made float by a
     missing value)."""
     if not is_factor:
-        if pd.api.types.is_bool_dtype(series):
-            return ("int", series.to_numpy(dtype=np.int64))
-        if pd.api.types.is_integer_dtype(series) and not series.isna().any():
-            return ("int", series.to_numpy(dtype=np.int64))
+        if pd.api.types.is_bool_dtype(series) or (pd.api.types.is_integer_dtype(series) and not series.isna().any()):
+            return ("int", series.to_numpy(dtype=np.int64))  # booleans as 0 and 1
         if pd.api.types.is_numeric_dtype(series):
             return ("real", series.to_numpy(dtype=float, na_value=np.nan))
     codes, uniques = pd.factorize(series, use_na_sentinel=True)
