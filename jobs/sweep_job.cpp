@@ -19,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -36,41 +37,36 @@ namespace {
 
 using Type = Table::Type;
 
-bool reads_as_integer(const std::string& label) {
-  std::int64_t v = 0;
-  const auto r = std::from_chars(label.data(), label.data() + label.size(), v);
-  return r.ec == std::errc() && r.ptr == label.data() + label.size();
-}
-
-bool reads_as_real(const std::string& label) {
-  double v = 0;
-  const auto r = std::from_chars(label.data(), label.data() + label.size(), v);
-  return r.ec == std::errc() && r.ptr == label.data() + label.size();
+// The label as a T when the whole of it reads as one (std::from_chars: no sign, space or suffix
+// beyond the number's own).
+template <class T> std::optional<T> read_whole(const std::string& label) {
+  T value{};
+  const auto r = std::from_chars(label.data(), label.data() + label.size(), value);
+  if (r.ec != std::errc() || r.ptr != label.data() + label.size())
+    return std::nullopt;
+  return value;
 }
 
 Type axis_type(const SweepAxis& axis) {
-  const auto all = [&axis](auto reads) { return std::all_of(axis.labels.begin(), axis.labels.end(), reads); };
-  if (all(reads_as_integer))
+  const auto all = [&axis](auto reads) {
+    return std::all_of(axis.labels.begin(), axis.labels.end(), [&](const std::string& l) { return reads(l).has_value(); });
+  };
+  if (all(read_whole<std::int64_t>))
     return Type::integer;
-  if (all(reads_as_real))
+  if (all(read_whole<double>))
     return Type::real;
   return Type::text;
 }
 
+// A cell of an axis column typed by axis_type, so the label reads as its type.
 void add_label(Table& table, std::size_t c, const std::string& label) {
   switch (table.columns()[c].type) {
-  case Type::integer: {
-    std::int64_t v = 0;
-    std::from_chars(label.data(), label.data() + label.size(), v);
-    table.add(c, v);
+  case Type::integer:
+    table.add(c, *read_whole<std::int64_t>(label));
     break;
-  }
-  case Type::real: {
-    double v = 0;
-    std::from_chars(label.data(), label.data() + label.size(), v);
-    table.add(c, v);
+  case Type::real:
+    table.add(c, *read_whole<double>(label));
     break;
-  }
   default: // text: no scenario value is a boolean
     table.add(c, std::string_view(label));
     break;
