@@ -89,12 +89,29 @@ if(HRCSIM_MPI)
   find_package(Boost 1.74 REQUIRED COMPONENTS mpi serialization)
 endif()
 
+# Extra compile flags for the layers that translate and orchestrate (jobs/, app/): option parsing,
+# request checks, table and report writing, code that runs a few times per command while the
+# studies it starts run in sim/ and lab/. The sanitizer build gives them -O0 (scripts/fuzz.sh),
+# where their CLI11 and nlohmann-json templates cost the most compile time for the least run time.
+set(HRCSIM_GLUE_FLAGS "" CACHE STRING "Extra compile flags for jobs/ and app/ (the sanitizer build: -O0)")
+# Where two objects instantiate the same template or inline function (nlohmann-json, std::string,
+# Eigen), the linker keeps the first copy it meets. A program that lists the libraries' objects
+# in this order (tests/CMakeLists.txt; hrcsim itself when HRCSIM_GLUE_FLAGS is set) keeps the
+# copies compiled with the build's own flags, so the code that computes runs as it ships.
+set(hrcsim_library_objects)
+foreach(library hrcsim_sim hrcsim_stats hrcsim_common hrcsim_lab hrcsim_jobs hrcsim_cli)
+  list(APPEND hrcsim_library_objects $<TARGET_OBJECTS:${library}>)
+endforeach()
+
 add_subdirectory(common)
 add_subdirectory(stats)
 add_subdirectory(sim)
 add_subdirectory(lab)
 add_subdirectory(jobs)
 add_subdirectory(app)
+foreach(glue hrcsim_jobs hrcsim_cli)
+  target_compile_options(${glue} PRIVATE ${HRCSIM_GLUE_FLAGS})
+endforeach()
 foreach(fuzzed hrcsim_common hrcsim_sim hrcsim_stats)
   hrcsim_fuzz_coverage(${fuzzed})
 endforeach()

@@ -20,11 +20,12 @@ source "$here/scripts/packages.sh"
 "$here/scripts/install_packages.sh" "${hrcsim_clang_packages[@]}"
 generator=()
 [ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
-# The libraries at -O1, the tests at -O0 (HRCSIM_TEST_FLAGS' default): tests/CMakeLists.txt links
-# the libraries' objects first, so their -O1 copies of shared templates are the ones kept.
+# The libraries that compute (common, sim, stats, lab) at -O1; the tests (HRCSIM_TEST_FLAGS'
+# default) and the layers that translate and orchestrate (jobs, app: HRCSIM_GLUE_FLAGS) at -O0.
+# The programs link the -O1 objects first, so their copies of shared templates are the ones kept.
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON \
-      -DHRCSIM_PYTHON=OFF >/dev/null
+      -DHRCSIM_GLUE_FLAGS=${HRCSIM_GLUE_FLAGS--O0} -DHRCSIM_PYTHON=OFF >/dev/null
 if [ $build_only = 1 ]; then
   cmake --build "$build" -j2
   exit 0

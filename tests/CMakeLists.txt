@@ -13,11 +13,9 @@ include(GoogleTest)
 # under the sanitizers 312 s against 142 s. So each test executable is linked from the libraries'
 # objects first and its own objects after them: the library's optimised copies win, and the code
 # the tests run is the code that ships.
+# (hrcsim_library_objects, from the top-level CMakeLists.txt, lists them in the order that keeps
+# the copies compiled with the build's flags.)
 set(HRCSIM_TEST_FLAGS "-O0" CACHE STRING "Extra compile flags for the GoogleTest executables")
-set(hrcsim_library_objects)
-foreach(library hrcsim_cli hrcsim_jobs hrcsim_lab hrcsim_sim hrcsim_stats hrcsim_common)
-  list(APPEND hrcsim_library_objects $<TARGET_OBJECTS:${library}>)
-endforeach()
 
 function(hrcsim_test name)
   add_library(${name}_code OBJECT ${ARGN})
