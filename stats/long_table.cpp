@@ -251,58 +251,72 @@ bool is_missing(std::string_view cell) {
   return t.empty() || t == "NA" || t == "NaN" || t == "na" || t == "nan" || t == "N/A";
 }
 
-CsvFile parse_csv(const std::string& input, const std::string& source, const CsvDialect& dialect) {
-  CsvFile csv;
-  csv.source = source;
-  std::string_view text = input; // a view: the file is not copied
-  if (text.substr(0, 3) == "\xEF\xBB\xBF")
-    text.remove_prefix(3);
-  // Names end up in JSON output, which must be UTF-8: refuse bad bytes here, where they are.
-  if (const auto bad = first_invalid_utf8(text)) {
-    const std::string_view before(text.data(), *bad);
-    const auto last_newline = before.rfind('\n');
-    const std::size_t line_start = last_newline == std::string_view::npos ? 0 : last_newline + 1;
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[*bad]));
-    fail_at(source, 1 + static_cast<std::size_t>(std::count(before.begin(), before.end(), '\n')),
-            "byte " + std::to_string(*bad - line_start + 1) + " of the line (" + hex +
-                ") is not UTF-8; expected UTF-8 text (re-save the file as UTF-8)");
-  }
+namespace {
+
+// Names end up in JSON output, which must be UTF-8: refuse bad bytes here, where they are.
+void check_utf8(std::string_view text, const std::string& source) {
+  const auto bad = first_invalid_utf8(text);
+  if (!bad)
+    return;
+  const std::string_view before(text.data(), *bad);
+  const auto last_newline = before.rfind('\n');
+  const std::size_t line_start = last_newline == std::string_view::npos ? 0 : last_newline + 1;
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(text[*bad]));
+  fail_at(source, 1 + static_cast<std::size_t>(std::count(before.begin(), before.end(), '\n')),
+          "byte " + std::to_string(*bad - line_start + 1) + " of the line (" + hex +
+              ") is not UTF-8; expected UTF-8 text (re-save the file as UTF-8)");
+}
+
+// How the records are laid out, read from the first lines.
+struct CsvLayout {
+  char separator = ',';
+  bool skip_title = false; // a first line above the header
+  bool r_header = false;   // R's write.table(row.names = TRUE): the header one field short
+};
+
+CsvLayout detect_layout(std::string_view text, const CsvDialect& dialect, CsvFile& csv) {
+  CsvLayout layout;
   // The separator: given, or the candidate that splits the first lines into the most fields. A
   // first line with fewer fields than the next is a title (a spreadsheet's export often has one).
   const std::vector<std::string_view> head = first_lines(text);
-  bool skip_title = false;
-  char separator = dialect.separator;
-  if (separator == 0) {
-    separator = ',';
+  layout.separator = dialect.separator;
+  if (layout.separator == 0) {
+    layout.separator = ',';
     std::size_t best = 1;
-    for (char candidate : {',', ';', '\t'}) {
-      for (std::size_t l = 0; l < head.size(); ++l) {
-        const std::size_t n = count_fields(head[l], candidate);
+    for (char candidate : {',', ';', '\t'})
+      for (const auto& line : head) {
+        const std::size_t n = count_fields(line, candidate);
         if (n > best) {
           best = n;
-          separator = candidate;
+          layout.separator = candidate;
         }
       }
-    }
-    if (separator != ',')
-      csv.notes.push_back("separator " + separator_name(separator) + " detected from the header");
+    if (layout.separator != ',')
+      csv.notes.push_back("separator " + separator_name(layout.separator) + " detected from the header");
   }
   // R's write.table(row.names = TRUE) writes a header one field short, every name quoted, and a
   // row name first on each row: read as R's read.table reads it (the row names an unnamed first
   // column). An unquoted shorter first line is a title, as before.
-  bool r_header = false;
-  if (head.size() == 2 && count_fields(head[0], separator) + 1 == count_fields(head[1], separator) &&
-      all_fields_quoted(head[0], separator)) {
-    r_header = true;
+  const char sep = layout.separator;
+  if (head.size() == 2 && count_fields(head[0], sep) + 1 == count_fields(head[1], sep) &&
+      all_fields_quoted(head[0], sep)) {
+    layout.r_header = true;
     csv.notes.push_back("header one field short with quoted names (R's write.table): the first "
                         "column is R's row names");
-  } else if (head.size() == 2 && count_fields(head[0], separator) < count_fields(head[1], separator)) {
-    skip_title = true;
+  } else if (head.size() == 2 && count_fields(head[0], sep) < count_fields(head[1], sep)) {
+    layout.skip_title = true;
     csv.notes.push_back("first line " + quote_name(trim(std::string(head[0]))) +
                         " skipped as a title above the header");
   }
-  csv.separator = separator;
+  return layout;
+}
+
+// Splits the text into the header and the rows (RFC 4180 quoting; blank lines skipped), with
+// each row's first line. The header's line is csv.lines' first entry.
+void split_records(std::string_view text, CsvLayout layout, const CsvDialect& dialect, CsvFile& csv) {
+  const std::string& source = csv.source;
+  const char separator = layout.separator;
   std::vector<std::string> fields;
   std::string field;
   bool in_quotes = false, row_has_content = false;
@@ -310,16 +324,16 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
   auto end_row = [&] {
     fields.push_back(field);
     field.clear();
-    if (skip_title && (row_has_content || fields.size() > 1)) {
-      skip_title = false;
+    if (layout.skip_title && (row_has_content || fields.size() > 1)) {
+      layout.skip_title = false;
     } else if (row_has_content || fields.size() > 1) {
       if (csv.header.empty() && csv.rows.empty() && csv.lines.empty()) {
         csv.header = fields;
         for (auto& h : csv.header)
           h = trim(h);
-        if (r_header)
+        if (layout.r_header)
           csv.header.insert(csv.header.begin(), "");
-        csv.lines.push_back(row_line); // header line, popped below
+        csv.lines.push_back(row_line); // header line, popped by the caller
       } else {
         if (fields.size() != csv.header.size())
           fail_at(source, row_line,
@@ -379,6 +393,34 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
     fail_at(source, row_line, "unterminated quoted field");
   if (row_has_content || !field.empty() || !fields.empty())
     end_row();
+}
+
+// Decimal commas only where the separator leaves commas free and the numbers use them.
+char detect_decimal(const CsvFile& csv) {
+  bool commas = false, points = false;
+  if (csv.separator != ',')
+    for (const auto& row : csv.rows)
+      for (std::size_t c = 0; c < row.size(); ++c) {
+        const std::string_view cell = row[c];
+        commas = commas || decimal_comma_number(cell);
+        double v = 0;
+        points = points || (cell.find('.') != std::string::npos && parse_number(cell, v) == NumberKind::finite);
+      }
+  return commas && !points ? ',' : '.';
+}
+
+} // namespace
+
+CsvFile parse_csv(const std::string& input, const std::string& source, const CsvDialect& dialect) {
+  CsvFile csv;
+  csv.source = source;
+  std::string_view text = input; // a view: the file is not copied
+  if (text.substr(0, 3) == "\xEF\xBB\xBF")
+    text.remove_prefix(3);
+  check_utf8(text, source);
+  const CsvLayout layout = detect_layout(text, dialect, csv);
+  csv.separator = layout.separator;
+  split_records(text, layout, dialect, csv);
   if (csv.header.empty())
     throw DataError(source + ": empty file (expected a header line and data rows)");
   csv.lines.erase(csv.lines.begin());
@@ -390,18 +432,7 @@ CsvFile parse_csv(const std::string& input, const std::string& source, const Csv
       fail_at(source, 1, "column " + quote_name(h) + " appears twice in the header");
   csv.decimal = dialect.decimal;
   if (csv.decimal == 0) {
-    // Decimal commas only where the separator leaves commas free and the numbers use them.
-    bool commas = false, points = false;
-    if (separator != ',')
-      for (const auto& row : csv.rows)
-        for (std::size_t c = 0; c < row.size(); ++c) {
-          const std::string_view cell = row[c];
-          commas = commas || decimal_comma_number(cell);
-          double v = 0;
-          points = points || (cell.find('.') != std::string::npos &&
-                              parse_number(cell, v) == NumberKind::finite);
-        }
-    csv.decimal = commas && !points ? ',' : '.';
+    csv.decimal = detect_decimal(csv);
     if (csv.decimal == ',')
       csv.notes.push_back("decimal commas detected (--decimal . reads them otherwise)");
   }
