@@ -28,6 +28,99 @@ std::string first_missing_level(const LongTable& t, const std::string& subject) 
   return "";
 }
 
+// Values that differ only by round-off (1.0 and 1.0000000000000002) carry no information; an
+// F on them would be a number made of rounding. Treated as the constant they are.
+void flatten_round_off(LongTable& table, std::vector<std::string>& notes) {
+  if (table.values.empty())
+    return;
+  const auto [lo, hi] = std::minmax_element(table.values.begin(), table.values.end());
+  const double largest = std::max(std::abs(*lo), std::abs(*hi));
+  if (*hi > *lo && *hi - *lo <= 1e-9 * largest) {
+    notes.push_back("no variation: the values differ only by round-off (range " +
+                    format_printf("%.2g", *hi - *lo) + " at size " + format_printf("%.4g", largest) +
+                    "); treated as constant");
+    std::fill(table.values.begin(), table.values.end(), *lo);
+  }
+}
+
+// Which model the analysis uses (a.design) and why (a.design_reason), from the option and the
+// data's block structure.
+void choose_design(MeasureAnalysis& a, const LongTable& table, const AnalysisOptions& options, bool has_blocks) {
+  switch (options.design) {
+  case DesignChoice::oneway:
+    a.design = "oneway";
+    a.design_reason = "one-way ANOVA forced (--design oneway)";
+    return;
+  case DesignChoice::block:
+    if (!has_blocks)
+      throw DataError(table.source + ": " + table.measure +
+                      ": --design block needs every subject to have every treatment, but each "
+                      "subject has one observation");
+    a.design = "block";
+    a.design_reason = "randomized block design forced (--design block); block term " +
+                      test_text(*a.block_anova->block(), a.block_anova->residual());
+    return;
+  case DesignChoice::automatic:
+    if (!has_blocks) {
+      a.design = "oneway";
+      a.design_reason = "each subject has one observation: between-subject one-way ANOVA";
+      return;
+    }
+    a.design = "block";
+    a.design_reason = "every subject has every level: within-subject (block) model; the block "
+                      "term (" + test_text(*a.block_anova->block(), a.block_anova->residual()) +
+                      ") does not decide it (--design paper applies the paper's keep-if-significant "
+                      "rule)";
+    return;
+  case DesignChoice::paper:
+    break;
+  }
+  if (!has_blocks) {
+    a.design = "oneway";
+    a.design_reason = "no complete block structure (each subject has one observation): "
+                      "one-way ANOVA";
+    return;
+  }
+  const AnovaRow& block = *a.block_anova->block();
+  const std::string test = test_text(block, a.block_anova->residual());
+  if (block.p < options.alpha) {
+    a.design = "block";
+    a.design_reason = "paper's procedure: block term kept: " + test + ", below alpha = " +
+                      format_printf("%g", options.alpha);
+  } else {
+    a.design = "oneway";
+    a.design_reason = "paper's procedure: block term dropped: " + test + ", not below alpha = " +
+                      format_printf("%g", options.alpha) + "; one-way ANOVA used";
+  }
+}
+
+// The full report's parts: the within-subject (sphericity) analysis, the between-subject
+// alternatives and two-group tests, and the residuals' normality.
+void add_full_report(MeasureAnalysis& a, const LongTable& table, const AnalysisOptions& options,
+                     bool has_blocks, const AnovaRow& residual) {
+  if (has_blocks)
+    a.within = within_subject_analysis(table, options.alpha, options.correction);
+  if (a.design == "oneway") {
+    a.between = between_subject_analysis(table, options.conf_level);
+    a.notes.insert(a.notes.end(), a.between->notes.begin(), a.between->notes.end());
+    if (table.levels.size() == 2) {
+      std::vector<double> x, y;
+      for (std::size_t i = 0; i < table.size(); ++i)
+        (table.level_of[i] == 0 ? x : y).push_back(table.values[i]);
+      if (x.size() >= 2 && y.size() >= 2)
+        a.two_group = two_group_tests(table.levels[0], x, table.levels[1], y, options.conf_level);
+    }
+  }
+  const std::vector<double> residuals = a.design == "block" ? block_residuals(table) : one_way_residuals(table);
+  // Residuals at round-off level (no variation left by the model) are not data to test.
+  if (!(residual.ss > 0))
+    a.residual_normality_note = "Shapiro-Wilk not run: the model leaves no residual variation";
+  else
+    a.residual_normality = shapiro_wilk(residuals, &a.residual_normality_note);
+  if (!a.residual_normality)
+    a.notes.push_back(a.residual_normality_note);
+}
+
 } // namespace
 
 MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& options) {
@@ -35,18 +128,7 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
   a.measure = input.measure;
   a.notes = input.notes;
   LongTable table = input;
-  // Values that differ only by round-off (1.0 and 1.0000000000000002) carry no information; an
-  // F on them would be a number made of rounding. Treated as the constant they are.
-  if (!table.values.empty()) {
-    const auto [lo, hi] = std::minmax_element(table.values.begin(), table.values.end());
-    const double largest = std::max(std::abs(*lo), std::abs(*hi));
-    if (*hi > *lo && *hi - *lo <= 1e-9 * largest) {
-      a.notes.push_back("no variation: the values differ only by round-off (range " +
-                        format_printf("%.2g", *hi - *lo) + " at size " +
-                        format_printf("%.4g", largest) + "); treated as constant");
-      std::fill(table.values.begin(), table.values.end(), *lo);
-    }
-  }
+  flatten_round_off(table, a.notes);
   BlockStructure structure = block_structure(table);
 
   // Subjects with some but not all treatments: blocks are ambiguous. Fail, or drop them.
@@ -73,57 +155,10 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
   const bool has_blocks = structure.repeated && structure.complete && table.subjects.size() >= 2;
   if (has_blocks)
     a.block_anova = randomized_block_anova(table);
+  choose_design(a, table, options, has_blocks);
 
-  switch (options.design) {
-  case DesignChoice::oneway:
-    a.design = "oneway";
-    a.design_reason = "one-way ANOVA forced (--design oneway)";
-    break;
-  case DesignChoice::block:
-    if (!has_blocks)
-      throw DataError(table.source + ": " + table.measure +
-                      ": --design block needs every subject to have every treatment, but each "
-                      "subject has one observation");
-    a.design = "block";
-    a.design_reason = "randomized block design forced (--design block); block term " +
-                      test_text(*a.block_anova->block(), a.block_anova->residual());
-    break;
-  case DesignChoice::automatic:
-    if (!has_blocks) {
-      a.design = "oneway";
-      a.design_reason = "each subject has one observation: between-subject one-way ANOVA";
-      break;
-    }
-    a.design = "block";
-    a.design_reason = "every subject has every level: within-subject (block) model; the block "
-                      "term (" + test_text(*a.block_anova->block(), a.block_anova->residual()) +
-                      ") does not decide it (--design paper applies the paper's keep-if-significant "
-                      "rule)";
-    break;
-  case DesignChoice::paper:
-    if (!has_blocks) {
-      a.design = "oneway";
-      a.design_reason = "no complete block structure (each subject has one observation): "
-                        "one-way ANOVA";
-      break;
-    }
-    const AnovaRow& block = *a.block_anova->block();
-    const std::string test = test_text(block, a.block_anova->residual());
-    if (block.p < options.alpha) {
-      a.design = "block";
-      a.design_reason = "paper's procedure: block term kept: " + test + ", below alpha = " +
-                        format_printf("%g", options.alpha);
-    } else {
-      a.design = "oneway";
-      a.design_reason = "paper's procedure: block term dropped: " + test + ", not below alpha = " +
-                        format_printf("%g", options.alpha) + "; one-way ANOVA used";
-    }
-  }
-
-  const AnovaRow& residual =
-      a.design == "block" ? a.block_anova->residual() : a.oneway_anova.residual();
-  a.tukey = tukey_hsd(a.groups, residual.ms, residual.df, options.conf_level, a.design,
-                      options.tukey_p_values);
+  const AnovaRow& residual = a.design == "block" ? a.block_anova->residual() : a.oneway_anova.residual();
+  a.tukey = tukey_hsd(a.groups, residual.ms, residual.df, options.conf_level, a.design, options.tukey_p_values);
   for (const TukeyPair& p : a.tukey.pairs) {
     double mean_a = 0, mean_b = 0;
     for (const auto& g : a.groups) {
@@ -134,30 +169,8 @@ MeasureAnalysis analyze_measure(const LongTable& input, const AnalysisOptions& o
     }
     a.percent_differences.push_back({p.a, p.b, percent_difference(mean_a, mean_b, a.both_signs)});
   }
-  if (options.full_report) {
-    if (has_blocks)
-      a.within = within_subject_analysis(table, options.alpha, options.correction);
-    if (a.design == "oneway") {
-      a.between = between_subject_analysis(table, options.conf_level);
-      a.notes.insert(a.notes.end(), a.between->notes.begin(), a.between->notes.end());
-      if (table.levels.size() == 2) {
-        std::vector<double> x, y;
-        for (std::size_t i = 0; i < table.size(); ++i)
-          (table.level_of[i] == 0 ? x : y).push_back(table.values[i]);
-        if (x.size() >= 2 && y.size() >= 2)
-          a.two_group = two_group_tests(table.levels[0], x, table.levels[1], y, options.conf_level);
-      }
-    }
-    const std::vector<double> residuals =
-        a.design == "block" ? block_residuals(table) : one_way_residuals(table);
-    // Residuals at round-off level (no variation left by the model) are not data to test.
-    if (!(residual.ss > 0))
-      a.residual_normality_note = "Shapiro-Wilk not run: the model leaves no residual variation";
-    else
-      a.residual_normality = shapiro_wilk(residuals, &a.residual_normality_note);
-    if (!a.residual_normality)
-      a.notes.push_back(a.residual_normality_note);
-  }
+  if (options.full_report)
+    add_full_report(a, table, options, has_blocks, residual);
   return a;
 }
 
