@@ -198,8 +198,8 @@ std::string_view frame_cell(const FrameColumn& c, std::size_t r, std::array<char
 }
 
 // analyze on a DataFrame's columns, as if read from a CSV of them.
-std::string analyze_frame(const std::vector<std::string>& header, const std::vector<FrameColumn>& columns,
-                          const std::string& source, const lab::AnalyzeRequest& request) {
+std::string analyze_columns(const std::vector<std::string>& header, const std::vector<FrameColumn>& columns,
+                            const std::string& source, const lab::AnalyzeRequest& request) {
   py::gil_scoped_release release;
   stats::CsvFile csv;
   csv.source = source;
@@ -218,6 +218,39 @@ std::string analyze_frame(const std::vector<std::string>& header, const std::vec
   for (std::size_t r = 0; r < rows; ++r)
     csv.lines.push_back(r + 2); // as in a CSV file: the header is line 1
   return lab::analyze_table(csv, request).to_json().dump();
+}
+
+std::string analyze_frame(const std::vector<std::string>& header, const py::list& column_list,
+                          const std::string& source, const std::string& subject, const std::string& treatment,
+                          const std::vector<std::string>& measures, const std::string& design, double alpha,
+                          double conf, bool drop_incomplete, const std::string& correction, bool subject_given,
+                          const std::string& aggregate, const std::vector<std::string>& levels,
+                          const std::vector<std::string>& within, const std::vector<std::string>& between,
+                          bool ids_restart, const std::map<std::string, std::vector<std::string>>& factor_levels) {
+  lab::AnalyzeRequest r;
+  r.within = within;
+  r.between = between;
+  r.ids_restart = ids_restart;
+  r.factor_levels = factor_levels;
+  r.correction = correction;
+  r.subject_given = subject_given;
+  r.aggregate = aggregate;
+  r.levels = levels;
+  r.subject = subject;
+  r.treatment = treatment;
+  r.measures = measures;
+  r.design = design;
+  if (!(alpha > 0 && alpha < 1))
+    throw lab::OptionError("--alpha: expected a number strictly between 0 and 1");
+  if (!(conf > 0 && conf < 1))
+    throw lab::OptionError("--conf: expected a number strictly between 0 and 1");
+  r.analysis.alpha = alpha;
+  r.analysis.conf_level = conf;
+  r.analysis.drop_incomplete = drop_incomplete;
+  std::vector<FrameColumn> columns;
+  for (const auto& column : column_list)
+    columns.push_back(frame_column(column.cast<py::tuple>()));
+  return analyze_columns(header, columns, source, r);
 }
 
 std::string replicate_json(const std::string& path, const std::vector<std::string>& overrides,
@@ -314,15 +347,123 @@ void run_cancellable(const std::function<void(const lab::JobControl&)>& run, con
 }
 
 // The sweep as (preamble, columns): its rows typed by the library, no CSV text between.
-py::tuple sweep_table(lab::SweepJobOptions options, const py::object& progress) {
-  options.table = true;
+py::tuple sweep_table(const std::string& path, const std::vector<std::string>& overrides,
+                      const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
+                      double alpha, int threads, const std::string& posterior, bool allow_unconverged,
+                      const py::object& progress, bool point) {
+  lab::SweepJobOptions o;
+  o.posterior = posterior;
+  o.allow_unconverged = allow_unconverged;
+  o.point = point;
+  o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+  o.overrides = overrides;
+  o.vary = vary;
+  o.reps = reps;
+  o.models = models;
+  o.alpha = alpha;
+  o.threads = threads;
+  o.table = true;
   lab::SweepJobResult result;
   run_cancellable(
-      [&options, &result](const lab::JobControl& control) {
-        result = lab::run_sweep_job(options, control, [](const std::string&) {});
+      [&o, &result](const lab::JobControl& control) {
+        result = lab::run_sweep_job(o, control, [](const std::string&) {});
       },
       progress);
   return py::make_tuple(result.preamble, table_columns(result.table));
+}
+
+// The sensitivity run's table as columns.
+py::list sensitivity_table(const std::string& path, const std::vector<std::string>& overrides,
+                           const std::vector<std::string>& vary, const std::string& method,
+                           const std::string& function, int samples, int trajectories, int levels, int reps,
+                           int bootstrap, bool second_order, const std::vector<std::string>& models,
+                           double alpha, int threads, const std::string& posterior, double rho,
+                           bool allow_unconverged, const py::object& progress) {
+  lab::SensitivityOptions o;
+  o.posterior = posterior;
+  o.rho = rho;
+  o.allow_unconverged = allow_unconverged;
+  o.scenario_file = path;
+  o.overrides = overrides;
+  o.vary = vary;
+  o.method = method;
+  o.function = function;
+  o.samples = samples;
+  o.trajectories = trajectories;
+  o.levels = levels;
+  o.reps = reps;
+  o.bootstrap = bootstrap;
+  o.second_order = second_order;
+  o.models = models;
+  o.alpha = alpha;
+  o.threads = threads;
+  lab::Table table;
+  run_cancellable([&o, &table](const lab::JobControl& control) { table = lab::run_sensitivity(o, control).table; },
+                  progress);
+  return table_columns(table);
+}
+
+// The plan's report, as the JSON `hrcsim plan --out` writes.
+std::string plan_json(const std::string& path, const std::vector<std::string>& overrides,
+                      const std::string& subjects, int reps, const std::string& posterior, bool point,
+                      bool allow_unconverged, const std::string& targets, const std::string& function,
+                      double effect, double sd, double alpha, std::uint64_t seed, bool seed_given, int threads,
+                      const std::string& analysis) {
+  lab::PlanOptions o;
+  o.analysis = analysis;
+  o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+  o.overrides = overrides;
+  o.subjects = subjects;
+  o.reps = reps;
+  o.posterior = posterior;
+  o.point = point;
+  o.allow_unconverged = allow_unconverged;
+  o.targets_file = targets;
+  o.function = function;
+  o.effect = effect;
+  o.sd = sd;
+  o.alpha = alpha;
+  o.seed = seed;
+  o.seed_given = seed_given;
+  o.threads = threads;
+  std::string report;
+  run_cancellable([&o, &report](const lab::JobControl& control) { report = lab::run_plan(o, control).report.dump(); },
+                  py::none());
+  return report;
+}
+
+// For scripts/bench_python.py: the same study as run_tables, timed inside the core alone (no
+// NumPy arrays, no DataFrame), so the Python face's overhead can be measured side by side.
+double time_core_run(const std::string& path, const std::vector<std::string>& overrides, int threads) {
+  py::gil_scoped_release release;
+  const auto start = std::chrono::steady_clock::now();
+  const sim::Scenario scenario = load(path, overrides);
+  lab::StudyTablesRequest request;
+  request.threads = threads;
+  const lab::StudyTables tables = lab::simulate_study_tables(scenario, request);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// One translator for every function: bad input (exit code 2 in the CLI) is InputError with the
+// CLI's message, Interrupted is KeyboardInterrupt, anything else a RuntimeError.
+void translate_errors(std::exception_ptr p) {
+  try {
+    if (p)
+      std::rethrow_exception(p);
+  } catch (const py::error_already_set&) {
+    throw;
+  } catch (const py::builtin_exception&) {
+    throw;
+  } catch (const std::exception& e) {
+    const int code = lab::exit_code_of(e);
+    if (code == lab::bad_input && input_error) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } else if (code == lab::interrupted) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    } else {
+      PyErr_SetString(PyExc_RuntimeError, (std::string("internal error: ") + e.what()).c_str());
+    }
+  }
 }
 
 // P(Q <= q), P(Q > q) or the quantile, element by element over equal-length arrays; NaN where
@@ -365,28 +506,7 @@ py::array_t<double> srange_apply(SrangeFunction f, const Values& x, const Values
 
 PYBIND11_MODULE(_hrcsim, m) {
   m.doc() = "hrcsim's C++ core; use the hrcsim package, not this module";
-
-  // One translator for every function: bad input (exit code 2 in the CLI) is InputError with the
-  // CLI's message, Interrupted is KeyboardInterrupt, anything else a RuntimeError.
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p)
-        std::rethrow_exception(p);
-    } catch (const py::error_already_set&) {
-      throw;
-    } catch (const py::builtin_exception&) {
-      throw;
-    } catch (const std::exception& e) {
-      const int code = lab::exit_code_of(e);
-      if (code == lab::bad_input && input_error) {
-        PyErr_SetString(input_error.ptr(), e.what());
-      } else if (code == lab::interrupted) {
-        PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
-      } else {
-        PyErr_SetString(PyExc_RuntimeError, (std::string("internal error: ") + e.what()).c_str());
-      }
-    }
-  });
+  py::register_exception_translator(&translate_errors);
   m.def("_set_input_error", [](py::object cls) { input_error = std::move(cls); });
   // Released at interpreter exit, while Python objects can still be released.
   py::module_::import("atexit").attr("register")(py::cpp_function([] { input_error = py::object(); }));
@@ -402,151 +522,29 @@ PYBIND11_MODULE(_hrcsim, m) {
   m.def("scenario_info", &scenario_info, py::arg("path"), py::arg("overrides"));
   m.def("run_tables", &run_tables, py::arg("path"), py::arg("overrides"), py::arg("tables"),
         py::arg("threads"));
-  // For scripts/bench_python.py: the same study as run_tables, timed inside the core alone (no
-  // NumPy arrays, no DataFrame), so the Python face's overhead can be measured side by side.
-  m.def(
-      "time_core_run",
-      [](const std::string& path, const std::vector<std::string>& overrides, int threads) {
-        py::gil_scoped_release release;
-        const auto start = std::chrono::steady_clock::now();
-        const sim::Scenario scenario = load(path, overrides);
-        lab::StudyTablesRequest request;
-        request.threads = threads;
-        const lab::StudyTables tables = lab::simulate_study_tables(scenario, request);
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      },
-      py::arg("path"), py::arg("overrides"), py::arg("threads"));
-  m.def(
-      "analyze_frame",
-      [](const std::vector<std::string>& header, const py::list& column_list,
-         const std::string& source, const std::string& subject, const std::string& treatment,
-         const std::vector<std::string>& measures, const std::string& design, double alpha,
-         double conf, bool drop_incomplete, const std::string& correction, bool subject_given,
-         const std::string& aggregate, const std::vector<std::string>& levels,
-         const std::vector<std::string>& within, const std::vector<std::string>& between,
-         bool ids_restart, const std::map<std::string, std::vector<std::string>>& factor_levels) {
-        lab::AnalyzeRequest r;
-        r.within = within;
-        r.between = between;
-        r.ids_restart = ids_restart;
-        r.factor_levels = factor_levels;
-        r.correction = correction;
-        r.subject_given = subject_given;
-        r.aggregate = aggregate;
-        r.levels = levels;
-        r.subject = subject;
-        r.treatment = treatment;
-        r.measures = measures;
-        r.design = design;
-        if (!(alpha > 0 && alpha < 1))
-          throw lab::OptionError("--alpha: expected a number strictly between 0 and 1");
-        if (!(conf > 0 && conf < 1))
-          throw lab::OptionError("--conf: expected a number strictly between 0 and 1");
-        r.analysis.alpha = alpha;
-        r.analysis.conf_level = conf;
-        r.analysis.drop_incomplete = drop_incomplete;
-        std::vector<FrameColumn> columns;
-        for (const auto& column : column_list)
-          columns.push_back(frame_column(column.cast<py::tuple>()));
-        return analyze_frame(header, columns, source, r);
-      },
-      py::arg("header"), py::arg("columns"), py::arg("source"), py::arg("subject"),
-      py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
-      py::arg("conf"), py::arg("drop_incomplete"), py::arg("correction") = "auto",
-      py::arg("subject_given") = true, py::arg("aggregate") = "none",
-      py::arg("levels") = std::vector<std::string>{}, py::arg("within") = std::vector<std::string>{},
-      py::arg("between") = std::vector<std::string>{}, py::arg("ids_restart") = false,
-      py::arg("factor_levels") = std::map<std::string, std::vector<std::string>>{});
+  m.def("time_core_run", &time_core_run, py::arg("path"), py::arg("overrides"), py::arg("threads"));
+  m.def("analyze_frame", &analyze_frame, py::arg("header"), py::arg("columns"), py::arg("source"),
+        py::arg("subject"), py::arg("treatment"), py::arg("measures"), py::arg("design"), py::arg("alpha"),
+        py::arg("conf"), py::arg("drop_incomplete"), py::arg("correction") = "auto",
+        py::arg("subject_given") = true, py::arg("aggregate") = "none",
+        py::arg("levels") = std::vector<std::string>{}, py::arg("within") = std::vector<std::string>{},
+        py::arg("between") = std::vector<std::string>{}, py::arg("ids_restart") = false,
+        py::arg("factor_levels") = std::map<std::string, std::vector<std::string>>{});
   m.def("replicate_json", &replicate_json, py::arg("path"), py::arg("overrides"), py::arg("seeds"),
         py::arg("threads"), py::arg("targets"), py::arg("seed_given"), py::arg("posterior"), py::arg("point"),
         py::arg("posterior_draws"), py::arg("allow_unconverged"));
-  m.def(
-      "sweep_table",
-      [](const std::string& path, const std::vector<std::string>& overrides,
-         const std::vector<std::string>& vary, int reps, const std::vector<std::string>& models,
-         double alpha, int threads, const std::string& posterior, bool allow_unconverged,
-         const py::object& progress, bool point) {
-        lab::SweepJobOptions o;
-        o.posterior = posterior;
-        o.allow_unconverged = allow_unconverged;
-        o.point = point;
-        o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
-        o.overrides = overrides;
-        o.vary = vary;
-        o.reps = reps;
-        o.models = models;
-        o.alpha = alpha;
-        o.threads = threads;
-        return sweep_table(o, progress);
-      },
-      py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"), py::arg("models"),
-      py::arg("alpha"), py::arg("threads"), py::arg("posterior"), py::arg("allow_unconverged"),
-      py::arg("progress"), py::arg("point") = false);
-  m.def(
-      "sensitivity_table",
-      [](const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& vary,
-         const std::string& method, const std::string& function, int samples, int trajectories, int levels,
-         int reps, int bootstrap, bool second_order, const std::vector<std::string>& models, double alpha,
-         int threads, const std::string& posterior, double rho, bool allow_unconverged, const py::object& progress) {
-        lab::SensitivityOptions o;
-        o.posterior = posterior;
-        o.rho = rho;
-        o.allow_unconverged = allow_unconverged;
-        o.scenario_file = path;
-        o.overrides = overrides;
-        o.vary = vary;
-        o.method = method;
-        o.function = function;
-        o.samples = samples;
-        o.trajectories = trajectories;
-        o.levels = levels;
-        o.reps = reps;
-        o.bootstrap = bootstrap;
-        o.second_order = second_order;
-        o.models = models;
-        o.alpha = alpha;
-        o.threads = threads;
-        lab::Table table;
-        run_cancellable([&o, &table](const lab::JobControl& control) { table = lab::run_sensitivity(o, control).table; },
-                        progress);
-        return table_columns(table);
-      },
-      py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("method"), py::arg("function"),
-      py::arg("samples"), py::arg("trajectories"), py::arg("levels"), py::arg("reps"), py::arg("bootstrap"),
-      py::arg("second_order"), py::arg("models"), py::arg("alpha"), py::arg("threads"), py::arg("posterior"),
-      py::arg("rho"), py::arg("allow_unconverged"), py::arg("progress"));
-  m.def(
-      "plan_json",
-      [](const std::string& path, const std::vector<std::string>& overrides, const std::string& subjects, int reps,
-         const std::string& posterior, bool point, bool allow_unconverged, const std::string& targets,
-         const std::string& function, double effect, double sd, double alpha, std::uint64_t seed, bool seed_given,
-         int threads, const std::string& analysis) {
-        lab::PlanOptions o;
-        o.analysis = analysis;
-        o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
-        o.overrides = overrides;
-        o.subjects = subjects;
-        o.reps = reps;
-        o.posterior = posterior;
-        o.point = point;
-        o.allow_unconverged = allow_unconverged;
-        o.targets_file = targets;
-        o.function = function;
-        o.effect = effect;
-        o.sd = sd;
-        o.alpha = alpha;
-        o.seed = seed;
-        o.seed_given = seed_given;
-        o.threads = threads;
-        std::string report;
-        run_cancellable([&o, &report](const lab::JobControl& control) { report = lab::run_plan(o, control).report.dump(); },
-                        py::none());
-        return report;
-      },
-      py::arg("path"), py::arg("overrides"), py::arg("subjects"), py::arg("reps"), py::arg("posterior"),
-      py::arg("point"), py::arg("allow_unconverged"), py::arg("targets"), py::arg("function"), py::arg("effect"),
-      py::arg("sd"), py::arg("alpha"), py::arg("seed"), py::arg("seed_given"), py::arg("threads"),
-      py::arg("analysis") = "paper");
+  m.def("sweep_table", &sweep_table, py::arg("path"), py::arg("overrides"), py::arg("vary"), py::arg("reps"),
+        py::arg("models"), py::arg("alpha"), py::arg("threads"), py::arg("posterior"),
+        py::arg("allow_unconverged"), py::arg("progress"), py::arg("point") = false);
+  m.def("sensitivity_table", &sensitivity_table, py::arg("path"), py::arg("overrides"), py::arg("vary"),
+        py::arg("method"), py::arg("function"), py::arg("samples"), py::arg("trajectories"), py::arg("levels"),
+        py::arg("reps"), py::arg("bootstrap"), py::arg("second_order"), py::arg("models"), py::arg("alpha"),
+        py::arg("threads"), py::arg("posterior"), py::arg("rho"), py::arg("allow_unconverged"),
+        py::arg("progress"));
+  m.def("plan_json", &plan_json, py::arg("path"), py::arg("overrides"), py::arg("subjects"), py::arg("reps"),
+        py::arg("posterior"), py::arg("point"), py::arg("allow_unconverged"), py::arg("targets"),
+        py::arg("function"), py::arg("effect"), py::arg("sd"), py::arg("alpha"), py::arg("seed"),
+        py::arg("seed_given"), py::arg("threads"), py::arg("analysis") = "paper");
   for (const auto& [name, f] : {std::pair{"srange_cdf", SrangeFunction::cdf},
                                 std::pair{"srange_sf", SrangeFunction::sf},
                                 std::pair{"srange_ppf", SrangeFunction::ppf}})
