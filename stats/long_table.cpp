@@ -485,24 +485,31 @@ std::vector<std::string> numeric_columns(const CsvFile& csv,
   return names;
 }
 
-LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
-                     const std::string& measure, const LongTableOptions& options) {
+namespace {
+
+// One (subject, level) cell as read: its values (several where trials repeat) and first line.
+struct ReadCell {
+  std::size_t subject, level, line;
+  std::vector<double> values;
+};
+
+// The rows read into cells: levels and subjects in first-seen order.
+struct CellsRead {
+  std::vector<ReadCell> cells;
+  std::unordered_map<std::string, std::size_t> level_index;
+  std::unordered_map<std::string, std::size_t> level_line; // first line of each level
+  std::size_t missing = 0, missing_factor = 0;
+};
+
+CellsRead read_cells(const CsvFile& csv, const std::string& subject, const std::string& treatment,
+                     const std::string& measure, const LongTableOptions& options, LongTable& t) {
   const bool has_subject = !subject.empty();
   const std::size_t s_col = has_subject ? column_index(csv, subject) : 0;
   const std::size_t t_col = column_index(csv, treatment);
   const std::size_t m_col = column_index(csv, measure);
-  LongTable t;
-  t.source = csv.source;
-  t.measure = measure;
-  std::unordered_map<std::string, std::size_t> level_index, subject_index;
-  struct Cell {
-    std::size_t subject, level, line;
-    std::vector<double> values;
-  };
-  std::vector<Cell> cells;
+  CellsRead read;
+  std::unordered_map<std::string, std::size_t> subject_index;
   std::map<std::pair<std::size_t, std::size_t>, std::size_t> cell_of;
-  std::unordered_map<std::string, std::size_t> level_line; // first line of each level
-  std::size_t missing = 0, missing_factor = 0;
   // Every row gives at most one value, so n is known up front. Squared deviations are at most
   // (2 max|v|)^2 and n of them are summed: beyond this bound a sum of squares overflows to
   // infinity and every F and p turns into NaN (found by fuzzing).
@@ -516,12 +523,12 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     // A missing subject or level (empty, NA) is a missing row, as R's model frame drops it; never
     // a level called "NA".
     if ((has_subject && is_missing(s)) || is_missing(g)) {
-      ++missing_factor;
+      ++read.missing_factor;
       continue;
     }
     const std::optional<double> cell_value = number_cell(csv, r, m_col);
     if (!cell_value) {
-      ++missing;
+      ++read.missing;
       continue;
     }
     const double value = *cell_value;
@@ -531,15 +538,15 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
                   " is too large to analyse: with " + std::to_string(csv.rows.size()) +
                   " rows, sums of squares overflow beyond |value| = " + format_printf("%.3g", bound) +
                   " (rescale the column)");
-    const std::size_t level = intern(level_index, t.levels, g);
-    level_line.try_emplace(g, line);
+    const std::size_t level = intern(read.level_index, t.levels, g);
+    read.level_line.try_emplace(g, line);
     const std::size_t subject_id = intern(subject_index, t.subjects, s);
-    const auto [it, fresh] = cell_of.try_emplace({subject_id, level}, cells.size());
+    const auto [it, fresh] = cell_of.try_emplace({subject_id, level}, read.cells.size());
     if (fresh) {
-      cells.push_back({subject_id, level, line, {value}});
+      read.cells.push_back({subject_id, level, line, {value}});
       continue;
     }
-    Cell& cell = cells[it->second];
+    ReadCell& cell = read.cells[it->second];
     if (options.aggregate == Aggregate::none)
       fail_at(csv.source, line,
               "subject " + quote_name(s) + " already has a row for " + treatment + " " + quote_name(g) +
@@ -547,15 +554,21 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
                   "): repeated trials? --aggregate mean|median combines them per subject and level");
     cell.values.push_back(value);
   }
+  return read;
+}
+
+// At least two levels, none differing from another only in case (almost always one level
+// misspelt).
+void check_levels(const CsvFile& csv, const std::string& treatment, const std::string& measure,
+                  const CellsRead& read, const LongTable& t) {
   if (t.levels.empty())
     throw DataError(csv.source + ": column " + quote_name(measure) +
-                    (missing_factor > 0 ? ": no row with a subject, a level of " + quote_name(treatment) +
-                                              " and a value"
-                                        : std::string(": every value is missing")));
+                    (read.missing_factor > 0 ? ": no row with a subject, a level of " + quote_name(treatment) +
+                                                   " and a value"
+                                             : std::string(": every value is missing")));
   if (t.levels.size() < 2)
     throw DataError(csv.source + ": column " + quote_name(treatment) + ": expected at least 2 levels, got " +
                     std::to_string(t.levels.size()) + " (" + t.levels.front() + ")");
-  // Levels that differ only in case are almost always one level misspelt.
   std::map<std::string, std::string> by_lower;
   for (const auto& level : t.levels) {
     std::string lower = level;
@@ -563,23 +576,28 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     const auto [it, fresh] = by_lower.try_emplace(lower, level);
     if (!fresh)
-      fail_at(csv.source, level_line.at(level),
+      fail_at(csv.source, read.level_line.at(level),
               "column " + quote_name(treatment) + ": level " + quote_name(level) +
                   " differs only in case from " + quote_name(it->second) +
-                  " (line " + std::to_string(level_line.at(it->second)) +
+                  " (line " + std::to_string(read.level_line.at(it->second)) +
                   "); levels are case-sensitive: correct the spelling");
   }
-  // --levels: a permutation of the levels read.
+}
+
+// The levels in their final order (into t.levels), and the new index of each level as read:
+// --levels (a permutation of the levels read), the preferred order, or as read.
+std::vector<std::size_t> order_levels(const CsvFile& csv, const std::string& treatment,
+                                      const LongTableOptions& options, const CellsRead& read, LongTable& t) {
   std::vector<std::size_t> new_index(t.levels.size());
   std::iota(new_index.begin(), new_index.end(), 0);
   if (options.level_order.empty() && options.sort_levels) {
     const std::vector<std::string> order = level_order_for(t.levels, options.preferred);
     for (std::size_t l = 0; l < order.size(); ++l)
-      new_index[level_index.at(order[l])] = l;
+      new_index[read.level_index.at(order[l])] = l;
     t.levels = order;
   } else if (!options.level_order.empty()) {
     for (const auto& wanted : options.level_order)
-      if (level_index.count(wanted) == 0) {
+      if (read.level_index.count(wanted) == 0) {
         std::string msg = csv.source + ": --levels: no level " + quote_name(wanted) + " in column " +
                           quote_name(treatment);
         if (auto best = nearest(wanted, t.levels))
@@ -596,11 +614,25 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
                       " once" + (unlisted.empty() ? " (a level is listed twice)" : "; missing: " + join_names(unlisted)));
     }
     for (std::size_t l = 0; l < options.level_order.size(); ++l)
-      new_index[level_index.at(options.level_order[l])] = l;
+      new_index[read.level_index.at(options.level_order[l])] = l;
     t.levels = options.level_order;
   }
+  return new_index;
+}
+
+} // namespace
+
+LongTable long_table(const CsvFile& csv, const std::string& subject, const std::string& treatment,
+                     const std::string& measure, const LongTableOptions& options) {
+  LongTable t;
+  t.source = csv.source;
+  t.measure = measure;
+  CellsRead read = read_cells(csv, subject, treatment, measure, options, t);
+  check_levels(csv, treatment, measure, read, t);
+  const std::vector<std::size_t> new_index = order_levels(csv, treatment, options, read, t);
+  // One value per cell: the repeated trials' mean or median.
   std::size_t combined = 0;
-  for (Cell& cell : cells) {
+  for (ReadCell& cell : read.cells) {
     double value = cell.values.front();
     if (cell.values.size() > 1) {
       ++combined;
@@ -616,19 +648,19 @@ LongTable long_table(const CsvFile& csv, const std::string& subject, const std::
     t.values.push_back(value);
     t.lines.push_back(cell.line);
   }
-  if (missing_factor > 0)
-    t.notes.push_back(std::to_string(missing_factor) + (missing_factor == 1 ? " row" : " rows") +
-                      " with a missing " + (has_subject ? subject + " or " : std::string()) +
+  if (read.missing_factor > 0)
+    t.notes.push_back(std::to_string(read.missing_factor) + (read.missing_factor == 1 ? " row" : " rows") +
+                      " with a missing " + (subject.empty() ? std::string() : subject + " or ") +
                       treatment + " dropped");
-  if (missing > 0)
-    t.notes.push_back(std::to_string(missing) + (missing == 1 ? " row" : " rows") +
+  if (read.missing > 0)
+    t.notes.push_back(std::to_string(read.missing) + (read.missing == 1 ? " row" : " rows") +
                       " with a missing " + measure + " dropped");
   if (options.aggregate != Aggregate::none)
     t.notes.push_back(std::string("repeated trials combined by their ") +
                       (options.aggregate == Aggregate::mean ? "mean" : "median") +
                       " per subject and level (--aggregate): " +
-                      std::to_string(csv.rows.size() - missing - missing_factor) + " rows into " +
-                      std::to_string(cells.size()) + " cells, " + std::to_string(combined) +
+                      std::to_string(csv.rows.size() - read.missing - read.missing_factor) + " rows into " +
+                      std::to_string(read.cells.size()) + " cells, " + std::to_string(combined) +
                       " of them from several rows");
   return t;
 }
