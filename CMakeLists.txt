@@ -91,17 +91,26 @@ endif()
 
 # Extra compile flags for the layers that translate and orchestrate (jobs/, app/): option parsing,
 # request checks, table and report writing, code that runs a few times per command while the
-# studies it starts run in sim/ and lab/. The sanitizer build gives them -O0 (scripts/fuzz.sh),
-# where their CLI11 and nlohmann-json templates cost the most compile time for the least run time.
-set(HRCSIM_GLUE_FLAGS "" CACHE STRING "Extra compile flags for jobs/ and app/ (the sanitizer build: -O0)")
+# studies it starts run in sim/ and lab/. A Release build gives them -O1: the hrcsim target took
+# 579 compile-seconds against 668 at -O3 (jobs 133 against 194, app 77 against 105; built side by
+# side), with the same bytes and the same run times (replicate --seeds 200, a sweep, analyze of
+# 300 000 rows). The sanitizer build gives them -O0 (scripts/fuzz.sh).
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  set(hrcsim_glue_default -O1)
+else()
+  set(hrcsim_glue_default "")
+endif()
+set(HRCSIM_GLUE_FLAGS "${hrcsim_glue_default}" CACHE STRING
+    "Extra compile flags for jobs/ and app/ (Release: -O1; the sanitizer build: -O0)")
 # Where two objects instantiate the same template or inline function (nlohmann-json, std::string,
-# Eigen), the linker keeps the first copy it meets. A program that lists the libraries' objects
-# in this order (tests/CMakeLists.txt; hrcsim itself when HRCSIM_GLUE_FLAGS is set) keeps the
-# copies compiled with the build's own flags, so the code that computes runs as it ships.
-set(hrcsim_library_objects)
-foreach(library hrcsim_sim hrcsim_stats hrcsim_common hrcsim_lab hrcsim_jobs hrcsim_cli)
-  list(APPEND hrcsim_library_objects $<TARGET_OBJECTS:${library}>)
+# Eigen), the linker keeps the first copy it meets. Programs list the computing libraries' objects
+# first (the tests all the libraries' objects, in this order; hrcsim and the Python module the
+# computing ones, before the archives), so the code that computes runs with the build's flags.
+set(hrcsim_computing_objects)
+foreach(library hrcsim_sim hrcsim_stats hrcsim_common hrcsim_lab)
+  list(APPEND hrcsim_computing_objects $<TARGET_OBJECTS:${library}>)
 endforeach()
+set(hrcsim_library_objects ${hrcsim_computing_objects} $<TARGET_OBJECTS:hrcsim_jobs> $<TARGET_OBJECTS:hrcsim_cli>)
 
 add_subdirectory(common)
 add_subdirectory(stats)

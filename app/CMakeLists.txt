@@ -11,14 +11,12 @@ hrcsim_precompile(hrcsim_cli <memory> <sstream> <string> <vector> <CLI/CLI.hpp> 
 
 add_executable(hrcsim main.cpp)
 target_link_libraries(hrcsim PRIVATE hrcsim_cli)
-if(HRCSIM_GLUE_FLAGS)
-  # The libraries' objects before the archives: their copies of shared templates win over the
-  # glue layers' (see hrcsim_library_objects).
-  target_sources(hrcsim PRIVATE ${hrcsim_library_objects})
-endif()
+# The computing libraries' objects before the archives: their copies of shared templates win
+# over the glue layers' (see hrcsim_computing_objects).
+target_sources(hrcsim PRIVATE ${hrcsim_computing_objects})
 
 # The same program with lab::Cluster's MPI backend linked in, to run under mpirun or srun.
 if(HRCSIM_MPI)
-  add_executable(hrcsim-mpi main.cpp)
+  add_executable(hrcsim-mpi main.cpp ${hrcsim_computing_objects})
   target_link_libraries(hrcsim-mpi PRIVATE hrcsim_cli hrcsim_cluster_mpi)
 endif()

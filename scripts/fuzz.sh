@@ -22,7 +22,8 @@ generator=()
 [ -f "$build/CMakeCache.txt" ] || ! command -v ninja >/dev/null || generator=(-G Ninja)
 # The libraries that compute (common, sim, stats, lab) at -O1; the tests (HRCSIM_TEST_FLAGS'
 # default) and the layers that translate and orchestrate (jobs, app: HRCSIM_GLUE_FLAGS) at -O0.
-# The programs link the -O1 objects first, so their copies of shared templates are the ones kept.
+# The programs link the computing libraries' objects first, so their -O1 copies of shared
+# templates are the ones kept.
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON \
       -DHRCSIM_GLUE_FLAGS=${HRCSIM_GLUE_FLAGS--O0} -DHRCSIM_PYTHON=OFF >/dev/null
