@@ -58,9 +58,9 @@ hrcsim_test(stats_tests stats/studentized_range_test.cpp stats/anova_tukey_test.
 
 add_subdirectory(fuzz)
 
-# Shell-level checks of files and bytes (the plots drawn, a SIGKILLed job resumed, the quoted
-# figures): the plain build runs them; under the sanitizers they would re-run code the unit tests
-# already cover there, for about 70 s of CI.
+# Shell-level checks of files, bytes and numbers (the plots drawn, a SIGKILLed job resumed, the
+# quoted figures, the SimPy means, the installed tree moved): the plain build runs them; under the
+# sanitizers they would re-run code the unit tests already cover there, for about 90 s of CI.
 if(NOT HRCSIM_SANITIZE)
   # The plotting scripts, end to end on real hrcsim output.
   add_test(NAME plot_scripts
@@ -78,17 +78,21 @@ if(NOT HRCSIM_SANITIZE)
   add_test(NAME docs_figures
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --hrcsim $<TARGET_FILE:hrcsim>
                    --self-test)
+
+  # The same model written independently in SimPy must give the same mean assembly times.
+  add_test(NAME simpy_crosscheck
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/simpy_crosscheck.py
+                   $<TARGET_FILE:hrcsim> ${PROJECT_SOURCE_DIR})
+
+  # `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
+  add_test(NAME install_and_move
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})
 endif()
 
 # The Slurm job-array script, its tasks run by hand, merged: the unsharded bytes.
 add_test(NAME slurm_array
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/slurm_array_test.sh $<TARGET_FILE:hrcsim>
                  ${PROJECT_SOURCE_DIR})
-
-# The same model written independently in SimPy must give the same mean assembly times.
-add_test(NAME simpy_crosscheck
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/simpy_crosscheck.py
-                 $<TARGET_FILE:hrcsim> ${PROJECT_SOURCE_DIR})
 
 # Every README command's output bytes on the default seed, against the committed golden files.
 add_test(NAME golden_cli
@@ -98,6 +102,3 @@ add_test(NAME golden_cli
 add_test(NAME include_layers
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/include_layers_test.py ${PROJECT_SOURCE_DIR})
 
-# `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
-add_test(NAME install_and_move
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})
