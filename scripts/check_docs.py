@@ -13,7 +13,9 @@ and compares every figure of:
   - the what-if tables over the shipped posterior (`sweep` at 400 draws: Adaptive and Sensor
     against Timing per interval, Adaptive against Sensor per trigger pick) and the line that
     reads Adaptive vs Sensor; only the quoted grid points are rerun (about 8 s), since a point's
-    studies and draws do not depend on the rest of its grid.
+    studies and draws do not depend on the rest of its grid;
+  - the two plan tables (`plan --subjects 10,20,40,60,80,120,160 --reps 400`, about 11 s): each
+    claim's probability of reproducing and each percentage's expected CI half-width.
 A quoted number matches when it equals the program's value rounded to the decimals it is quoted
 with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
 there is any.
@@ -248,8 +250,52 @@ def check_what_if(c, readme, by_interval, by_trigger):
               [a[0], None, a[1], a[2], idle[0], idle[1], idle[2], min(a[3], idle[3])])
 
 
-def check_all(docs, one, seeds, results_csv, what_if):
+PLAN_SUBJECTS = ["10", "20", "40", "60", "80", "120", "160"]
+
+
+def plan_rows(text):
+    """plan.csv's rows by (subjects, claim)."""
+    return {(r["subjects"], r["claim"]): r for r in csv.DictReader(text.splitlines())}
+
+
+def plan_claim(label):
+    """The plan.csv claim a README row names: 'idle: adaptive vs sensor = -60 %' is
+    'total_idle: adaptive vs sensor = -60%', 'every satisfiable claim' 'all satisfiable claims'."""
+    if label == "every satisfiable claim":
+        return "all satisfiable claims"
+    if label.startswith("mean total time = "):
+        return "mean total assembly time = " + label.split(" = ")[1].split(" (")[0]
+    measure, rest = label.split(": ", 1)
+    rest = rest.split(" (")[0].replace(" %", "%").replace("block effect", "block (subject) effect")
+    return {"assembly": "assembly_time", "idle": "total_idle"}[measure] + ": " + rest
+
+
+def check_plan(c, readme, plan):
+    """The two plan tables: P(reproduced) per claim in percent, and the expected CI half-width
+    per percentage claim, at each number of subjects."""
+    for start, end, column, scale, claim_of in (
+            ("| claim | 10 | 20 |", "And how precisely one study", "probability", 100.0, plan_claim),
+            ("| percentage | 10 | 20 |", "(These tables are after", "ci_half_width_pp", 1.0,
+             lambda label: next(claim for (_, claim) in plan if claim.startswith(plan_claim(label) + " = ")))):
+        passage = section(readme, start, end)
+        header = [h.strip() for h in passage.splitlines()[0].strip("|").split("|")][1:]
+        if header != PLAN_SUBJECTS:
+            c.problems.append(f"README plan table {start!r}: subjects {header}, the check runs {PLAN_SUBJECTS}")
+            continue
+        for cells in table_rows(passage):
+            where = f"README plan table, row {cells[0]!r}"
+            try:
+                claim = claim_of(cells[0])
+                expected = [float(plan[(n, claim)][column]) * scale for n in PLAN_SUBJECTS]
+            except (KeyError, StopIteration, ValueError):
+                c.problems.append(f"{where}: no such claim in plan.csv")
+                continue
+            c.numbers(where, " ".join(cells[1:]), expected)
+
+
+def check_all(docs, one, seeds, results_csv, what_if, plan):
     c = Checker()
+    check_plan(c, docs["README.md"], plan)
     check_what_if(c, docs["README.md"], *what_if)
     check_replication_table(c, docs["README.md"], one, seeds)
     check_reading(c, docs["README.md"], one, seeds)
@@ -283,12 +329,17 @@ def main():
                               "--quiet"), "timing.interval"),
                sweep_rows(run(a.hrcsim, "sweep", "--vary", "sensor.trigger_pick=" + ",".join(TRIGGER_PICKS), "--reps",
                               "400", "--quiet"), "sensor.trigger_pick"))
+    with tempfile.TemporaryDirectory() as tmp:
+        run(a.hrcsim, "plan", "--subjects", ",".join(PLAN_SUBJECTS), "--reps", "400", "--out",
+            os.path.join(tmp, "plan.csv"), "--quiet")
+        with open(os.path.join(tmp, "plan.csv"), encoding="utf-8") as f:
+            plan = plan_rows(f.read())
     one = json.loads(run(a.hrcsim, "replicate", "--json"))
     seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
     with tempfile.TemporaryDirectory() as tmp:
         run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
         results_csv = os.path.join(tmp, "out", "results.csv")
-        c = check_all(docs, one, seeds, results_csv, what_if)
+        c = check_all(docs, one, seeds, results_csv, what_if, plan)
         for p in c.problems:
             print(p)
         print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
@@ -305,13 +356,15 @@ def main():
                                  ("README.md", "| 58 s |"),
                                  ("README.md", "| 80-120 s |"),
                                  ("README.md", "| 16 |"),
-                                 ("README.md", "not depend on the interval (")):
+                                 ("README.md", "not depend on the interval ("),
+                                 ("README.md", "| idle: adaptive vs timing = -39 % | 19.0 |"),
+                                 ("README.md", "| idle: adaptive vs sensor | 19.4 |")):
                 changed = dict(docs, **{name: mutated(docs[name], anchor)})
-                if not check_all(changed, one, seeds, results_csv, what_if).problems:
+                if not check_all(changed, one, seeds, results_csv, what_if, plan).problems:
                     print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
                     status = 1
             if status == 0:
-                print("self-test: a changed figure in each of the 12 checked passages is caught")
+                print("self-test: a changed figure in each of the 14 checked passages is caught")
     return status
 
 
