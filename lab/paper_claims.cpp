@@ -137,6 +137,161 @@ double percent_difference(const stats::MeasureAnalysis& m, const std::string& a,
   return stats::percent_difference(group_mean(m, a), group_mean(m, b), m.both_signs);
 }
 
+namespace {
+
+// 1. Ratios between means from the stated percentages, and the ones they imply (two stated
+// ratios that chain, p/q and q/s, imply p/s): each implied ratio checked against a stated one,
+// or reported as the percentage the paper does not give. Returns the stated and implied ratios.
+std::vector<Ratio> audit_ratio_chains(const PaperTargets& t, const std::vector<ClaimRow>& rows,
+                                      const std::string& measure, Audit& audit) {
+  std::vector<Ratio> ratios;
+  for (const auto& d : t.differences)
+    if (d.measure == measure && d.percent)
+      ratios.push_back({d.a, d.b, 1 + (*d.percent - 0.5) / 100, 1 + (*d.percent + 0.5) / 100,
+                        1 + *d.percent / 100, false});
+  const std::size_t stated = ratios.size();
+  // Each stated ratio read both ways; two that chain (p/q and q/s) imply p/s.
+  std::vector<Ratio> oriented;
+  for (std::size_t i = 0; i < stated; ++i) {
+    const Ratio& r = ratios[i];
+    oriented.push_back(r);
+    oriented.push_back({r.b, r.a, 1 / r.hi, 1 / r.lo, 1 / r.mid, false});
+  }
+  auto stated_as = [&](const std::string& a, const std::string& b) -> const Ratio* {
+    for (std::size_t k = 0; k < stated; ++k)
+      if (ratios[k].a == a && ratios[k].b == b)
+        return &ratios[k];
+    return nullptr;
+  };
+  std::vector<std::array<std::string, 3>> triangles;
+  for (std::size_t i = 0; i < oriented.size(); ++i)
+    for (std::size_t j = 0; j < oriented.size(); ++j) {
+      const Ratio &x = oriented[i], &y = oriented[j];
+      if (x.b != y.a || x.a == y.b || (i ^ 1) == j)
+        continue;
+      const Ratio implied{x.a, y.b, x.lo * y.lo, x.hi * y.hi, x.mid * y.mid, true};
+      // Name the identity in the orientation a claim uses, if one does.
+      Ratio shown = implied;
+      if (stated_as(implied.b, implied.a) || (!stated_as(implied.a, implied.b) &&
+                                               std::any_of(t.differences.begin(), t.differences.end(),
+                                                           [&](const DifferenceClaim& d) {
+                                                             return d.measure == measure &&
+                                                                    d.a == implied.b &&
+                                                                    d.b == implied.a;
+                                                           })))
+        shown = {implied.b, implied.a, 1 / implied.hi, 1 / implied.lo, 1 / implied.mid, true};
+      // One identity per triangle of levels: the other two readings say the same.
+      std::array<std::string, 3> triangle{x.a, x.b, y.b};
+      std::sort(triangle.begin(), triangle.end());
+      if (std::find(triangles.begin(), triangles.end(), triangle) != triangles.end())
+        continue;
+      triangles.push_back(triangle);
+      const bool inverted = shown.a != implied.a;
+      const std::string product = "(" + x.a + "/" + x.b + ") x (" + y.a + "/" + y.b + ")";
+      const std::string values = format_printf("%.4f", x.mid) + " x " + format_printf("%.4f", y.mid);
+      const std::string chain = inverted ? "1 / " + product + " = 1 / (" + values + ")"
+                                         : product + " = " + values;
+      if (const Ratio* z = stated_as(shown.a, shown.b)) {
+        const bool overlap = z->lo <= shown.hi && shown.lo <= z->hi;
+        audit.findings.push_back(
+            measure + ": " + shown.a + "/" + shown.b + " = " + chain + " = " +
+            format_printf("%.4f", shown.mid) + ", stated " + format_printf("%.4f", z->mid) +
+            (overlap ? ": consistent within the rounding of whole percentages"
+                     : ": inconsistent even allowing for rounding"));
+        if (!overlap)
+          for (std::size_t r = 0; r < rows.size(); ++r)
+            if (rows[r].kind == ClaimRow::Kind::percent &&
+                t.differences[rows[r].source].measure == measure)
+              audit.satisfiable[r] = false;
+      } else {
+        ratios.push_back(shown);
+        audit.findings.push_back(measure + ": implied " + shown.a + " vs " + shown.b + " = " +
+                                 chain + " -> " +
+                                 format_printf("%+.1f%%", (shown.mid - 1) * 100) + " (" +
+                                 format_printf("%+.1f", (shown.lo - 1) * 100) + " to " +
+                                 format_printf("%+.1f", (shown.hi - 1) * 100) +
+                                 " allowing for rounding); the paper gives no percentage");
+      }
+    }
+  return ratios;
+}
+
+// 2. Every difference as a fraction of one reference mean (the first claim's b): a pair stated
+// not significant cannot differ more than a pair stated significant (Tukey's one standard
+// error for every pair with equal group sizes).
+void audit_significance_order(const PaperTargets& t, const std::vector<ClaimRow>& rows,
+                              const std::string& measure, const std::vector<Ratio>& ratios,
+                              const std::map<std::string, double>& df, double groups, Audit& audit) {
+  auto ratio_to = [&](const std::string& level, const std::string& ref) -> std::optional<double> {
+    if (level == ref)
+      return 1.0;
+    for (const auto& r : ratios) {
+      if (r.a == level && r.b == ref)
+        return r.mid;
+      if (r.b == level && r.a == ref)
+        return 1 / r.mid;
+    }
+    return std::nullopt;
+  };
+  std::string ref;
+  for (const auto& d : t.differences)
+    if (d.measure == measure && d.percent) {
+      ref = d.b;
+      break;
+    }
+  if (ref.empty())
+    return;
+  struct Gap {
+    std::size_t row;
+    const DifferenceClaim* claim;
+    double size; // |mean_a - mean_b| / mean_ref
+  };
+  std::vector<Gap> gaps;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r].kind != ClaimRow::Kind::significance)
+      continue;
+    const DifferenceClaim& d = t.differences[rows[r].source];
+    if (d.measure != measure)
+      continue;
+    const auto ra = ratio_to(d.a, ref), rb = ratio_to(d.b, ref);
+    if (ra && rb)
+      gaps.push_back({r, &d, std::abs(*ra - *rb)});
+  }
+  for (const Gap& quiet : gaps) {
+    if (quiet.claim->significant)
+      continue;
+    for (const Gap& loud : gaps) {
+      if (!loud.claim->significant || quiet.size < loud.size)
+        continue;
+      audit.satisfiable[quiet.row] = false;
+      std::string text =
+          measure + ": " + quiet.claim->a + " vs " + quiet.claim->b + " differs by " +
+          format_printf("%.1f%%", quiet.size * 100) + " of the " + ref + " mean, more than " +
+          loud.claim->a + " vs " + loud.claim->b + " (" + format_printf("%.1f%%", loud.size * 100) +
+          "); Tukey HSD with equal group sizes uses one standard error for every pair, so the "
+          "larger difference cannot be the less significant one: '" + quiet.claim->a + " vs " +
+          quiet.claim->b + " not significant' cannot hold together with '" + loud.claim->a +
+          " vs " + loud.claim->b + " significant'";
+      const auto it = df.find(measure);
+      if (quiet.claim->p && it != df.end()) {
+        const stats::StudentizedRange dist(groups, it->second);
+        const double q_quiet = stats::quantile(boost::math::complement(dist, *quiet.claim->p));
+        const double q_loud = q_quiet * loud.size / quiet.size;
+        text += ". With p = " + format_printf("%g", *quiet.claim->p) + " (q = " + format_printf("%.2f", q_quiet) +
+                " for k = " + format_printf("%g", groups) + ", df = " + format_printf("%g", it->second) + "), " +
+                loud.claim->a + " vs " + loud.claim->b + " would have q = " +
+                format_printf("%.2f", q_quiet) + " x " + format_printf("%.1f", loud.size * 100) + " / " +
+                format_printf("%.1f", quiet.size * 100) + " = " + format_printf("%.2f", q_loud) + ", p = " +
+                format_printf("%.3f", stats::sf(dist, q_loud)) + ", not the reported p < 0.001";
+      }
+      audit.findings.push_back(text);
+      break;
+    }
+  }
+}
+
+} // namespace
+
 Audit audit_claims(const PaperTargets& t, const std::vector<ClaimRow>& rows,
                    const std::map<std::string, double>& df, double groups) {
   Audit audit;
@@ -145,146 +300,9 @@ Audit audit_claims(const PaperTargets& t, const std::vector<ClaimRow>& rows,
   for (const auto& d : t.differences)
     if (std::find(measures.begin(), measures.end(), d.measure) == measures.end())
       measures.push_back(d.measure);
-
   for (const auto& measure : measures) {
-    // 1. Ratios between means from the stated percentages, and the ones they imply.
-    std::vector<Ratio> ratios;
-    for (const auto& d : t.differences)
-      if (d.measure == measure && d.percent)
-        ratios.push_back({d.a, d.b, 1 + (*d.percent - 0.5) / 100, 1 + (*d.percent + 0.5) / 100,
-                          1 + *d.percent / 100, false});
-    const std::size_t stated = ratios.size();
-    // Each stated ratio read both ways; two that chain (p/q and q/s) imply p/s.
-    std::vector<Ratio> oriented;
-    for (std::size_t i = 0; i < stated; ++i) {
-      const Ratio& r = ratios[i];
-      oriented.push_back(r);
-      oriented.push_back({r.b, r.a, 1 / r.hi, 1 / r.lo, 1 / r.mid, false});
-    }
-    auto stated_as = [&](const std::string& a, const std::string& b) -> const Ratio* {
-      for (std::size_t k = 0; k < stated; ++k)
-        if (ratios[k].a == a && ratios[k].b == b)
-          return &ratios[k];
-      return nullptr;
-    };
-    std::vector<std::array<std::string, 3>> triangles;
-    for (std::size_t i = 0; i < oriented.size(); ++i)
-      for (std::size_t j = 0; j < oriented.size(); ++j) {
-        const Ratio &x = oriented[i], &y = oriented[j];
-        if (x.b != y.a || x.a == y.b || (i ^ 1) == j)
-          continue;
-        const Ratio implied{x.a, y.b, x.lo * y.lo, x.hi * y.hi, x.mid * y.mid, true};
-        // Name the identity in the orientation a claim uses, if one does.
-        Ratio shown = implied;
-        if (stated_as(implied.b, implied.a) || (!stated_as(implied.a, implied.b) &&
-                                                 std::any_of(t.differences.begin(), t.differences.end(),
-                                                             [&](const DifferenceClaim& d) {
-                                                               return d.measure == measure &&
-                                                                      d.a == implied.b &&
-                                                                      d.b == implied.a;
-                                                             })))
-          shown = {implied.b, implied.a, 1 / implied.hi, 1 / implied.lo, 1 / implied.mid, true};
-        // One identity per triangle of levels: the other two readings say the same.
-        std::array<std::string, 3> triangle{x.a, x.b, y.b};
-        std::sort(triangle.begin(), triangle.end());
-        if (std::find(triangles.begin(), triangles.end(), triangle) != triangles.end())
-          continue;
-        triangles.push_back(triangle);
-        const bool inverted = shown.a != implied.a;
-        const std::string product = "(" + x.a + "/" + x.b + ") x (" + y.a + "/" + y.b + ")";
-        const std::string values = format_printf("%.4f", x.mid) + " x " + format_printf("%.4f", y.mid);
-        const std::string chain = inverted ? "1 / " + product + " = 1 / (" + values + ")"
-                                           : product + " = " + values;
-        if (const Ratio* z = stated_as(shown.a, shown.b)) {
-          const bool overlap = z->lo <= shown.hi && shown.lo <= z->hi;
-          audit.findings.push_back(
-              measure + ": " + shown.a + "/" + shown.b + " = " + chain + " = " +
-              format_printf("%.4f", shown.mid) + ", stated " + format_printf("%.4f", z->mid) +
-              (overlap ? ": consistent within the rounding of whole percentages"
-                       : ": inconsistent even allowing for rounding"));
-          if (!overlap)
-            for (std::size_t r = 0; r < rows.size(); ++r)
-              if (rows[r].kind == ClaimRow::Kind::percent &&
-                  t.differences[rows[r].source].measure == measure)
-                audit.satisfiable[r] = false;
-        } else {
-          ratios.push_back(shown);
-          audit.findings.push_back(measure + ": implied " + shown.a + " vs " + shown.b + " = " +
-                                   chain + " -> " +
-                                   format_printf("%+.1f%%", (shown.mid - 1) * 100) + " (" +
-                                   format_printf("%+.1f", (shown.lo - 1) * 100) + " to " +
-                                   format_printf("%+.1f", (shown.hi - 1) * 100) +
-                                   " allowing for rounding); the paper gives no percentage");
-        }
-      }
-
-    // 2. Every difference as a fraction of one reference mean (the first claim's b).
-    auto ratio_to = [&](const std::string& level, const std::string& ref) -> std::optional<double> {
-      if (level == ref)
-        return 1.0;
-      for (const auto& r : ratios) {
-        if (r.a == level && r.b == ref)
-          return r.mid;
-        if (r.b == level && r.a == ref)
-          return 1 / r.mid;
-      }
-      return std::nullopt;
-    };
-    std::string ref;
-    for (const auto& d : t.differences)
-      if (d.measure == measure && d.percent) {
-        ref = d.b;
-        break;
-      }
-    if (ref.empty())
-      continue;
-    struct Gap {
-      std::size_t row;
-      const DifferenceClaim* claim;
-      double size; // |mean_a - mean_b| / mean_ref
-    };
-    std::vector<Gap> gaps;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      if (rows[r].kind != ClaimRow::Kind::significance)
-        continue;
-      const DifferenceClaim& d = t.differences[rows[r].source];
-      if (d.measure != measure)
-        continue;
-      const auto ra = ratio_to(d.a, ref), rb = ratio_to(d.b, ref);
-      if (ra && rb)
-        gaps.push_back({r, &d, std::abs(*ra - *rb)});
-    }
-    for (const Gap& quiet : gaps) {
-      if (quiet.claim->significant)
-        continue;
-      for (const Gap& loud : gaps) {
-        if (!loud.claim->significant || quiet.size < loud.size)
-          continue;
-        audit.satisfiable[quiet.row] = false;
-        std::string text =
-            measure + ": " + quiet.claim->a + " vs " + quiet.claim->b + " differs by " +
-            format_printf("%.1f%%", quiet.size * 100) + " of the " + ref + " mean, more than " +
-            loud.claim->a + " vs " + loud.claim->b + " (" + format_printf("%.1f%%", loud.size * 100) +
-            "); Tukey HSD with equal group sizes uses one standard error for every pair, so the "
-            "larger difference cannot be the less significant one: '" + quiet.claim->a + " vs " +
-            quiet.claim->b + " not significant' cannot hold together with '" + loud.claim->a +
-            " vs " + loud.claim->b + " significant'";
-        const auto it = df.find(measure);
-        if (quiet.claim->p && it != df.end()) {
-          const stats::StudentizedRange dist(groups, it->second);
-          const double q_quiet = stats::quantile(boost::math::complement(dist, *quiet.claim->p));
-          const double q_loud = q_quiet * loud.size / quiet.size;
-          text += ". With p = " + format_printf("%g", *quiet.claim->p) + " (q = " + format_printf("%.2f", q_quiet) +
-                  " for k = " + format_printf("%g", groups) + ", df = " + format_printf("%g", it->second) + "), " +
-                  loud.claim->a + " vs " + loud.claim->b + " would have q = " +
-                  format_printf("%.2f", q_quiet) + " x " + format_printf("%.1f", loud.size * 100) + " / " +
-                  format_printf("%.1f", quiet.size * 100) + " = " + format_printf("%.2f", q_loud) + ", p = " +
-                  format_printf("%.3f", stats::sf(dist, q_loud)) + ", not the reported p < 0.001";
-        }
-        audit.findings.push_back(text);
-        break;
-      }
-    }
+    const std::vector<Ratio> ratios = audit_ratio_chains(t, rows, measure, audit);
+    audit_significance_order(t, rows, measure, ratios, df, groups, audit);
   }
   if (audit.findings.empty())
     audit.findings.push_back("no two claims contradict each other");
