@@ -16,7 +16,7 @@ void ScenarioOptions::add_to(CLI::App& command) {
 }
 
 std::string ScenarioOptions::file() const {
-  return path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+  return lab::scenario_file_or_shipped(path);
 }
 
 std::vector<std::string> ScenarioOptions::overrides() const {

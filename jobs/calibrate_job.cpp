@@ -41,7 +41,7 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
     throw OptionError(option + " and --priors both given: " + option +
                       " sets uniform priors on its boxes, --priors reads them from a file; give one");
   CalibrationProblem problem;
-  problem.source = scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
+  problem.source = scenario_file_or_shipped(scenario_file);
   problem.scenario = sim::read_scenario_document(problem.source, default_scenario_base());
   problem.base_dir = std::filesystem::path(problem.source).parent_path().string();
   problem.overrides = overrides;

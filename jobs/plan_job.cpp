@@ -327,7 +327,7 @@ class SimulatedStudies {
 public:
   SimulatedStudies(PlanOptions& o, PlanDesign& design, nlohmann::json& inputs) : o_(o), counts_(design.counts) {
     judge_ = o.analysis == "rm" ? ClaimJudge::rm : ClaimJudge::paper;
-    const std::string file = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
+    const std::string file = scenario_file_or_shipped(o.scenario_file);
     base_ = sim::load_scenario(file, o.overrides, default_scenario_base());
     o.seed = o.seed_given ? o.seed : default_seed_study_seed(base_);
     overrides_ = o.overrides;

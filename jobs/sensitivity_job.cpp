@@ -191,7 +191,7 @@ Problem make_problem(const SensitivityOptions& o) {
     return p;
   }
   if (!posterior.empty()) { // shapley over the posterior's unknowns
-    const std::string file = o.scenario_file.empty() ? shipped_file("scenarios/paper.json") : o.scenario_file;
+    const std::string file = scenario_file_or_shipped(o.scenario_file);
     p.document = sim::read_scenario_document(file, default_scenario_base());
     p.source = file;
     p.base_dir = std::filesystem::path(file).parent_path().string();

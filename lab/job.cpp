@@ -66,6 +66,10 @@ std::string shipped_file(const std::string& relative) {
 
 std::string default_scenario_base() { return shipped_file("scenarios/paper.json"); }
 
+std::string scenario_file_or_shipped(const std::string& scenario_file) {
+  return scenario_file.empty() ? shipped_file("scenarios/paper.json") : scenario_file;
+}
+
 bool is_shipped_paper_scenario(const std::string& scenario_file) {
   if (scenario_file.empty())
     return true;

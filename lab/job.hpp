@@ -65,6 +65,10 @@ int thread_count(int requested);
 /// was built from.
 std::string shipped_file(const std::string& relative);
 
+/// The scenario file a job reads: `scenario_file`, or the shipped scenarios/paper.json when it is
+/// empty (every face's default: no --scenario, Python's scenario=None).
+std::string scenario_file_or_shipped(const std::string& scenario_file);
+
 /// Whether `scenario_file` is the shipped scenarios/paper.json (empty counts as it): the
 /// scenario the shipped posterior describes.
 bool is_shipped_paper_scenario(const std::string& scenario_file);

@@ -355,7 +355,7 @@ py::tuple sweep_table(const std::string& path, const std::vector<std::string>& o
   o.posterior = posterior;
   o.allow_unconverged = allow_unconverged;
   o.point = point;
-  o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+  o.scenario_file = lab::scenario_file_or_shipped(path);
   o.overrides = overrides;
   o.vary = vary;
   o.reps = reps;
@@ -411,7 +411,7 @@ std::string plan_json(const std::string& path, const std::vector<std::string>& o
                       const std::string& analysis) {
   lab::PlanOptions o;
   o.analysis = analysis;
-  o.scenario_file = path.empty() ? lab::shipped_file("scenarios/paper.json") : path;
+  o.scenario_file = lab::scenario_file_or_shipped(path);
   o.overrides = overrides;
   o.subjects = subjects;
   o.reps = reps;
