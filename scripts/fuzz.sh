@@ -26,7 +26,7 @@ generator=()
 # templates are the ones kept.
 cmake -S "$here" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DHRCSIM_FUZZ=ON \
-      -DHRCSIM_GLUE_FLAGS=${HRCSIM_GLUE_FLAGS--O0} -DHRCSIM_PYTHON=OFF >/dev/null
+      "-DHRCSIM_GLUE_FLAGS=${HRCSIM_GLUE_FLAGS--O0}" -DHRCSIM_PYTHON=OFF >/dev/null
 if [ $build_only = 1 ]; then
   cmake --build "$build" -j2
   exit 0

@@ -16,10 +16,11 @@ include(GoogleTest)
 # (hrcsim_library_objects, from the top-level CMakeLists.txt, lists them in the order that keeps
 # the copies compiled with the build's flags.)
 set(HRCSIM_TEST_FLAGS "-O0" CACHE STRING "Extra compile flags for the GoogleTest executables")
+separate_arguments(hrcsim_test_options NATIVE_COMMAND "${HRCSIM_TEST_FLAGS}")
 
 function(hrcsim_test name)
   add_library(${name}_code OBJECT ${ARGN})
-  target_compile_options(${name}_code PRIVATE ${HRCSIM_TEST_FLAGS})
+  target_compile_options(${name}_code PRIVATE ${hrcsim_test_options})
   target_link_libraries(${name}_code PUBLIC hrcsim_cli GTest::gtest_main)
   target_compile_definitions(${name}_code PRIVATE HRCSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # One precompiled header for every test target (their flags are the same): five copies of it
