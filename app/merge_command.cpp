@@ -1,6 +1,7 @@
 // `hrcsim merge`: joins the part files of a sharded run into what the unsharded run writes, byte
 // for byte, after checking that the parts belong together: a sweep's CSV (`sweep --shard K/N`),
-// the seeds.json report (`replicate --seeds N --shard K/N`) or a plan's CSV (`plan --shard K/N`).
+// the seeds.json report (`replicate --seeds N --shard K/N`), a plan's CSV (`plan --shard K/N`) or
+// a sensitivity analysis' CSV or JSON (`sensitivity --shard K/N`).
 #include "app/context.hpp"
 #include "common/atomic_file.hpp"
 #include "jobs/merge_job.hpp"
@@ -23,11 +24,13 @@ struct MergeOptions {
 void merge(const MergeOptions& o, Context& ctx) {
   if (!o.out.empty())
     check_writable(o.out);
-  const std::string text = lab::merge_part_files(o.parts);
+  const lab::Merged merged = lab::merge_part_files(o.parts);
+  for (const auto& w : merged.warnings)
+    ctx.err << "hrcsim: warning: " << w << '\n';
   if (o.out.empty())
-    ctx.out << text;
+    ctx.out << merged.text;
   else
-    write_file_atomically(o.out, text);
+    write_file_atomically(o.out, merged.text);
 }
 
 } // namespace
@@ -35,11 +38,11 @@ void merge(const MergeOptions& o, Context& ctx) {
 void add_merge_command(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "merge", "Join the parts of a sharded sweep, replicate --seeds or plan into the unsharded output");
-  cmd->footer("Example:\n  hrcsim merge part1.jsonl part2.jsonl --out sweep.csv\nOutput: the bytes the unsharded sweep or replicate --seeds would have written");
-  cmd->add_option("parts", o->parts, "Part files written by sweep / replicate --seeds / plan with --shard K/N --out PART")
+      "merge", "Join the parts of a sharded sweep, replicate --seeds, plan or sensitivity into the unsharded output");
+  cmd->footer("Example:\n  hrcsim merge part1.jsonl part2.jsonl --out sweep.csv\nOutput: the bytes the unsharded run would have written");
+  cmd->add_option("parts", o->parts, "Part files written by sweep / replicate --seeds / plan / sensitivity with --shard K/N --out PART")
       ->required();
-  cmd->add_option("--out", o->out, "The merged CSV or seeds.json (default: stdout)");
+  cmd->add_option("--out", o->out, "The merged CSV, JSON or seeds.json (default: stdout)");
   cmd->callback([o, &ctx] { merge(*o, ctx); });
 }
 

@@ -40,10 +40,14 @@ void sensitivity(SensitivityCommandOptions& o, Context& ctx) {
       terminal.run([&](const lab::JobControl& control) { return lab::run_sensitivity(o.job, control); });
   if (run.worker)
     return;
+  if (run.part) {
+    ctx.out << "wrote " << o.out << " (shard " << o.job.shard << "; hrcsim merge joins the parts)\n";
+    return;
+  }
   for (const auto& w : run.warnings)
     ctx.err << "hrcsim: warning: " << w << '\n';
   if (o.out.empty()) // with --out the job wrote it (and removed its journal)
-    ctx.out << (o.json ? run.report.dump(2) + "\n" : run.table.csv());
+    ctx.out << lab::sensitivity_output(run, o.json);
 }
 
 } // namespace
@@ -84,6 +88,9 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
                   "Output file (default: stdout); finished points are journalled to OUT.journal until it is written");
   cmd->add_flag("--resume", o->job.resume,
                 "Keep the points an interrupted or killed run of this analysis finished (its --out.journal)");
+  cmd->add_option("--shard", o->job.shard,
+                  "K/N: compute the K-th of N shards of the design's points into the part file --out (no analysis); "
+                  "hrcsim merge of the N parts writes what the unsharded run writes (with --json, the JSON)");
   cmd->add_flag("--json", o->json, "The JSON report instead of the CSV");
   cmd->add_flag("--quiet", o->quiet, "No progress bar");
   cmd->callback([o, &ctx] { sensitivity(*o, ctx); });

@@ -7,8 +7,14 @@
 
 namespace hrcsim::lab {
 
+struct Merged {
+  std::string text;                  ///< what the unsharded run writes
+  std::vector<std::string> warnings; ///< the warning lines the unsharded run prints
+};
+
 /// Reads the part files and returns what the unsharded run writes: a sweep's CSV, the seeds.json
-/// report of `replicate --seeds`, or a plan's CSV. PartError when they do not belong together.
-std::string merge_part_files(const std::vector<std::string>& paths);
+/// report of `replicate --seeds`, a plan's CSV, or a sensitivity analysis' CSV or JSON.
+/// PartError when they do not belong together.
+Merged merge_part_files(const std::vector<std::string>& paths);
 
 } // namespace hrcsim::lab

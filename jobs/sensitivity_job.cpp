@@ -336,29 +336,111 @@ nlohmann::json farm_identity(const SensitivityOptions& o, const Problem& p) {
   return identity;
 }
 
-// Runs tasks 0..n-1 into `results` on lab::run_farm: the threads, or the ranks under mpirun
-// (false on a worker rank, which holds no result); with --out, a journal that --resume continues.
-// Interrupted when control.cancel is set.
-bool run_tasks(const SensitivityOptions& o, const Problem& p, std::size_t tasks,
-               const std::function<std::vector<double>(std::size_t)>& compute,
-               const std::function<std::size_t(std::size_t)>& width, int threads, const JobControl& control,
-               std::vector<std::vector<double>>& results) {
+// The options a merge redoes the analysis from: everything its bytes depend on (not threads,
+// out, resume or shard). Files by the paths as given, as the report names them: shards that ran
+// in different directories on a cluster are still parts of one run.
+nlohmann::json sensitivity_request(const SensitivityOptions& o) {
+  return {{"method", o.method},
+          {"function", o.function},
+          {"rho", o.rho},
+          {"posterior", o.posterior},
+          {"allow_unconverged", o.allow_unconverged},
+          {"scenario_file", o.scenario_file},
+          {"overrides", o.overrides},
+          {"vary", o.vary},
+          {"samples", o.samples},
+          {"trajectories", o.trajectories},
+          {"levels", o.levels},
+          {"reps", o.reps},
+          {"bootstrap", o.bootstrap},
+          {"second_order", o.second_order},
+          {"noise_points", o.noise_points},
+          {"noise_studies", o.noise_studies},
+          {"models", o.models},
+          {"alpha", o.alpha},
+          {"out_json", o.out_json}};
+}
+
+SensitivityOptions options_of_request(const nlohmann::json& r) {
+  SensitivityOptions o;
+  r.at("method").get_to(o.method);
+  r.at("function").get_to(o.function);
+  r.at("rho").get_to(o.rho);
+  r.at("posterior").get_to(o.posterior);
+  r.at("allow_unconverged").get_to(o.allow_unconverged);
+  r.at("scenario_file").get_to(o.scenario_file);
+  r.at("overrides").get_to(o.overrides);
+  r.at("vary").get_to(o.vary);
+  r.at("samples").get_to(o.samples);
+  r.at("trajectories").get_to(o.trajectories);
+  r.at("levels").get_to(o.levels);
+  r.at("reps").get_to(o.reps);
+  r.at("bootstrap").get_to(o.bootstrap);
+  r.at("second_order").get_to(o.second_order);
+  r.at("noise_points").get_to(o.noise_points);
+  r.at("noise_studies").get_to(o.noise_studies);
+  r.at("models").get_to(o.models);
+  r.at("alpha").get_to(o.alpha);
+  r.at("out_json").get_to(o.out_json);
+  return o;
+}
+
+// How the tasks ended: every result at hand, a shard written to its part file, or an MPI
+// worker's share computed for rank 0.
+enum class TasksDone { all, part_written, worker };
+
+// Runs tasks 0..n-1 into `results` on lab::run_farm: the threads, or the ranks under mpirun;
+// with --out, a journal that --resume continues; with --shard, only the shard's tasks, into the
+// part file. With `parts` (a merge) nothing runs: the results are the parts' tasks, once their
+// identity is the one this analysis would write. Interrupted when control.cancel is set.
+TasksDone run_tasks(const SensitivityOptions& o, const Problem& p, std::size_t tasks,
+                    const std::function<std::vector<double>(std::size_t)>& compute,
+                    const std::function<std::size_t(std::size_t)>& width, int threads, const JobControl& control,
+                    const std::vector<Part>* parts, std::vector<std::vector<double>>& results) {
   FarmOptions farm;
   farm.identity = farm_identity(o, p);
-  farm.tasks = tasks;
-  farm.journal = o.out.empty() ? "" : o.out + ".journal";
-  farm.resume = o.resume;
-  farm.threads = threads;
-  const FarmRun done = run_farm(farm, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, control);
-  if (done.worker)
-    return false;
-  if (!done.complete)
-    throw interrupted_run(done.texts.size(), tasks, "points", farm.journal, o.out,
-                          " (nothing was written; --out keeps them in a journal)");
+  const bool sharded = !o.shard.empty();
+  std::vector<std::string> texts(tasks);
+  if (parts) {
+    const Part& first = parts->front();
+    farm.identity["request"] = first.header.identity.at("request");
+    if (first.header.identity != farm.identity || first.header.points_total != tasks)
+      throw PartError(first.source + ": the scenario or posterior file is no longer the one the shards read (the "
+                      "analysis it names has another identity); run the shards again");
+    texts = join_parts(*parts);
+  } else {
+    if (sharded) // what a merge needs to redo the analysis: the parts of one run share it
+      farm.identity["request"] = sensitivity_request(o);
+    farm.tasks = tasks;
+    farm.shard = shard_option(o.shard, o.out);
+    farm.journal = o.out.empty() ? "" : o.out + ".journal";
+    farm.resume = o.resume;
+    farm.threads = threads;
+    const FarmRun done = run_farm(farm, [&](std::size_t t) { return exact_numbers_text(compute(t)); }, control);
+    if (done.worker)
+      return TasksDone::worker;
+    if (!done.complete)
+      throw interrupted_run(done.texts.size(), done.wanted, "points", farm.journal, o.out,
+                            " (nothing was written; --out keeps them in a journal)");
+    if (sharded) {
+      write_part_file(o.out, done.header, done.texts);
+      return TasksDone::part_written;
+    }
+    for (const auto& [t, text] : done.texts)
+      texts[t] = text;
+  }
   results.assign(tasks, {});
-  for (const auto& [t, text] : done.texts)
-    results[t] = parse_exact_numbers(text, width(t));
-  return true;
+  for (std::size_t t = 0; t < tasks; ++t)
+    results[t] = parse_exact_numbers(texts[t], width(t));
+  return TasksDone::all;
+}
+
+// The run's flags for tasks that did not all end here (a part file, a worker); false when the
+// analysis goes on.
+bool stopped_before_analysis(TasksDone done, SensitivityRun& run) {
+  run.worker = done == TasksDone::worker;
+  run.part = done == TasksDone::part_written;
+  return done != TasksDone::all;
 }
 
 // noise_share of output `out`: the mean variance among the extra studies of the noise tasks
@@ -423,7 +505,8 @@ void name_output(nlohmann::json& output, const Output& name) {
 // each joint draw and each outer sample has studies of its own. The study's own noise then
 // enters Var(Y) but no inner variance, and the permutations share it out equally among the
 // inputs (noise_share / d each): an input near that is indistinguishable from none.
-SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const JobControl& control) {
+SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const JobControl& control,
+                           const std::vector<Part>* parts) {
   const std::size_t d = p.inputs.size();
   const int threads = thread_count(o.threads);
   const bool simulated = p.function.empty();
@@ -461,10 +544,8 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   };
   std::vector<std::vector<double>> results;
   SensitivityRun run;
-  if (!run_tasks(o, p, tasks, compute, width, threads, control, results)) {
-    run.worker = true;
+  if (stopped_before_analysis(run_tasks(o, p, tasks, compute, width, threads, control, parts, results), run))
     return run;
-  }
   run.evaluations = design.points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
                     noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
 
@@ -689,9 +770,12 @@ Design sensitivity_design(const SensitivityOptions& o, std::size_t d) {
 
 } // namespace
 
-SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p, const JobControl& control) {
+// The analysis: its tasks run (or, with `parts`, read from a sharded run's parts), then the
+// indices of every output.
+SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p, const JobControl& control,
+                                   const std::vector<Part>* parts = nullptr) {
   if (o.method == "shapley")
-    return run_shapley(o, p, control);
+    return run_shapley(o, p, control, parts);
   const std::size_t d = p.inputs.size();
   if (o.method == "sobol" && d < 2)
     throw OptionError("--method sobol: at least 2 inputs are needed (Morris screens a single one)");
@@ -730,10 +814,8 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
   };
   std::vector<std::vector<double>> results;
   SensitivityRun run;
-  if (!run_tasks(o, p, tasks, compute, width, threads, control, results)) {
-    run.worker = true;
+  if (stopped_before_analysis(run_tasks(o, p, tasks, compute, width, threads, control, parts, results), run))
     return run;
-  }
   run.evaluations = points.size() * (simulated ? static_cast<std::size_t>(p.reps) : 1) +
                     noise_points * static_cast<std::size_t>(o.noise_studies * p.reps);
 
@@ -772,15 +854,32 @@ SensitivityRun compute_sensitivity(const SensitivityOptions& o, const Problem& p
 SensitivityRun run_sensitivity(const SensitivityOptions& o, const JobControl& control) {
   if (o.resume && o.out.empty())
     throw PartError("--resume needs --out: the journal of finished points lives beside it");
+  shard_option(o.shard, o.out);
   if (!o.out.empty())
     check_writable(o.out);
   const Problem p = make_problem(o);
   SensitivityRun run = compute_sensitivity(o, p, control);
   if (!run.worker && !o.out.empty()) {
-    write_file_atomically(o.out, o.out_json ? run.report.dump(2) + "\n" : run.table.csv());
+    if (!run.part) // a shard's part file is written already
+      write_file_atomically(o.out, sensitivity_output(run, o.out_json));
     std::filesystem::remove(o.out + ".journal");
   }
   return run;
+}
+
+std::string sensitivity_output(const SensitivityRun& run, bool as_json) {
+  return as_json ? run.report.dump(2) + "\n" : run.table.csv();
+}
+
+SensitivityRun merge_sensitivity_parts(const std::vector<Part>& parts, bool& out_json) {
+  const nlohmann::json& request = parts.at(0).header.identity.at("request");
+  const SensitivityOptions o = options_of_request(request);
+  for (const std::string* file : {&o.scenario_file, &o.posterior})
+    if (!file->empty() && !std::filesystem::exists(*file))
+      throw PartError(parts.front().source + ": the analysis reads " + *file + " (the path sensitivity --shard was "
+                      "given), which is not there from this directory; run hrcsim merge where the shards ran");
+  out_json = o.out_json;
+  return compute_sensitivity(o, make_problem(o), {}, &parts);
 }
 
 } // namespace hrcsim::lab

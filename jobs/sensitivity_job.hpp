@@ -9,6 +9,7 @@
 #pragma once
 
 #include "lab/job.hpp"
+#include "jobs/parts.hpp"
 #include "jobs/tables.hpp"
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,10 @@ struct SensitivityOptions {
   std::string out;
   bool out_json = false;
   bool resume = false;
+  /// "K/N": compute the K-th of N shards of the design's points into the part file `out` (no
+  /// analysis); `hrcsim merge` of the N parts writes what the unsharded run writes (the CSV, or
+  /// with `out_json` the JSON document). Empty: every point.
+  std::string shard;
 };
 
 /// When an index row is marked reliable = false: the study's own noise is at least half the
@@ -70,6 +75,7 @@ struct SensitivityRun {
   std::vector<std::string> warnings; ///< one line when some index rows are not reliable
   std::size_t evaluations = 0;
   bool worker = false;    ///< an MPI worker rank: computed points, holds no result
+  bool part = false;      ///< a shard: its points went to the part file `out`; no analysis
 };
 
 /// The empty tidy table for a method ("sobol", "morris" or "shapley"; Sobol' with second order
@@ -84,5 +90,14 @@ Table sensitivity_table(const std::string& method, bool second_order = false);
 /// when control.cancel is set (with `out`, the finished points kept in its journal); PartError
 /// for `resume` without `out` or a journal of another analysis. The points run on lab::run_farm.
 SensitivityRun run_sensitivity(const SensitivityOptions& options, const JobControl& control = {});
+
+/// What the run writes: the --json document with `as_json`, else the tidy CSV.
+std::string sensitivity_output(const SensitivityRun& run, bool as_json);
+
+/// The analysis of the parts of a `--shard K/N` run, as the unsharded run makes it. The parts
+/// carry the options; the scenario and posterior files are read again by the paths the shards
+/// were given (relative ones from where merge runs), and PartError says so when one is missing
+/// or no longer the file the shards read. Also returns the `out_json` the shards were given.
+SensitivityRun merge_sensitivity_parts(const std::vector<Part>& parts, bool& out_json);
 
 } // namespace hrcsim::lab

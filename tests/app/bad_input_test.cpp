@@ -250,6 +250,8 @@ std::vector<BadInput> cases() {
       // 2^31 - 1 is not a power of two and over the range: the range speaks first (the nearest
       // powers were once computed as int shifts, 1 << 31 overflowing)
       {"sensitivity_samples_over_range", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--samples", "2147483647"}, 2, "--samples: expected an integer in [2, 1073741824], got 2147483647"},
+      {"sensitivity_shard_without_out", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--shard", "1/2"}, 2, "--shard needs --out", true},
+      {"sensitivity_shard_out_of_range", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1", "--vary", "robot.deliver_s=1:5", "--shard", "3/2", "--out", "{in}/p.jsonl"}, 2, "--shard: expected K/N with 1 <= K <= N, got '3/2'"},
       {"sensitivity_levels_odd", {"sensitivity", s, p, "--method", "morris", "--vary", "human.proximity_slowdown=0:1", "--levels", "5"}, 2, "--levels: expected an even number (Morris' step is half the grid), got 5"},
       {"sensitivity_levels_over_range", {"sensitivity", s, p, "--method", "morris", "--vary", "human.proximity_slowdown=0:1", "--levels", "1002"}, 2, "--levels: expected an integer in [2, 1000], got 1002"},
       {"sensitivity_one_input", {"sensitivity", s, p, "--vary", "human.proximity_slowdown=0:1"}, 2, "--method sobol: at least 2 inputs are needed"},
@@ -311,8 +313,11 @@ TEST_P(BadInputTable, OneLineExitCodeNoOutput) {
     args.insert(args.end(), {"--out", out + "/s.csv", "--quiet", "--reps", "2", "--subjects", "4"});
   else if (args[0] == "analyze")
     args.push_back("--json");
-  else if (args[0] == "sensitivity")
-    args.insert(args.end(), {"--out", out + "/sens.csv", "--quiet", "--subjects", "4"});
+  else if (args[0] == "sensitivity") {
+    if (!names_output && !c.to_stdout)
+      args.insert(args.end(), {"--out", out + "/sens.csv"});
+    args.insert(args.end(), {"--quiet", "--subjects", "4"});
+  }
   else if (args[0] == "posterior" && !names_output && !c.to_stdout)
     args.insert(args.end(), {"--out", out + "/post", "--quiet"});
   const auto r = cli(args);

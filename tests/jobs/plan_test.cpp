@@ -245,9 +245,9 @@ TEST(Plan, ShardsMergeAndAnInterruptedRunResumesToTheSameBytes) {
     EXPECT_TRUE(run_plan(o).part);
     parts.push_back(o.out);
   }
-  EXPECT_EQ(merge_part_files(parts), whole.csv);
+  EXPECT_EQ(merge_part_files(parts).text, whole.csv);
   std::reverse(parts.begin(), parts.end());
-  EXPECT_EQ(merge_part_files(parts), whole.csv);
+  EXPECT_EQ(merge_part_files(parts).text, whole.csv);
   EXPECT_THROW(merge_part_files({parts[0]}), PartError); // a shard missing
 
   hrcsim::testing::StopAfter five(5, 12);

@@ -1,3 +1,4 @@
+#include "jobs/merge_job.hpp"
 #include "jobs/parts.hpp"
 #include "jobs/sensitivity_job.hpp"
 
@@ -206,6 +207,80 @@ TEST(Sensitivity, AnInterruptedRunResumesFromItsJournalToTheSameBytes) {
   EXPECT_FALSE(std::filesystem::exists(o.out + ".journal"));
   SensitivityOptions no_out = small_study(1);
   no_out.resume = true;
+  EXPECT_THROW(run_sensitivity(no_out), PartError);
+}
+
+// Shards of the design's points, merged, are the unsharded run's bytes: the simulator's Sobol'
+// CSV (three shards, merged in any order, any thread count) and the JSON document, and Shapley
+// on the test function. The parts carry the options: a missing shard, parts of two analyses, or
+// a scenario file changed since the shards read it are refused.
+TEST(Sensitivity, ShardsMergeToTheUnshardedBytesAndChangedInputsAreRefused) {
+  const std::string dir = hrcsim::testing::fresh_dir("sensitivity_shards");
+  const auto sharded = [&](SensitivityOptions o, int count, const std::string& name) {
+    std::vector<std::string> parts;
+    for (int k = 1; k <= count; ++k) {
+      o.shard = std::to_string(k) + "/" + std::to_string(count);
+      o.out = dir + "/" + name + std::to_string(k) + ".jsonl";
+      o.threads = k % 2 + 1;
+      const SensitivityRun part = run_sensitivity(o);
+      EXPECT_TRUE(part.part);
+      EXPECT_TRUE(part.report.is_null()); // no analysis in a shard
+      EXPECT_FALSE(std::filesystem::exists(o.out + ".journal"));
+      parts.push_back(o.out);
+    }
+    return parts;
+  };
+  // The scenario is a copy (its base, ../data/calibrated.json, beside it), changed at the end.
+  std::filesystem::create_directories(dir + "/data");
+  std::filesystem::copy_file(hrcsim::testing::source_path("data/calibrated.json"), dir + "/data/calibrated.json");
+  std::filesystem::create_directories(dir + "/scenarios");
+  const std::string copied = dir + "/scenarios/paper.json";
+  std::filesystem::copy_file(hrcsim::testing::source_path("scenarios/paper.json"), copied);
+  SensitivityOptions sobol = small_study(2);
+  sobol.scenario_file = copied;
+  const SensitivityRun whole = run_sensitivity(sobol);
+  std::vector<std::string> parts = sharded(sobol, 3, "sobol");
+  EXPECT_EQ(merge_part_files(parts).text, whole.table.csv());
+  EXPECT_EQ(merge_part_files({parts[2], parts[0], parts[1]}).text, whole.table.csv());
+  EXPECT_EQ(merge_part_files(parts).warnings, whole.warnings);
+  EXPECT_THROW(merge_part_files({parts[0], parts[1]}), PartError); // a shard missing
+
+  SensitivityOptions as_json = sobol;
+  as_json.out_json = true;
+  const std::vector<std::string> json_parts = sharded(as_json, 2, "json");
+  EXPECT_EQ(merge_part_files(json_parts).text, sensitivity_output(whole, true));
+  EXPECT_THROW(merge_part_files({parts[0], json_parts[1]}), PartError); // two analyses' parts
+
+  SensitivityOptions shapley;
+  shapley.method = "shapley";
+  shapley.function = "correlated-linear";
+  shapley.samples = 400;
+  shapley.bootstrap = 20;
+  EXPECT_EQ(merge_part_files(sharded(shapley, 2, "shapley")).text, run_sensitivity(shapley).table.csv());
+
+  // The scenario the shards read, changed before the merge: the parts no longer describe it.
+  std::ofstream(copied, std::ios::app) << "\n";
+  EXPECT_EQ(merge_part_files(parts).text, whole.table.csv()); // a byte of whitespace is no change
+  std::string text = hrcsim::testing::slurp(copied);
+  const std::size_t seed = text.find("\"seed\": 20161");
+  ASSERT_NE(seed, std::string::npos);
+  std::ofstream(copied, std::ios::trunc) << text.replace(seed, 13, "\"seed\": 20162");
+  try {
+    merge_part_files(parts);
+    ADD_FAILURE() << "merged parts of another scenario";
+  } catch (const PartError& e) {
+    EXPECT_NE(std::string(e.what()).find("no longer the one the shards read"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(copied);
+  try {
+    merge_part_files(parts);
+    ADD_FAILURE() << "merged without the scenario file";
+  } catch (const PartError& e) {
+    EXPECT_NE(std::string(e.what()).find("is not there from this directory"), std::string::npos) << e.what();
+  }
+
+  SensitivityOptions no_out = small_study(1);
+  no_out.shard = "1/2";
   EXPECT_THROW(run_sensitivity(no_out), PartError);
 }
 

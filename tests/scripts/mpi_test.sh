@@ -90,6 +90,11 @@ sens=(sensitivity --vary human.proximity_slowdown=0:1 --vary sensor.trigger_pick
 "${mpirun[@]}" -np 3 "$mpi_hrcsim" "${sens[@]}" --out "$work/sens_np3.csv"
 cmp "$work/sens_single.csv" "$work/sens_np3.csv"
 echo "sensitivity under mpirun -np 3: identical table"
+"${mpirun[@]}" -np 2 "$mpi_hrcsim" "${sens[@]}" --shard 1/2 --out "$work/sens_p1.jsonl" > /dev/null
+"$plain_hrcsim" "${sens[@]}" --shard 2/2 --out "$work/sens_p2.jsonl" > /dev/null
+"$plain_hrcsim" merge "$work/sens_p2.jsonl" "$work/sens_p1.jsonl" --out "$work/sens_merged.csv" 2>/dev/null
+cmp "$work/sens_single.csv" "$work/sens_merged.csv"
+echo "sensitivity: a shard under mpirun merged with one on one process: identical table"
 # Shapley effects under MPI: the permutations' points are farmed; the same table as one process.
 shap=(sensitivity --method shapley --posterior "$work/post_single/particles.csv" --allow-unconverged
       --samples 200 --subjects 6 --quiet)
