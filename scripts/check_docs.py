@@ -15,7 +15,11 @@ and compares every figure of:
     reads Adaptive vs Sensor; only the quoted grid points are rerun (about 8 s), since a point's
     studies and draws do not depend on the rest of its grid;
   - the two plan tables (`plan --subjects 10,20,40,60,80,120,160 --reps 400`, about 11 s): each
-    claim's probability of reproducing and each percentage's expected CI half-width.
+    claim's probability of reproducing and each percentage's expected CI half-width;
+  - the Sobol' sensitivity table (the README's own `sensitivity` command, read from its code
+    block: 12 352 studies, about 10-20 s): each quoted ST and interval, that the inputs called
+    negligible are exactly those with ST < 0.01, the study-noise column, the warning line's count
+    and the counts of unreliable rows the prose under it gives.
 A quoted number matches when it equals the program's value rounded to the decimals it is quoted
 with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
 there is any.
@@ -40,11 +44,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e-?\d+)?")
 
 
-def run(hrcsim, *args):
+def run(hrcsim, *args, stderr=False):
+    """The command's standard output (with `stderr`, its standard error: a warning line)."""
     done = subprocess.run([hrcsim, *args], cwd=ROOT, capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"check_docs.py: hrcsim {' '.join(args)} failed ({done.returncode}): {done.stderr.strip()}")
-    return done.stdout
+    return done.stderr if stderr else done.stdout
 
 
 def matches(quoted, value):
@@ -293,8 +298,115 @@ def check_plan(c, readme, plan):
             c.numbers(where, " ".join(cells[1:]), expected)
 
 
-def check_all(docs, one, seeds, results_csv, what_if, plan):
+SENSITIVITY_HEADING = "## Sensitivity: which unknowns drive each finding"
+# The README's short names of the inputs.
+SENSITIVITY_INPUTS = {"cube median": "population.cube_median_s", "cube CV": "population.cube_cv",
+                      "subject CV": "population.subject_cv", "deliver": "robot.deliver_s",
+                      "return": "robot.return_s", "chunk": "robot.secondary_chunk_s",
+                      "slowdown": "human.proximity_slowdown", "lead": "adaptive.lead_s",
+                      "interval": "timing.interval", "trigger pick": "sensor.trigger_pick",
+                      "trigger": "sensor.trigger_pick"}
+SHARE = re.compile(r"([A-Za-z][A-Za-z ]*?) (-?\d+\.\d+)(?: \((-?\d+\.\d+), (-?\d+\.\d+)\))?")
+
+
+def sensitivity_command(readme):
+    """The arguments of the README's `sensitivity` command (its code block), without --out."""
+    block = section(readme, SENSITIVITY_HEADING, "scripts/plot_sensitivity.sh")
+    words = " ".join(line.split("#")[0].rstrip().rstrip("\\") for line in block.splitlines()[1:]).split()
+    words = words[words.index("build/app/hrcsim") + 1:]
+    out = words.index("--out")
+    return words[:out] + words[out + 2:]
+
+
+def sensitivity_output(label):
+    """The (kind, level, measure) of a table row's finding: 'idle, timing vs sensor (-35 %)' is a
+    comparison of sensor-timing on total_idle, 'significance of adaptive vs timing, assembly' its
+    0/1 significance on assembly_time."""
+    kind = "comparison"
+    if label.startswith("significance of "):
+        kind, label = "significant", label[len("significance of "):]
+        pair, measure = label.rsplit(", ", 1)
+    else:
+        measure, pair = label.split(" (")[0].split(", ", 1)
+    level = "-".join(sorted(pair.split(" vs ")))
+    return kind, level, {"assembly": "assembly_time", "idle": "total_idle"}[measure]
+
+
+def check_sensitivity(c, readme, sens):
+    """The Sobol' table (ST and its interval per named input; the negligible inputs, ST < 0.01,
+    named exactly; the study noise) and the counts of unreliable rows quoted under it."""
+    rows, warning = sens
+    passage = section(readme, "| finding | carries most of the variance (ST) |", "(Until this commit")
+    for cells in table_rows(passage):
+        where = f"README sensitivity table, row {cells[0]!r}"
+        try:
+            by_input = rows[sensitivity_output(cells[0])]
+        except (KeyError, ValueError):
+            c.problems.append(f"{where}: no such output in the sensitivity CSV")
+            continue
+        st = {path: float(r["ST"]) for path, r in by_input.items()}
+        if cells[1].startswith("none"):
+            c.checked += 1
+            if any(v != 0 for v in st.values()):
+                c.problems.append(f"{where}: quoted 'none' (zero variance), the program gives ST {st}")
+        else:
+            expected = []
+            for name, _, lwr, _ in SHARE.findall(cells[1]):
+                r = by_input.get(SENSITIVITY_INPUTS.get(name.strip(), ""))
+                if r is None:
+                    c.problems.append(f"{where}: no input {name.strip()!r}")
+                    expected = None
+                    break
+                expected += [float(r["ST"])] + ([float(r["ST_lwr"]), float(r["ST_upr"])] if lwr else [])
+            if expected is not None:
+                c.numbers(where, cells[1], expected)
+        negligible = {p for p, v in st.items() if v < 0.01}
+        named = {"all": set(st), "none": set()}.get(cells[2])
+        if named is None:
+            named = {SENSITIVITY_INPUTS.get(n.strip(), n.strip()) for n in cells[2].split(",")}
+        c.checked += 1
+        if named != negligible:
+            short = {v: k for k, v in SENSITIVITY_INPUTS.items()}
+            c.problems.append(f"{where}: negligible quoted as {cells[2]!r}, the program's ST < 0.01 are "
+                              f"{', '.join(sorted(short.get(p, p) for p in negligible)) or 'none'}")
+        c.numbers(where + " (study noise)", cells[3], [float(next(iter(by_input.values()))["noise_share"])])
+    unreliable = defaultdict(int)
+    total = defaultdict(int)
+    for (kind, _, _), by_input in rows.items():
+        for r in by_input.values():
+            total[kind] += 1
+            unreliable[kind] += r["reliable"] == "false"
+    prose = section(readme, "Which of these indices are noise", "A table of those rows")
+    m = re.search(r"(\d+) of (\d+) index rows are not reliable", warning)
+    c.numbers("README sensitivity prose (the warning line)", section(prose, "warning line says", "):"),
+              [float(m.group(1)), float(m.group(2))] if m else [None, None])
+    timing_interval = rows.get(("model", "timing", "assembly_time"), {}).get("timing.interval", {})
+    for start, end, expected in (
+            ("12 of the 60", "significance rows", [unreliable["significant"], total["significant"]]),
+            ("and 29 of the 240", "model-mean rows", [unreliable["model"], total["model"]]),
+            ("S1 0.66", "to 1.61", [float(timing_interval.get(k, "nan")) for k in ("S1", "S1_lwr", "S1_upr")])):
+        try:
+            c.numbers(f"README sensitivity prose {start!r}", section(prose, start, end) + end, expected)
+        except ValueError:
+            c.problems.append(f"README sensitivity prose: {start!r} ... {end!r} is not there")
+    c.checked += 1
+    if not re.search(r"\bone of the 60 comparison rows", prose) or unreliable["comparison"] != 1 or \
+            total["comparison"] != 60:
+        c.problems.append(f"README sensitivity prose: 'one of the 60 comparison rows', the program gives "
+                          f"{unreliable['comparison']} of {total['comparison']}")
+
+
+def sensitivity_rows(text):
+    """sensitivity.csv's rows by (kind, level, measure), then by input."""
+    rows = defaultdict(dict)
+    for r in csv.DictReader(text.splitlines()):
+        rows[(r["kind"], r["level"], r["measure"])][r["input"]] = r
+    return rows
+
+
+def check_all(docs, one, seeds, results_csv, what_if, plan, sens):
     c = Checker()
+    check_sensitivity(c, docs["README.md"], sens)
     check_plan(c, docs["README.md"], plan)
     check_what_if(c, docs["README.md"], *what_if)
     check_replication_table(c, docs["README.md"], one, seeds)
@@ -334,12 +446,17 @@ def main():
             os.path.join(tmp, "plan.csv"), "--quiet")
         with open(os.path.join(tmp, "plan.csv"), encoding="utf-8") as f:
             plan = plan_rows(f.read())
+        sens_csv = os.path.join(tmp, "sensitivity.csv")
+        warning = run(a.hrcsim, *sensitivity_command(docs["README.md"]), "--out", sens_csv, "--quiet",
+                      stderr=True)
+        with open(sens_csv, encoding="utf-8") as f:
+            sens = (sensitivity_rows(f.read()), warning)
     one = json.loads(run(a.hrcsim, "replicate", "--json"))
     seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
     with tempfile.TemporaryDirectory() as tmp:
         run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
         results_csv = os.path.join(tmp, "out", "results.csv")
-        c = check_all(docs, one, seeds, results_csv, what_if, plan)
+        c = check_all(docs, one, seeds, results_csv, what_if, plan, sens)
         for p in c.problems:
             print(p)
         print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
@@ -358,13 +475,15 @@ def main():
                                  ("README.md", "| 16 |"),
                                  ("README.md", "not depend on the interval ("),
                                  ("README.md", "| idle: adaptive vs timing = -39 % | 19.0 |"),
-                                 ("README.md", "| idle: adaptive vs sensor | 19.4 |")):
+                                 ("README.md", "| idle: adaptive vs sensor | 19.4 |"),
+                                 ("README.md", "| idle, timing vs sensor (-35 %) |"),
+                                 ("README.md", "Timing's assembly time on the interval:")):
                 changed = dict(docs, **{name: mutated(docs[name], anchor)})
-                if not check_all(changed, one, seeds, results_csv, what_if, plan).problems:
+                if not check_all(changed, one, seeds, results_csv, what_if, plan, sens).problems:
                     print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
                     status = 1
             if status == 0:
-                print("self-test: a changed figure in each of the 14 checked passages is caught")
+                print("self-test: a changed figure in each of the 16 checked passages is caught")
     return status
 
 
