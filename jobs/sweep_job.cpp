@@ -228,13 +228,9 @@ SweepProblem make_problem(const SweepJobOptions& o) {
 }
 
 
-} // namespace
-
-SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control,
-                             const std::function<void(const std::string&)>& csv) {
-  SweepProblem problem = make_problem(o);
+// The options that cannot go together, and the output files writable, before any work.
+void check_output_options(const SweepJobOptions& o) {
   const bool sharded = !o.shard.empty();
-  const Shard shard = shard_option(o.shard, o.out);
   if (sharded && !o.report.empty())
     throw PartError("--report cannot be combined with --shard (write it from the merged sweep's run)");
   if (sharded && !o.raw.empty())
@@ -244,15 +240,127 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   for (const std::string* path : {&o.out, &o.raw, &o.report})
     if (!path->empty())
       check_writable(*path);
+}
 
-  const bool posterior = problem.posterior != nullptr;
-  if (posterior && control.warning)
-    for (const auto& held : posterior_provenance(problem)["held_at_grid_value"].get<std::vector<std::string>>())
-      control.warning("--vary " + held + " is a path --posterior draws: it is held at the grid value at "
-                      "each point, the other unknowns drawn (stated in the CSV's first line)");
-  if (posterior && !problem.posterior->provenance.converged && control.warning)
+// What the user is told about the posterior before the points run.
+void warn_about_posterior(const SweepProblem& problem, const JobControl& control) {
+  if (!problem.posterior || !control.warning)
+    return;
+  for (const auto& held : posterior_provenance(problem)["held_at_grid_value"].get<std::vector<std::string>>())
+    control.warning("--vary " + held + " is a path --posterior draws: it is held at the grid value at "
+                    "each point, the other unknowns drawn (stated in the CSV's first line)");
+  if (!problem.posterior->provenance.converged)
     control.warning("using a posterior that did not converge (--allow-unconverged): " +
                     problem.posterior->provenance.in_words(static_cast<std::size_t>(problem.reps)));
+}
+
+// One grid point alone, as an MPI rank computes it: its CSV rows.
+std::function<std::string(std::size_t)> point_computer(const SweepProblem& problem) {
+  return [&problem](std::size_t point) {
+    SweepProblem one = problem;
+    one.points = {point};
+    one.validate_all = false;
+    std::string rows;
+    SweepHooks h;
+    h.point = [&rows, &problem](const PointResult& p) { rows = sweep_csv_rows(p, problem.posterior != nullptr); };
+    run_sweep(one, h);
+    return rows;
+  };
+}
+
+// --raw: every subject-round of every point, streamed as the points run; committed at the end.
+class RawRows {
+public:
+  RawRows(const std::string& path, const std::vector<SweepAxis>& axes) {
+    if (path.empty())
+      return;
+    file_ = std::make_unique<AtomicFile>(path);
+    for (const auto& a : axes)
+      file_->stream() << a.path << ',';
+    file_->stream() << "rep,";
+    rounds_table().write_header(file_->stream());
+  }
+  void hook(SweepHooks& hooks) {
+    if (!file_)
+      return;
+    hooks.raw = [this](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
+      std::string prefix;
+      for (const auto& label : p.labels)
+        prefix += label + ",";
+      prefix += std::to_string(rep) + ",";
+      Table table = rounds_table();
+      for (const auto& r : rows)
+        add_round(table, r);
+      table.write_rows(file_->stream(), 0, prefix);
+    };
+  }
+  void commit() {
+    if (file_)
+      file_->commit();
+  }
+
+private:
+  std::unique_ptr<AtomicFile> file_;
+};
+
+// Where finished points go: the journal, the kept rows, and without an output file the CSV
+// sink as they finish (in grid order; under mpirun, at the end, as results arrive out of
+// order). The header goes out with the first point, so a grid point that fails validation
+// leaves the output empty rather than a header alone.
+class PointSink {
+public:
+  PointSink(std::string csv_header, const std::function<void(const std::string&)>& csv, bool streaming,
+            std::map<std::size_t, std::string>& finished, JournalWriter& journal)
+      : header_(std::move(csv_header)), csv_(csv), streaming_(streaming), finished_(finished), journal_(journal) {}
+
+  void keep(std::size_t point, const std::string& rows) {
+    if (streaming_)
+      send(rows);
+    journal_.append(point, rows, finished_);
+    finished_.emplace(point, rows);
+  }
+  /// Finished points in grid order: the whole sweep, or a valid CSV of what an interrupt left.
+  std::string whole_csv() const {
+    std::string text = header_;
+    for (const auto& [point, rows] : finished_)
+      text += rows;
+    return text;
+  }
+  /// Without an output file: what has not gone out yet (under mpirun everything; after an
+  /// interrupt before any point finished, the header alone: still a valid, empty CSV).
+  void flush() {
+    if (!streaming_)
+      csv_(whole_csv());
+    else if (!header_sent_)
+      csv_(header_);
+  }
+
+private:
+  void send(const std::string& rows) {
+    if (!header_sent_)
+      csv_(header_);
+    header_sent_ = true;
+    csv_(rows);
+  }
+
+  std::string header_;
+  const std::function<void(const std::string&)>& csv_;
+  bool streaming_;
+  bool header_sent_ = false;
+  std::map<std::size_t, std::string>& finished_;
+  JournalWriter& journal_;
+};
+
+} // namespace
+
+SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control,
+                             const std::function<void(const std::string&)>& csv) {
+  SweepProblem problem = make_problem(o);
+  const bool sharded = !o.shard.empty();
+  const Shard shard = shard_option(o.shard, o.out);
+  check_output_options(o);
+  warn_about_posterior(problem, control);
+  const bool posterior = problem.posterior != nullptr;
   // With a posterior the provenance line comes first; parts carry it in their header, so a
   // merged sweep starts with it too.
   const std::string csv_header = posterior_preamble(problem) + sweep_csv_header(problem.axes, posterior);
@@ -276,16 +384,7 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     throw PartError("--raw is not available under mpirun (run the points you need on one rank)");
   if (cluster.distributed() && o.table)
     throw std::logic_error("sweep: the typed table is not made under mpirun");
-  const auto compute_point = [&problem, posterior](std::size_t point) {
-    SweepProblem one = problem;
-    one.points = {point};
-    one.validate_all = false;
-    std::string rows;
-    SweepHooks h;
-    h.point = [&rows, posterior](const PointResult& p) { rows = sweep_csv_rows(p, posterior); };
-    run_sweep(one, h);
-    return rows;
-  };
+  const auto compute_point = point_computer(problem);
   if (cluster.distributed() && cluster.rank() != 0) {
     cluster.farm({}, compute_point, {});
     result.worker = true;
@@ -301,88 +400,43 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     if (!finished.count(point))
       problem.points.push_back(point);
   const std::size_t already = wanted.size() - problem.points.size();
-
-  std::unique_ptr<AtomicFile> raw_file;
-  if (!o.raw.empty()) {
-    raw_file = std::make_unique<AtomicFile>(o.raw);
-    for (const auto& a : problem.axes)
-      raw_file->stream() << a.path << ',';
-    raw_file->stream() << "rep,";
-    rounds_table().write_header(raw_file->stream());
-  }
-  // Without an output file the rows stream out as points finish (in grid order; under mpirun,
-  // at the end, as results arrive out of order). The header goes out with the first point, so
-  // a grid point that fails validation leaves the output empty rather than a header alone.
-  const bool streaming = o.out.empty() && !cluster.distributed();
-  bool header_sent = false;
-  const auto stream_out = [&](const std::string& rows) {
-    if (!header_sent)
-      csv(csv_header);
-    header_sent = true;
-    csv(rows);
-  };
+  RawRows raw(o.raw, problem.axes);
+  PointSink sink(csv_header, csv, o.out.empty() && !cluster.distributed(), finished, journal);
 
   SweepHooks hooks;
   hooks.stop = control.cancel;
   hooks.warning = control.warning;
   hooks.progress = control.progress;
-  const auto keep = [&](std::size_t point, const std::string& rows) {
-    if (streaming)
-      stream_out(rows);
-    journal.append(point, rows, finished);
-    finished.emplace(point, rows);
-  };
   hooks.point = [&](const PointResult& p) {
-    keep(p.index, sweep_csv_rows(p, posterior));
+    sink.keep(p.index, sweep_csv_rows(p, posterior));
     if (o.table)
       add_sweep_point(result.table, problem.axes, p, posterior);
   };
-  if (raw_file)
-    hooks.raw = [&](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
-      std::string prefix;
-      for (const auto& label : p.labels)
-        prefix += label + ",";
-      prefix += std::to_string(rep) + ",";
-      Table table = rounds_table();
-      for (const auto& r : rows)
-        add_round(table, r);
-      table.write_rows(raw_file->stream(), 0, prefix);
-    };
+  raw.hook(hooks);
   SweepOutcome outcome;
   if (cluster.distributed()) {
-    cluster.farm(problem.points, compute_point, keep);
+    cluster.farm(problem.points, compute_point,
+                 [&](std::size_t point, const std::string& rows) { sink.keep(point, rows); });
   } else if (!problem.points.empty()) { // empty: a resumed sweep with nothing left to run
     outcome = run_sweep(problem, hooks);
   }
-  if (raw_file)
-    raw_file->commit();
+  raw.commit();
   const bool complete = !outcome.interrupted;
-  // Finished points in grid order: the whole sweep, or a valid CSV of what an interrupt left.
-  const auto whole_csv = [&] {
-    std::string text = csv_header;
-    for (const auto& [point, rows] : finished)
-      text += rows;
-    return text;
-  };
   if (sharded) {
     if (complete)
       write_part_file(o.out, header, finished);
   } else if (!o.out.empty()) {
     if (complete) // an interrupted sweep's points are in the journal: --out is always whole
-      write_file_atomically(o.out, whole_csv());
-  } else if (!streaming) {
-    csv(whole_csv()); // under mpirun, all at the end
-  } else if (!header_sent) {
-    csv(csv_header); // interrupted before any point finished: still a valid (empty) CSV
+      write_file_atomically(o.out, sink.whole_csv());
+  } else {
+    sink.flush();
   }
   if (complete && !journal_path.empty())
     std::filesystem::remove(journal_path);
   if (complete && !o.report.empty())
-    write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario,
-                                                                              problem.source,
-                                                                              problem.overrides,
-                                                                              problem.base_dir),
-                                                      whole_csv(), problem.reps, o.command));
+    write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario, problem.source,
+                                                                              problem.overrides, problem.base_dir),
+                                                      sink.whole_csv(), problem.reps, o.command));
   result.points_kept = already + outcome.points_done;
   if (!complete)
     throw interrupted_run(result.points_kept, wanted.size(), "points", journal_path, o.out);
