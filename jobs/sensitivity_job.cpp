@@ -121,14 +121,11 @@ void add_simulator_outputs(Problem& p) {
     p.outputs.push_back({"significant", c.a + "-" + c.b, c.measure});
 }
 
-Problem make_problem(const SensitivityOptions& o) {
+// The options alone, in the order the messages have always come: the method and its inputs'
+// source, then the counts and alpha.
+void check_options(const SensitivityOptions& o, const std::string& posterior) {
   if (o.method != "sobol" && o.method != "morris" && o.method != "shapley")
     throw OptionError("--method: expected sobol, morris or shapley, got '" + o.method + "'");
-  // Shapley over the simulator takes its dependent inputs from a posterior: the shipped one for
-  // the shipped scenario unless --posterior names another.
-  const std::string posterior = o.method == "shapley" && o.function.empty()
-                                    ? answer_posterior_file(o.posterior, false, o.scenario_file)
-                                    : o.posterior;
   if (o.method == "shapley") {
     if (o.function.empty() && posterior.empty())
       throw OptionError("--method shapley takes its dependent inputs from --posterior particles.csv (the "
@@ -172,52 +169,55 @@ Problem make_problem(const SensitivityOptions& o) {
   if (!(o.alpha >= 1e-12 && o.alpha <= 0.5))
     throw OptionError("--alpha: expected a number in [1e-12, 0.5], got " + format_number(o.alpha));
   thread_count(o.threads);
-  Problem p;
-  p.function = o.function;
-  p.reps = o.reps;
-  p.alpha = o.alpha;
-  if (!o.function.empty()) {
-    if (o.function != "ishigami" && o.function != "sobol-g" && o.function != "correlated-linear")
-      throw OptionError("--function: expected ishigami, sobol-g or correlated-linear, got '" + o.function + "'");
-    if (!o.vary.empty())
-      throw OptionError("--function " + o.function + " has its own inputs; leave out --vary");
-    const std::size_t d = o.function == "sobol-g" ? sobol_g_a.size() : 3;
-    for (std::size_t i = 0; i < d; ++i) {
-      std::string input = "x"; // (not "x" + ...: GCC 12 warns falsely of an overlapping copy there)
-      input += std::to_string(i + 1);
-      p.inputs.push_back({input, 0, 1, false});
-    }
-    p.outputs.push_back({"function", o.function, "f"});
-    return p;
+}
+
+// A test function's inputs (x1, x2, ... on [0, 1]) and its one output.
+void add_function_inputs(const SensitivityOptions& o, Problem& p) {
+  if (o.function != "ishigami" && o.function != "sobol-g" && o.function != "correlated-linear")
+    throw OptionError("--function: expected ishigami, sobol-g or correlated-linear, got '" + o.function + "'");
+  if (!o.vary.empty())
+    throw OptionError("--function " + o.function + " has its own inputs; leave out --vary");
+  const std::size_t d = o.function == "sobol-g" ? sobol_g_a.size() : 3;
+  for (std::size_t i = 0; i < d; ++i) {
+    std::string input = "x"; // (not "x" + ...: GCC 12 warns falsely of an overlapping copy there)
+    input += std::to_string(i + 1);
+    p.inputs.push_back({input, 0, 1, false});
   }
-  if (!posterior.empty()) { // shapley over the posterior's unknowns
-    const std::string file = scenario_file_or_shipped(o.scenario_file);
-    p.document = sim::read_scenario_document(file, default_scenario_base());
-    p.source = file;
-    p.base_dir = std::filesystem::path(file).parent_path().string();
-    p.overrides = o.overrides;
-    if (!o.models.empty())
-      p.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
-    const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
-    // The shipped posterior holds a --set of a path it draws at the value set (that path is then
-    // no input: the others keep their joint posterior), as sweep and plan do; a named one refuses.
-    AnswerPosterior answer = answer_posterior(o.posterior, false, o.scenario_file, s, o.overrides, o.allow_unconverged);
-    auto particles = std::make_shared<ParticleSet>(without_held_paths(*answer.particles, answer.held_overrides));
-    p.held_overrides = answer.held_overrides;
-    for (std::size_t k = 0; k < particles->paths.size(); ++k) {
-      double lo = particles->values.front()[k], hi = lo;
-      for (const auto& v : particles->values) {
-        lo = std::min(lo, v[k]);
-        hi = std::max(hi, v[k]);
-      }
-      p.inputs.push_back({particles->paths[k], lo, hi, particles->integer[k]});
+  p.outputs.push_back({"function", o.function, "f"});
+}
+
+// Shapley over the simulator: the posterior's unknowns are the inputs, over their particles'
+// ranges, with the particles kept for their joint law.
+void add_posterior_inputs(const SensitivityOptions& o, const std::string& posterior, Problem& p) {
+  const std::string file = scenario_file_or_shipped(o.scenario_file);
+  p.document = sim::read_scenario_document(file, default_scenario_base());
+  p.source = file;
+  p.base_dir = std::filesystem::path(file).parent_path().string();
+  p.overrides = o.overrides;
+  if (!o.models.empty())
+    p.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
+  const Scenario s = sim::scenario_from_json(p.document, p.source, p.overrides, p.base_dir);
+  // The shipped posterior holds a --set of a path it draws at the value set (that path is then
+  // no input: the others keep their joint posterior), as sweep and plan do; a named one refuses.
+  AnswerPosterior answer = answer_posterior(o.posterior, false, o.scenario_file, s, o.overrides, o.allow_unconverged);
+  auto particles = std::make_shared<ParticleSet>(without_held_paths(*answer.particles, answer.held_overrides));
+  p.held_overrides = answer.held_overrides;
+  for (std::size_t k = 0; k < particles->paths.size(); ++k) {
+    double lo = particles->values.front()[k], hi = lo;
+    for (const auto& v : particles->values) {
+      lo = std::min(lo, v[k]);
+      hi = std::max(hi, v[k]);
     }
-    if (p.inputs.size() < 2)
-      throw OptionError("--method shapley: " + posterior + " has one unknown; Shapley effects share among two or more");
-    p.posterior = std::move(particles);
-    add_simulator_outputs(p);
-    return p;
+    p.inputs.push_back({particles->paths[k], lo, hi, particles->integer[k]});
   }
+  if (p.inputs.size() < 2)
+    throw OptionError("--method shapley: " + posterior + " has one unknown; Shapley effects share among two or more");
+  p.posterior = std::move(particles);
+  add_simulator_outputs(p);
+}
+
+// Sobol' and Morris over the simulator: the --vary inputs, independent and uniform.
+void add_box_inputs(const SensitivityOptions& o, Problem& p) {
   if (o.vary.empty())
     throw OptionError("--vary: at least one input is required (key.path=lo:hi), or --function");
   std::string targets_path;
@@ -237,6 +237,25 @@ Problem make_problem(const SensitivityOptions& o) {
       overrides.push_back(value_override(in.path, input_value(in, corner), in.integer));
     sim::scenario_from_json(p.document, p.source, overrides, p.base_dir);
   }
+}
+
+Problem make_problem(const SensitivityOptions& o) {
+  // Shapley over the simulator takes its dependent inputs from a posterior: the shipped one for
+  // the shipped scenario unless --posterior names another.
+  const std::string posterior = o.method == "shapley" && o.function.empty()
+                                    ? answer_posterior_file(o.posterior, false, o.scenario_file)
+                                    : o.posterior;
+  check_options(o, posterior);
+  Problem p;
+  p.function = o.function;
+  p.reps = o.reps;
+  p.alpha = o.alpha;
+  if (!o.function.empty())
+    add_function_inputs(o, p);
+  else if (!posterior.empty())
+    add_posterior_inputs(o, posterior, p);
+  else
+    add_box_inputs(o, p);
   return p;
 }
 
