@@ -89,17 +89,114 @@ PosteriorRun stage_posterior(const PosteriorOptions& options, const JobControl& 
   }
 }
 
+// --out DIR: its loo.json writable (the folder itself is made at the end, so an interrupted run
+// leaves none).
+void check_out_dir(const std::string& out_dir) {
+  if (out_dir.empty())
+    return;
+  std::error_code ec;
+  const std::string journal = journal_path_of(out_dir); // the folder's name without a trailing slash
+  check_writable(std::filesystem::is_directory(out_dir, ec) ? out_dir + "/loo.json"
+                                                            : journal.substr(0, journal.size() - 8));
+}
+
+// Target t's row: the left-out figure in `draws` studies of the paper's size, the unknowns drawn
+// from the posterior that did not see it, and whether the paper's figure is inside q05..q95.
+nlohmann::json left_out_row(const CalibrationProblem& full, const PosteriorRun& run, std::size_t t,
+                            std::size_t draws, int threads, std::uint64_t seed, const JobControl& control,
+                            const std::string& journal) {
+  CalibrationProblem predict = full;
+  predict.replications = 1;
+  predict.threads = 1;
+  std::vector<double> figure(draws);
+  parallel_for(draws, threads, [&](std::size_t i) {
+    const std::vector<double>& theta = run.result.particles[draw_particle(run.result, t + 1, i)];
+    figure[i] = targets_per_replication(predict, theta, seed, 1, predictive_replication(t, i)).front()[t];
+    return true;
+  });
+  if (control.cancel && control.cancel->load())
+    throw Interrupted(interrupted_message(journal));
+  std::sort(figure.begin(), figure.end());
+  const double q05 = stats::sorted_quantile(figure, 0.05), q50 = stats::sorted_quantile(figure, 0.5),
+               q95 = stats::sorted_quantile(figure, 0.95);
+  const double paper = full.targets[t].value;
+  return {{"target", full.targets[t].name}, {"paper", paper}, {"q05", q05}, {"q50", q50},
+          {"q95", q95}, {"inside_90", paper >= q05 && paper <= q95}, {"posterior", verdict_json(run)}};
+}
+
+// The statements that are no calibration target (every significance and block decision), each
+// with its probability of reproducing over the posterior given every figure.
+nlohmann::json statements_given_all(const Scenario& scenario, const PosteriorOptions& base, const PosteriorRun& all,
+                                    int draws) {
+  const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
+  const PosteriorPredictive predictive = posterior_predictive(scenario, setup, particles_of(all), draws, base.abc.threads);
+  nlohmann::json statements = nlohmann::json::array();
+  for (std::size_t r = 0; r < setup.rows.size(); ++r) {
+    const ClaimRow& row = setup.rows[r];
+    if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
+      continue;
+    const auto& c = predictive.claims[r];
+    statements.push_back({{"claim", row.claim},
+                          {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
+                                                          : nlohmann::json(row.paper)},
+                          {"paper_significant", row.paper_significant},
+                          {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
+                          {"probability", c.fraction_reproduced},
+                          {"probability_95", {c.fraction_lo, c.fraction_hi}}});
+  }
+  return statements;
+}
+
+// The left-out rows as they come (computed or from the journal), counted.
+struct LeftOutRows {
+  nlohmann::json rows = nlohmann::json::array();
+  std::size_t inside = 0;
+  bool all_converged = true;
+
+  void add(const nlohmann::json& row) {
+    inside += row["inside_90"].get<bool>() ? 1 : 0;
+    all_converged = all_converged && row["posterior"]["converged"].get<bool>();
+    rows.push_back(row);
+  }
+};
+
+// loo.json.
+nlohmann::json loo_report(const CalibrationProblem& full, const std::string& targets_path, const LeftOutRows& left_out,
+                          const nlohmann::json& statements, const nlohmann::json& all_verdict, bool all_converged,
+                          const ValidateOptions& o, const PosteriorOptions& base,
+                          const nlohmann::json& resumed) {
+  const std::size_t n = full.targets.size();
+  nlohmann::json report = {
+      {"hrcsim", provenance()},
+      {"scenario_file", full.source},
+      {"targets_file", targets_path},
+      {"method", "for each calibration target, ABC-SMC given the other figures, then the left-out "
+                 "figure in `draws` studies of the paper's size with the unknowns drawn from that "
+                 "posterior; inside_90: the paper's figure within the predictive q05..q95"},
+      {"targets", left_out.rows},
+      {"coverage",
+       {{"inside", left_out.inside}, {"of", n}, {"share", static_cast<double>(left_out.inside) / static_cast<double>(n)}}},
+      {"statements", statements},
+      {"posterior_given_all", all_verdict},
+      {"all_converged", all_converged},
+      {"draws", o.draws},
+      {"particles", base.abc.particles},
+      {"max_simulations", base.abc.max_simulations}};
+  if (base.abc.recycle)
+    report["recycle"] = true;
+  if (base.abc.kernel_scale != 1)
+    report["kernel_scale"] = base.abc.kernel_scale;
+  if (!resumed.empty())
+    report["stages_from_other_builds"] = resumed;
+  return report;
+}
+
 } // namespace
 
 ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& control,
                               const std::function<void(const std::string&)>& on_stage) {
   check_count(limits::validate_draws, o.draws);
-  if (!o.out_dir.empty()) { // a new folder is made at the end, so an interrupted run leaves none
-    std::error_code ec;
-    const std::string journal = journal_path_of(o.out_dir); // the folder's name without a trailing slash
-    check_writable(std::filesystem::is_directory(o.out_dir, ec) ? o.out_dir + "/loo.json"
-                                                                : journal.substr(0, journal.size() - 8));
-  }
+  check_out_dir(o.out_dir);
   PosteriorOptions base = o.posterior;
   base.out_dir.clear();
   base.null_model.clear();
@@ -118,14 +215,7 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   Journal journal(journal_path_of(o.out_dir), validation_fingerprint(full, o, scenario.study.seed),
                   earlier_journal_text(journal_path_of(o.out_dir), o.resume, control), "validation");
   ValidateRun out;
-  nlohmann::json rows = nlohmann::json::array();
-  std::size_t inside = 0;
-  bool all_converged = true;
-  const auto count_row = [&](const nlohmann::json& row) {
-    inside += row["inside_90"].get<bool>() ? 1 : 0;
-    all_converged = all_converged && row["posterior"]["converged"].get<bool>();
-    rows.push_back(row);
-  };
+  LeftOutRows left_out;
   // " (K of STAGES)": a posterior per left-out figure, then the one given every figure.
   const std::size_t stages = o.statements ? n + 1 : n;
   const auto stage_of = [stages](std::size_t k) {
@@ -138,7 +228,7 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
       if (on_stage)
         on_stage(stage + of + ": kept from the journal");
       journal.mark_resumed(stage);
-      count_row(done->at("result"));
+      left_out.add(done->at("result"));
       continue;
     }
     if (on_stage)
@@ -150,28 +240,10 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
       out.worker = true;
       continue;
     }
-    // The left-out figure in `draws` studies of the paper's size, the unknowns drawn from it.
-    CalibrationProblem predict = full;
-    predict.replications = 1;
-    predict.threads = 1;
-    std::vector<double> figure(draws);
-    parallel_for(draws, threads, [&](std::size_t i) {
-      const std::vector<double>& theta = run.result.particles[draw_particle(run.result, t + 1, i)];
-      figure[i] = targets_per_replication(predict, theta, scenario.study.seed, 1, predictive_replication(t, i))
-                      .front()[t];
-      return true;
-    });
-    if (control.cancel && control.cancel->load())
-      throw Interrupted(interrupted_message(journal_path_of(o.out_dir)));
-    std::sort(figure.begin(), figure.end());
-    const double q05 = stats::sorted_quantile(figure, 0.05), q50 = stats::sorted_quantile(figure, 0.5),
-                 q95 = stats::sorted_quantile(figure, 0.95);
-    const double paper = full.targets[t].value;
-    const nlohmann::json row = {{"target", full.targets[t].name}, {"paper", paper}, {"q05", q05}, {"q50", q50},
-                                {"q95", q95}, {"inside_90", paper >= q05 && paper <= q95},
-                                {"posterior", verdict_json(run)}};
+    const nlohmann::json row =
+        left_out_row(full, run, t, draws, threads, scenario.study.seed, control, journal_path_of(o.out_dir));
     journal.record(stage, row);
-    count_row(row);
+    left_out.add(row);
   }
   const std::string all_stage = "posterior given every figure";
   nlohmann::json statements = nlohmann::json::array();
@@ -191,51 +263,15 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
         out.worker = true;
         return out;
       }
-      // The statements that are no calibration target: every significance and block decision.
-      const ReplicationSetup setup = prepare_replication(scenario, base.targets_file);
-      const PosteriorPredictive predictive =
-          posterior_predictive(scenario, setup, particles_of(all), o.draws, base.abc.threads);
-      for (std::size_t r = 0; r < setup.rows.size(); ++r) {
-        const ClaimRow& row = setup.rows[r];
-        if (row.kind != ClaimRow::Kind::significance && row.kind != ClaimRow::Kind::block)
-          continue;
-        const auto& c = predictive.claims[r];
-        statements.push_back({{"claim", row.claim},
-                              {"paper", std::isnan(row.paper) ? nlohmann::json(row.paper_significant ? "sig" : "n.s.")
-                                                              : nlohmann::json(row.paper)},
-                              {"paper_significant", row.paper_significant},
-                              {"satisfiable", static_cast<bool>(setup.audit.satisfiable[r])},
-                              {"probability", c.fraction_reproduced},
-                              {"probability_95", {c.fraction_lo, c.fraction_hi}}});
-      }
+      statements = statements_given_all(scenario, base, all, o.draws);
       all_verdict = verdict_json(all);
       journal.record(all_stage, {{"statements", statements}, {"verdict", all_verdict}});
     }
   }
   if (out.worker)
     return out;
-  if (o.statements)
-    all_converged = all_converged && all_verdict["converged"].get<bool>();
-  out.report = {{"hrcsim", provenance()},
-                {"scenario_file", full.source},
-                {"targets_file", targets_path},
-                {"method", "for each calibration target, ABC-SMC given the other figures, then the left-out "
-                           "figure in `draws` studies of the paper's size with the unknowns drawn from that "
-                           "posterior; inside_90: the paper's figure within the predictive q05..q95"},
-                {"targets", rows},
-                {"coverage", {{"inside", inside}, {"of", n}, {"share", static_cast<double>(inside) / static_cast<double>(n)}}},
-                {"statements", statements},
-                {"posterior_given_all", all_verdict},
-                {"all_converged", all_converged},
-                {"draws", o.draws},
-                {"particles", base.abc.particles},
-                {"max_simulations", base.abc.max_simulations}};
-  if (base.abc.recycle)
-    out.report["recycle"] = true;
-  if (base.abc.kernel_scale != 1)
-    out.report["kernel_scale"] = base.abc.kernel_scale;
-  if (!journal.resumed().empty())
-    out.report["stages_from_other_builds"] = journal.resumed();
+  const bool all_converged = left_out.all_converged && (!o.statements || all_verdict["converged"].get<bool>());
+  out.report = loo_report(full, targets_path, left_out, statements, all_verdict, all_converged, o, base, journal.resumed());
   if (!o.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.out_dir, ec);
