@@ -513,165 +513,205 @@ std::string plan_report_html(const PlanRun& run, const std::string& command) {
   return page("hrcsim plan: how many subjects", b.str());
 }
 
-std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv, int reps,
-                              const std::string& command) {
+namespace {
+
+// A sweep's summary CSV read back: the posterior provenance of its first line (null for a point
+// sweep), the header with its axis columns first, the columns by name, and the rows' cells.
+struct SweepSummary {
+  nlohmann::json posterior;
+  std::vector<std::string> header;
+  std::size_t axes = 0;
+  std::map<std::string, std::size_t> col;
+  std::vector<std::vector<std::string>> rows;
+  bool predictive = false; ///< posterior sweep: q05, q95 and prob_less columns
+
+  const std::string& cell(const std::vector<std::string>& row, const char* name) const { return row[col.at(name)]; }
+  double number(const std::vector<std::string>& row, const char* name) const {
+    return cell(row, name) == "NA" ? NAN : std::stod(cell(row, name));
+  }
+};
+
+SweepSummary read_sweep_summary(const std::string& summary_csv) {
+  SweepSummary s;
   std::istringstream in(summary_csv);
   std::string line;
   // A posterior sweep's first line: "# posterior: {provenance}".
-  nlohmann::json posterior;
   while (std::getline(in, line) && line.rfind('#', 0) == 0) {
     const std::string marker = "# posterior: ";
     if (line.rfind(marker, 0) == 0)
-      posterior = nlohmann::json::parse(line.substr(marker.size()));
+      s.posterior = nlohmann::json::parse(line.substr(marker.size()));
   }
   const auto split = [](const std::string& text) {
     std::vector<std::string> fields;
-    std::stringstream s(text);
-    for (std::string f; std::getline(s, f, ',');)
+    std::stringstream cells(text);
+    for (std::string f; std::getline(cells, f, ',');)
       fields.push_back(f);
     return fields;
   };
-  const std::vector<std::string> header = split(line);
-  const std::size_t axes = static_cast<std::size_t>(std::find(header.begin(), header.end(), "kind") - header.begin());
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < header.size(); ++i)
-    col[header[i]] = i;
-  std::vector<std::vector<std::string>> rows;
+  s.header = split(line);
+  s.axes = static_cast<std::size_t>(std::find(s.header.begin(), s.header.end(), "kind") - s.header.begin());
+  for (std::size_t i = 0; i < s.header.size(); ++i)
+    s.col[s.header[i]] = i;
   while (std::getline(in, line))
     if (!line.empty())
-      rows.push_back(split(line));
+      s.rows.push_back(split(line));
+  s.predictive = !s.posterior.is_null() && s.col.count("q05");
+  return s;
+}
 
-  const bool predictive = !posterior.is_null() && col.count("q05");
+// What the intervals describe: the posterior the replications draw from, or one parameter point.
+void write_sweep_answer_basis(std::ostream& b, const SweepSummary& s, int reps) {
+  const nlohmann::json& posterior = s.posterior;
+  if (!s.predictive) {
+    b << "<p id=\"point\"><strong>Monte Carlo precision at one parameter point.</strong> Every replication "
+         "uses the scenario's own values of the unknowns, so the intervals say how well the replications pin "
+         "down the answer <em>at that point</em>, not what is known: run the sweep without "
+         "<code>--point</code> to answer over the posterior.</p>\n";
+    return;
+  }
+  b << "<p id=\"posterior\">Each replication draws the unknowns from the posterior <code>"
+    << escape(posterior["file"].get<std::string>()) << "</code> (SHA-256 <code>"
+    << escape(posterior["sha256"].get<std::string>()) << "</code>; " << posterior["particles"].get<std::size_t>()
+    << " particles, ESS " << num(posterior["ess"].get<double>())
+    << (posterior["final_tolerance"].is_number() ? ", final tolerance " + num(posterior["final_tolerance"].get<double>()) : "")
+    << ", " << (posterior["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>")
+    << "): draw r at replication r of every point, so points are compared on common draws.";
+  std::string held;
+  for (const auto& h : posterior["held_at_grid_value"])
+    held += (held.empty() ? "" : ", ") + h.get<std::string>();
+  if (!held.empty())
+    b << " The swept " << escape(held) << " is held at its grid value; the other unknowns are drawn.";
+  b << " Two intervals are shown and they answer different questions: the <em>95 % CI of the mean</em> "
+       "is how well " << reps << " replications pin down the average over the posterior (Monte Carlo "
+       "precision); the <em>90 % predictive interval</em> (q05 to q95) is where one study's result "
+       "falls given what is known of the unknowns. <code>prob_less</code> is the share of replications in "
+       "which a's mean is below b's.</p>\n";
+  std::string held_set;
+  for (const auto& h : posterior.value("held_at_set_value", nlohmann::json::array()))
+    held_set += (held_set.empty() ? "" : ", ") + h.get<std::string>();
+  if (!held_set.empty())
+    b << "<p id=\"held\">Held at the value set, not drawn: <code>" << escape(held_set) << "</code>.</p>\n";
+}
+
+// The x values of a one-axis sweep in grid order, and whether they all read as numbers.
+std::pair<std::vector<std::string>, bool> sweep_x_values(const SweepSummary& s) {
+  std::vector<std::string> xs;
+  for (const auto& r : s.rows)
+    if (std::find(xs.begin(), xs.end(), r[0]) == xs.end())
+      xs.push_back(r[0]);
+  bool numeric = true;
+  for (const auto& x : xs) {
+    std::size_t used = 0;
+    try {
+      std::stod(x, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    numeric = numeric && used == x.size();
+  }
+  return {xs, numeric};
+}
+
+// Each model's value of `measure` at every x (the mean with its CI, or with `predictive_band`
+// the mean with q05..q95); a model missing at some x is left out.
+std::vector<LineChart::Series> sweep_series(const sim::Scenario& base, const SweepSummary& s,
+                                            const std::vector<std::string>& xs, const char* measure,
+                                            bool predictive_band) {
+  static const std::map<std::string, std::string> colours = {
+      {"timing", "#d95f02"}, {"sensor", "#7570b3"}, {"adaptive", "#1b9e77"}};
+  std::vector<LineChart::Series> all;
+  for (sim::Model m : base.study.models) {
+    LineChart::Series series{std::string(to_string(m)), colours.at(std::string(to_string(m))), {}, {}, {}};
+    for (const auto& x : xs)
+      for (const auto& r : s.rows)
+        if (r[0] == x && s.cell(r, "kind") == "model" && s.cell(r, "level") == series.name &&
+            s.cell(r, "measure") == measure) {
+          series.mean.push_back(s.number(r, "mean"));
+          series.low.push_back(s.number(r, predictive_band ? "q05" : "ci_low"));
+          series.high.push_back(s.number(r, predictive_band ? "q95" : "ci_high"));
+        }
+    if (series.mean.size() == xs.size())
+      all.push_back(std::move(series));
+  }
+  return all;
+}
+
+void write_sweep_figures(std::ostream& b, const sim::Scenario& base, const SweepSummary& s, int reps) {
+  b << "<h2>Figures</h2>\n";
+  if (s.axes != 1) {
+    b << "<p>Figures are drawn for one swept parameter; a grid of " << s.axes
+      << " is tabulated below (scripts/plot_sweep.sh draws two-parameter maps).</p>\n";
+    return;
+  }
+  const auto [xs, numeric] = sweep_x_values(s);
+  const std::string& axis = s.header[0];
+  for (const char* measure : {"assembly_time", "total_idle"}) {
+    LineChart chart;
+    chart.title = std::string(measure) + " vs " + axis;
+    chart.x_label = axis;
+    chart.y_label = std::string(measure) + " (s)";
+    chart.caption = "mean over " + std::to_string(reps) + " replications, band: 95% CI of the mean" +
+                    std::string(s.predictive ? " (Monte Carlo precision over the posterior)" : "");
+    chart.x_labels = xs;
+    chart.numeric_x = numeric;
+    chart.series = sweep_series(base, s, xs, measure, false);
+    b << "<figure>" << svg_line_chart(chart) << "<figcaption>" << escape(chart.title) << ": "
+      << escape(chart.caption) << "; scenario base: " << escape(base.base) << ".</figcaption></figure>\n";
+    if (!s.predictive)
+      continue;
+    // The same means with the posterior predictive band: where one study would fall.
+    LineChart band = chart;
+    band.title = std::string(measure) + " vs " + axis + ", one study";
+    band.caption = "mean, band: 90% posterior predictive interval of one study (q05-q95)";
+    band.series = sweep_series(base, s, xs, measure, true);
+    b << "<figure class=\"predictive\">" << svg_line_chart(band) << "<figcaption>" << escape(band.title) << ": "
+      << escape(band.caption) << "; unknowns drawn from the posterior.</figcaption></figure>\n";
+  }
+}
+
+void write_sweep_comparisons(std::ostream& b, const SweepSummary& s) {
+  b << "<h2>Comparisons at every point</h2>\n<table id=\"comparisons\"><thead><tr>";
+  for (std::size_t a = 0; a < s.axes; ++a)
+    b << "<th class=\"l\">" << escape(s.header[a]) << "</th>";
+  b << "<th class=\"l\">pair</th><th class=\"l\">measure</th><th>mean % difference</th><th>95 % CI of the mean</th>"
+       "<th>significant share</th>"
+    << (s.predictive ? "<th>90 % predictive interval</th><th>prob_less</th>" : "") << "</tr></thead><tbody>";
+  for (const auto& r : s.rows) {
+    if (s.cell(r, "kind") != "comparison")
+      continue;
+    b << "<tr>";
+    for (std::size_t a = 0; a < s.axes; ++a)
+      b << "<td class=\"l\">" << escape(r[a]) << "</td>";
+    b << "<td class=\"l\">" << escape(s.cell(r, "level")) << "</td><td class=\"l\">" << escape(s.cell(r, "measure"))
+      << "</td><td>" << text_number(s.cell(r, "mean")) << "</td><td>[" << text_number(s.cell(r, "ci_low"))
+      << ", " << text_number(s.cell(r, "ci_high")) << "]</td><td>" << text_number(s.cell(r, "significant_share"))
+      << "</td>";
+    if (s.predictive)
+      b << "<td>[" << text_number(s.cell(r, "q05")) << ", " << text_number(s.cell(r, "q95")) << "]</td><td>"
+        << text_number(s.cell(r, "prob_less")) << "</td>";
+    b << "</tr>";
+  }
+  b << "</tbody></table>\n";
+}
+
+} // namespace
+
+std::string sweep_report_html(const sim::Scenario& base, const std::string& summary_csv, int reps,
+                              const std::string& command) {
+  const SweepSummary s = read_sweep_summary(summary_csv);
   std::ostringstream b;
   b << scenario_block(base);
   if (!command.empty())
     b << "<p class=\"meta\" id=\"command\">Made by <code>" << escape(command) << "</code></p>\n";
   std::string grid;
-  for (std::size_t a = 0; a < axes; ++a)
-    grid += (a ? " x " : "") + header[a];
+  for (std::size_t a = 0; a < s.axes; ++a)
+    grid += (a ? " x " : "") + s.header[a];
   b << "<p id=\"grid\">Swept: " << escape(grid) << "; " << reps
     << " replications per point, on common random numbers (replication r of every point draws the "
        "same humans).</p>\n";
-  if (predictive) {
-    b << "<p id=\"posterior\">Each replication draws the unknowns from the posterior <code>"
-      << escape(posterior["file"].get<std::string>()) << "</code> (SHA-256 <code>"
-      << escape(posterior["sha256"].get<std::string>()) << "</code>; " << posterior["particles"].get<std::size_t>()
-      << " particles, ESS " << num(posterior["ess"].get<double>())
-      << (posterior["final_tolerance"].is_number() ? ", final tolerance " + num(posterior["final_tolerance"].get<double>()) : "")
-      << ", " << (posterior["converged"].get<bool>() ? "converged" : "<strong>NOT converged</strong>")
-      << "): draw r at replication r of every point, so points are compared on common draws.";
-    std::string held;
-    for (const auto& h : posterior["held_at_grid_value"])
-      held += (held.empty() ? "" : ", ") + h.get<std::string>();
-    if (!held.empty())
-      b << " The swept " << escape(held) << " is held at its grid value; the other unknowns are drawn.";
-    b << " Two intervals are shown and they answer different questions: the <em>95 % CI of the mean</em> "
-         "is how well " << reps << " replications pin down the average over the posterior (Monte Carlo "
-         "precision); the <em>90 % predictive interval</em> (q05 to q95) is where one study's result "
-         "falls given what is known of the unknowns. <code>prob_less</code> is the share of replications in "
-         "which a's mean is below b's.</p>\n";
-    std::string held_set;
-    for (const auto& h : posterior.value("held_at_set_value", nlohmann::json::array()))
-      held_set += (held_set.empty() ? "" : ", ") + h.get<std::string>();
-    if (!held_set.empty())
-      b << "<p id=\"held\">Held at the value set, not drawn: <code>" << escape(held_set) << "</code>.</p>\n";
-  } else {
-    b << "<p id=\"point\"><strong>Monte Carlo precision at one parameter point.</strong> Every replication "
-         "uses the scenario's own values of the unknowns, so the intervals say how well the replications pin "
-         "down the answer <em>at that point</em>, not what is known: run the sweep without "
-         "<code>--point</code> to answer over the posterior.</p>\n";
-  }
-  b << "<h2>Figures</h2>\n";
-  if (axes == 1) {
-    std::vector<std::string> xs;
-    for (const auto& r : rows)
-      if (std::find(xs.begin(), xs.end(), r[0]) == xs.end())
-        xs.push_back(r[0]);
-    bool numeric = true;
-    for (const auto& x : xs) {
-      std::size_t used = 0;
-      try {
-        std::stod(x, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      numeric = numeric && used == x.size();
-    }
-    const std::map<std::string, std::string> colours = {
-        {"timing", "#d95f02"}, {"sensor", "#7570b3"}, {"adaptive", "#1b9e77"}};
-    for (const char* measure : {"assembly_time", "total_idle"}) {
-      LineChart chart;
-      chart.title = std::string(measure) + " vs " + header[0];
-      chart.x_label = header[0];
-      chart.y_label = std::string(measure) + " (s)";
-      chart.caption = "mean over " + std::to_string(reps) + " replications, band: 95% CI of the mean" +
-                      std::string(predictive ? " (Monte Carlo precision over the posterior)" : "");
-      chart.x_labels = xs;
-      chart.numeric_x = numeric;
-      for (sim::Model m : base.study.models) {
-        LineChart::Series series{std::string(to_string(m)), colours.at(std::string(to_string(m))), {}, {}, {}};
-        for (const auto& x : xs)
-          for (const auto& r : rows)
-            if (r[0] == x && r[col["kind"]] == "model" && r[col["level"]] == series.name &&
-                r[col["measure"]] == measure) {
-              const auto value = [&](const char* name) {
-                return r[col[name]] == "NA" ? NAN : std::stod(r[col[name]]);
-              };
-              series.mean.push_back(value("mean"));
-              series.low.push_back(value("ci_low"));
-              series.high.push_back(value("ci_high"));
-            }
-        if (series.mean.size() == xs.size())
-          chart.series.push_back(std::move(series));
-      }
-      b << "<figure>" << svg_line_chart(chart) << "<figcaption>" << escape(chart.title) << ": "
-        << escape(chart.caption) << "; scenario base: " << escape(base.base) << ".</figcaption></figure>\n";
-      if (!predictive)
-        continue;
-      // The same means with the posterior predictive band: where one study would fall.
-      LineChart band = chart;
-      band.title = std::string(measure) + " vs " + header[0] + ", one study";
-      band.caption = "mean, band: 90% posterior predictive interval of one study (q05-q95)";
-      for (auto& series : band.series) {
-        series.low.clear();
-        series.high.clear();
-        for (const auto& x : xs)
-          for (const auto& r : rows)
-            if (r[0] == x && r[col["kind"]] == "model" && r[col["level"]] == series.name &&
-                r[col["measure"]] == measure) {
-              series.low.push_back(r[col["q05"]] == "NA" ? NAN : std::stod(r[col["q05"]]));
-              series.high.push_back(r[col["q95"]] == "NA" ? NAN : std::stod(r[col["q95"]]));
-            }
-      }
-      b << "<figure class=\"predictive\">" << svg_line_chart(band) << "<figcaption>" << escape(band.title) << ": "
-        << escape(band.caption) << "; unknowns drawn from the posterior.</figcaption></figure>\n";
-    }
-  } else {
-    b << "<p>Figures are drawn for one swept parameter; a grid of " << axes
-      << " is tabulated below (scripts/plot_sweep.sh draws two-parameter maps).</p>\n";
-  }
-  b << "<h2>Comparisons at every point</h2>\n<table id=\"comparisons\"><thead><tr>";
-  for (std::size_t a = 0; a < axes; ++a)
-    b << "<th class=\"l\">" << escape(header[a]) << "</th>";
-  b << "<th class=\"l\">pair</th><th class=\"l\">measure</th><th>mean % difference</th><th>95 % CI of the mean</th>"
-       "<th>significant share</th>"
-    << (predictive ? "<th>90 % predictive interval</th><th>prob_less</th>" : "") << "</tr></thead><tbody>";
-  for (const auto& r : rows) {
-    if (r[col["kind"]] != "comparison")
-      continue;
-    b << "<tr>";
-    for (std::size_t a = 0; a < axes; ++a)
-      b << "<td class=\"l\">" << escape(r[a]) << "</td>";
-    b << "<td class=\"l\">" << escape(r[col["level"]]) << "</td><td class=\"l\">" << escape(r[col["measure"]])
-      << "</td><td>" << text_number(r[col["mean"]]) << "</td><td>[" << text_number(r[col["ci_low"]])
-      << ", " << text_number(r[col["ci_high"]]) << "]</td><td>" << text_number(r[col["significant_share"]])
-      << "</td>";
-    if (predictive)
-      b << "<td>[" << text_number(r[col["q05"]]) << ", " << text_number(r[col["q95"]]) << "]</td><td>"
-        << text_number(r[col["prob_less"]]) << "</td>";
-    b << "</tr>";
-  }
-  b << "</tbody></table>\n";
+  write_sweep_answer_basis(b, s, reps);
+  write_sweep_figures(b, base, s, reps);
+  write_sweep_comparisons(b, s);
   return page("hrcsim sweep report", b.str());
 }
 

@@ -524,6 +524,45 @@ void name_output(nlohmann::json& output, const Output& name) {
 // each joint draw and each outer sample has studies of its own. The study's own noise then
 // enters Var(Y) but no inner variance, and the permutations share it out equally among the
 // inputs (noise_share / d each): an input near that is indistinguishable from none.
+// Output `out`'s Shapley effects: its rows of the table and its entry of the report.
+nlohmann::json shapley_output(const SensitivityOptions& o, const Problem& p, const stats::ShapleyDesign& design,
+                              const std::vector<std::vector<double>>& results, std::size_t noise_points,
+                              std::size_t out, Table& table, ReliabilityTally& tally) {
+  const Output& name = p.outputs[out];
+  std::vector<double> y;
+  for (std::size_t t = 0; t < design.points.size(); ++t)
+    y.push_back(results[t][out]);
+  const double noise_share =
+      noise_share_of(results, design.points.size(), noise_points, o.noise_studies, p.outputs.size(), out, y);
+  const stats::ShapleyEffects e = stats::shapley_effects(design, y, o.bootstrap, 20161 + out);
+  nlohmann::json indices = nlohmann::json::array();
+  for (std::size_t i = 0; i < p.inputs.size(); ++i) {
+    const auto& x = e.inputs[i];
+    const auto reasons = unreliable_reasons(noise_share, {{"shapley", x.effect, x.lower, x.upper}}, true);
+    tally.note(reasons);
+    add_index_row(table, "shapley", name, p.inputs[i].path, {x.effect, x.lower, x.upper, noise_share}, reasons.empty());
+    indices.push_back({{"input", p.inputs[i].path},
+                       {"shapley", x.effect},
+                       {"shapley_low", std::isfinite(x.lower) ? nlohmann::json(x.lower) : nlohmann::json(nullptr)},
+                       {"shapley_high", std::isfinite(x.upper) ? nlohmann::json(x.upper) : nlohmann::json(nullptr)},
+                       {"reliable", reasons.empty()},
+                       {"unreliable_because", reasons}});
+  }
+  nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
+                           {"noise_share", std::isfinite(noise_share) ? nlohmann::json(noise_share) : nlohmann::json(nullptr)},
+                           {"variance", e.variance}};
+  name_output(output, name);
+  return output;
+}
+
+// The report's list of inputs with their ranges.
+nlohmann::json inputs_json(const Problem& p) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& in : p.inputs)
+    inputs.push_back({{"path", in.path}, {"lo", in.lower}, {"hi", in.upper}, {"integer", in.integer}});
+  return inputs;
+}
+
 SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const JobControl& control,
                            const std::vector<Part>* parts) {
   const std::size_t d = p.inputs.size();
@@ -571,41 +610,11 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   run.table = sensitivity_table("shapley");
   nlohmann::json outputs = nlohmann::json::array();
   ReliabilityTally tally;
-  for (std::size_t out = 0; out < p.outputs.size(); ++out) {
-    const Output& name = p.outputs[out];
-    std::vector<double> y;
-    for (std::size_t t = 0; t < design.points.size(); ++t)
-      y.push_back(results[t][out]);
-    const double noise_share = noise_share_of(results, design.points.size(), noise_points, o.noise_studies,
-                                              p.outputs.size(), out, y);
-    const stats::ShapleyEffects e = stats::shapley_effects(design, y, o.bootstrap, 20161 + out);
-    nlohmann::json indices = nlohmann::json::array();
-    for (std::size_t i = 0; i < d; ++i) {
-      const auto& x = e.inputs[i];
-      const auto reasons = unreliable_reasons(noise_share, {{"shapley", x.effect, x.lower, x.upper}}, true);
-      tally.note(reasons);
-      add_index_row(run.table, "shapley", name, p.inputs[i].path, {x.effect, x.lower, x.upper, noise_share},
-                    reasons.empty());
-      indices.push_back({{"input", p.inputs[i].path},
-                         {"shapley", x.effect},
-                         {"shapley_low", std::isfinite(x.lower) ? nlohmann::json(x.lower) : nlohmann::json(nullptr)},
-                         {"shapley_high", std::isfinite(x.upper) ? nlohmann::json(x.upper) : nlohmann::json(nullptr)},
-                         {"reliable", reasons.empty()},
-                         {"unreliable_because", reasons}});
-    }
-    nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
-                             {"noise_share", std::isfinite(noise_share) ? nlohmann::json(noise_share) : nlohmann::json(nullptr)},
-                             {"variance", e.variance}};
-    name_output(output, name);
-    outputs.push_back(output);
-  }
-  nlohmann::json input_list = nlohmann::json::array();
-  for (std::size_t k = 0; k < d; ++k)
-    input_list.push_back({{"path", p.inputs[k].path}, {"lo", p.inputs[k].lower}, {"hi", p.inputs[k].upper},
-                          {"integer", p.inputs[k].integer}});
+  for (std::size_t out = 0; out < p.outputs.size(); ++out)
+    outputs.push_back(shapley_output(o, p, design, results, noise_points, out, run.table, tally));
   run.report = {{"hrcsim", provenance()},
                 {"method", "shapley"},
-                {"inputs", input_list},
+                {"inputs", inputs_json(p)},
                 {"correlation", inputs.correlation()},
                 {"outputs", outputs},
                 {"evaluations", run.evaluations},
@@ -728,10 +737,7 @@ OutputIndices morris_output(const SensitivityOptions& o, const Problem& p, std::
 // what, and every output's indices.
 nlohmann::json sobol_morris_report(const SensitivityOptions& o, const Problem& p, const nlohmann::json& outputs,
                                    std::size_t evaluations, std::size_t noise_points) {
-  nlohmann::json inputs = nlohmann::json::array();
-  for (const auto& in : p.inputs)
-    inputs.push_back({{"path", in.path}, {"lo", in.lower}, {"hi", in.upper}, {"integer", in.integer}});
-  nlohmann::json report = {{"hrcsim", provenance()}, {"method", o.method}, {"inputs", inputs},
+  nlohmann::json report = {{"hrcsim", provenance()}, {"method", o.method}, {"inputs", inputs_json(p)},
                            {"outputs", outputs}, {"evaluations", evaluations}};
   if (o.method == "sobol") {
     report["samples"] = o.samples;
