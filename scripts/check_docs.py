@@ -19,7 +19,10 @@ and compares every figure of:
   - the Sobol' sensitivity table (the README's own `sensitivity` command, read from its code
     block: 12 352 studies, about 10-20 s): each quoted ST and interval, that the inputs called
     negligible are exactly those with ST < 0.01, the study-noise column, the warning line's count
-    and the counts of unreliable rows the prose under it gives.
+    and the counts of unreliable rows the prose under it gives;
+  - the Shapley effects over the shipped posterior (`sensitivity --method shapley --samples
+    8000`, about 20-30 s): each effect and interval the paragraph quotes, the Sobol' figure it
+    sets beside them, and its counts of unreliable rows.
 A quoted number matches when it equals the program's value rounded to the decimals it is quoted
 with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
 there is any.
@@ -396,6 +399,66 @@ def check_sensitivity(c, readme, sens):
                           f"{unreliable['comparison']} of {total['comparison']}")
 
 
+# The Shapley paragraph's figures: the words that lead to each (an effect and its interval) and
+# the output and input they are.
+SHAPLEY_QUOTES = [
+    ("the proximity slowdown's, ", ("comparison", "adaptive-sensor", "assembly_time"), "human.proximity_slowdown"),
+    ("then the cube median ", ("comparison", "adaptive-sensor", "assembly_time"), "population.cube_median_s"),
+    ("secondary chunk's, ", ("comparison", "adaptive-sensor", "total_idle"), "robot.secondary_chunk_s"),
+    ("then the delivery time ", ("comparison", "adaptive-sensor", "total_idle"), "robot.deliver_s"),
+    ("the Adaptive lead ", ("comparison", "adaptive-sensor", "total_idle"), "adaptive.lead_s"),
+    ("population's, cube median ", ("comparison", "adaptive-timing", "assembly_time"), "population.cube_median_s"),
+    ("and cube CV ", ("comparison", "adaptive-timing", "assembly_time"), "population.cube_cv"),
+    ("on idle time the chunk ", ("comparison", "adaptive-timing", "total_idle"), "robot.secondary_chunk_s"),
+    ("the return time ", ("comparison", "adaptive-timing", "total_idle"), "robot.return_s"),
+    ("and the cube CV ", ("comparison", "adaptive-timing", "total_idle"), "population.cube_cv"),
+]
+
+
+def check_shapley(c, readme, shapley, sobol):
+    """The Shapley paragraph: each quoted effect with its interval, the Sobol' figure beside
+    them, and the counts of unreliable rows."""
+    rows, warning = shapley
+    passage = section(readme, "- **Over the shipped posterior** (the physical priors'", "## Python")
+    for lead, output, path in SHAPLEY_QUOTES:
+        where = f"README Shapley paragraph, {lead.strip()!r}"
+        r = rows.get(output, {}).get(path)
+        at = passage.find(lead)
+        if r is None or at < 0:
+            c.problems.append(f"{where}: {'not in the paragraph' if at < 0 else 'no such row in the CSV'}")
+            continue
+        m = re.compile(r"-?\d+\.\d+ \(-?\d+\.\d+, -?\d+\.\d+\)").match(passage, at + len(lead))
+        if m is None:
+            c.problems.append(f"{where}: no 'effect (low, high)' after it")
+            continue
+        c.numbers(where, m.group(0), [float(r[k]) for k in ("shapley", "shapley_low", "shapley_high")])
+    slowdown = sobol[0].get(("comparison", "adaptive-sensor", "assembly_time"), {}).get("human.proximity_slowdown", {})
+    try:
+        c.numbers("README Shapley paragraph, the Sobol' box's slowdown", section(passage, "slowdown with ST", "of the first"),
+                  [float(slowdown.get(k, "nan")) for k in ("ST", "S1")] if slowdown else [None, None])
+    except ValueError:
+        c.problems.append("README Shapley paragraph: 'slowdown with ST ... of the first' is not there")
+    unreliable = defaultdict(int)
+    total = 0
+    for (kind, _, _), by_input in rows.items():
+        for r in by_input.values():
+            total += 1
+            unreliable[kind] += r["reliable"] == "false"
+    m = re.search(r"(\d+) of (\d+) index rows are not reliable", warning)
+    try:
+        counts = section(passage, "rows are marked not reliable", "no comparison row")
+        c.numbers("README Shapley paragraph, the unreliable rows",
+                  section(passage, "remaining uncertainty in that finding is about.", "rows are marked") + counts,
+                  [float(m.group(1)) if m else None, float(total), unreliable["significant"], None, None,
+                   unreliable["model"]])  # (the None: "0/1")
+        c.checked += 1
+        if unreliable["comparison"] != 0:
+            c.problems.append(f"README Shapley paragraph: 'no comparison row', the program marks "
+                              f"{unreliable['comparison']}")
+    except ValueError:
+        c.problems.append("README Shapley paragraph: its count of unreliable rows is not there")
+
+
 def sensitivity_rows(text):
     """sensitivity.csv's rows by (kind, level, measure), then by input."""
     rows = defaultdict(dict)
@@ -404,9 +467,10 @@ def sensitivity_rows(text):
     return rows
 
 
-def check_all(docs, one, seeds, results_csv, what_if, plan, sens):
+def check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley):
     c = Checker()
     check_sensitivity(c, docs["README.md"], sens)
+    check_shapley(c, docs["README.md"], shapley, sens)
     check_plan(c, docs["README.md"], plan)
     check_what_if(c, docs["README.md"], *what_if)
     check_replication_table(c, docs["README.md"], one, seeds)
@@ -451,12 +515,17 @@ def main():
                       stderr=True)
         with open(sens_csv, encoding="utf-8") as f:
             sens = (sensitivity_rows(f.read()), warning)
+        shapley_csv = os.path.join(tmp, "shapley.csv")
+        warning = run(a.hrcsim, "sensitivity", "--method", "shapley", "--samples", "8000", "--out", shapley_csv,
+                      "--quiet", stderr=True)
+        with open(shapley_csv, encoding="utf-8") as f:
+            shapley = (sensitivity_rows(f.read()), warning)
     one = json.loads(run(a.hrcsim, "replicate", "--json"))
     seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
     with tempfile.TemporaryDirectory() as tmp:
         run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
         results_csv = os.path.join(tmp, "out", "results.csv")
-        c = check_all(docs, one, seeds, results_csv, what_if, plan, sens)
+        c = check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley)
         for p in c.problems:
             print(p)
         print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
@@ -477,13 +546,14 @@ def main():
                                  ("README.md", "| idle: adaptive vs timing = -39 % | 19.0 |"),
                                  ("README.md", "| idle: adaptive vs sensor | 19.4 |"),
                                  ("README.md", "| idle, timing vs sensor (-35 %) |"),
-                                 ("README.md", "Timing's assembly time on the interval:")):
+                                 ("README.md", "Timing's assembly time on the interval:"),
+                                 ("README.md", "then the delivery time ")):
                 changed = dict(docs, **{name: mutated(docs[name], anchor)})
-                if not check_all(changed, one, seeds, results_csv, what_if, plan, sens).problems:
+                if not check_all(changed, one, seeds, results_csv, what_if, plan, sens, shapley).problems:
                     print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
                     status = 1
             if status == 0:
-                print("self-test: a changed figure in each of the 16 checked passages is caught")
+                print("self-test: a changed figure in each of the 17 checked passages is caught")
     return status
 
 
