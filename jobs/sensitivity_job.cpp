@@ -358,49 +358,38 @@ nlohmann::json farm_identity(const SensitivityOptions& o, const Problem& p) {
 // The options a merge redoes the analysis from: everything its bytes depend on (not threads,
 // out, resume or shard). Files by the paths as given, as the report names them: shards that ran
 // in different directories on a cluster are still parts of one run.
-nlohmann::json sensitivity_request(const SensitivityOptions& o) {
-  return {{"method", o.method},
-          {"function", o.function},
-          {"rho", o.rho},
-          {"posterior", o.posterior},
-          {"allow_unconverged", o.allow_unconverged},
-          {"scenario_file", o.scenario_file},
-          {"overrides", o.overrides},
-          {"vary", o.vary},
-          {"samples", o.samples},
-          {"trajectories", o.trajectories},
-          {"levels", o.levels},
-          {"reps", o.reps},
-          {"bootstrap", o.bootstrap},
-          {"second_order", o.second_order},
-          {"noise_points", o.noise_points},
-          {"noise_studies", o.noise_studies},
-          {"models", o.models},
-          {"alpha", o.alpha},
-          {"out_json", o.out_json}};
+// Each request field with its name, once: the part header and the merge read the same list.
+template <typename Options, typename Visit> void visit_request(Options& o, Visit&& visit) {
+  visit("method", o.method);
+  visit("function", o.function);
+  visit("rho", o.rho);
+  visit("posterior", o.posterior);
+  visit("allow_unconverged", o.allow_unconverged);
+  visit("scenario_file", o.scenario_file);
+  visit("overrides", o.overrides);
+  visit("vary", o.vary);
+  visit("samples", o.samples);
+  visit("trajectories", o.trajectories);
+  visit("levels", o.levels);
+  visit("reps", o.reps);
+  visit("bootstrap", o.bootstrap);
+  visit("second_order", o.second_order);
+  visit("noise_points", o.noise_points);
+  visit("noise_studies", o.noise_studies);
+  visit("models", o.models);
+  visit("alpha", o.alpha);
+  visit("out_json", o.out_json);
 }
 
-SensitivityOptions options_of_request(const nlohmann::json& r) {
+nlohmann::json sensitivity_request(const SensitivityOptions& o) {
+  nlohmann::json request = nlohmann::json::object();
+  visit_request(o, [&](const char* name, const auto& value) { request[name] = value; });
+  return request;
+}
+
+SensitivityOptions options_of_request(const nlohmann::json& request) {
   SensitivityOptions o;
-  r.at("method").get_to(o.method);
-  r.at("function").get_to(o.function);
-  r.at("rho").get_to(o.rho);
-  r.at("posterior").get_to(o.posterior);
-  r.at("allow_unconverged").get_to(o.allow_unconverged);
-  r.at("scenario_file").get_to(o.scenario_file);
-  r.at("overrides").get_to(o.overrides);
-  r.at("vary").get_to(o.vary);
-  r.at("samples").get_to(o.samples);
-  r.at("trajectories").get_to(o.trajectories);
-  r.at("levels").get_to(o.levels);
-  r.at("reps").get_to(o.reps);
-  r.at("bootstrap").get_to(o.bootstrap);
-  r.at("second_order").get_to(o.second_order);
-  r.at("noise_points").get_to(o.noise_points);
-  r.at("noise_studies").get_to(o.noise_studies);
-  r.at("models").get_to(o.models);
-  r.at("alpha").get_to(o.alpha);
-  r.at("out_json").get_to(o.out_json);
+  visit_request(o, [&](const char* name, auto& value) { request.at(name).get_to(value); });
   return o;
 }
 
