@@ -88,6 +88,11 @@ if(NOT HRCSIM_SANITIZE)
   # `cmake --install` into a prefix, the prefix moved, hrcsim run from / on the installed files.
   add_test(NAME install_and_move
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})
+
+  set_tests_properties(docs_figures PROPERTIES COST 100)
+  set_tests_properties(resume_after_kill PROPERTIES COST 25)
+  set_tests_properties(plot_scripts PROPERTIES COST 12)
+  set_tests_properties(simpy_crosscheck PROPERTIES COST 6)
 endif()
 
 # The Slurm job-array script, its tasks run by hand, merged: the unsharded bytes.
@@ -98,6 +103,11 @@ add_test(NAME slurm_array
 # Every README command's output bytes on the default seed, against the committed golden files.
 add_test(NAME golden_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh $<TARGET_FILE:hrcsim>)
+# A fresh clone has no timing history (Testing/Temporary/CTestCostData.txt), so ctest -j would
+# start these long script tests in file order, near the end, and wait for them alone (the
+# fresh-clone run of 63d28dd: docs_figures, 74 s, started 529th of 536). A COST, their seconds
+# here, starts them first.
+set_tests_properties(golden_cli PROPERTIES COST 15)
 
 # The README's Layout table against every library include: no folder includes one above it.
 add_test(NAME include_layers
