@@ -80,17 +80,14 @@ std::vector<std::vector<std::size_t>> factorial_terms(std::size_t count) {
   return terms;
 }
 
-FactorialAnova factorial_anova(const FactorialData& d, double alpha, SphericityCorrection choice) {
+namespace {
+
+// The multivariate model y ~ between cells: the cell means and the residual covariance into `a`;
+// returns the residual SSP matrix.
+Eigen::MatrixXd fit_cell_means(const FactorialData& d, FactorialAnova& a) {
   const Eigen::Index n = d.y.rows();
   const auto cells = static_cast<Eigen::Index>(d.between_cells());
   const Eigen::Index k = d.y.cols();
-  FactorialAnova a;
-  a.group_sizes = d.group_sizes();
-  a.error_df = static_cast<double>(n - cells);
-  if (!(a.error_df >= 1))
-    throw DataError(d.source + ": " + d.measure + ": no error degrees of freedom");
-
-  // The multivariate model y ~ between cells: cell means and the residual SSP matrix.
   a.cell_means = Eigen::MatrixXd::Zero(cells, k);
   for (Eigen::Index s = 0; s < n; ++s)
     a.cell_means.row(static_cast<Eigen::Index>(d.group_of[static_cast<std::size_t>(s)])) += d.y.row(s);
@@ -101,96 +98,130 @@ FactorialAnova factorial_anova(const FactorialData& d, double alpha, SphericityC
     residual.row(s) = d.y.row(s) - a.cell_means.row(static_cast<Eigen::Index>(d.group_of[static_cast<std::size_t>(s)]));
   const Eigen::MatrixXd error_ssp = residual.transpose() * residual;
   a.residual_covariance = error_ssp / a.error_df;
+  return error_ssp;
+}
 
-  // Type III hypotheses on the sum-to-zero coded between model: with X the cell coding
-  // (invertible on a full factorial), beta = X^-1 M and Var(beta) = X^-1 N^-1 X^-T per unit of
-  // error variance.
-  std::vector<std::vector<std::size_t>> between_terms{{}};
-  for (auto& t : factorial_terms(d.between.size()))
-    between_terms.push_back(t);
-  std::vector<Eigen::MatrixXd> between_coding;
+// Type III hypotheses on the sum-to-zero coded between model: with X the cell coding
+// (invertible on a full factorial), beta = X^-1 M and Var(beta) = X^-1 N^-1 X^-T per unit of
+// error variance. Term t's coefficients are rows first_column[t] .. + coding[t].cols().
+struct BetweenModel {
+  std::vector<std::vector<std::size_t>> terms{{}}; ///< the intercept, then every factorial term
+  std::vector<Eigen::MatrixXd> coding;
   std::vector<Eigen::Index> first_column;
+  Eigen::MatrixXd beta, beta_variance;
+};
+
+BetweenModel between_model(const FactorialData& d, const FactorialAnova& a) {
+  const auto cells = static_cast<Eigen::Index>(d.between_cells());
+  BetweenModel m;
+  for (auto& t : factorial_terms(d.between.size()))
+    m.terms.push_back(t);
   Eigen::Index columns = 0;
-  for (const auto& t : between_terms) {
-    between_coding.push_back(term_coding(d.between, t, sum_contrasts,
-                                         [](Eigen::Index l) { return Eigen::MatrixXd::Ones(l, 1); }));
-    first_column.push_back(columns);
-    columns += between_coding.back().cols();
+  for (const auto& t : m.terms) {
+    m.coding.push_back(term_coding(d.between, t, sum_contrasts, [](Eigen::Index l) { return Eigen::MatrixXd::Ones(l, 1); }));
+    m.first_column.push_back(columns);
+    columns += m.coding.back().cols();
   }
   Eigen::MatrixXd x(cells, columns);
-  for (std::size_t t = 0; t < between_terms.size(); ++t)
-    x.middleCols(first_column[t], between_coding[t].cols()) = between_coding[t];
+  for (std::size_t t = 0; t < m.terms.size(); ++t)
+    x.middleCols(m.first_column[t], m.coding[t].cols()) = m.coding[t];
   const Eigen::PartialPivLU<Eigen::MatrixXd> x_lu(x);
   const Eigen::MatrixXd x_inv = x_lu.inverse();
   Eigen::VectorXd inverse_sizes(cells);
   for (Eigen::Index g = 0; g < cells; ++g)
     inverse_sizes(g) = 1.0 / static_cast<double>(a.group_sizes[static_cast<std::size_t>(g)]);
-  const Eigen::MatrixXd beta = x_inv * a.cell_means;
-  const Eigen::MatrixXd beta_variance = x_inv * inverse_sizes.asDiagonal() * x_inv.transpose();
+  m.beta = x_inv * a.cell_means;
+  m.beta_variance = x_inv * inverse_sizes.asDiagonal() * x_inv.transpose();
+  return m;
+}
 
-  std::vector<std::vector<std::size_t>> within_terms{{}};
+// The within strata: a term's orthonormal contrasts and its error SS (ges divides by all of
+// them, as afex does).
+struct WithinStrata {
+  std::vector<std::vector<std::size_t>> terms{{}}; ///< the intercept stratum, then every term
+  std::vector<Eigen::MatrixXd> contrasts;
+  std::vector<double> error;
+  double all_errors = 0;
+};
+
+template <typename Snap>
+WithinStrata within_strata(const FactorialData& d, const Eigen::MatrixXd& error_ssp, const Snap& snapped) {
+  WithinStrata w;
   for (auto& t : factorial_terms(d.within.size()))
-    within_terms.push_back(t);
+    w.terms.push_back(t);
+  for (const auto& t : w.terms) {
+    w.contrasts.push_back(term_coding(d.within, t, detail::orthonormal_contrasts, [](Eigen::Index l) {
+      return Eigen::MatrixXd::Constant(l, 1, 1.0 / std::sqrt(static_cast<double>(l)));
+    }));
+    const Eigen::MatrixXd& c = w.contrasts.back();
+    w.error.push_back(snapped((c.transpose() * error_ssp * c).trace()));
+  }
+  for (double e : w.error)
+    w.all_errors += e;
+  return w;
+}
+
+// The F test of between term bi within stratum wi, with its effect sizes and, for a within
+// effect, its sphericity check and the correction chosen.
+template <typename Snap>
+FactorialEffect effect_test(const FactorialData& d, const FactorialAnova& a, const BetweenModel& between,
+                            const WithinStrata& within, const Eigen::MatrixXd& error_ssp, std::size_t bi,
+                            std::size_t wi, double alpha, SphericityCorrection choice, const Snap& snapped) {
+  const Eigen::MatrixXd& c = within.contrasts[wi];
+  const Eigen::MatrixXd sspe = c.transpose() * error_ssp * c;
+  const auto dw = static_cast<double>(c.cols());
+  const Eigen::Index first = between.first_column[bi], q = between.coding[bi].cols();
+  const Eigen::MatrixXd b = between.beta.middleRows(first, q) * c;
+  const Eigen::MatrixXd v = between.beta_variance.block(first, first, q, q);
+  const Eigen::MatrixXd ssph = b.transpose() * v.ldlt().solve(b);
+  FactorialEffect e;
+  e.between = between.terms[bi];
+  e.within = within.terms[wi];
+  e.name = term_name(d, e.between, e.within);
+  e.within_df = static_cast<std::size_t>(c.cols());
+  RmAnova& r = e.test;
+  r.ss_effect = snapped(ssph.trace());
+  r.ss_error = within.error[wi];
+  r.ss_subject = within.all_errors - r.ss_error;
+  r.df1 = static_cast<double>(q) * dw;
+  r.df2 = a.error_df * dw;
+  r.F = r.ss_error > 0    ? (r.ss_effect / r.df1) / (r.ss_error / r.df2)
+        : r.ss_effect > 0 ? std::numeric_limits<double>::infinity()
+                          : nan;
+  r.p = detail::f_upper(r.F, r.df1, r.df2);
+  r.ges = r.ss_effect / (r.ss_effect + within.all_errors);
+  r.pes = r.ss_effect / (r.ss_effect + r.ss_error);
+  if (e.is_within()) {
+    r.lb_epsilon = 1 / dw;
+    if (c.cols() > 1)
+      detail::sphericity(sspe, a.error_df, static_cast<double>(d.y.cols()), r);
+    detail::apply_corrections(r);
+    detail::choose_correction(r, alpha, choice, e.within_df + 1);
+  } else {
+    r.correction = "none";
+    r.correction_reason = "between-subject effect: no sphericity assumption";
+    r.gg = r.hf = CorrectedDf{r.df1, r.df2, r.p};
+  }
+  return e;
+}
+
+} // namespace
+
+FactorialAnova factorial_anova(const FactorialData& d, double alpha, SphericityCorrection choice) {
+  FactorialAnova a;
+  a.group_sizes = d.group_sizes();
+  a.error_df = static_cast<double>(d.y.rows() - static_cast<Eigen::Index>(d.between_cells()));
+  if (!(a.error_df >= 1))
+    throw DataError(d.source + ": " + d.measure + ": no error degrees of freedom");
+  const Eigen::MatrixXd error_ssp = fit_cell_means(d, a);
+  const BetweenModel between = between_model(d, a);
   const double floor = round_off_floor(static_cast<std::size_t>(d.y.size()), d.y.cwiseAbs().maxCoeff());
   auto snapped = [floor](double ss) { return ss <= floor ? 0.0 : ss; };
-
-  // Every stratum's error SS (one per within term): ges divides by all of them (afex).
-  std::vector<double> stratum_error;
-  std::vector<Eigen::MatrixXd> within_contrasts;
-  for (const auto& w : within_terms) {
-    within_contrasts.push_back(term_coding(
-        d.within, w, detail::orthonormal_contrasts, [](Eigen::Index l) {
-          return Eigen::MatrixXd::Constant(l, 1, 1.0 / std::sqrt(static_cast<double>(l)));
-        }));
-    const Eigen::MatrixXd& c = within_contrasts.back();
-    stratum_error.push_back(snapped((c.transpose() * error_ssp * c).trace()));
-  }
-  double all_errors = 0;
-  for (double e : stratum_error)
-    all_errors += e;
-
-  for (std::size_t wi = 0; wi < within_terms.size(); ++wi) {
-    const Eigen::MatrixXd& c = within_contrasts[wi];
-    const Eigen::MatrixXd sspe = c.transpose() * error_ssp * c;
-    const auto dw = static_cast<double>(c.cols());
-    for (std::size_t bi = 0; bi < between_terms.size(); ++bi) {
-      if (wi == 0 && bi == 0)
-        continue; // the intercept: not an effect
-      const Eigen::Index first = first_column[bi], q = between_coding[bi].cols();
-      const Eigen::MatrixXd b = beta.middleRows(first, q) * c;
-      const Eigen::MatrixXd v = beta_variance.block(first, first, q, q);
-      const Eigen::MatrixXd ssph = b.transpose() * v.ldlt().solve(b);
-      FactorialEffect e;
-      e.between = between_terms[bi];
-      e.within = within_terms[wi];
-      e.name = term_name(d, e.between, e.within);
-      e.within_df = static_cast<std::size_t>(c.cols());
-      RmAnova& r = e.test;
-      r.ss_effect = snapped(ssph.trace());
-      r.ss_error = stratum_error[wi];
-      r.ss_subject = all_errors - r.ss_error;
-      r.df1 = static_cast<double>(q) * dw;
-      r.df2 = a.error_df * dw;
-      r.F = r.ss_error > 0    ? (r.ss_effect / r.df1) / (r.ss_error / r.df2)
-            : r.ss_effect > 0 ? std::numeric_limits<double>::infinity()
-                              : nan;
-      r.p = detail::f_upper(r.F, r.df1, r.df2);
-      r.ges = r.ss_effect / (r.ss_effect + all_errors);
-      r.pes = r.ss_effect / (r.ss_effect + r.ss_error);
-      if (e.is_within()) {
-        r.lb_epsilon = 1 / dw;
-        if (c.cols() > 1)
-          detail::sphericity(sspe, a.error_df, static_cast<double>(k), r);
-        detail::apply_corrections(r);
-        detail::choose_correction(r, alpha, choice, e.within_df + 1);
-      } else {
-        r.correction = "none";
-        r.correction_reason = "between-subject effect: no sphericity assumption";
-        r.gg = r.hf = CorrectedDf{r.df1, r.df2, r.p};
-      }
-      a.effects.push_back(std::move(e));
-    }
-  }
+  const WithinStrata within = within_strata(d, error_ssp, snapped);
+  for (std::size_t wi = 0; wi < within.terms.size(); ++wi)
+    for (std::size_t bi = 0; bi < between.terms.size(); ++bi)
+      if (wi != 0 || bi != 0) // the intercept: not an effect
+        a.effects.push_back(effect_test(d, a, between, within, error_ssp, bi, wi, alpha, choice, snapped));
   return a;
 }
 
