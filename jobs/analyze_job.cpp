@@ -144,18 +144,19 @@ std::string factorial_skip_reason(const stats::CsvFile& csv, std::size_t column,
   return "";
 }
 
-// --treatment alone: the design is inferred from how subjects cover the levels. Refuses data
-// that could mean two things, naming what was seen and the option that settles it.
-void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subject,
-                             const std::string& treatment, const std::vector<std::string>& measures,
-                             bool aggregating) {
-  const std::size_t s_col = stats::column_index(csv, subject);
-  const std::size_t t_col = stats::column_index(csv, treatment);
-  // Rows per subject and level, keyed by views into the table (a million rows in well under a
-  // second; string keys took longer than the analysis).
-  std::unordered_map<std::string_view, std::size_t> subject_index, level_index;
+// Rows per subject and treatment level, in order of first appearance; keyed by views into the
+// table (a million rows in well under a second; string keys took longer than the analysis).
+struct LevelCoverage {
   std::vector<std::string_view> subjects, levels;
-  std::vector<std::vector<std::size_t>> rows_of;
+  std::vector<std::vector<std::size_t>> rows_of; ///< [subject][level] (short: 0 beyond)
+};
+
+LevelCoverage level_coverage(const stats::CsvFile& csv, std::size_t s_col, std::size_t t_col) {
+  LevelCoverage cover;
+  auto& subjects = cover.subjects;
+  auto& levels = cover.levels;
+  auto& rows_of = cover.rows_of;
+  std::unordered_map<std::string_view, std::size_t> subject_index, level_index;
   for (const auto& row : csv.rows) {
     const std::string_view s = row[s_col], t = row[t_col];
     if (stats::is_missing(s) || stats::is_missing(t))
@@ -173,20 +174,24 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
       counts.resize(levels.size(), 0);
     ++counts[li->second];
   }
+  return cover;
+}
+
+// Subjects under one level beside subjects under several: refused, since it can mean two things.
+// Returns how many subjects have several levels (0: between subjects).
+std::size_t refuse_mixed_coverage(const stats::CsvFile& csv, const LevelCoverage& cover, const std::string& treatment,
+                                  const std::string& settle) {
   const auto levels_seen = [](const std::vector<std::size_t>& counts) {
     return static_cast<std::size_t>(std::count_if(counts.begin(), counts.end(), [](std::size_t c) { return c > 0; }));
   };
   std::vector<std::string> single;
   std::size_t several = 0;
-  for (std::size_t s = 0; s < subjects.size(); ++s) {
-    if (levels_seen(rows_of[s]) == 1)
-      single.emplace_back(subjects[s]);
+  for (std::size_t s = 0; s < cover.subjects.size(); ++s) {
+    if (levels_seen(cover.rows_of[s]) == 1)
+      single.emplace_back(cover.subjects[s]);
     else
       ++several;
   }
-  const std::string settle = "declare the design: --within " + treatment +
-                             " (each subject sees every level) or --between " + treatment +
-                             " (each subject one level; --ids-restart when ids restart in each group)";
   if (!single.empty() && several > 0) {
     std::vector<std::string> shown(single.begin(), single.begin() + std::min<std::ptrdiff_t>(3, static_cast<std::ptrdiff_t>(single.size())));
     throw stats::DataError(csv.source + ": " + std::to_string(single.size()) + " subject(s) (" +
@@ -196,14 +201,18 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
                            " under several: a mixed design, ids that restart in each group, or "
                            "missing rows? " + settle);
   }
-  if (several == 0)
-    return; // one level per subject: between subjects, nothing to misread
-  // Without --aggregate a repeated cell is an error of its own, with its own hint.
+  return several;
+}
+
+// With --aggregate: a subject with more rows under one level than under another.
+void refuse_unequal_cells(const stats::CsvFile& csv, const LevelCoverage& cover, const std::string& treatment,
+                          const std::string& settle) {
+  const auto& levels = cover.levels;
   std::vector<std::size_t> by_name(levels.size());
   std::iota(by_name.begin(), by_name.end(), std::size_t{0});
   std::sort(by_name.begin(), by_name.end(), [&](std::size_t x, std::size_t y) { return levels[x] < levels[y]; });
-  for (std::size_t s = 0; aggregating && s < subjects.size(); ++s) {
-    const auto& counts = rows_of[s];
+  for (std::size_t s = 0; s < cover.subjects.size(); ++s) {
+    const auto& counts = cover.rows_of[s];
     std::size_t lo = levels.size(), hi = levels.size();
     for (std::size_t l : by_name) {
       const std::size_t c = l < counts.size() ? counts[l] : 0;
@@ -215,14 +224,18 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
         hi = l;
     }
     if (counts[lo] != counts[hi])
-      throw stats::DataError(csv.source + ": subject '" + std::string(subjects[s]) + "' has " +
+      throw stats::DataError(csv.source + ": subject '" + std::string(cover.subjects[s]) + "' has " +
                              std::to_string(counts[hi]) + " rows under " + treatment + " '" +
                              std::string(levels[hi]) + "' but " + std::to_string(counts[lo]) +
                              " under '" + std::string(levels[lo]) +
                              "': ids that restart in each group, or unequal trials? " + settle);
   }
-  // A text column constant within every subject is a between factor the one-factor analysis
-  // would silently ignore.
+}
+
+// A text column constant within every subject is a between factor the one-factor analysis
+// would silently ignore.
+void refuse_ignored_between_factor(const stats::CsvFile& csv, std::size_t s_col, std::size_t t_col,
+                                   const std::string& treatment, const std::vector<std::string>& measures) {
   for (std::size_t c = 0; c < csv.header.size(); ++c) {
     const std::string& name = csv.header[c];
     if (c == s_col || c == t_col || name.empty() ||
@@ -260,6 +273,25 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
                              " analyses both, --within " + treatment + " alone ignores it");
     }
   }
+}
+
+// --treatment alone: the design is inferred from how subjects cover the levels. Refuses data
+// that could mean two things, naming what was seen and the option that settles it.
+void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subject,
+                             const std::string& treatment, const std::vector<std::string>& measures,
+                             bool aggregating) {
+  const std::size_t s_col = stats::column_index(csv, subject);
+  const std::size_t t_col = stats::column_index(csv, treatment);
+  const LevelCoverage cover = level_coverage(csv, s_col, t_col);
+  const std::string settle = "declare the design: --within " + treatment +
+                             " (each subject sees every level) or --between " + treatment +
+                             " (each subject one level; --ids-restart when ids restart in each group)";
+  if (refuse_mixed_coverage(csv, cover, treatment, settle) == 0)
+    return; // one level per subject: between subjects, nothing to misread
+  // Without --aggregate a repeated cell is an error of its own, with its own hint.
+  if (aggregating)
+    refuse_unequal_cells(csv, cover, treatment, settle);
+  refuse_ignored_between_factor(csv, s_col, t_col, treatment, measures);
 }
 
 // Declared factors: the factorial analysis of every measure.
