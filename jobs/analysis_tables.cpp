@@ -63,7 +63,13 @@ void add_anova(CsvText& t, const std::string& measure, const std::string& analys
 
 } // namespace
 
-void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) {
+namespace {
+
+// A table's file name in the --tables folder and its text.
+using NamedTables = std::vector<std::pair<std::string, std::string>>;
+
+// The one-factor analysis: descriptives per level, every ANOVA row, every pairwise test.
+NamedTables one_factor_tables(const AnalyzeReport& report) {
   const double alpha = report.request.analysis.alpha;
   const double conf = report.request.analysis.conf_level;
   const std::string& treatment = report.request.treatment;
@@ -112,8 +118,13 @@ void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) 
         pairwise.add(a.measure, "games_howell", p.a, p.b, p.diff, p.lwr, p.upr, p.t, p.df, na,
                      p.p_adj, significant(p.p_adj, alpha));
   }
-  // Declared designs: one column per factor in the descriptives, one row per effect and
-  // correction in the ANOVA, the emmeans pairs and the simple effects.
+  return {{"descriptives.csv", descriptives.str()}, {"anova.csv", anova.str()}, {"pairwise.csv", pairwise.str()}};
+}
+
+// Declared designs: one column per factor in the descriptives, one row per effect and
+// correction in the ANOVA, the emmeans pairs and the simple effects.
+NamedTables factorial_tables(const AnalyzeReport& report) {
+  const double alpha = report.request.analysis.alpha;
   std::vector<std::string> factors;
   for (const auto& a : report.factorial)
     factors = a.factors; // the same factors for every measure
@@ -155,21 +166,24 @@ void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) 
     for (const auto& t : a.simple_effects)
       simple.add(a.measure, t.by, t.level, t.term, t.df1, t.df2, t.F, t.p, significant(t.p, alpha));
   }
+  return {{"descriptives.csv", cells.str()},
+          {"anova.csv", effects.str()},
+          {"pairwise.csv", contrasts.str()},
+          {"simple_effects.csv", simple.str()}};
+}
+
+} // namespace
+
+void write_analysis_tables(const AnalyzeReport& report, const std::string& dir) {
+  // Made before the folder, so a table that cannot be made leaves no folder behind.
+  const NamedTables tables = report.factorial.empty() ? one_factor_tables(report) : factorial_tables(report);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir))
     throw OutputError("--tables " + dir + ": cannot create the directory" +
                       (ec ? " (" + ec.message() + ")" : std::string(" (a file is in the way)")));
-  if (!report.factorial.empty()) {
-    write_file_atomically(dir + "/descriptives.csv", cells.str());
-    write_file_atomically(dir + "/anova.csv", effects.str());
-    write_file_atomically(dir + "/pairwise.csv", contrasts.str());
-    write_file_atomically(dir + "/simple_effects.csv", simple.str());
-    return;
-  }
-  write_file_atomically(dir + "/descriptives.csv", descriptives.str());
-  write_file_atomically(dir + "/anova.csv", anova.str());
-  write_file_atomically(dir + "/pairwise.csv", pairwise.str());
+  for (const auto& [file, text] : tables)
+    write_file_atomically(dir + "/" + file, text);
 }
 
 } // namespace hrcsim::lab
