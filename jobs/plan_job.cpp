@@ -191,6 +191,80 @@ std::string targets_hash(const std::string& targets_file) {
   return fnv1a_hex(text ? *text : problem);
 }
 
+// The joint rows: every claim, and (when the audit finds some that cannot hold together) every
+// satisfiable claim, whose probability is the one a design can raise.
+struct JointRows {
+  std::vector<std::string> names;
+  std::vector<std::vector<bool>> masks; ///< the claims each joint row needs
+};
+
+JointRows joint_rows(const PlanDesign& d) {
+  JointRows joint;
+  if (d.claims.size() > 1) {
+    joint.names.push_back("all claims");
+    joint.masks.push_back(std::vector<bool>(d.claims.size(), true));
+    if (std::find(d.satisfiable.begin(), d.satisfiable.end(), false) != d.satisfiable.end()) {
+      joint.names.push_back("all satisfiable claims");
+      joint.masks.push_back(d.satisfiable);
+    }
+  }
+  return joint;
+}
+
+// The plan's rows as they are added: into the run, the CSV and the JSON, and per curve (each
+// claim, then each joint row) over the numbers of subjects, the estimate and its Wilson bounds
+// for the crossings.
+class PlanRows {
+public:
+  PlanRows(const PlanDesign& d, PlanRun& run, std::size_t curves)
+      : d_(d), run_(run), curves_(curves), lows_(curves), highs_(curves) {
+    csv_ << "subjects,claim,probability,low,high,reps,mode,ci_half_width_pp\n";
+  }
+
+  void add(int n, std::size_t curve, const std::string& claim, double hits, double half_width) {
+    PlanRow row{n, claim, hits / d_.reps, 0, 0, d_.reps, half_width};
+    std::tie(row.low, row.high) = stats::wilson_interval(hits, d_.reps);
+    run_.rows.push_back(row);
+    curves_[curve].push_back(row.probability);
+    lows_[curve].push_back(row.low);
+    highs_[curve].push_back(row.high);
+    const std::string quoted = claim.find_first_of(",\"") == std::string::npos
+                                   ? claim
+                                   : "\"" + claim + "\""; // claims hold no quote; a comma is quoted
+    csv_ << n << ',' << quoted << ',' << format_number(row.probability) << ',' << format_number(row.low) << ','
+         << format_number(row.high) << ',' << d_.reps << ',' << run_.mode << ','
+         << (std::isnan(half_width) ? std::string() : format_number(half_width)) << '\n';
+    rows_.push_back({{"subjects", n}, {"claim", claim}, {"probability", row.probability}, {"low", row.low},
+                     {"high", row.high}, {"reps", d_.reps}, {"mode", run_.mode},
+                     {"ci_half_width_pp", json_number(half_width)}});
+  }
+
+  /// For 0.8 and 0.9: the crossing of the estimate, and of its Wilson bounds (where the upper
+  /// bound crosses is the fewest subjects the data allow, where the lower bound crosses the most).
+  nlohmann::json add_targets(std::size_t curve, const std::string& claim) {
+    nlohmann::json n_for = nlohmann::json::array();
+    for (double target : {0.8, 0.9}) {
+      PlanTarget t{claim, target, first_crossing(d_.counts, curves_[curve], target),
+                   first_crossing(d_.counts, highs_[curve], target), first_crossing(d_.counts, lows_[curve], target),
+                   curves_[curve].front() >= target};
+      run_.n_for.push_back(t);
+      n_for.push_back({{"claim", claim}, {"target", target}, {"subjects", json_number(t.subjects)},
+                       {"low", json_number(t.low)}, {"high", json_number(t.high)}, {"at_smallest", t.at_smallest}});
+    }
+    return n_for;
+  }
+
+  std::string csv() const { return csv_.str(); }
+  const nlohmann::json& json_rows() const { return rows_; }
+
+private:
+  const PlanDesign& d_;
+  PlanRun& run_;
+  std::ostringstream csv_;
+  nlohmann::json rows_ = nlohmann::json::array();
+  std::vector<std::vector<double>> curves_, lows_, highs_;
+};
+
 PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& texts) {
   const std::size_t reps = static_cast<std::size_t>(d.reps);
   if (texts.size() != reps)
@@ -207,45 +281,9 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
   run.posterior = d.posterior;
   run.seed = d.seed;
   const auto& claims = d.claims;
-  const auto& counts = d.counts;
-
-  std::ostringstream csv;
-  csv << "subjects,claim,probability,low,high,reps,mode,ci_half_width_pp\n";
-  nlohmann::json rows = nlohmann::json::array();
-  // The joint rows: every claim, and (when the audit finds some that cannot hold together) every
-  // satisfiable claim, whose probability is the one a design can raise.
-  std::vector<std::string> joint_names;
-  std::vector<std::vector<bool>> joint_masks;
-  if (claims.size() > 1) {
-    joint_names.push_back("all claims");
-    joint_masks.push_back(std::vector<bool>(claims.size(), true));
-    if (std::find(d.satisfiable.begin(), d.satisfiable.end(), false) != d.satisfiable.end()) {
-      joint_names.push_back("all satisfiable claims");
-      joint_masks.push_back(d.satisfiable);
-    }
-  }
-  const std::size_t curve_count = claims.size() + joint_names.size();
-  // Per curve (each claim, then each joint row), over the numbers of subjects: the estimate and
-  // its Wilson bounds, for the crossings below.
-  std::vector<std::vector<double>> curves(curve_count), lows(curve_count), highs(curve_count);
-  const auto add = [&](int n, std::size_t curve, const std::string& claim, double hits, double half_width) {
-    PlanRow row{n, claim, hits / d.reps, 0, 0, d.reps, half_width};
-    std::tie(row.low, row.high) = stats::wilson_interval(hits, d.reps);
-    run.rows.push_back(row);
-    curves[curve].push_back(row.probability);
-    lows[curve].push_back(row.low);
-    highs[curve].push_back(row.high);
-    const std::string quoted = claim.find_first_of(",\"") == std::string::npos
-                                   ? claim
-                                   : "\"" + claim + "\""; // claims hold no quote; a comma is quoted
-    csv << n << ',' << quoted << ',' << format_number(row.probability) << ',' << format_number(row.low) << ','
-        << format_number(row.high) << ',' << d.reps << ',' << run.mode << ','
-        << (std::isnan(half_width) ? std::string() : format_number(half_width)) << '\n';
-    rows.push_back({{"subjects", n}, {"claim", claim}, {"probability", row.probability}, {"low", row.low},
-                    {"high", row.high}, {"reps", d.reps}, {"mode", run.mode},
-                    {"ci_half_width_pp", json_number(half_width)}});
-  };
-  for (std::size_t k = 0; k < counts.size(); ++k) {
+  const JointRows joint = joint_rows(d);
+  PlanRows table(d, run, claims.size() + joint.names.size());
+  for (std::size_t k = 0; k < d.counts.size(); ++k) {
     for (std::size_t c = 0; c < claims.size(); ++c) {
       double hits = 0;
       for (const auto& study : outcomes[k])
@@ -254,35 +292,25 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
       double width_sum = 0;
       for (const auto& study : half_widths[k])
         width_sum += study[c];
-      add(counts[k], c, claims[c], hits, width_sum / d.reps);
+      table.add(d.counts[k], c, claims[c], hits, width_sum / d.reps);
     }
-    for (std::size_t j = 0; j < joint_names.size(); ++j) {
+    for (std::size_t j = 0; j < joint.names.size(); ++j) {
       double all = 0;
       for (const auto& study : outcomes[k]) {
         bool every = true;
         for (std::size_t c = 0; c < claims.size(); ++c)
-          every = every && (!joint_masks[j][c] || study[c]);
+          every = every && (!joint.masks[j][c] || study[c]);
         all += every ? 1 : 0;
       }
-      add(counts[k], claims.size() + j, joint_names[j], all, nan);
+      table.add(d.counts[k], claims.size() + j, joint.names[j], all, nan);
     }
   }
   nlohmann::json n_for = nlohmann::json::array();
-  for (std::size_t c = 0; c < curve_count; ++c) {
-    const std::string claim = c < claims.size() ? claims[c] : joint_names[c - claims.size()];
-    for (double target : {0.8, 0.9}) {
-      // The crossing of the estimate, and of its Wilson bounds: where the upper bound crosses is
-      // the fewest subjects the data allow, where the lower bound crosses the most.
-      PlanTarget t{claim, target, first_crossing(counts, curves[c], target),
-                   first_crossing(counts, highs[c], target), first_crossing(counts, lows[c], target),
-                   curves[c].front() >= target};
-      run.n_for.push_back(t);
-      n_for.push_back({{"claim", claim}, {"target", target}, {"subjects", json_number(t.subjects)},
-                       {"low", json_number(t.low)}, {"high", json_number(t.high)}, {"at_smallest", t.at_smallest}});
-    }
-  }
-  run.csv = csv.str();
-  run.report = {{"rows", rows},
+  for (std::size_t c = 0; c < claims.size() + joint.names.size(); ++c)
+    for (auto& t : table.add_targets(c, c < claims.size() ? claims[c] : joint.names[c - claims.size()]))
+      n_for.push_back(std::move(t));
+  run.csv = table.csv();
+  run.report = {{"rows", table.json_rows()},
                 {"n_for", n_for},
                 {"mode", run.mode},
                 {"analysis", run.analysis},
