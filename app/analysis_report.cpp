@@ -166,11 +166,9 @@ std::string joined(const std::vector<std::string>& parts, const char* sep) {
 }
 } // namespace
 
-void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a, double alpha) {
-  char line[240];
-  out << "== " << a.measure << " ==\n";
-  for (const auto& note : a.notes)
-    out << "note: " << note << '\n';
+namespace {
+
+void print_cell_descriptives(std::ostream& out, const stats::FactorialAnalysis& a) {
   out << "Descriptives\n  ";
   for (const auto& f : a.factors)
     out << fmt("%-12s ", f.c_str());
@@ -183,6 +181,10 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
                          sig(c.sd, 6).c_str(), sig(c.se, 6).c_str(),
                          (std::string("[") + sig(c.ci_low, 6) + ", " + sig(c.ci_high, 6) + "]").c_str());
   }
+}
+
+void print_effects_table(std::ostream& out, const stats::FactorialAnalysis& a) {
+  char line[240];
   out << "ANOVA (type III sums of squares, as afex's aov_ez; ges = generalized eta squared)\n";
   std::snprintf(line, sizeof line, "  %-28s %-18s %9s %9s %10s %9s %8s %8s\n", "effect", "sphericity",
                 "df1", "df2", "F", "p", "ges", "pes");
@@ -203,6 +205,10 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
       out << line;
     }
   }
+}
+
+void print_mauchly(std::ostream& out, const stats::FactorialAnalysis& a) {
+  char line[240];
   bool any_mauchly = false;
   for (const auto& e : a.anova.effects)
     any_mauchly = any_mauchly || e.test.mauchly_W.has_value();
@@ -220,6 +226,10 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
         out << line;
       }
   }
+}
+
+// Each effect's test as reported, with why its correction was chosen.
+void print_effect_readings(std::ostream& out, const stats::FactorialAnalysis& a, double alpha) {
   out << "Test read per effect (alpha = " << g4(alpha) << ")\n";
   for (const auto& e : a.anova.effects) {
     const stats::RmAnova& r = e.test;
@@ -230,6 +240,10 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
         << (std::isnan(p) ? "undefined" : p < alpha ? "significant" : "not significant") << " ("
         << r.correction_reason << ")\n";
   }
+}
+
+// Levene / Brown-Forsythe across the between groups, and Shapiro-Wilk on the residuals.
+void print_assumption_checks(std::ostream& out, const stats::FactorialAnalysis& a) {
   if (!a.homogeneity.empty()) {
     out << "Levene's test across the between groups (mean-centred; median-centred = Brown-Forsythe)\n";
     for (const auto& h : a.homogeneity)
@@ -240,6 +254,10 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
   if (a.residual_normality)
     out << "Residual normality (Shapiro-Wilk on y - cell mean): W = " << g4(a.residual_normality->W)
         << ", " << p_apa(a.residual_normality->p) << '\n';
+}
+
+void print_marginal_means(std::ostream& out, const stats::FactorialAnalysis& a) {
+  char line[240];
   for (const auto& m : a.follow_ups) {
     out << "Marginal means of " << m.effect << " (equal weights; the multivariate model, as emmeans on afex)\n";
     for (const auto& e : m.means)
@@ -263,6 +281,20 @@ void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a
       out << line;
     }
   }
+}
+
+} // namespace
+
+void print_factorial_report(std::ostream& out, const stats::FactorialAnalysis& a, double alpha) {
+  out << "== " << a.measure << " ==\n";
+  for (const auto& note : a.notes)
+    out << "note: " << note << '\n';
+  print_cell_descriptives(out, a);
+  print_effects_table(out, a);
+  print_mauchly(out, a);
+  print_effect_readings(out, a, alpha);
+  print_assumption_checks(out, a);
+  print_marginal_means(out, a);
   if (!a.simple_effects.empty()) {
     out << "Simple effects (joint tests at each level of one factor, as emmeans::joint_tests)\n";
     for (const auto& t : a.simple_effects)
