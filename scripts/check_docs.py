@@ -22,7 +22,11 @@ and compares every figure of:
     and the counts of unreliable rows the prose under it gives;
   - the Shapley effects over the shipped posterior (`sensitivity --method shapley --samples
     8000`, about 20-30 s): each effect and interval the paragraph quotes, the Sobol' figure it
-    sets beside them, and its counts of unreliable rows.
+    sets beside them, and its counts of unreliable rows;
+  - the leave-one-out coverage paragraph against the committed
+    data/validation/loo_coverage_recycle/coverage.json (what `scripts/loo_coverage.py` wrote):
+    the truths done, the figures inside with the share and its Wilson interval, the posteriors
+    that converged and how many of their figures are inside.
 A quoted number matches when it equals the program's value rounded to the decimals it is quoted
 with. Each mismatch is printed with the document, the row and both values; the exit code is 1 if
 there is any.
@@ -459,6 +463,43 @@ def check_shapley(c, readme, shapley, sobol):
         c.problems.append("README Shapley paragraph: its count of unreliable rows is not there")
 
 
+NUMBER_WORDS = {w: i + 1 for i, w in enumerate(
+    "One Two Three Four Five Six Seven Eight Nine Ten Eleven Twelve Thirteen Fourteen Fifteen Sixteen "
+    "Seventeen Eighteen Nineteen Twenty".split())}
+
+
+def check_loo_coverage(c, readme, coverage):
+    """The leave-one-out coverage paragraph against coverage.json: the truths done, the figures
+    inside (count, share, Wilson 95 %), the posteriors that converged and what they cover."""
+    text = " ".join(readme.split())
+    m = re.search(r"(\w+) of the 20 truths are done \(", text)
+    if m is None:
+        c.problems.append("README leave-one-out paragraph: 'N of the 20 truths are done' is not there")
+        return
+    passage = text[m.start():text.index("answer is the one to read once it is in", m.start())]
+    everything, converged = coverage["all"], coverage["converged_only"]
+    quotes = (
+        ("the truths done", r"^(\w+) of the 20 truths", [coverage["truths"]]),
+        ("the figures inside", r"(\d+) of the (\d+) left-out figures fall inside their 90 % predictive intervals \((\d+) %, "
+         r"Wilson 95 %: (\d+)-(\d+) %\)",
+         [everything["inside"], everything["of"], 100 * everything["share"], 100 * everything["wilson_95"][0],
+          100 * everything["wilson_95"][1]]),
+        ("the posteriors converged", r"(\d+) of the (\d+) posteriors converged", [converged["of"], everything["of"]]),
+        ("what they cover", r"they cover (\d+) of (\d+)", [converged["inside"], converged["of"]]),
+    )
+    for label, pattern, expected in quotes:
+        found = re.search(pattern, passage)
+        where = f"README leave-one-out paragraph, {label}"
+        if found is None:
+            c.problems.append(f"{where}: not there")
+            continue
+        for q, v in zip(found.groups(), expected):
+            c.checked += 1
+            value = NUMBER_WORDS.get(q)
+            if not (value == v if value is not None else matches(q, v)):
+                c.problems.append(f"{where}: quoted {q}, coverage.json gives {v:.6g}")
+
+
 def sensitivity_rows(text):
     """sensitivity.csv's rows by (kind, level, measure), then by input."""
     rows = defaultdict(dict)
@@ -467,8 +508,9 @@ def sensitivity_rows(text):
     return rows
 
 
-def check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley):
+def check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley, coverage):
     c = Checker()
+    check_loo_coverage(c, docs["README.md"], coverage)
     check_sensitivity(c, docs["README.md"], sens)
     check_shapley(c, docs["README.md"], shapley, sens)
     check_plan(c, docs["README.md"], plan)
@@ -488,6 +530,13 @@ def mutated(text, anchor):
     digits = m.group(0)
     last = str((int(digits[-1]) + 5) % 10)
     return text[:m.start()] + digits[:-1] + last + text[m.end():]
+
+
+def mutated_integer(text, anchor):
+    """`text` with the first whole number after `anchor` changed in its last digit."""
+    m = re.compile(r"\d+").search(text, text.index(anchor) + len(anchor))
+    digits = m.group(0)
+    return text[:m.start()] + digits[:-1] + str((int(digits[-1]) + 5) % 10) + text[m.end():]
 
 
 def main():
@@ -520,12 +569,14 @@ def main():
                       "--quiet", stderr=True)
         with open(shapley_csv, encoding="utf-8") as f:
             shapley = (sensitivity_rows(f.read()), warning)
+    with open(os.path.join(ROOT, "data/validation/loo_coverage_recycle/coverage.json"), encoding="utf-8") as f:
+        coverage = json.load(f)
     one = json.loads(run(a.hrcsim, "replicate", "--json"))
     seeds = json.loads(run(a.hrcsim, "replicate", "--seeds", "200", "--json"))
     with tempfile.TemporaryDirectory() as tmp:
         run(a.hrcsim, "replicate", "--out-dir", os.path.join(tmp, "out"))
         results_csv = os.path.join(tmp, "out", "results.csv")
-        c = check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley)
+        c = check_all(docs, one, seeds, results_csv, what_if, plan, sens, shapley, coverage)
         for p in c.problems:
             print(p)
         print(f"check_docs.py: {c.checked} quoted figures checked, {len(c.problems)} mismatches")
@@ -549,11 +600,17 @@ def main():
                                  ("README.md", "Timing's assembly time on the interval:"),
                                  ("README.md", "then the delivery time ")):
                 changed = dict(docs, **{name: mutated(docs[name], anchor)})
-                if not check_all(changed, one, seeds, results_csv, what_if, plan, sens, shapley).problems:
+                if not check_all(changed, one, seeds, results_csv, what_if, plan, sens, shapley, coverage).problems:
                     print(f"self-test: a changed figure after {anchor!r} in {name} went unnoticed")
                     status = 1
+            # A passage of whole numbers: one of them changed.
+            anchor = "left-out figures fall inside their 90 % predictive intervals ("
+            changed = dict(docs, **{"README.md": mutated_integer(docs["README.md"], anchor)})
+            if not check_all(changed, one, seeds, results_csv, what_if, plan, sens, shapley, coverage).problems:
+                print(f"self-test: a changed figure after {anchor!r} in README.md went unnoticed")
+                status = 1
             if status == 0:
-                print("self-test: a changed figure in each of the 17 checked passages is caught")
+                print("self-test: a changed figure in each of the 18 checked passages is caught")
     return status
 
 
