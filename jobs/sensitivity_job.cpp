@@ -355,10 +355,10 @@ nlohmann::json farm_identity(const SensitivityOptions& o, const Problem& p) {
   return identity;
 }
 
-// The options a merge redoes the analysis from: everything its bytes depend on (not threads,
-// out, resume or shard). Files by the paths as given, as the report names them: shards that ran
-// in different directories on a cluster are still parts of one run.
-// Each request field with its name, once: the part header and the merge read the same list.
+// The options a merge redoes the analysis from, each field with its name, once (the part header
+// and the merge read the same list): everything the bytes depend on, not threads, out, resume or
+// shard. Files by the paths as given, as the report names them: shards that ran in different
+// directories on a cluster are still parts of one run.
 template <typename Options, typename Visit> void visit_request(Options& o, Visit&& visit) {
   visit("method", o.method);
   visit("function", o.function);
