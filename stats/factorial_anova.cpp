@@ -135,11 +135,12 @@ BetweenModel between_model(const FactorialData& d, const FactorialAnova& a) {
   return m;
 }
 
-// The within strata: a term's orthonormal contrasts and its error SS (ges divides by all of
-// them, as afex does).
+// The within strata: a term's orthonormal contrasts, its error SSP matrix C' E C and error SS
+// (its trace; ges divides by all of them, as afex does).
 struct WithinStrata {
   std::vector<std::vector<std::size_t>> terms{{}}; ///< the intercept stratum, then every term
   std::vector<Eigen::MatrixXd> contrasts;
+  std::vector<Eigen::MatrixXd> sspe;
   std::vector<double> error;
   double all_errors = 0;
 };
@@ -154,7 +155,8 @@ WithinStrata within_strata(const FactorialData& d, const Eigen::MatrixXd& error_
       return Eigen::MatrixXd::Constant(l, 1, 1.0 / std::sqrt(static_cast<double>(l)));
     }));
     const Eigen::MatrixXd& c = w.contrasts.back();
-    w.error.push_back(snapped((c.transpose() * error_ssp * c).trace()));
+    w.sspe.push_back(c.transpose() * error_ssp * c);
+    w.error.push_back(snapped(w.sspe.back().trace()));
   }
   for (double e : w.error)
     w.all_errors += e;
@@ -165,10 +167,10 @@ WithinStrata within_strata(const FactorialData& d, const Eigen::MatrixXd& error_
 // effect, its sphericity check and the correction chosen.
 template <typename Snap>
 FactorialEffect effect_test(const FactorialData& d, const FactorialAnova& a, const BetweenModel& between,
-                            const WithinStrata& within, const Eigen::MatrixXd& error_ssp, std::size_t bi,
-                            std::size_t wi, double alpha, SphericityCorrection choice, const Snap& snapped) {
+                            const WithinStrata& within, std::size_t bi, std::size_t wi, double alpha,
+                            SphericityCorrection choice, const Snap& snapped) {
   const Eigen::MatrixXd& c = within.contrasts[wi];
-  const Eigen::MatrixXd sspe = c.transpose() * error_ssp * c;
+  const Eigen::MatrixXd& sspe = within.sspe[wi];
   const auto dw = static_cast<double>(c.cols());
   const Eigen::Index first = between.first_column[bi], q = between.coding[bi].cols();
   const Eigen::MatrixXd b = between.beta.middleRows(first, q) * c;
@@ -221,7 +223,7 @@ FactorialAnova factorial_anova(const FactorialData& d, double alpha, SphericityC
   for (std::size_t wi = 0; wi < within.terms.size(); ++wi)
     for (std::size_t bi = 0; bi < between.terms.size(); ++bi)
       if (wi != 0 || bi != 0) // the intercept: not an effect
-        a.effects.push_back(effect_test(d, a, between, within, error_ssp, bi, wi, alpha, choice, snapped));
+        a.effects.push_back(effect_test(d, a, between, within, bi, wi, alpha, choice, snapped));
   return a;
 }
 
