@@ -377,12 +377,7 @@ def check_sensitivity(c, readme, sens):
             c.problems.append(f"{where}: negligible quoted as {cells[2]!r}, the program's ST < 0.01 are "
                               f"{', '.join(sorted(short.get(p, p) for p in negligible)) or 'none'}")
         c.numbers(where + " (study noise)", cells[3], [float(next(iter(by_input.values()))["noise_share"])])
-    unreliable = defaultdict(int)
-    total = defaultdict(int)
-    for (kind, _, _), by_input in rows.items():
-        for r in by_input.values():
-            total[kind] += 1
-            unreliable[kind] += r["reliable"] == "false"
+    unreliable, total = reliability_counts(rows)
     prose = section(readme, "Which of these indices are noise", "A table of those rows")
     m = re.search(r"(\d+) of (\d+) index rows are not reliable", warning)
     c.numbers("README sensitivity prose (the warning line)", section(prose, "warning line says", "):"),
@@ -442,18 +437,13 @@ def check_shapley(c, readme, shapley, sobol):
                   [float(slowdown.get(k, "nan")) for k in ("ST", "S1")] if slowdown else [None, None])
     except ValueError:
         c.problems.append("README Shapley paragraph: 'slowdown with ST ... of the first' is not there")
-    unreliable = defaultdict(int)
-    total = 0
-    for (kind, _, _), by_input in rows.items():
-        for r in by_input.values():
-            total += 1
-            unreliable[kind] += r["reliable"] == "false"
+    unreliable, total = reliability_counts(rows)
     m = re.search(r"(\d+) of (\d+) index rows are not reliable", warning)
     try:
         counts = section(passage, "rows are marked not reliable", "no comparison row")
         c.numbers("README Shapley paragraph, the unreliable rows",
                   section(passage, "remaining uncertainty in that finding is about.", "rows are marked") + counts,
-                  [float(m.group(1)) if m else None, float(total), unreliable["significant"], None, None,
+                  [float(m.group(1)) if m else None, float(sum(total.values())), unreliable["significant"], None, None,
                    unreliable["model"]])  # (the None: "0/1")
         c.checked += 1
         if unreliable["comparison"] != 0:
@@ -498,6 +488,17 @@ def check_loo_coverage(c, readme, coverage):
             value = NUMBER_WORDS.get(q)
             if not (value == v if value is not None else matches(q, v)):
                 c.problems.append(f"{where}: quoted {q}, coverage.json gives {v:.6g}")
+
+
+def reliability_counts(rows):
+    """Per output kind (model, comparison, significant): the index rows marked reliable = false,
+    and all the rows."""
+    unreliable, total = defaultdict(int), defaultdict(int)
+    for (kind, _, _), by_input in rows.items():
+        for r in by_input.values():
+            total[kind] += 1
+            unreliable[kind] += r["reliable"] == "false"
+    return unreliable, total
 
 
 def sensitivity_rows(text):
