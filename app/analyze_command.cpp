@@ -140,18 +140,18 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
                   "auto (within-subject model when every subject has every level, one-way when "
                   "each has one observation), paper (the paper's keep-the-block-if-significant "
                   "procedure), block or oneway")
-      ->check(CLI::IsMember({"auto", "paper", "block", "oneway"}))
+      ->check(one_of(lab::limits::design))
       ->capture_default_str();
   cmd->add_option("--correction", o->request.correction,
                   "Sphericity correction of the repeated-measures F: auto (none if Mauchly's p >= "
                   "alpha, else Greenhouse-Geisser if its epsilon < 0.75, else Huynh-Feldt), none, "
                   "gg or hf")
-      ->check(CLI::IsMember({"auto", "none", "gg", "hf"}))
+      ->check(one_of(lab::limits::correction))
       ->capture_default_str();
   cmd->add_option("--aggregate", o->request.aggregate,
                   "Repeated trials (several rows per subject x level): none (an error), mean or "
                   "median per cell")
-      ->check(CLI::IsMember({"none", "mean", "median"}))
+      ->check(one_of(lab::limits::aggregate))
       ->capture_default_str();
   cmd->add_option("--levels", o->levels,
                   "Level order: a,b,c for the one factor, FACTOR=a,b,c (repeatable) for declared "
@@ -162,12 +162,12 @@ void add_analyze_command(CLI::App& app, Context& ctx) {
                   "Read a wide file: these comma-separated columns are the levels, one value each")
       ->delimiter(',');
   cmd->add_option("--sep", o->sep, "Field separator: auto (detected from the header), ',', ';' or tab")
-      ->check(CLI::IsMember({"auto", ",", ";", "tab"}))
+      ->check(one_of(lab::limits::separator))
       ->capture_default_str();
   cmd->add_option("--decimal", o->decimal,
                   "Decimal mark: auto (',' in a ';'-separated file written with decimal commas), "
                   "'.' or ','")
-      ->check(CLI::IsMember({"auto", ".", ","}))
+      ->check(one_of(lab::limits::decimal_mark))
       ->capture_default_str();
   cmd->add_flag("--drop-incomplete", o->request.analysis.drop_incomplete,
                 "Drop subjects missing a treatment instead of failing");

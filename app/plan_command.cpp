@@ -132,11 +132,12 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--analysis", o->job.analysis,
                   "How each study is analysed: paper (block ANOVA, Tukey HSD) or rm (repeated-measures ANOVA, "
                   "Holm-adjusted paired t tests; block claims not judged)")
-      ->check(CLI::IsMember({"paper", "rm"}))
+      ->check(one_of(lab::limits::plan_analysis))
       ->capture_default_str();
   cmd->add_option("--targets", o->job.targets_file, "The paper's claims (default: data/paper_targets.json)");
   cmd->add_option("--function", o->job.function,
-                  "paired-t: the closed-form check (n normal paired differences, a two-sided paired t test)");
+                  "paired-t: the closed-form check (n normal paired differences, a two-sided paired t test)")
+      ->check(one_of(lab::limits::plan_function));
   cmd->add_option("--effect", o->job.effect, "paired-t: the differences' mean")->capture_default_str();
   cmd->add_option("--sd", o->job.sd, "paired-t: the differences' sd")->capture_default_str();
   cmd->add_option("--alpha", o->job.alpha, "paired-t: the test's level")->capture_default_str();

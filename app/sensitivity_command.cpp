@@ -61,6 +61,7 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--method", o->job.method,
                   "sobol (first and total indices), morris (screening) or shapley (Shapley effects of "
                   "dependent inputs: --posterior, or --function correlated-linear)")
+      ->check(one_of(lab::limits::method))
       ->capture_default_str();
   cmd->add_option("--posterior", o->job.posterior,
                   "shapley: particles.csv of hrcsim posterior; its unknowns, with their correlations, are the inputs "
@@ -70,7 +71,8 @@ void add_sensitivity_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--vary", o->job.vary, "An input, uniform on key.path=lo:hi (repeatable)");
   cmd->add_option("--function", o->job.function,
                   "Instead of the simulator: ishigami, sobol-g or (shapley) correlated-linear (closed-form "
-                  "indices, to check the estimators)");
+                  "indices, to check the estimators)")
+      ->check(one_of(lab::limits::test_function));
   cmd->add_option("--samples", o->job.samples,
                   "Sobol' base samples N (a power of two; N (d + 2) evaluations); shapley: the evaluations in all")
       ->capture_default_str();

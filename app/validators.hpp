@@ -78,4 +78,18 @@ inline CLI::Validator integer_in(const lab::CountLimit& limit) {
   return integer_in(static_cast<long>(limit.lo), static_cast<long>(limit.hi));
 }
 
+/// One of a row's choices of lab/limits.hpp, with the library's message ("--method: expected sobol,
+/// morris or shapley, got 'fast'") and CLI11's "{sobol,morris,shapley}" in the help.
+inline CLI::Validator one_of(const lab::ChoiceLimit& limit) {
+  std::string shown = "{";
+  for (const auto choice : limit.choices)
+    shown += (shown.size() > 1 ? "," : "") + std::string(choice);
+  shown += "}";
+  return CLI::Validator(
+      [&limit](std::string& text) {
+        return lab::is_choice(limit, text) ? std::string() : lab::choice_error(limit, text);
+      },
+      shown);
+}
+
 } // namespace hrcsim::app

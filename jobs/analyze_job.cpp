@@ -2,6 +2,7 @@
 
 #include "jobs/analysis_json.hpp"
 #include "lab/job.hpp"
+#include "lab/limits.hpp"
 #include "lab/model_names.hpp"
 #include "stats/error.hpp"
 
@@ -376,22 +377,14 @@ namespace {
 
 // The one-factor analysis's choices from the request: its design and sphericity correction.
 stats::AnalysisOptions analysis_options(const AnalyzeRequest& request) {
+  lab::check_choice(lab::limits::design, request.design);
+  lab::check_choice(lab::limits::correction, request.correction);
   stats::AnalysisOptions options = request.analysis;
-  if (request.design == "block")
-    options.design = stats::DesignChoice::block;
-  else if (request.design == "oneway")
-    options.design = stats::DesignChoice::oneway;
-  else if (request.design == "auto")
-    options.design = stats::DesignChoice::automatic;
-  else if (request.design == "paper")
-    options.design = stats::DesignChoice::paper;
-  else
-    throw stats::DataError("design: expected auto, paper, block or oneway, got '" + request.design + "'");
-  try {
-    options.correction = stats::parse_sphericity_correction(request.correction);
-  } catch (const std::invalid_argument& e) {
-    throw stats::DataError(std::string("correction: ") + e.what());
-  }
+  options.design = request.design == "block"    ? stats::DesignChoice::block
+                   : request.design == "oneway" ? stats::DesignChoice::oneway
+                   : request.design == "paper"  ? stats::DesignChoice::paper
+                                                : stats::DesignChoice::automatic;
+  options.correction = stats::parse_sphericity_correction(request.correction);
   return options;
 }
 
@@ -401,12 +394,11 @@ stats::LongTableOptions long_table_options(const AnalyzeRequest& request) {
   table_options.level_order = request.levels;
   table_options.sort_levels = true;
   table_options.preferred = paper_model_order();
+  lab::check_choice(lab::limits::aggregate, request.aggregate);
   if (request.aggregate == "mean")
     table_options.aggregate = stats::Aggregate::mean;
   else if (request.aggregate == "median")
     table_options.aggregate = stats::Aggregate::median;
-  else if (request.aggregate != "none")
-    throw stats::DataError("aggregate: expected none, mean or median, got '" + request.aggregate + "'");
   return table_options;
 }
 

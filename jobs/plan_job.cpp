@@ -323,8 +323,7 @@ PlanRun summarize_plan(const PlanDesign& d, const std::vector<std::string>& text
 
 // --function paired-t: study r's outcome at every number of subjects, from the closed-form test.
 std::function<std::string(std::size_t)> paired_t_studies(PlanOptions& o, PlanDesign& design, nlohmann::json& inputs) {
-  if (o.function != "paired-t")
-    throw OptionError("--function: expected paired-t, got '" + o.function + "'");
+  check_choice(limits::plan_function, o.function);
   if (!o.posterior.empty())
     throw OptionError("--function paired-t has no unknowns to draw: leave out --posterior");
   if (!(o.sd > 0) || !std::isfinite(o.sd) || !std::isfinite(o.effect))
@@ -432,8 +431,7 @@ private:
 PlanRun run_plan(const PlanOptions& o_in, const JobControl& control) {
   PlanOptions o = o_in;
   check_count(limits::study_reps, o.reps);
-  if (o.analysis != "paper" && o.analysis != "rm")
-    throw OptionError("--analysis: expected paper or rm, got '" + o.analysis + "'");
+  check_choice(limits::plan_analysis, o.analysis);
   if (o.analysis != "paper" && !o.function.empty())
     throw OptionError("--analysis " + o.analysis + " judges simulated studies; --function paired-t has its own test");
   const Shard shard = shard_option(o.shard, o.out);

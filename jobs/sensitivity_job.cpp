@@ -124,8 +124,7 @@ void add_simulator_outputs(Problem& p) {
 // The options alone, in the order the messages have always come: the method and its inputs'
 // source, then the counts and alpha.
 void check_options(const SensitivityOptions& o, const std::string& posterior) {
-  if (o.method != "sobol" && o.method != "morris" && o.method != "shapley")
-    throw OptionError("--method: expected sobol, morris or shapley, got '" + o.method + "'");
+  check_choice(limits::method, o.method);
   if (o.method == "shapley") {
     if (o.function.empty() && posterior.empty())
       throw OptionError("--method shapley takes its dependent inputs from --posterior particles.csv (the "
@@ -173,8 +172,7 @@ void check_options(const SensitivityOptions& o, const std::string& posterior) {
 
 // A test function's inputs (x1, x2, ... on [0, 1]) and its one output.
 void add_function_inputs(const SensitivityOptions& o, Problem& p) {
-  if (o.function != "ishigami" && o.function != "sobol-g" && o.function != "correlated-linear")
-    throw OptionError("--function: expected ishigami, sobol-g or correlated-linear, got '" + o.function + "'");
+  check_choice(limits::test_function, o.function);
   if (!o.vary.empty())
     throw OptionError("--function " + o.function + " has its own inputs; leave out --vary");
   const std::size_t d = o.function == "sobol-g" ? sobol_g_a.size() : 3;

@@ -1,13 +1,18 @@
-// The ranges of the whole-number options, one row each. The library checks them (check_count), the
-// CLI's CLI11 checks and help print them (app::integer_in(limit)), and the Python module checks its
-// arguments against them before calling in (hrcsim._count, from _hrcsim.count_limits()). A range
-// written anywhere else is a copy that can drift: before this table, Python took --trajectories
-// from 1 where the library starts at 2, and the thread limit was written in nine places.
+// The ranges of the whole-number options and the choices of the word options, one row each. The
+// library checks them (check_count, check_choice), the CLI's CLI11 checks and help print them
+// (app::integer_in(limit), app::one_of(limit)), and the Python module checks its arguments against
+// them before calling in (hrcsim._limited and hrcsim._choice, from _hrcsim.count_limits() and
+// _hrcsim.choice_limits()); its docstrings' {"a", "b"} sets are held to the choice rows by a test.
+// A range or list written anywhere else is a copy that can drift: before this table, Python took
+// --trajectories from 1 where the library starts at 2, and the thread limit was written in nine
+// places.
 #pragma once
 
 #include "lab/streams.hpp"
 
 #include <array>
+#include <span>
+#include <string>
 #include <string_view>
 
 namespace hrcsim::lab {
@@ -69,7 +74,58 @@ inline constexpr std::array all{
 
 } // namespace limits
 
+struct ChoiceLimit {
+  std::string_view key;    // unique, as in CountLimit
+  std::string_view option; // the CLI's option, without "--"
+  std::span<const std::string_view> choices; // in the order help and messages list them
+};
+
+namespace limits {
+
+namespace words {
+inline constexpr std::array<std::string_view, 4> designs{"auto", "paper", "block", "oneway"};
+inline constexpr std::array<std::string_view, 4> corrections{"auto", "none", "gg", "hf"};
+inline constexpr std::array<std::string_view, 3> aggregates{"none", "mean", "median"};
+inline constexpr std::array<std::string_view, 4> separators{"auto", ",", ";", "tab"};
+inline constexpr std::array<std::string_view, 3> decimal_marks{"auto", ".", ","};
+inline constexpr std::array<std::string_view, 2> plan_analyses{"paper", "rm"};
+inline constexpr std::array<std::string_view, 1> plan_functions{"paired-t"};
+inline constexpr std::array<std::string_view, 3> methods{"sobol", "morris", "shapley"};
+inline constexpr std::array<std::string_view, 3> test_functions{"ishigami", "sobol-g", "correlated-linear"};
+inline constexpr std::array<std::string_view, 4> tables{"rounds", "cycles", "trace", "timeline"};
+} // namespace words
+
+// analyze (--sep and --decimal read a CSV file: the CLI's alone)
+inline constexpr ChoiceLimit design{"analyze.design", "design", words::designs};
+inline constexpr ChoiceLimit correction{"analyze.correction", "correction", words::corrections};
+inline constexpr ChoiceLimit aggregate{"analyze.aggregate", "aggregate", words::aggregates};
+inline constexpr ChoiceLimit separator{"analyze.sep", "sep", words::separators};
+inline constexpr ChoiceLimit decimal_mark{"analyze.decimal", "decimal", words::decimal_marks};
+// plan (--function left out: the simulator)
+inline constexpr ChoiceLimit plan_analysis{"plan.analysis", "analysis", words::plan_analyses};
+inline constexpr ChoiceLimit plan_function{"plan.function", "function", words::plan_functions};
+// sensitivity (--function left out: the simulator; correlated-linear with --method shapley only)
+inline constexpr ChoiceLimit method{"sensitivity.method", "method", words::methods};
+inline constexpr ChoiceLimit test_function{"sensitivity.function", "function", words::test_functions};
+// run's tables (the Python module's tables=; the CLI names each table's own --*-out file)
+inline constexpr ChoiceLimit tables{"run.tables", "tables", words::tables};
+
+inline constexpr std::array all_choices{design,        correction, aggregate,     separator, decimal_mark,
+                                        plan_analysis, plan_function, method,    test_function, tables};
+
+} // namespace limits
+
 /// OptionError "--OPTION: expected an integer in [lo, hi], got V" unless lo <= value <= hi.
 void check_count(const CountLimit& limit, long long value);
+
+/// Whether `value` is one of the row's choices.
+bool is_choice(const ChoiceLimit& limit, std::string_view value);
+/// The choices as a message lists them: "sobol, morris or shapley"; a choice that is not a word
+/// is quoted ("auto, ',', ';' or tab").
+std::string choice_list(const ChoiceLimit& limit);
+/// "expected sobol, morris or shapley, got 'fast'": the message after "--OPTION: ".
+std::string choice_error(const ChoiceLimit& limit, std::string_view value);
+/// OptionError "--OPTION: " + choice_error(...) unless `value` is one of the choices.
+void check_choice(const ChoiceLimit& limit, std::string_view value);
 
 } // namespace hrcsim::lab

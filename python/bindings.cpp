@@ -108,14 +108,13 @@ py::dict run_tables(const std::string& path, const std::vector<std::string>& ove
                     const std::vector<std::string>& tables, int threads) {
   lab::StudyTablesRequest request;
   for (const auto& t : tables) {
+    lab::check_choice(lab::limits::tables, t);
     if (t == "cycles")
       request.cycles = true;
     else if (t == "trace")
       request.trace = true;
     else if (t == "timeline")
       request.timeline = true;
-    else if (t != "rounds")
-      throw lab::OptionError("tables: expected rounds, cycles, trace or timeline, got '" + t + "'");
   }
   request.threads = threads;
   lab::StudyTables result;
@@ -517,6 +516,17 @@ PYBIND11_MODULE(_hrcsim, m) {
     py::dict limits;
     for (const auto& l : lab::limits::all)
       limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), l.lo, l.hi);
+    return limits;
+  });
+  // Its word options: key -> (option, [choices]), so the package checks the library's lists.
+  m.def("choice_limits", [] {
+    py::dict limits;
+    for (const auto& l : lab::limits::all_choices) {
+      py::list choices;
+      for (const auto choice : l.choices)
+        choices.append(std::string(choice));
+      limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), choices);
+    }
     return limits;
   });
   m.def("scenario_info", &scenario_info, py::arg("path"), py::arg("overrides"));

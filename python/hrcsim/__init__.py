@@ -137,6 +137,20 @@ def _limited(key: str, value: Any, allow_none: bool = True) -> int:
     return _count(option, value, lo, hi, allow_none)
 
 
+# The word options' choices: key -> (CLI option, [choices]), from lab/limits.hpp too.
+_CHOICES: dict[str, tuple[str, list[str]]] = _hrcsim.choice_limits()
+
+
+def _choice(key: str, value: Any) -> str:
+    """A word argument, one of its row's choices in lab/limits.hpp (InputError as the library's)."""
+    option, choices = _CHOICES[key]
+    if isinstance(value, str) and value in choices:
+        return value
+    shown = [c if c[:1].isalpha() else f"'{c}'" for c in choices]
+    listed = shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " or " + shown[-1]
+    raise InputError(f"--{option}: expected {listed}, got {value!r}")
+
+
 def _count(name: str, value: Any, lo: int, hi: int, allow_none: bool = True) -> int:
     """A whole-number option, checked like the CLI's (InputError naming the option)."""
     if value is None and allow_none:
@@ -257,8 +271,6 @@ def _frame(columns: list[tuple[str, str, np.ndarray, list[str] | None]]) -> pd.D
     return pd.DataFrame(data)
 
 
-_TABLES = ("rounds", "cycles", "trace", "timeline")
-
 
 def run(
     scenario: Scenario | str | None = None,
@@ -278,8 +290,8 @@ def run(
         the CLI does.
     subjects : int, optional
         Overrides ``study.subjects``.
-    tables : str or sequence of str
-        Any of ``"rounds"``, ``"cycles"``, ``"trace"``, ``"timeline"``: the CSVs of ``run --out``,
+    tables : {"rounds", "cycles", "trace", "timeline"}, or a sequence of them
+        The CSVs of ``run --out``,
         ``--cycles-out``, ``--trace-out`` and ``--timeline-out``.
     threads : int, optional
         Threads (all cores by default); the same tables for any count.
@@ -293,8 +305,7 @@ def run(
     single = isinstance(tables, str)
     names = [tables] if single else list(tables)
     for name in names:
-        if name not in _TABLES:
-            raise InputError(f"tables: expected some of rounds, cycles, trace, timeline, got {name!r}")
+        _choice("run.tables", name)
     path, overrides = _scenario_args(scenario, seed, subjects)
     result = _hrcsim.run_tables(path, overrides, names, _limited("threads", threads))
     frames = {name: _frame(result[name]) for name in names}
@@ -479,12 +490,8 @@ def analyze(
     """
     if not isinstance(df, pd.DataFrame):
         raise InputError(f"analyze: expected a pandas DataFrame, got {type(df).__name__}")
-    if design not in ("auto", "paper", "block", "oneway"):
-        raise InputError(f"--design: expected auto, paper, block or oneway, got {design!r}")
-    if aggregate not in ("none", "mean", "median"):
-        raise InputError(f"--aggregate: expected none, mean or median, got {aggregate!r}")
-    if correction not in ("auto", "none", "gg", "hf"):
-        raise InputError(f"--correction: expected auto, none, gg or hf, got {correction!r}")
+    for key, value in (("design", design), ("aggregate", aggregate), ("correction", correction)):
+        _choice("analyze." + key, value)
     for name, level in (("alpha", alpha), ("conf", conf)):
         if not isinstance(level, numbers.Real) or not 0 < float(level) < 1:
             raise InputError(f"--{name}: expected a number strictly between 0 and 1, got {level!r}")
@@ -746,11 +753,11 @@ def plan(
         the shipped posterior): the probabilities are then the assurance.
     point : bool
         Classic power at the scenario's values instead.
-    analysis : str
+    analysis : {"paper", "rm"}
         ``"paper"`` (the block ANOVA and Tukey, as :func:`replicate`) or ``"rm"`` (the
         repeated-measures ANOVA and Holm-adjusted paired t tests; block claims are not judged and
         are listed in ``attrs["not_judged"]``).
-    function : str, optional
+    function : {"paired-t"}, optional
         ``"paired-t"``: the closed-form check (``effect``, ``sd``, ``alpha``).
 
     Returns
@@ -776,9 +783,9 @@ def plan(
     report = json.loads(_hrcsim.plan_json(
         path, overrides, spec, _limited("sweep.reps", reps, allow_none=False),
         "" if posterior is None else os.fspath(posterior), bool(point), bool(allow_unconverged),
-        "" if targets is None else os.fspath(targets), function or "", float(effect), float(sd), float(alpha),
+        "" if targets is None else os.fspath(targets), _choice("plan.function", function) if function else "", float(effect), float(sd), float(alpha),
         0 if seed is None else _count("seed", seed, 0, 2**64 - 1), seed is not None,
-        _limited("threads", threads), analysis if isinstance(analysis, str) else repr(analysis)))
+        _limited("threads", threads), _choice("plan.analysis", analysis)))
     frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode",
                                                   "ci_half_width_pp"])
     frame["ci_half_width_pp"] = frame["ci_half_width_pp"].astype(float)  # null (no percentage): NaN
@@ -868,7 +875,7 @@ def sensitivity(
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
     columns = _hrcsim.sensitivity_table(
-        path, overrides, axes, str(method), "" if function is None else str(function),
+        path, overrides, axes, _choice("sensitivity.method", method), "" if function is None else _choice("sensitivity.function", function),
         _sensitivity_samples(str(method), samples),
         _limited("sensitivity.trajectories", trajectories, allow_none=False),
         _limited("sensitivity.levels", levels, allow_none=False), _limited("sensitivity.reps", reps, allow_none=False),

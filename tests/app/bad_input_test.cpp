@@ -175,7 +175,7 @@ std::vector<BadInput> cases() {
       {"analyze_factor_named_twice", {"analyze", "{in}/restart_mixed.csv", "--subject", "id", "--within", "t", "--between", "t"}, 2, "column 't' is named as a within factor and as a between factor: each column has one role"},
       {"analyze_factorial_incomplete_subject", {"analyze", "{in}/factorial_incomplete.csv", "--subject", "id", "--within", "t", "--between", "g"}, 2, "factorial_incomplete.csv:4: subject '2' has no value for t=y; a within-subject analysis needs every subject in every cell (--drop-incomplete drops such subjects)"},
       {"analyze_factorial_not_full", {"analyze", "{in}/factorial_empty_cell.csv", "--between", "g,h", "--measure", "y"}, 2, "factorial_empty_cell.csv: y: no subject in the between cell g=b, h=y: the design is not full factorial (every combination of the between factors needs subjects)"},
-      {"analyze_misspelt_correction", {"analyze", study_csv, "--correction", "greenhouse"}, 2, "--correction: greenhouse not in {auto,none,gg,hf}"},
+      {"analyze_misspelt_correction", {"analyze", study_csv, "--correction", "greenhouse"}, 2, "--correction: expected auto, none, gg or hf, got 'greenhouse'"},
       {"analyze_ragged_row", {"analyze", "{in}/ragged.csv"}, 2, "ragged.csv:3: expected 3 fields as in the header, got 2"},
       {"analyze_open_quote", {"analyze", "{in}/open_quote.csv"}, 2, "open_quote.csv:2: unterminated quoted field"},
       {"analyze_sums_of_squares_overflow", {"analyze", "{in}/huge.csv"}, 2, "huge.csv:4: column 'y': '1e200' is too large to analyse: with 4 rows, sums of squares overflow beyond |value| = 3.35e+153"},

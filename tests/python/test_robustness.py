@@ -357,3 +357,51 @@ def test_the_limits_are_the_librarys(call, key):
         with pytest.raises(hrcsim.InputError) as e:
             call(outside)
         assert str(e.value) == f"{option.replace('-', '_')}: expected an integer in [{lo}, {hi}], got {outside}"
+
+
+# Where each word row of lab/limits.hpp is a parameter of this package: function, parameter, key.
+# The rows of options the package does not have (--sep and --decimal read a CSV file) are listed
+# apart, so a new row that the package neither checks nor excuses fails the test below.
+_CHOICE_PARAMETERS = [
+    (hrcsim.analyze, "design", "analyze.design"),
+    (hrcsim.analyze, "correction", "analyze.correction"),
+    (hrcsim.analyze, "aggregate", "analyze.aggregate"),
+    (hrcsim.plan, "analysis", "plan.analysis"),
+    (hrcsim.plan, "function", "plan.function"),
+    (hrcsim.sensitivity, "method", "sensitivity.method"),
+    (hrcsim.sensitivity, "function", "sensitivity.function"),
+    (hrcsim.run, "tables", "run.tables"),
+]
+_CLI_ONLY_CHOICES = {"analyze.sep", "analyze.decimal"}
+
+
+def _documented_choices(function, parameter):
+    """The {"a", "b"} set on the numpy-style docstring line 'parameter : {...}'."""
+    import inspect
+    import re
+    doc = inspect.getdoc(function)
+    line = re.search(rf"^{parameter} : \{{([^}}]*)\}}", doc, re.MULTILINE)
+    assert line, f"{function.__name__}'s docstring has no '{parameter} : {{...}}' line"
+    return [w.strip().strip('"') for w in line[1].split(",")]
+
+
+def test_the_choices_are_the_librarys():
+    """Each word parameter's docstring set, default and refusal are lab/limits.hpp's row."""
+    import inspect
+    assert {key for _, _, key in _CHOICE_PARAMETERS} | _CLI_ONLY_CHOICES == set(hrcsim._CHOICES)
+    frame = pd.DataFrame({"subject": [1, 1, 2, 2], "model": ["a", "b", "a", "b"], "y": [1.0, 2.0, 3.0, 5.0]})
+    calls = {
+        "analyze": lambda name, v: hrcsim.analyze(frame, **{name: v}),
+        "plan": lambda name, v: hrcsim.plan([10], reps=2, **{name: v}),
+        "sensitivity": lambda name, v: hrcsim.sensitivity(samples=4, reps=1, bootstrap=0, **{name: v}),
+        "run": lambda name, v: hrcsim.run(subjects=1, **{name: v}),
+    }
+    for function, parameter, key in _CHOICE_PARAMETERS:
+        option, choices = hrcsim._CHOICES[key]
+        assert _documented_choices(function, parameter) == choices, key
+        default = inspect.signature(function).parameters[parameter].default
+        assert default is None or default in choices or default == (choices[0],), key
+        with pytest.raises(hrcsim.InputError) as e:
+            calls[function.__name__](parameter, "bogus")
+        listed = ", ".join(choices[:-1]) + " or " + choices[-1] if len(choices) > 1 else choices[0]
+        assert str(e.value) == f"{parameter}: expected {listed}, got 'bogus'", key
