@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -123,17 +124,17 @@ SrangeTimes bench_srange(int calls) {
   return {median_of(cdf_ms), median_of(quantile_ms)};
 }
 
-void bench(const BenchOptions& o, Context& ctx) {
-  const sim::Scenario scenario = sim::load_scenario(lab::shipped_file("scenarios/paper.json"));
-  const int threads = lab::thread_count(o.threads);
-  const std::size_t events = o.quick ? 300'000 : 3'000'000;
-  const int repeats = o.quick ? 1 : 3;
-  const int replications = o.quick ? 4 : 40;
-  const auto hold = sim::bench_hold({1, 100, 10'000, 1'000'000}, events, repeats);
-  const auto study = sim::bench_study(scenario, replications, threads, repeats);
-  // hrcsim against the SimPy models of the same work cell (SimPy 2.3 and 4) in alternating runs,
-  // each figure the median of its runs, so a noisy moment of the machine hits all alike; each
-  // run's ratio is to the hrcsim run just before it.
+struct BenchFigures {
+  std::vector<sim::HoldFigure> hold;
+  sim::StudyFigure study;
+  nlohmann::json simpy2, simpy4;
+  SrangeTimes srange;
+};
+
+// hrcsim against the SimPy models of the same work cell (SimPy 2.3 and 4) in alternating runs,
+// each figure the median of its runs, so a noisy moment of the machine hits all alike; each run's
+// ratio is to the hrcsim run just before it.
+std::array<nlohmann::json, 2> simpy_figures(const BenchOptions& o, const sim::Scenario& scenario, int replications) {
   const int runs = o.quick ? 3 : 7;
   const int simpy_reps = o.quick ? 1 : 3;
   std::vector<double> ours, ours_events;
@@ -154,81 +155,113 @@ void bench(const BenchOptions& o, Context& ctx) {
       s.ratios.push_back(ours.back() / s.rounds_per_s.back());
     }
   }
-  const nlohmann::json simpy2 = simpy[0].figures(ours, ours_events);
-  const nlohmann::json simpy4 = simpy[1].figures(ours, ours_events);
-  const SrangeTimes srange = bench_srange(o.quick ? 100 : 1000);
+  return {simpy[0].figures(ours, ours_events), simpy[1].figures(ours, ours_events)};
+}
 
-  if (o.json) {
-    nlohmann::json j;
-    j["hrcsim"] = lab::provenance();
-    for (const auto& h : hold)
-      j["hold"].push_back({{"pending", h.pending},
-                           {"events_per_s", h.events_per_s},
-                           {"reference_events_per_s", h.reference_events_per_s}});
-    j["study"] = {{"events_per_s", study.events_per_s},
-                  {"subject_rounds_per_s", study.subject_rounds_per_s},
-                  {"threads", study.threads},
-                  {"threaded_events_per_s", study.threaded_events_per_s},
-                  {"threaded_subject_rounds_per_s", study.threaded_subject_rounds_per_s},
-                  {"reference_events_per_s", study.reference_events_per_s},
-                  {"events_per_round", study.events_per_round},
-                  {"replications", study.replications}};
-    j["simpy"] = simpy2;
-    j["simpy4"] = simpy4;
-    j["srange"] = {{"cdf_ms", srange.cdf_ms}, {"quantile_ms", srange.quantile_ms}};
-    ctx.out << j.dump(2) << '\n';
-    return;
-  }
+BenchFigures measure(const BenchOptions& o, const sim::Scenario& scenario) {
+  const int threads = lab::thread_count(o.threads);
+  const std::size_t events = o.quick ? 300'000 : 3'000'000;
+  const int repeats = o.quick ? 1 : 3;
+  const int replications = o.quick ? 4 : 40;
+  BenchFigures f;
+  f.hold = sim::bench_hold({1, 100, 10'000, 1'000'000}, events, repeats);
+  f.study = sim::bench_study(scenario, replications, threads, repeats);
+  auto [simpy2, simpy4] = simpy_figures(o, scenario, replications);
+  f.simpy2 = std::move(simpy2);
+  f.simpy4 = std::move(simpy4);
+  f.srange = bench_srange(o.quick ? 100 : 1000);
+  return f;
+}
+
+nlohmann::json bench_json(const BenchFigures& f) {
+  nlohmann::json j;
+  j["hrcsim"] = lab::provenance();
+  for (const auto& h : f.hold)
+    j["hold"].push_back({{"pending", h.pending},
+                         {"events_per_s", h.events_per_s},
+                         {"reference_events_per_s", h.reference_events_per_s}});
+  const auto& study = f.study;
+  j["study"] = {{"events_per_s", study.events_per_s},
+                {"subject_rounds_per_s", study.subject_rounds_per_s},
+                {"threads", study.threads},
+                {"threaded_events_per_s", study.threaded_events_per_s},
+                {"threaded_subject_rounds_per_s", study.threaded_subject_rounds_per_s},
+                {"reference_events_per_s", study.reference_events_per_s},
+                {"events_per_round", study.events_per_round},
+                {"replications", study.replications}};
+  j["simpy"] = f.simpy2;
+  j["simpy4"] = f.simpy4;
+  j["srange"] = {{"cdf_ms", f.srange.cdf_ms}, {"quantile_ms", f.srange.quantile_ms}};
+  return j;
+}
+
+void print_engine_figures(std::ostream& out, const BenchFigures& f, const sim::Scenario& scenario) {
   char line[400];
-  for (const auto& h : hold) {
+  for (const auto& h : f.hold) {
     std::snprintf(line, sizeof line,
                   "hold model, %7zu pending: hrcsim %6.1f M events/s, reference binary heap %6.1f M "
                   "events/s, ratio %.2f\n",
                   h.pending, h.events_per_s / 1e6, h.reference_events_per_s / 1e6,
                   h.events_per_s / h.reference_events_per_s);
-    ctx.out << line;
+    out << line;
   }
+  const auto& study = f.study;
   std::snprintf(line, sizeof line,
                 "study workload (%d x %d subjects x %zu models), 1 thread: %.0f subject-rounds/s "
                 "(%.1f M events/s, %.0f events/round)\n",
                 study.replications, scenario.study.subjects, scenario.study.models.size(),
                 study.subject_rounds_per_s, study.events_per_s / 1e6, study.events_per_round);
-  ctx.out << line;
+  out << line;
   std::snprintf(line, sizeof line,
                 "study workload, %d threads: %.0f subject-rounds/s (%.1f M events/s; speed-up %.2f)\n",
                 study.threads, study.threaded_subject_rounds_per_s,
                 study.threaded_events_per_s / 1e6,
                 study.threaded_subject_rounds_per_s / study.subject_rounds_per_s);
-  ctx.out << line;
-  ctx.out << "  (an event is one callback the engine runs: an arrival, a handover or attach ending, a "
-             "B pick in Sensor rounds only, a B placement, a return, a chunk ending, a wake-up)\n";
+  out << line;
+  out << "  (an event is one callback the engine runs: an arrival, a handover or attach ending, a "
+         "B pick in Sensor rounds only, a B placement, a return, a chunk ending, a wake-up)\n";
   std::snprintf(line, sizeof line,
                 "study workload on the reference heap, 1 thread: %.1f M events/s; engine / "
                 "reference %.2f\n",
                 study.reference_events_per_s / 1e6, study.events_per_s / study.reference_events_per_s);
-  ctx.out << line;
-  for (const nlohmann::json* f : {&simpy2, &simpy4}) {
-    const char* which = f == &simpy2 ? "simpy" : "simpy4";
-    if (f->contains("skipped")) {
-      ctx.out << which << ": skipped (" << (*f)["skipped"].get<std::string>() << ")\n";
+  out << line;
+}
+
+void print_comparisons(std::ostream& out, const BenchFigures& f) {
+  char line[400];
+  for (const nlohmann::json* figures : {&f.simpy2, &f.simpy4}) {
+    const char* which = figures == &f.simpy2 ? "simpy" : "simpy4";
+    const auto& s = *figures;
+    if (s.contains("skipped")) {
+      out << which << ": skipped (" << s["skipped"].get<std::string>() << ")\n";
       continue;
     }
-    const auto& per = (*f)["ratio_per_run"];
+    const auto& per = s["ratio_per_run"];
     std::snprintf(line, sizeof line,
                   "same model in SimPy %s (scripts/simpy_workcell.py), median of %d alternating runs: "
                   "%.0f subject-rounds/s against hrcsim's %.0f: hrcsim / SimPy %.0fx (per run %.0f-%.0fx; "
                   "events/s: %.0fx)\n",
-                  f->value("version", "?").c_str(), (*f)["runs"].get<int>(),
-                  (*f)["subject_rounds_per_s"].get<double>(),
-                  (*f)["hrcsim_subject_rounds_per_s"].get<double>(), (*f)["ratio"].get<double>(),
-                  per["min"].get<double>(), per["max"].get<double>(), (*f)["events_ratio"].get<double>());
-    ctx.out << line;
+                  s.value("version", "?").c_str(), s["runs"].get<int>(), s["subject_rounds_per_s"].get<double>(),
+                  s["hrcsim_subject_rounds_per_s"].get<double>(), s["ratio"].get<double>(),
+                  per["min"].get<double>(), per["max"].get<double>(), s["events_ratio"].get<double>());
+    out << line;
   }
   std::snprintf(line, sizeof line,
                 "studentized range (median over k = 3,10,50 x df = 5,30,1000): cdf %.3f ms, "
                 "quantile %.3f ms per call\n",
-                srange.cdf_ms, srange.quantile_ms);
-  ctx.out << line;
+                f.srange.cdf_ms, f.srange.quantile_ms);
+  out << line;
+}
+
+void bench(const BenchOptions& o, Context& ctx) {
+  const sim::Scenario scenario = sim::load_scenario(lab::shipped_file("scenarios/paper.json"));
+  const BenchFigures figures = measure(o, scenario);
+  if (o.json) {
+    ctx.out << bench_json(figures).dump(2) << '\n';
+    return;
+  }
+  print_engine_figures(ctx.out, figures, scenario);
+  print_comparisons(ctx.out, figures);
 }
 
 } // namespace

@@ -20,6 +20,8 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <ostream>
+#include <string>
 #include <unistd.h>
 
 namespace hrcsim::app {
@@ -81,45 +83,43 @@ void certify(PosteriorCommandOptions& o, Context& ctx) {
   out << "wrote " << o.job.out_dir << "/{certificate.json,ranks.csv,ecdf.csv,coverage.csv}\n";
 }
 
-void posterior(PosteriorCommandOptions& o, Context& ctx) {
-  o.job.scenario_file = o.scenario.file();
-  o.job.overrides = o.scenario.overrides();
-  if (o.certify > 0)
-    return certify(o, ctx);
-  const bool worker = lab::Cluster::world().rank() != 0; // under mpirun: simulate, print nothing
-  if (!o.make_targets.empty()) {
-    if (o.job.resume)
-      throw lab::OptionError("posterior --make-targets: not with --resume (one study, nothing to continue)");
-    if (worker)
-      return;
-    check_writable(o.make_targets);
-    write_file_atomically(o.make_targets, lab::simulated_targets_document(o.job).dump(2) + "\n");
-    ctx.out << "wrote " << o.make_targets << ": the figures of one simulated study of the scenario\n";
+// --make-targets FILE: the figures of one simulated study, as a targets file.
+void make_targets(const PosteriorCommandOptions& o, Context& ctx, bool worker) {
+  if (o.job.resume)
+    throw lab::OptionError("posterior --make-targets: not with --resume (one study, nothing to continue)");
+  if (worker)
     return;
-  }
-  if (o.compare_models)
-    o.job.null_model = o.null_model;
-  if (o.job.out_dir.empty())
-    throw lab::OptionError("posterior: --out DIR is required (or --make-targets FILE)");
+  check_writable(o.make_targets);
+  write_file_atomically(o.make_targets, lab::simulated_targets_document(o.job).dump(2) + "\n");
+  ctx.out << "wrote " << o.make_targets << ": the figures of one simulated study of the scenario\n";
+}
+
+struct TimedRun {
+  lab::PosteriorRun run;
+  double seconds;
+};
+
+// The sampler, with one progress line on a terminal (the last finished generation, the
+// simulations, their rate and the budget's ETA) and Ctrl-C as a clean stop.
+TimedRun run_with_progress_line(const lab::PosteriorOptions& job, bool line) {
   SigintScope sigint;
-  const bool line = !o.quiet && !worker && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   lab::JobControl control;
   control.cancel = &SigintScope::flag();
   lab::AbcGeneration last{};
   control.progress = [&](std::size_t done, std::size_t budget) {
     if (!line)
       return;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double rate = static_cast<double>(done) / std::max(seconds, 1e-9);
+    const double rate = static_cast<double>(done) / std::max(elapsed(), 1e-9);
     std::fprintf(stderr, "\rgeneration %d done (tolerance %.3g, acceptance %.3g); %zu simulations, %.0f/s, budget ETA %.0f s   ",
                  last.index, last.tolerance, last.acceptance_rate, done, rate,
                  static_cast<double>(budget - done) / std::max(rate, 1e-9));
   };
   const auto on_generation = [&](const lab::AbcGeneration& g) { last = g; };
-  lab::PosteriorRun run;
+  TimedRun timed;
   try {
-    run = lab::run_posterior(o.job, control, on_generation);
+    timed.run = lab::run_posterior(job, control, on_generation);
   } catch (const lab::Interrupted&) {
     if (line)
       std::fprintf(stderr, "\n");
@@ -127,10 +127,29 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
   }
   if (line)
     std::fprintf(stderr, "\n");
-  if (run.worker)
-    return;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  auto& out = ctx.out;
+  timed.seconds = elapsed();
+  return timed;
+}
+
+// Each model's probability with its interval, or why there is none.
+void print_model_choice(std::ostream& out, const nlohmann::json& summary, bool converged) {
+  out << "model choice (equal priors; 95 % interval: Wilson's on the ESS):\n";
+  char text[220];
+  for (const auto& m : summary["models"]) {
+    // A degenerate population's shares are a few particles' weights: no probability at all.
+    const std::string p = converged ? format_printf("P = %.4f", m["probability"].get<double>()) +
+                                          format_printf(" [%.4f, ", m["probability_low"].get<double>()) +
+                                          format_printf("%.4f]", m["probability_high"].get<double>())
+                                    : std::string("P not estimated (posterior not converged)");
+    std::snprintf(text, sizeof text, "  %-50s %s, %d particles\n", m["name"].get<std::string>().c_str(), p.c_str(),
+                  m["particles"].get<int>());
+    out << text;
+  }
+}
+
+// The run in words: its size, each unknown's prior and posterior, the model choice, the final
+// tolerance and ESS, the files, and last the verdict.
+void print_posterior(std::ostream& out, const lab::PosteriorRun& run, double seconds, const std::string& out_dir) {
   const auto& r = run.result;
   out << "hrcsim posterior: ABC-SMC, " << r.particles.size() << " particles, " << r.generations.size()
       << " generations, " << r.simulations << " simulated studies in " << format_printf("%.1f", seconds)
@@ -147,20 +166,8 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
     out << text;
   }
   const lab::PosteriorVerdict verdict = lab::judge_posterior(r);
-  if (run.summary.contains("models")) {
-    out << "model choice (equal priors; 95 % interval: Wilson's on the ESS):\n";
-    for (const auto& m : run.summary["models"]) {
-      // A degenerate population's shares are a few particles' weights: no probability at all.
-      const std::string p = verdict.converged
-                                ? format_printf("P = %.4f", m["probability"].get<double>()) +
-                                      format_printf(" [%.4f, ", m["probability_low"].get<double>()) +
-                                      format_printf("%.4f]", m["probability_high"].get<double>())
-                                : std::string("P not estimated (posterior not converged)");
-      std::snprintf(text, sizeof text, "  %-50s %s, %d particles\n",
-                    m["name"].get<std::string>().c_str(), p.c_str(), m["particles"].get<int>());
-      out << text;
-    }
-  }
+  if (run.summary.contains("models"))
+    print_model_choice(out, run.summary, verdict.converged);
   out << "final tolerance " << format_rounded(r.generations.back().tolerance, 4) << ", ESS "
       << format_rounded(lab::effective_sample_size(r.weights), 4);
   if (run.summary.contains("recycled")) { // counted once, for posterior.json
@@ -169,10 +176,28 @@ void posterior(PosteriorCommandOptions& o, Context& ctx) {
         << " generations; the last generation alone: ESS " << format_rounded(r.generations.back().ess, 4) << ")";
   }
   out << "\n";
-  if (!o.job.out_dir.empty())
-    out << "wrote " << o.job.out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
+  if (!out_dir.empty())
+    out << "wrote " << out_dir << "/{particles.csv,generations.csv,posterior.json}\n";
   // Last, in words: whether the posterior can be used (exit 0 either way).
   out << verdict.in_words() << "\n";
+}
+
+void posterior(PosteriorCommandOptions& o, Context& ctx) {
+  o.job.scenario_file = o.scenario.file();
+  o.job.overrides = o.scenario.overrides();
+  if (o.certify > 0)
+    return certify(o, ctx);
+  const bool worker = lab::Cluster::world().rank() != 0; // under mpirun: simulate, print nothing
+  if (!o.make_targets.empty())
+    return make_targets(o, ctx, worker);
+  if (o.compare_models)
+    o.job.null_model = o.null_model;
+  if (o.job.out_dir.empty())
+    throw lab::OptionError("posterior: --out DIR is required (or --make-targets FILE)");
+  const TimedRun timed = run_with_progress_line(o.job, !o.quiet && !worker && ::isatty(STDERR_FILENO));
+  if (timed.run.worker)
+    return;
+  print_posterior(ctx.out, timed.run, timed.seconds, o.job.out_dir);
 }
 
 } // namespace
