@@ -333,6 +333,48 @@ UnknownSummary summarize_unknown(std::size_t k, const std::vector<AbcParameter>&
           verdict.calibrated};
 }
 
+// certificate.json: how the certificate was made, its tolerances' spread, each unknown's summary
+// and where its inputs came from.
+nlohmann::json certificate_report(const CertifyOptions& o, const std::vector<TruthPosterior>& posteriors,
+                                  nlohmann::json unknowns, bool all_calibrated, std::uint64_t seed,
+                                  const CalibrationProblem& problem, const std::string& targets_path) {
+  const std::size_t n_truths = posteriors.size();
+  std::vector<double> tolerances;
+  for (const auto& p : posteriors)
+    tolerances.push_back(p.tolerance);
+  std::sort(tolerances.begin(), tolerances.end());
+  return {
+      {"method",
+       "simulation-based calibration (Talts et al. 2018) of rejection ABC on one reference table: each "
+       "truth is a prior draw with one simulated study; its posterior is the --accept table studies "
+       "nearest its figures in the posterior's distance; ranks against the uniform with the "
+       "simultaneous 95 % ECDF band of Saeilynoja, Buerkner & Vehtari (2022); coverage of the central "
+       "intervals with Wilson 95 % intervals" +
+           std::string(o.adjust ? "; each truth's draws regression-adjusted (Beaumont, Zhang & Balding 2002: "
+                                  "local-linear on the logit of the support, Epanechnikov weights) and "
+                                  "ranked by their weighted share below the truth"
+                                : "")},
+      {"regression_adjusted", o.adjust},
+      {"truths", n_truths},
+      {"table", o.table},
+      {"accept", o.accept},
+      {"acceptance_rate", static_cast<double>(o.accept) / static_cast<double>(o.table)},
+      {"tolerance", {{"q10", stats::sorted_quantile(tolerances, 0.1)},
+                     {"median", stats::sorted_quantile(tolerances, 0.5)},
+                     {"q90", stats::sorted_quantile(tolerances, 0.9)},
+                     {"meaning", "each truth's accept-th nearest distance; an ABC posterior is the "
+                                 "exact one only as this goes to 0: compare posterior.json's tolerance"}}},
+      {"unknowns", unknowns},
+      {"all_calibrated", all_calibrated},
+      {"distance", "sqrt(sum(((simulated - truth's figure) / scale)^2)) over the targets; scales 1 pp per "
+                   "percentage, 5 s for the mean time"},
+      {"seed", seed},
+      {"scenario_file", problem.source},
+      {"targets_file", targets_path},
+      {"priors_file", problem.priors_file},
+      {"hrcsim", provenance()}};
+}
+
 } // namespace
 
 CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
@@ -386,40 +428,7 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
     all_calibrated = all_calibrated && summary.calibrated;
     unknowns.push_back(summary.json);
   }
-  std::vector<double> tolerances;
-  for (const auto& p : posteriors)
-    tolerances.push_back(p.tolerance);
-  std::sort(tolerances.begin(), tolerances.end());
-  run.report = {
-      {"method",
-       "simulation-based calibration (Talts et al. 2018) of rejection ABC on one reference table: each "
-       "truth is a prior draw with one simulated study; its posterior is the --accept table studies "
-       "nearest its figures in the posterior's distance; ranks against the uniform with the "
-       "simultaneous 95 % ECDF band of Saeilynoja, Buerkner & Vehtari (2022); coverage of the central "
-       "intervals with Wilson 95 % intervals" +
-           std::string(o.adjust ? "; each truth's draws regression-adjusted (Beaumont, Zhang & Balding 2002: "
-                                  "local-linear on the logit of the support, Epanechnikov weights) and "
-                                  "ranked by their weighted share below the truth"
-                                : "")},
-      {"regression_adjusted", o.adjust},
-      {"truths", n_truths},
-      {"table", o.table},
-      {"accept", o.accept},
-      {"acceptance_rate", static_cast<double>(o.accept) / static_cast<double>(o.table)},
-      {"tolerance", {{"q10", stats::sorted_quantile(tolerances, 0.1)},
-                     {"median", stats::sorted_quantile(tolerances, 0.5)},
-                     {"q90", stats::sorted_quantile(tolerances, 0.9)},
-                     {"meaning", "each truth's accept-th nearest distance; an ABC posterior is the "
-                                 "exact one only as this goes to 0: compare posterior.json's tolerance"}}},
-      {"unknowns", unknowns},
-      {"all_calibrated", all_calibrated},
-      {"distance", "sqrt(sum(((simulated - truth's figure) / scale)^2)) over the targets; scales 1 pp per "
-                   "percentage, 5 s for the mean time"},
-      {"seed", seed},
-      {"scenario_file", problem.source},
-      {"targets_file", targets_path},
-      {"priors_file", problem.priors_file},
-      {"hrcsim", provenance()}};
+  run.report = certificate_report(o, posteriors, std::move(unknowns), all_calibrated, seed, problem, targets_path);
   run.ranks_csv = ranks_csv(ps, truths, posteriors);
   run.ecdf_csv = ecdf.str();
   run.coverage_csv = coverage_csv.str();
