@@ -351,6 +351,26 @@ private:
   JournalWriter& journal_;
 };
 
+// The finished points where they go: the part file of a shard, --out, or the stream's tail; and
+// --report. Nothing but the stream's tail for an interrupted sweep, whose points are in the
+// journal: --out is always whole.
+void write_outputs(const SweepJobOptions& o, const SweepProblem& problem, const PartHeader& header,
+                   const std::map<std::size_t, std::string>& finished, PointSink& sink, bool complete) {
+  if (!o.shard.empty()) {
+    if (complete)
+      write_part_file(o.out, header, finished);
+  } else if (!o.out.empty()) {
+    if (complete)
+      write_file_atomically(o.out, sink.whole_csv());
+  } else {
+    sink.flush();
+  }
+  if (complete && !o.report.empty())
+    write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario, problem.source,
+                                                                              problem.overrides, problem.base_dir),
+                                                      sink.whole_csv(), problem.reps, o.command));
+}
+
 } // namespace
 
 SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control,
@@ -422,21 +442,9 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   }
   raw.commit();
   const bool complete = !outcome.interrupted;
-  if (sharded) {
-    if (complete)
-      write_part_file(o.out, header, finished);
-  } else if (!o.out.empty()) {
-    if (complete) // an interrupted sweep's points are in the journal: --out is always whole
-      write_file_atomically(o.out, sink.whole_csv());
-  } else {
-    sink.flush();
-  }
+  write_outputs(o, problem, header, finished, sink, complete);
   if (complete && !journal_path.empty())
     std::filesystem::remove(journal_path);
-  if (complete && !o.report.empty())
-    write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario, problem.source,
-                                                                              problem.overrides, problem.base_dir),
-                                                      sink.whole_csv(), problem.reps, o.command));
   result.points_kept = already + outcome.points_done;
   if (!complete)
     throw interrupted_run(result.points_kept, wanted.size(), "points", journal_path, o.out);
