@@ -191,6 +191,40 @@ nlohmann::json loo_report(const CalibrationProblem& full, const std::string& tar
   return report;
 }
 
+// The last stage: the posterior given every figure, and the paper's statements it predicts (kept
+// from the journal when a resumed run finished it before).
+struct GivenAll {
+  nlohmann::json statements = nlohmann::json::array();
+  nlohmann::json verdict;
+  bool worker = false; // under mpirun, a rank that only simulated
+};
+
+GivenAll stage_given_all(const Scenario& scenario, const PosteriorOptions& base, const ValidateOptions& o,
+                         Journal& journal, const std::string& of, bool worker, const JobControl& control,
+                         const std::function<void(const std::string&)>& on_stage) {
+  const std::string stage = "posterior given every figure";
+  GivenAll given;
+  if (const nlohmann::json* done = journal.finished(stage)) {
+    if (on_stage)
+      on_stage(stage + of + ": kept from the journal");
+    journal.mark_resumed(stage);
+    given.statements = done->at("result").at("statements");
+    given.verdict = done->at("result").at("verdict");
+    return given;
+  }
+  if (on_stage)
+    on_stage(stage + of);
+  const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
+  if (all.worker || worker) {
+    given.worker = true;
+    return given;
+  }
+  given.statements = statements_given_all(scenario, base, all, o.draws);
+  given.verdict = verdict_json(all);
+  journal.record(stage, {{"statements", given.statements}, {"verdict", given.verdict}});
+  return given;
+}
+
 } // namespace
 
 ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& control,
@@ -245,33 +279,16 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
     journal.record(stage, row);
     left_out.add(row);
   }
-  const std::string all_stage = "posterior given every figure";
-  nlohmann::json statements = nlohmann::json::array();
-  nlohmann::json all_verdict;
-  if (o.statements) { // without them the left-out rows are the whole answer
-    if (const nlohmann::json* done = journal.finished(all_stage)) {
-      if (on_stage)
-        on_stage(all_stage + stage_of(n + 1) + ": kept from the journal");
-      journal.mark_resumed(all_stage);
-      statements = done->at("result").at("statements");
-      all_verdict = done->at("result").at("verdict");
-    } else {
-      if (on_stage)
-        on_stage(all_stage + stage_of(n + 1));
-      const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
-      if (all.worker || out.worker) {
-        out.worker = true;
-        return out;
-      }
-      statements = statements_given_all(scenario, base, all, o.draws);
-      all_verdict = verdict_json(all);
-      journal.record(all_stage, {{"statements", statements}, {"verdict", all_verdict}});
-    }
-  }
-  if (out.worker)
+  GivenAll given;
+  if (o.statements) // without them the left-out rows are the whole answer
+    given = stage_given_all(scenario, base, o, journal, stage_of(n + 1), out.worker, control, on_stage);
+  if (given.worker || out.worker) {
+    out.worker = true;
     return out;
-  const bool all_converged = left_out.all_converged && (!o.statements || all_verdict["converged"].get<bool>());
-  out.report = loo_report(full, targets_path, left_out, statements, all_verdict, all_converged, o, base, journal.resumed());
+  }
+  const bool all_converged = left_out.all_converged && (!o.statements || given.verdict["converged"].get<bool>());
+  out.report = loo_report(full, targets_path, left_out, given.statements, given.verdict, all_converged, o, base,
+                          journal.resumed());
   if (!o.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.out_dir, ec);
