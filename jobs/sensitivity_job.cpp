@@ -550,6 +550,46 @@ nlohmann::json inputs_json(const Problem& p) {
   return inputs;
 }
 
+// The Shapley run's report: its inputs and their correlation, each output, the design's sizes and
+// the estimator; the posterior's provenance or the test function's exact effects.
+nlohmann::json shapley_report(const SensitivityOptions& o, const Problem& p, const stats::GaussianCopula& inputs,
+                              nlohmann::json outputs, std::size_t evaluations, const stats::ShapleyDesign& design,
+                              std::size_t variance_points, std::size_t n_inner, std::size_t noise_points) {
+  const bool simulated = p.function.empty();
+  nlohmann::json report = {{"hrcsim", provenance()},
+                           {"method", "shapley"},
+                           {"inputs", inputs_json(p)},
+                           {"correlation", inputs.correlation()},
+                           {"outputs", outputs},
+                           {"evaluations", evaluations},
+                           {"samples", o.samples},
+                           {"permutations", design.permutations},
+                           {"variance_points", variance_points},
+                           {"inner_points", n_inner},
+                           {"bootstrap", o.bootstrap},
+                           {"estimator", "Shapley effects (Owen 2014) by the random-permutation algorithm of Song, Nelson & "
+                                         "Staum (2016), cost E[Var(Y | X_-J)], N_O = 1, N_I = 3; inputs from a Gaussian copula "
+                                         "(marginals kept, correlation of normal scores); percentile bootstrap 95 % intervals "
+                                         "over permutations and joint draws"}};
+  if (p.posterior) {
+    report["posterior"] = p.posterior->provenance.to_json(variance_points);
+    if (!p.held_overrides.empty())
+      report["posterior"]["held_at_set_value"] = p.held_overrides;
+  }
+  if (simulated) {
+    report["reps"] = o.reps;
+    report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) + " extra studies at each of " +
+                      std::to_string(noise_points) + " joint draws, over the output's variance; the permutations share "
+                      "the noise out equally, noise_share / d per input";
+    report["scenario_file"] = p.source;
+  } else {
+    report["function"] = o.function;
+    report["rho"] = o.rho;
+    report["exact"] = stats::correlated_linear_effects(o.rho);
+  }
+  return report;
+}
+
 SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const JobControl& control,
                            const std::vector<Part>* parts) {
   const std::size_t d = p.inputs.size();
@@ -599,37 +639,8 @@ SensitivityRun run_shapley(const SensitivityOptions& o, const Problem& p, const 
   ReliabilityTally tally;
   for (std::size_t out = 0; out < p.outputs.size(); ++out)
     outputs.push_back(shapley_output(o, p, design, results, noise_points, out, run.table, tally));
-  run.report = {{"hrcsim", provenance()},
-                {"method", "shapley"},
-                {"inputs", inputs_json(p)},
-                {"correlation", inputs.correlation()},
-                {"outputs", outputs},
-                {"evaluations", run.evaluations},
-                {"samples", o.samples},
-                {"permutations", design.permutations},
-                {"variance_points", variance_points},
-                {"inner_points", n_inner},
-                {"bootstrap", o.bootstrap},
-                {"estimator", "Shapley effects (Owen 2014) by the random-permutation algorithm of Song, Nelson & "
-                              "Staum (2016), cost E[Var(Y | X_-J)], N_O = 1, N_I = 3; inputs from a Gaussian copula "
-                              "(marginals kept, correlation of normal scores); percentile bootstrap 95 % intervals "
-                              "over permutations and joint draws"}};
-  if (p.posterior) {
-    run.report["posterior"] = p.posterior->provenance.to_json(variance_points);
-    if (!p.held_overrides.empty())
-      run.report["posterior"]["held_at_set_value"] = p.held_overrides;
-  }
-  if (simulated) {
-    run.report["reps"] = o.reps;
-    run.report["noise"] = "noise_share: mean variance among " + std::to_string(o.noise_studies) + " extra studies at each of " +
-                          std::to_string(noise_points) + " joint draws, over the output's variance; the permutations share "
-                          "the noise out equally, noise_share / d per input";
-    run.report["scenario_file"] = p.source;
-  } else {
-    run.report["function"] = o.function;
-    run.report["rho"] = o.rho;
-    run.report["exact"] = stats::correlated_linear_effects(o.rho);
-  }
+  run.report = shapley_report(o, p, inputs, std::move(outputs), run.evaluations, design, variance_points, n_inner,
+                              noise_points);
   tally.warn(run.warnings, "an effect");
   return run;
 }
