@@ -202,23 +202,59 @@ double subplex(nlopt::vfunc objective, void* data, const std::vector<double>& lo
 }
 } // namespace
 
+namespace {
+// The fit's method in words, for the report.
+std::string algorithm_words(const CalibrationProblem& p) {
+  return (p.global_evaluations > 0
+              ? "NLopt GN_CRS2_LM (" + std::to_string(p.global_evaluations) + " evaluations" +
+                    (p.global_replications > 0 ? " over " + std::to_string(p.global_replications) + " replications"
+                                               : std::string()) +
+                    "), then LN_SBPLX (Subplex) from its best point and "
+              : std::string("NLopt LN_SBPLX (Subplex) from ")) +
+         std::to_string(std::max(1, p.starts)) + " start(s), common random numbers over " +
+         std::to_string(p.replications) + " replications" +
+         (p.polish_replications > 0
+              ? ", then LN_SBPLX from the best fit over " + std::to_string(p.polish_replications) +
+                    " replications (at most " + std::to_string(p.polish_evaluations) + " evaluations)"
+              : std::string());
+}
+
+// The objective as NLopt calls it, counting its evaluations.
+struct CountedProblem {
+  const CalibrationProblem* problem;
+  int evaluations = 0;
+};
+
+double counted_objective(const std::vector<double>& v, std::vector<double>&, void* data) {
+  auto* c = static_cast<CountedProblem*>(data);
+  ++c->evaluations;
+  return objective_at(*c->problem, v);
+}
+
+// NLopt's GN_CRS2_LM over the box from x, on the coarse problem: its best point.
+std::vector<double> global_search(CountedProblem& coarse, const std::vector<double>& lower,
+                                  const std::vector<double>& upper, const std::vector<double>& x) {
+  nlopt::srand(20161); // CRS2 draws its population: a fixed seed keeps the fit reproducible
+  nlopt::opt global(nlopt::GN_CRS2_LM, static_cast<unsigned>(x.size()));
+  global.set_lower_bounds(lower);
+  global.set_upper_bounds(upper);
+  global.set_min_objective(counted_objective, &coarse);
+  global.set_maxeval(coarse.problem->global_evaluations);
+  std::vector<double> best = x;
+  double value = 0;
+  try {
+    global.optimize(best, value);
+  } catch (const nlopt::roundoff_limited&) {
+  }
+  return best;
+}
+} // namespace
+
 CalibrationFit calibrate(const CalibrationProblem& p) {
   const Scenario base = scenario_at(p, {});
   const std::size_t n = p.parameters.size();
   CalibrationFit fit;
-  fit.algorithm = (p.global_evaluations > 0
-                       ? "NLopt GN_CRS2_LM (" + std::to_string(p.global_evaluations) + " evaluations" +
-                             (p.global_replications > 0
-                                  ? " over " + std::to_string(p.global_replications) + " replications"
-                                  : std::string()) +
-                             "), then LN_SBPLX (Subplex) from its best point and "
-                       : std::string("NLopt LN_SBPLX (Subplex) from ")) +
-                  std::to_string(std::max(1, p.starts)) + " start(s), common random numbers over " +
-                  std::to_string(p.replications) + " replications" +
-                  (p.polish_replications > 0
-                       ? ", then LN_SBPLX from the best fit over " + std::to_string(p.polish_replications) +
-                             " replications (at most " + std::to_string(p.polish_evaluations) + " evaluations)"
-                       : std::string());
+  fit.algorithm = algorithm_words(p);
   std::vector<double> lower(n), upper(n), x(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& fp = p.parameters[i];
@@ -229,38 +265,17 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     upper[i] = fp.upper;
     x[i] = std::clamp(value->get<double>(), fp.lower, fp.upper);
   }
-  struct Context {
-    const CalibrationProblem* problem;
-    int evaluations = 0;
-  } ctx{&p};
-  auto objective = [](const std::vector<double>& v, std::vector<double>&, void* data) {
-    auto* c = static_cast<Context*>(data);
-    ++c->evaluations;
-    return objective_at(*c->problem, v);
-  };
+  CountedProblem ctx{&p};
   // A first step of a tenth of each range: big enough to leave a flat spot of the objective.
   std::vector<double> step(n);
   for (std::size_t i = 0; i < n; ++i)
     step[i] = 0.1 * (upper[i] - lower[i]);
-  std::vector<double> global_best;
   CalibrationProblem coarse = p;
   if (p.global_replications > 0)
     coarse.replications = p.global_replications;
-  Context coarse_ctx{&coarse};
-  if (p.global_evaluations > 0) {
-    nlopt::srand(20161); // CRS2 draws its population: a fixed seed keeps the fit reproducible
-    nlopt::opt global(nlopt::GN_CRS2_LM, static_cast<unsigned>(n));
-    global.set_lower_bounds(lower);
-    global.set_upper_bounds(upper);
-    global.set_min_objective(objective, &coarse_ctx);
-    global.set_maxeval(p.global_evaluations);
-    global_best = x;
-    double value = 0;
-    try {
-      global.optimize(global_best, value);
-    } catch (const nlopt::roundoff_limited&) {
-    }
-  }
+  CountedProblem coarse_ctx{&coarse};
+  const std::vector<double> global_best =
+      p.global_evaluations > 0 ? global_search(coarse_ctx, lower, upper, x) : std::vector<double>{};
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_x = x;
   const int first = global_best.empty() ? 0 : -1;
@@ -269,7 +284,7 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     if (start > 0)
       for (std::size_t i = 0; i < n; ++i)
         point[i] = lower[i] + halton(static_cast<unsigned>(start), i) * (upper[i] - lower[i]);
-    const double value = subplex(objective, &ctx, lower, upper, step, p.max_evaluations, point);
+    const double value = subplex(counted_objective, &ctx, lower, upper, step, p.max_evaluations, point);
     if (value < best) {
       best = value;
       best_x = point;
@@ -277,14 +292,14 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     }
   }
   CalibrationProblem fine = p;
-  Context fine_ctx{&fine};
+  CountedProblem fine_ctx{&fine};
   if (p.polish_replications > 0) {
     fine.replications = p.polish_replications;
     // A small first step: the fit is near; only the noise it was tuned to is to be taken out.
     std::vector<double> fine_step(n);
     for (std::size_t i = 0; i < n; ++i)
       fine_step[i] = 0.02 * (upper[i] - lower[i]);
-    subplex(objective, &fine_ctx, lower, upper, fine_step, p.polish_evaluations, best_x);
+    subplex(counted_objective, &fine_ctx, lower, upper, fine_step, p.polish_evaluations, best_x);
   }
   fit.start = x;
   x = best_x;
@@ -367,15 +382,12 @@ ProfileInterval profile_interval(const std::function<double(double)>& at, double
   return out;
 }
 
-Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
-                                int profile_points, int profile_evaluations, double margin) {
+namespace {
+// The scaled residuals' Jacobian at the fit by central differences on common random numbers (the
+// same replications at every point; one sided where a step would leave the bounds), and its
+// singular values and directions, into `id`.
+void local_sensitivity(const CalibrationProblem& p, const CalibrationFit& fit, Identifiability& id) {
   const std::size_t n = p.parameters.size(), m = p.targets.size();
-  Identifiability id;
-  id.profile_margin = margin;
-  id.profile_points = profile_points;
-  id.profile_evaluations = profile_evaluations;
-  // Central differences on common random numbers (the same replications at every point), one
-  // sided where a step would leave the bounds.
   id.jacobian.assign(m, std::vector<double>(n, 0.0));
   Eigen::MatrixXd scaled(m, n);
   for (std::size_t j = 0; j < n; ++j) {
@@ -408,58 +420,71 @@ Identifiability identifiability(const CalibrationProblem& p, const CalibrationFi
         d = -d;
     id.directions.push_back(direction);
   }
-  // Profiles: each parameter on a grid over its bounds, the others re-fitted by a short Subplex
-  // search from the optimum.
-  // The objective at the fit over these replications: fit.objective itself, unless a polish
-  // judged the fit over more of them.
+}
+
+// One parameter held at a value, the others free: the objective as NLopt calls it.
+struct Fixed {
+  const CalibrationProblem* problem;
+  std::size_t index;
+  double value;
+
+  std::vector<double> full(const std::vector<double>& rest) const {
+    std::vector<double> v(rest.begin(), rest.end());
+    v.insert(v.begin() + static_cast<std::ptrdiff_t>(index), value);
+    return v;
+  }
+};
+
+double fixed_objective(const std::vector<double>& rest, std::vector<double>&, void* data) {
+  const auto* fixed = static_cast<const Fixed*>(data);
+  return objective_at(*fixed->problem, fixed->full(rest));
+}
+
+// The profile objective of parameter j at `value`: the others re-fitted by a short Subplex
+// search from the optimum.
+double profile_objective(const CalibrationProblem& p, const CalibrationFit& fit, std::size_t j, double value,
+                         int profile_evaluations) {
+  std::vector<double> others, lower, upper, step;
+  for (std::size_t k = 0; k < p.parameters.size(); ++k)
+    if (k != j) {
+      others.push_back(fit.values[k]);
+      lower.push_back(p.parameters[k].lower);
+      upper.push_back(p.parameters[k].upper);
+      step.push_back(0.05 * (p.parameters[k].upper - p.parameters[k].lower));
+    }
+  if (others.empty())
+    return objective_at(p, {value});
+  Fixed fixed{&p, j, value};
+  double best = 0;
+  nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  opt.set_initial_step(step);
+  opt.set_maxeval(profile_evaluations);
+  opt.set_min_objective(fixed_objective, &fixed);
+  try {
+    opt.optimize(others, best);
+  } catch (const nlopt::roundoff_limited&) {
+    best = opt.last_optimum_value();
+  }
+  return std::min(best, objective_at(p, fixed.full(others)));
+}
+} // namespace
+
+Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
+                                int profile_points, int profile_evaluations, double margin) {
+  Identifiability id;
+  id.profile_margin = margin;
+  id.profile_points = profile_points;
+  id.profile_evaluations = profile_evaluations;
+  local_sensitivity(p, fit, id);
+  // Profiles: each parameter on a grid over its bounds, the others re-fitted from the optimum.
+  // The margin counts from the objective at the fit over these replications: fit.objective
+  // itself, unless a polish judged the fit over more of them.
   const double at_fit = fit.replications == p.replications ? fit.objective : objective_at(p, fit.values);
-  for (std::size_t j = 0; j < n; ++j) {
+  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
     const auto& fp = p.parameters[j];
-    // The profile objective at `value`: the others re-fitted by a short Subplex search from the
-    // optimum.
-    const auto at = [&](double value) {
-      std::vector<double> others, lower, upper, step;
-      for (std::size_t k = 0; k < n; ++k)
-        if (k != j) {
-          others.push_back(fit.values[k]);
-          lower.push_back(p.parameters[k].lower);
-          upper.push_back(p.parameters[k].upper);
-          step.push_back(0.05 * (p.parameters[k].upper - p.parameters[k].lower));
-        }
-      struct Fixed {
-        const CalibrationProblem* problem;
-        std::size_t index;
-        double value;
-      } fixed{&p, j, value};
-      const auto full = [](const Fixed& f, const std::vector<double>& rest) {
-        std::vector<double> v(rest.begin(), rest.end());
-        v.insert(v.begin() + static_cast<std::ptrdiff_t>(f.index), f.value);
-        return v;
-      };
-      if (others.empty())
-        return objective_at(p, {value});
-      double best = 0;
-      nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
-      opt.set_lower_bounds(lower);
-      opt.set_upper_bounds(upper);
-      opt.set_initial_step(step);
-      opt.set_maxeval(profile_evaluations);
-      auto f = [](const std::vector<double>& rest, std::vector<double>&, void* data) {
-        const auto* fx = static_cast<const Fixed*>(data);
-        std::vector<double> v(rest.begin(), rest.end());
-        v.insert(v.begin() + static_cast<std::ptrdiff_t>(fx->index), fx->value);
-        return objective_at(*fx->problem, v);
-      };
-      opt.set_min_objective(f, &fixed);
-      try {
-        opt.optimize(others, best);
-      } catch (const nlopt::roundoff_limited&) {
-        best = opt.last_optimum_value();
-      }
-      return std::min(best, objective_at(p, full(fixed, others)));
-    };
-    // The margin counts from the fit's objective over these replications (a polished fit was
-    // judged over more of them).
+    const auto at = [&](double value) { return profile_objective(p, fit, j, value, profile_evaluations); };
     const double step = (fp.upper - fp.lower) / std::max(1, profile_points - 1);
     id.profiles.push_back(profile_interval(at, fit.values[j], fp.lower, fp.upper, step, at_fit + margin, at_fit));
   }
