@@ -225,6 +225,43 @@ json levels_json(const std::vector<std::string>& names, const std::vector<std::s
   return x;
 }
 
+// A followed-up effect's marginal means, as emmeans prints them.
+json emmeans_json(const stats::MarginalMeans& m) {
+  json means = json::array();
+  std::vector<std::string> names;
+  for (const auto& part : split_effect(m.effect))
+    names.push_back(part);
+  for (const auto& e : m.means) {
+    json x = {{"levels", levels_json(names, e.levels)}};
+    put(x, "emmean", e.emmean);
+    put(x, "se", e.se);
+    put(x, "df", e.df);
+    put(x, "lower", e.lower);
+    put(x, "upper", e.upper);
+    means.push_back(x);
+  }
+  return means;
+}
+
+// Its pairs, Holm-adjusted, with Cohen's d.
+json pairs_json(const stats::MarginalMeans& m) {
+  json pairs = json::array();
+  for (const auto& p : m.pairs) {
+    json x = {{"contrast", p.contrast}};
+    put(x, "estimate", p.estimate);
+    put(x, "se", p.se);
+    put(x, "df", p.df);
+    put(x, "t", p.t);
+    put(x, "p", p.p);
+    put(x, "p_holm", p.p_holm);
+    put(x, "lower", p.lower);
+    put(x, "upper", p.upper);
+    put(x, "d", p.d);
+    pairs.push_back(x);
+  }
+  return pairs;
+}
+
 } // namespace
 
 json to_json(const stats::FactorialAnalysis& a) {
@@ -253,35 +290,8 @@ json to_json(const stats::FactorialAnalysis& a) {
   j["emmeans"] = json::object();
   j["pairwise"] = json::object();
   for (const auto& m : a.follow_ups) {
-    json means = json::array();
-    std::vector<std::string> names;
-    for (const auto& part : split_effect(m.effect))
-      names.push_back(part);
-    for (const auto& e : m.means) {
-      json x = {{"levels", levels_json(names, e.levels)}};
-      put(x, "emmean", e.emmean);
-      put(x, "se", e.se);
-      put(x, "df", e.df);
-      put(x, "lower", e.lower);
-      put(x, "upper", e.upper);
-      means.push_back(x);
-    }
-    j["emmeans"][m.effect] = means;
-    json pairs = json::array();
-    for (const auto& p : m.pairs) {
-      json x = {{"contrast", p.contrast}};
-      put(x, "estimate", p.estimate);
-      put(x, "se", p.se);
-      put(x, "df", p.df);
-      put(x, "t", p.t);
-      put(x, "p", p.p);
-      put(x, "p_holm", p.p_holm);
-      put(x, "lower", p.lower);
-      put(x, "upper", p.upper);
-      put(x, "d", p.d);
-      pairs.push_back(x);
-    }
-    j["pairwise"][m.effect] = pairs;
+    j["emmeans"][m.effect] = emmeans_json(m);
+    j["pairwise"][m.effect] = pairs_json(m);
   }
   json simple = json::array();
   for (const auto& t : a.simple_effects) {
