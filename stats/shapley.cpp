@@ -267,17 +267,14 @@ ShapleyDesign shapley_design(const GaussianCopula& inputs, std::size_t permutati
   return design;
 }
 
-ShapleyEffects shapley_effects(const ShapleyDesign& design, const std::vector<double>& y, int bootstrap,
-                               std::uint64_t seed, double level) {
-  const std::size_t d = design.d, block = design.n_outer * design.n_inner;
-  if (y.size() != design.points.size() ||
-      y.size() != design.variance_points + design.permutations * (d - 1) * block)
-    throw std::invalid_argument("shapley_effects: expected one output per design point");
-  // Per permutation, each input's increment of c(J) = E[Var(Y | X_{-J})] as it joins.
-  std::vector<std::vector<double>> cost(design.permutations, std::vector<double>(d, 0.0));
+namespace {
+// Per permutation, c(J) = E[Var(Y | X_{-J})] after each of its first d - 1 inputs joins: the mean
+// over outer samples of the inner points' variance.
+std::vector<std::vector<double>> permutation_costs(const ShapleyDesign& design, const std::vector<double>& y) {
+  std::vector<std::vector<double>> cost(design.permutations, std::vector<double>(design.d, 0.0));
   std::size_t next = design.variance_points;
   for (std::size_t p = 0; p < design.permutations; ++p)
-    for (std::size_t j = 0; j + 1 < d; ++j) {
+    for (std::size_t j = 0; j + 1 < design.d; ++j) {
       double c = 0;
       for (std::size_t o = 0; o < design.n_outer; ++o) {
         const std::vector<double> inner(y.begin() + static_cast<std::ptrdiff_t>(next),
@@ -288,6 +285,17 @@ ShapleyEffects shapley_effects(const ShapleyDesign& design, const std::vector<do
       }
       cost[p][j] = c;
     }
+  return cost;
+}
+} // namespace
+
+ShapleyEffects shapley_effects(const ShapleyDesign& design, const std::vector<double>& y, int bootstrap,
+                               std::uint64_t seed, double level) {
+  const std::size_t d = design.d, block = design.n_outer * design.n_inner;
+  if (y.size() != design.points.size() ||
+      y.size() != design.variance_points + design.permutations * (d - 1) * block)
+    throw std::invalid_argument("shapley_effects: expected one output per design point");
+  const std::vector<std::vector<double>> cost = permutation_costs(design, y);
   const std::vector<double> joint(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(design.variance_points));
   const std::size_t per_permutation = (d - 1) * block;
   const auto estimate = [&](const std::vector<std::size_t>& perms, const std::vector<std::size_t>& draws) {
