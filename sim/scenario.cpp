@@ -139,6 +139,39 @@ Field integer(std::string path, double min, double max,
 #define INT(group, member) set_int(&Scenario::group, &decltype(Scenario::group)::member), \
                            get_int(&Scenario::group, &decltype(Scenario::group)::member)
 
+// The Adaptive model's keys: the six prediction weights, the online correction, the population
+// mean it starts from and its lead.
+void add_adaptive_fields(std::vector<Field>& f) {
+  auto weight = [&f](const char* name, double AdaptiveWeights::*member) {
+    f.push_back(non_negative(
+        std::string("adaptive.weights.") + name,
+        [member](Scenario& s, const json& v) { s.adaptive.weights.*member = v.get<double>(); },
+        [member](const Scenario& s) { return json(s.adaptive.weights.*member); }));
+  };
+  weight("alpha", &AdaptiveWeights::alpha);
+  weight("beta", &AdaptiveWeights::beta);
+  weight("gamma", &AdaptiveWeights::gamma);
+  weight("delta", &AdaptiveWeights::delta);
+  weight("epsilon", &AdaptiveWeights::epsilon);
+  weight("theta", &AdaptiveWeights::theta);
+  auto correction = [&f](const char* name, double AdaptiveCorrection::*member, double max) {
+    f.push_back(number(
+        std::string("adaptive.correction.") + name, 0, false, max,
+        [member](Scenario& s, const json& v) {
+          s.adaptive.correction.*member = v.get<double>();
+        },
+        [member](const Scenario& s) { return json(s.adaptive.correction.*member); }));
+  };
+  correction("small_error", &AdaptiveCorrection::small_error, inf);
+  correction("large_error", &AdaptiveCorrection::large_error, inf);
+  correction("rate_medium", &AdaptiveCorrection::rate_medium, 1);
+  correction("rate_large", &AdaptiveCorrection::rate_large, 1);
+  Field mean = positive("adaptive.population_mean_s", NUM(adaptive, population_mean_s));
+  mean.optional = true;
+  f.push_back(std::move(mean));
+  f.push_back(non_negative("adaptive.lead_s", NUM(adaptive, lead_s)));
+}
+
 const std::vector<Field>& schema() {
   static const std::vector<Field> fields = [] {
     std::vector<Field> f;
@@ -191,34 +224,7 @@ const std::vector<Field>& schema() {
                                                                               : "task_start");
                       }});
     f.push_back(integer("sensor.trigger_pick", 1, 10000, INT(sensor, trigger_pick)));
-    auto weight = [&f](const char* name, double AdaptiveWeights::*member) {
-      f.push_back(non_negative(
-          std::string("adaptive.weights.") + name,
-          [member](Scenario& s, const json& v) { s.adaptive.weights.*member = v.get<double>(); },
-          [member](const Scenario& s) { return json(s.adaptive.weights.*member); }));
-    };
-    weight("alpha", &AdaptiveWeights::alpha);
-    weight("beta", &AdaptiveWeights::beta);
-    weight("gamma", &AdaptiveWeights::gamma);
-    weight("delta", &AdaptiveWeights::delta);
-    weight("epsilon", &AdaptiveWeights::epsilon);
-    weight("theta", &AdaptiveWeights::theta);
-    auto correction = [&f](const char* name, double AdaptiveCorrection::*member, double max) {
-      f.push_back(number(
-          std::string("adaptive.correction.") + name, 0, false, max,
-          [member](Scenario& s, const json& v) {
-            s.adaptive.correction.*member = v.get<double>();
-          },
-          [member](const Scenario& s) { return json(s.adaptive.correction.*member); }));
-    };
-    correction("small_error", &AdaptiveCorrection::small_error, inf);
-    correction("large_error", &AdaptiveCorrection::large_error, inf);
-    correction("rate_medium", &AdaptiveCorrection::rate_medium, 1);
-    correction("rate_large", &AdaptiveCorrection::rate_large, 1);
-    Field mean = positive("adaptive.population_mean_s", NUM(adaptive, population_mean_s));
-    mean.optional = true;
-    f.push_back(std::move(mean));
-    f.push_back(non_negative("adaptive.lead_s", NUM(adaptive, lead_s)));
+    add_adaptive_fields(f);
     f.push_back(Field{"limits.max_events_per_round", Field::Kind::integer, 100, 1e15, false, {},
                       false,
                       [](Scenario& s, const json& v) {
