@@ -25,6 +25,7 @@
 #include <initializer_list>
 #include <limits>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 
@@ -469,18 +470,30 @@ double noise_share_of(const std::vector<std::vector<double>>& results, std::size
   return total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
 }
 
-// Counts the index rows and the rules they fail, for one warning line.
+// The rule a reason of unreliable_reasons names: "noise_share", or an index with "interval"
+// (wider than allowed) or "range" (outside [-0.05, 1.05]).
+std::string rule_of(const std::string& reason) {
+  const std::string index = reason.substr(0, reason.find(' '));
+  if (index == "noise_share")
+    return index;
+  return index + (reason.find(" interval ") != std::string::npos ? " interval" : " range");
+}
+
+// Counts the index rows and, per rule, the rows that fail it, for one warning line.
 struct ReliabilityTally {
   std::size_t rows = 0, unreliable = 0;
-  std::map<std::string, std::size_t> by_rule; ///< noise_share, S1, ST, S2, shapley
+  std::map<std::string, std::size_t> by_rule; ///< "noise_share", "S1 interval", "ST range", ...
 
   void note(const std::vector<std::string>& reasons) {
     ++rows;
     if (reasons.empty())
       return;
     ++unreliable;
+    std::set<std::string> rules;
     for (const auto& r : reasons)
-      ++by_rule[r.substr(0, r.find(' '))];
+      rules.insert(rule_of(r));
+    for (const auto& rule : rules)
+      ++by_rule[rule];
   }
   void warn(std::vector<std::string>& warnings, const std::string& index_rule) const {
     if (unreliable == 0)
@@ -489,9 +502,9 @@ struct ReliabilityTally {
     for (const auto& [rule, count] : by_rule)
       which += (which.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
     warnings.push_back(std::to_string(unreliable) + " of " + std::to_string(rows) +
-                       " index rows are not reliable (column reliable = false; reasons: " + which +
-                       "): noise_share >= 0.5, an interval wider than 0.5, or " + index_rule +
-                       " outside [-0.05, 1.05]; raise --samples or --reps");
+                       " index rows are not reliable (column reliable = false; rows per rule, a row may fail "
+                       "several: " + which + "): noise_share >= 0.5, an interval wider than 0.5, or " +
+                       index_rule + " outside [-0.05, 1.05]; raise --samples or --reps");
   }
 };
 

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -111,6 +112,7 @@ TEST(Sensitivity, ReliableFollowsTheRulesRowByRowAndTheWarningCountsThem) {
   std::string line;
   std::getline(in, line);
   std::size_t rows = 0, unreliable = 0;
+  std::map<std::string, std::size_t> rows_failing;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream cells(line);
@@ -118,18 +120,34 @@ TEST(Sensitivity, ReliableFollowsTheRulesRowByRowAndTheWarningCountsThem) {
       f.push_back(c);
     ASSERT_EQ(f.size(), 13u) << line;
     const auto num = [&](int i) { return f[i] == "NA" ? std::nan("") : std::stod(f[i]); };
-    const bool expected = !(num(11) >= 0.5) && !(num(7) - num(6) > 0.5) && !(num(10) - num(9) > 0.5) &&
-                          num(5) >= -0.05 && num(5) <= 1.05 && num(8) >= -0.05 && num(8) <= 1.05;
+    const std::map<std::string, bool> fails = {
+        {"noise_share", num(11) >= 0.5},
+        {"S1 interval", num(7) - num(6) > 0.5},
+        {"ST interval", num(10) - num(9) > 0.5},
+        {"S1 range", !(num(5) >= -0.05 && num(5) <= 1.05)},
+        {"ST range", !(num(8) >= -0.05 && num(8) <= 1.05)}};
+    bool expected = true;
+    for (const auto& [rule, failed] : fails) {
+      rows_failing[rule] += failed ? 1 : 0;
+      expected = expected && !failed;
+    }
     EXPECT_EQ(f[12], expected ? "true" : "false") << line;
     ++rows;
     unreliable += expected ? 0 : 1;
   }
+  // Each rule counts the rows that fail it, once a row.
+  std::string per_rule;
+  for (const auto& [rule, count] : rows_failing)
+    if (count > 0)
+      per_rule += (per_rule.empty() ? "" : ", ") + rule + " (" + std::to_string(count) + ")";
   ASSERT_GT(unreliable, 0u) << "16 samples of a 12-subject study: some indices are noise";
   ASSERT_EQ(noisy.warnings.size(), 1u);
   EXPECT_EQ(noisy.warnings[0].rfind(std::to_string(unreliable) + " of " + std::to_string(rows) +
                                         " index rows are not reliable",
                                     0),
             0u)
+      << noisy.warnings[0];
+  EXPECT_NE(noisy.warnings[0].find("rows per rule, a row may fail several: " + per_rule + "): "), std::string::npos)
       << noisy.warnings[0];
   EXPECT_EQ(noisy.report["reliability"]["unreliable_rows"], unreliable);
 
