@@ -70,25 +70,8 @@ std::vector<std::size_t> order_levels(const std::string& source, const FactorRea
   if (given == options.level_order.end()) {
     out.levels = level_order_for(f.levels, options.preferred);
   } else {
-    const std::vector<std::string>& wanted = given->second;
-    for (const auto& w : wanted)
-      if (f.index.count(w) == 0) {
-        std::string msg = source + ": levels of " + quote_name(f.name) + ": no level " + quote_name(w);
-        if (auto best = nearest(w, f.levels))
-          msg += " (did you mean " + quote_name(*best) + "?)";
-        throw DataError(msg + "; levels are: " + join_names(f.levels));
-      }
-    const std::set<std::string> listed(wanted.begin(), wanted.end());
-    if (listed.size() != wanted.size() || listed.size() != f.levels.size()) {
-      std::vector<std::string> unlisted;
-      for (const auto& level : f.levels)
-        if (listed.count(level) == 0)
-          unlisted.push_back(level);
-      throw DataError(source + ": levels of " + quote_name(f.name) + ": expected every level once" +
-                      (unlisted.empty() ? " (a level is listed twice)"
-                                        : "; missing: " + join_names(unlisted)));
-    }
-    out.levels = wanted;
+    check_level_permutation(given->second, f.levels, source + ": levels of " + quote_name(f.name), "", "");
+    out.levels = given->second;
   }
   std::vector<std::size_t> new_index(f.levels.size());
   for (std::size_t l = 0; l < out.levels.size(); ++l)

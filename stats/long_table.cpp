@@ -244,6 +244,28 @@ std::vector<std::string> level_order_for(const std::vector<std::string>& levels,
   return ordered.size() == levels.size() && !levels.empty() ? ordered : default_level_order(levels);
 }
 
+void check_level_permutation(const std::vector<std::string>& wanted, const std::vector<std::string>& levels,
+                             const std::string& context, const std::string& in_column,
+                             const std::string& of_column) {
+  const std::set<std::string> read(levels.begin(), levels.end());
+  for (const auto& w : wanted)
+    if (read.count(w) == 0) {
+      std::string msg = context + ": no level " + quote_name(w) + in_column;
+      if (auto best = nearest(w, levels))
+        msg += " (did you mean " + quote_name(*best) + "?)";
+      throw DataError(msg + "; levels are: " + join_names(levels));
+    }
+  const std::set<std::string> listed(wanted.begin(), wanted.end());
+  if (listed.size() != wanted.size() || listed.size() != levels.size()) {
+    std::vector<std::string> unlisted;
+    for (const auto& level : levels)
+      if (listed.count(level) == 0)
+        unlisted.push_back(level);
+    throw DataError(context + ": expected every level" + of_column + " once" +
+                    (unlisted.empty() ? " (a level is listed twice)" : "; missing: " + join_names(unlisted)));
+  }
+}
+
 std::string trimmed(std::string_view cell) { return trim(cell); }
 
 bool is_missing(std::string_view cell) {
@@ -596,23 +618,8 @@ std::vector<std::size_t> order_levels(const CsvFile& csv, const std::string& tre
       new_index[read.level_index.at(order[l])] = l;
     t.levels = order;
   } else if (!options.level_order.empty()) {
-    for (const auto& wanted : options.level_order)
-      if (read.level_index.count(wanted) == 0) {
-        std::string msg = csv.source + ": --levels: no level " + quote_name(wanted) + " in column " +
-                          quote_name(treatment);
-        if (auto best = nearest(wanted, t.levels))
-          msg += " (did you mean " + quote_name(*best) + "?)";
-        throw DataError(msg + "; levels are: " + join_names(t.levels));
-      }
-    std::set<std::string> listed(options.level_order.begin(), options.level_order.end());
-    if (listed.size() != options.level_order.size() || listed.size() != t.levels.size()) {
-      std::vector<std::string> unlisted;
-      for (const auto& level : t.levels)
-        if (listed.count(level) == 0)
-          unlisted.push_back(level);
-      throw DataError(csv.source + ": --levels: expected every level of " + quote_name(treatment) +
-                      " once" + (unlisted.empty() ? " (a level is listed twice)" : "; missing: " + join_names(unlisted)));
-    }
+    check_level_permutation(options.level_order, t.levels, csv.source + ": --levels",
+                            " in column " + quote_name(treatment), " of " + quote_name(treatment));
     for (std::size_t l = 0; l < options.level_order.size(); ++l)
       new_index[read.level_index.at(options.level_order[l])] = l;
     t.levels = options.level_order;

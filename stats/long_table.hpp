@@ -159,6 +159,15 @@ struct LongTableOptions {
 /// for ASCII names: "a" < "A" < "b").
 std::vector<std::string> default_level_order(std::vector<std::string> levels);
 
+/// DataError unless `wanted` lists every one of `levels` exactly once. Each message starts with
+/// `context` ("data.csv: --levels"); a level not read is "no level 'x'" + `in_column`, with the
+/// nearest level read as a suggestion; a level left out or listed twice is "expected every
+/// level" + `of_column` + " once". The one rule for a user's level order, of the one factor and
+/// of each declared factor.
+void check_level_permutation(const std::vector<std::string>& wanted, const std::vector<std::string>& levels,
+                             const std::string& context, const std::string& in_column,
+                             const std::string& of_column);
+
 /// `preferred` restricted to `levels` when it lists every one of them, else
 /// default_level_order(levels).
 std::vector<std::string> level_order_for(const std::vector<std::string>& levels,

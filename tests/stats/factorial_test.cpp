@@ -251,7 +251,42 @@ TEST(FactorialData, RefusesWhatItCannotRead) {
   // An empty between cell: not full factorial.
   EXPECT_THROW(factorial_data(parse_csv("id,g,h,v\n1,a,x,1\n2,a,y,2\n3,b,x,3\n4,b,x,4\n", "e.csv"),
                               {"id", {}, {"g", "h"}}, "v"),
-               DataError);
+               DataError);  // A declared factor's level order: every level once, by the rule the one factor's --levels
+  // follows (check_level_permutation), in the words of a declared factor.
+  const std::string complete = "1,a,x,1\n1,a,y,2\n2,a,x,3\n2,a,y,5\n3,b,x,4\n3,b,y,4\n4,b,x,2\n4,b,y,7\n";
+  const auto order_error = [&](const std::vector<std::string>& order) {
+    FactorialOptions o;
+    o.level_order["t"] = order;
+    try {
+      read(complete, o);
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(order_error({"y", "xx"}), "d.csv: levels of 't': no level 'xx' (did you mean 'x'?); levels are: x, y");
+  EXPECT_EQ(order_error({"y"}), "d.csv: levels of 't': expected every level once; missing: x");
+  EXPECT_EQ(order_error({"y", "x", "y"}), "d.csv: levels of 't': expected every level once (a level is listed twice)");
+  EXPECT_EQ(order_error({"y", "x"}), "accepted");
+}
+
+TEST(LevelOrder, APermutationOfTheLevelsReadOrOneLineSayingWhatIsWrong) {
+  const std::vector<std::string> levels{"timing", "sensor", "adaptive"};
+  const auto message = [&](const std::vector<std::string>& wanted) {
+    try {
+      check_level_permutation(wanted, levels, "f.csv: --levels", " in column 'model'", " of 'model'");
+    } catch (const DataError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message({"adaptive", "timing", "sensor"}), "accepted");
+  EXPECT_EQ(message({"timing", "sensr", "adaptive"}),
+            "f.csv: --levels: no level 'sensr' in column 'model' (did you mean 'sensor'?); levels are: timing, "
+            "sensor, adaptive");
+  EXPECT_EQ(message({"timing", "sensor"}), "f.csv: --levels: expected every level of 'model' once; missing: adaptive");
+  EXPECT_EQ(message({"timing", "sensor", "adaptive", "timing"}),
+            "f.csv: --levels: expected every level of 'model' once (a level is listed twice)");
 }
 
 TEST(FactorialData, LevelsSortAsRSorts) {
