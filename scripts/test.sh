@@ -14,6 +14,23 @@ build=${BUILD_DIR:-$here/build}
 # Each stage's wall time, so a slow CI run says where its minutes went.
 started=$SECONDS
 stage() { echo "test.sh: $1 took $((SECONDS - started)) s"; started=$SECONDS; }
+# This machine's speed moves by up to 1.7x within an hour, so two runs' stage times say little
+# side by side. A fixed workload that uses nothing of the repository (two 500 000-step bash loops
+# at once, one per core), timed before the first stage and after the last, says how fast the
+# machine was during the run.
+reference() {
+  local t0 pids=()
+  t0=$(date +%s.%N)
+  for _ in 1 2; do
+    bash -c 'for ((i = 0; i < 500000; i++)); do :; done' &
+    pids+=($!)
+  done
+  wait "${pids[@]}"
+  echo "test.sh: reference workload ($1; two 500 000-step bash loops, one per core) took" \
+       "$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }') s"
+  started=$SECONDS
+}
+reference "before the first stage"
 source "$here/scripts/packages.sh"
 # What the build needs first; everything else the stages need (the suite's Python, gnuplot and
 # SimPy, the browser, MPI, clang) in one apt-get run in the background while the plain build
@@ -55,3 +72,4 @@ if [ "${HRCSIM_SKIP_SANITIZE:-0}" != 1 ]; then
   "$here/scripts/fuzz.sh" "${HRCSIM_FUZZ_SECONDS:-60}"
   stage "fuzzing"
 fi
+reference "after the last stage"
