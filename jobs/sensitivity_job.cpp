@@ -294,25 +294,41 @@ struct IndexEstimate {
   double value, lower, upper;
 };
 
-// Why a row's indices cannot be read as they stand (empty: they can). The study's own noise
-// swamps the inputs when noise_share >= 0.5; a bootstrap interval wider than 0.5 spans half the
-// unit range; an S1 or ST outside [-0.05, 1.05] is estimator error (the true indices are in
-// [0, 1]). SensitivityRules hold the thresholds.
-std::vector<std::string> unreliable_reasons(double noise_share, const std::vector<IndexEstimate>& indices,
-                                            bool bounded) {
-  const SensitivityRules rules;
+// Why a row's indices cannot be read as they stand: each reason in words (for the JSON), and the
+// rules they break ("noise_share", "S1 interval", "ST range", ...; for the warning's counts).
+struct Unreliable {
   std::vector<std::string> reasons;
-  if (noise_share >= rules.max_noise_share)
-    reasons.push_back("noise_share " + format_rounded(noise_share, 3) + " >= " + format_number(rules.max_noise_share));
-  for (const auto& x : indices) {
-    if (x.upper - x.lower > rules.max_interval_width)
-      reasons.push_back(std::string(x.name) + " interval [" + format_rounded(x.lower, 3) + ", " +
-                        format_rounded(x.upper, 3) + "] wider than " + format_number(rules.max_interval_width));
-    if (bounded && (x.value < rules.lowest_index || x.value > rules.highest_index))
-      reasons.push_back(std::string(x.name) + " " + format_rounded(x.value, 3) + " outside [" +
-                        format_number(rules.lowest_index) + ", " + format_number(rules.highest_index) + "]");
+  std::set<std::string> rules;
+
+  bool empty() const { return reasons.empty(); }
+  void add(const std::string& rule, std::string reason) {
+    rules.insert(rule);
+    reasons.push_back(std::move(reason));
   }
-  return reasons;
+};
+
+// Why a row's indices cannot be read (empty: they can). The study's own noise swamps the inputs
+// when noise_share >= 0.5; a bootstrap interval wider than 0.5 spans half the unit range; an S1 or
+// ST outside [-0.05, 1.05] is estimator error (the true indices are in [0, 1]).
+// SensitivityRules hold the thresholds.
+Unreliable unreliable_reasons(double noise_share, const std::vector<IndexEstimate>& indices, bool bounded) {
+  const SensitivityRules rules;
+  Unreliable u;
+  if (noise_share >= rules.max_noise_share)
+    u.add("noise_share",
+          "noise_share " + format_rounded(noise_share, 3) + " >= " + format_number(rules.max_noise_share));
+  for (const auto& x : indices) {
+    const std::string index = x.name;
+    if (x.upper - x.lower > rules.max_interval_width)
+      u.add(index + " interval", index + " interval [" + format_rounded(x.lower, 3) + ", " +
+                                     format_rounded(x.upper, 3) + "] wider than " +
+                                     format_number(rules.max_interval_width));
+    if (bounded && (x.value < rules.lowest_index || x.value > rules.highest_index))
+      u.add(index + " range", index + " " + format_rounded(x.value, 3) + " outside [" +
+                                  format_number(rules.lowest_index) + ", " + format_number(rules.highest_index) +
+                                  "]");
+  }
+  return u;
 }
 
 const double none = std::numeric_limits<double>::quiet_NaN(); // written NA
@@ -470,29 +486,17 @@ double noise_share_of(const std::vector<std::vector<double>>& results, std::size
   return total > 0 ? within / total : (within > 0 ? 1.0 : 0.0);
 }
 
-// The rule a reason of unreliable_reasons names: "noise_share", or an index with "interval"
-// (wider than allowed) or "range" (outside [-0.05, 1.05]).
-std::string rule_of(const std::string& reason) {
-  const std::string index = reason.substr(0, reason.find(' '));
-  if (index == "noise_share")
-    return index;
-  return index + (reason.find(" interval ") != std::string::npos ? " interval" : " range");
-}
-
 // Counts the index rows and, per rule, the rows that fail it, for one warning line.
 struct ReliabilityTally {
   std::size_t rows = 0, unreliable = 0;
   std::map<std::string, std::size_t> by_rule; ///< "noise_share", "S1 interval", "ST range", ...
 
-  void note(const std::vector<std::string>& reasons) {
+  void note(const Unreliable& u) {
     ++rows;
-    if (reasons.empty())
+    if (u.empty())
       return;
     ++unreliable;
-    std::set<std::string> rules;
-    for (const auto& r : reasons)
-      rules.insert(rule_of(r));
-    for (const auto& rule : rules)
+    for (const auto& rule : u.rules)
       ++by_rule[rule];
   }
   void warn(std::vector<std::string>& warnings, const std::string& index_rule) const {
@@ -546,7 +550,7 @@ nlohmann::json shapley_output(const SensitivityOptions& o, const Problem& p, con
                        {"shapley_low", std::isfinite(x.lower) ? nlohmann::json(x.lower) : nlohmann::json(nullptr)},
                        {"shapley_high", std::isfinite(x.upper) ? nlohmann::json(x.upper) : nlohmann::json(nullptr)},
                        {"reliable", reasons.empty()},
-                       {"unreliable_because", reasons}});
+                       {"unreliable_because", reasons.reasons}});
   }
   nlohmann::json output = {{"kind", name.kind}, {"measure", name.measure}, {"indices", indices},
                            {"noise_share", std::isfinite(noise_share) ? nlohmann::json(noise_share) : nlohmann::json(nullptr)},
@@ -700,7 +704,7 @@ OutputIndices sobol_output(const SensitivityOptions& o, const Problem& p, std::s
                               {"ST", x.st},
                               {"ST_ci", {x.st_lower, x.st_upper}},
                               {"reliable", reasons.empty()},
-                              {"unreliable_because", reasons}});
+                              {"unreliable_because", reasons.reasons}});
   }
   if (!second)
     return result;
@@ -715,7 +719,7 @@ OutputIndices sobol_output(const SensitivityOptions& o, const Problem& p, std::s
                                    {"S2", pair.s2},
                                    {"S2_ci", {pair.lower, pair.upper}},
                                    {"reliable", reasons.empty()},
-                                   {"unreliable_because", reasons}});
+                                   {"unreliable_because", reasons.reasons}});
   }
   return result;
 }
@@ -739,7 +743,7 @@ OutputIndices morris_output(const SensitivityOptions& o, const Problem& p, std::
     tally.note(reasons);
     result.indices.push_back({{"input", p.inputs[i].path}, {"mu_star", m[i].mu_star}, {"mu", m[i].mu},
                               {"sigma", m[i].sigma}, {"reliable", reasons.empty()},
-                              {"unreliable_because", reasons}});
+                              {"unreliable_because", reasons.reasons}});
   }
   return result;
 }
