@@ -518,14 +518,15 @@ PYBIND11_MODULE(_hrcsim, m) {
       limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), l.lo, l.hi);
     return limits;
   });
-  // Its word options: key -> (option, [choices]), so the package checks the library's lists.
+  // Its word options: key -> (option, [choices], the choices as the library's messages list
+  // them), so the package checks the library's lists and words its refusals alike.
   m.def("choice_limits", [] {
     py::dict limits;
     for (const auto& l : lab::limits::all_choices) {
       py::list choices;
       for (const auto choice : l.choices)
         choices.append(std::string(choice));
-      limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), choices);
+      limits[py::str(std::string(l.key))] = py::make_tuple(std::string(l.option), choices, lab::choice_list(l));
     }
     return limits;
   });

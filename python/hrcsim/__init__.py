@@ -137,17 +137,16 @@ def _limited(key: str, value: Any, allow_none: bool = True) -> int:
     return _count(option, value, lo, hi, allow_none)
 
 
-# The word options' choices: key -> (CLI option, [choices]), from lab/limits.hpp too.
-_CHOICES: dict[str, tuple[str, list[str]]] = _hrcsim.choice_limits()
+# The word options' choices: key -> (CLI option, [choices], the choices as the library's messages
+# list them), from lab/limits.hpp too.
+_CHOICES: dict[str, tuple[str, list[str], str]] = _hrcsim.choice_limits()
 
 
 def _choice(key: str, value: Any) -> str:
     """A word argument, one of its row's choices in lab/limits.hpp (InputError as the library's)."""
-    option, choices = _CHOICES[key]
+    option, choices, listed = _CHOICES[key]
     if isinstance(value, str) and value in choices:
         return value
-    shown = [c if c[:1].isalpha() else f"'{c}'" for c in choices]
-    listed = shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " or " + shown[-1]
     raise InputError(f"--{option}: expected {listed}, got {value!r}")
 
 
@@ -783,7 +782,8 @@ def plan(
     report = json.loads(_hrcsim.plan_json(
         path, overrides, spec, _limited("sweep.reps", reps, allow_none=False),
         "" if posterior is None else os.fspath(posterior), bool(point), bool(allow_unconverged),
-        "" if targets is None else os.fspath(targets), _choice("plan.function", function) if function else "", float(effect), float(sd), float(alpha),
+        "" if targets is None else os.fspath(targets), _choice("plan.function", function) if function else "",
+        float(effect), float(sd), float(alpha),
         0 if seed is None else _count("seed", seed, 0, 2**64 - 1), seed is not None,
         _limited("threads", threads), _choice("plan.analysis", analysis)))
     frame = pd.DataFrame(report["rows"], columns=["subjects", "claim", "probability", "low", "high", "reps", "mode",
@@ -875,8 +875,8 @@ def sensitivity(
     if progress is not None and not callable(progress):
         raise InputError("progress: expected a callable progress(done, total)")
     columns = _hrcsim.sensitivity_table(
-        path, overrides, axes, _choice("sensitivity.method", method), "" if function is None else _choice("sensitivity.function", function),
-        _sensitivity_samples(str(method), samples),
+        path, overrides, axes, _choice("sensitivity.method", method),
+        "" if function is None else _choice("sensitivity.function", function), _sensitivity_samples(method, samples),
         _limited("sensitivity.trajectories", trajectories, allow_none=False),
         _limited("sensitivity.levels", levels, allow_none=False), _limited("sensitivity.reps", reps, allow_none=False),
         _limited("sensitivity.bootstrap", bootstrap, allow_none=False), bool(second_order), models or [],

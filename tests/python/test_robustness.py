@@ -397,7 +397,7 @@ def test_the_choices_are_the_librarys():
         "run": lambda name, v: hrcsim.run(subjects=1, **{name: v}),
     }
     for function, parameter, key in _CHOICE_PARAMETERS:
-        option, choices = hrcsim._CHOICES[key]
+        option, choices, _ = hrcsim._CHOICES[key]
         assert _documented_choices(function, parameter) == choices, key
         default = inspect.signature(function).parameters[parameter].default
         assert default is None or default in choices or default == (choices[0],), key
