@@ -295,6 +295,14 @@ void refuse_ambiguous_design(const stats::CsvFile& csv, const std::string& subje
   refuse_ignored_between_factor(csv, s_col, t_col, treatment, measures);
 }
 
+// --aggregate as the table readers take it, one of its row's choices.
+stats::Aggregate aggregate_of(const AnalyzeRequest& request) {
+  lab::check_choice(lab::limits::aggregate, request.aggregate);
+  return request.aggregate == "mean"     ? stats::Aggregate::mean
+         : request.aggregate == "median" ? stats::Aggregate::median
+                                         : stats::Aggregate::none;
+}
+
 // Declared factors: the factorial analysis of every measure.
 void analyze_declared(const stats::CsvFile& csv, const AnalyzeRequest& request, AnalyzeReport& report) {
   std::string subject = request.subject;
@@ -309,9 +317,7 @@ void analyze_declared(const stats::CsvFile& csv, const AnalyzeRequest& request, 
   }
   stats::FactorialDesign design{subject, request.within, request.between};
   stats::FactorialOptions options;
-  options.aggregate = request.aggregate == "mean"     ? stats::Aggregate::mean
-                      : request.aggregate == "median" ? stats::Aggregate::median
-                                                      : stats::Aggregate::none;
+  options.aggregate = aggregate_of(request);
   options.drop_incomplete = request.analysis.drop_incomplete;
   options.ids_restart = request.ids_restart;
   options.level_order = request.factor_levels;
@@ -394,11 +400,7 @@ stats::LongTableOptions long_table_options(const AnalyzeRequest& request) {
   table_options.level_order = request.levels;
   table_options.sort_levels = true;
   table_options.preferred = paper_model_order();
-  lab::check_choice(lab::limits::aggregate, request.aggregate);
-  if (request.aggregate == "mean")
-    table_options.aggregate = stats::Aggregate::mean;
-  else if (request.aggregate == "median")
-    table_options.aggregate = stats::Aggregate::median;
+  table_options.aggregate = aggregate_of(request);
   return table_options;
 }
 
