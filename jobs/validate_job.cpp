@@ -191,6 +191,19 @@ nlohmann::json loo_report(const CalibrationProblem& full, const std::string& tar
   return report;
 }
 
+// Announces a stage, and says so when an earlier run's journal finished it (marked resumed then):
+// that run's result, or nullptr when the stage is to run.
+const nlohmann::json* begin_stage(Journal& journal, const std::string& stage, const std::string& of,
+                                  const std::function<void(const std::string&)>& on_stage) {
+  const nlohmann::json* done = journal.finished(stage);
+  if (on_stage)
+    on_stage(stage + of + (done ? ": kept from the journal" : ""));
+  if (!done)
+    return nullptr;
+  journal.mark_resumed(stage);
+  return &done->at("result");
+}
+
 // The last stage: the posterior given every figure, and the paper's statements it predicts (kept
 // from the journal when a resumed run finished it before).
 struct GivenAll {
@@ -204,16 +217,11 @@ GivenAll stage_given_all(const Scenario& scenario, const PosteriorOptions& base,
                          const std::function<void(const std::string&)>& on_stage) {
   const std::string stage = "posterior given every figure";
   GivenAll given;
-  if (const nlohmann::json* done = journal.finished(stage)) {
-    if (on_stage)
-      on_stage(stage + of + ": kept from the journal");
-    journal.mark_resumed(stage);
-    given.statements = done->at("result").at("statements");
-    given.verdict = done->at("result").at("verdict");
+  if (const nlohmann::json* kept = begin_stage(journal, stage, of, on_stage)) {
+    given.statements = kept->at("statements");
+    given.verdict = kept->at("verdict");
     return given;
   }
-  if (on_stage)
-    on_stage(stage + of);
   const PosteriorRun all = stage_posterior(base, control, journal_path_of(o.out_dir));
   if (all.worker || worker) {
     given.worker = true;
@@ -258,15 +266,10 @@ ValidateRun run_leave_one_out(const ValidateOptions& o, const JobControl& contro
   for (std::size_t t = 0; t < n; ++t) {
     const std::string stage = "posterior without " + full.targets[t].name;
     const std::string of = stage_of(t + 1);
-    if (const nlohmann::json* done = journal.finished(stage)) {
-      if (on_stage)
-        on_stage(stage + of + ": kept from the journal");
-      journal.mark_resumed(stage);
-      left_out.add(done->at("result"));
+    if (const nlohmann::json* kept = begin_stage(journal, stage, of, on_stage)) {
+      left_out.add(*kept);
       continue;
     }
-    if (on_stage)
-      on_stage(stage + of);
     PosteriorOptions loo = base;
     loo.leave_out = {full.targets[t].name};
     const PosteriorRun run = stage_posterior(loo, control, journal_path_of(o.out_dir));
