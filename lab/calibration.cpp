@@ -179,17 +179,17 @@ Holdout holdout_check(const CalibrationProblem& p, const std::vector<double>& va
 }
 
 namespace {
-// One Subplex search (NLopt's LN_SBPLX, relative x tolerance 1e-4) from `point`, which receives
-// its best point; returns the best objective value.
+// One Subplex search (NLopt's LN_SBPLX; relative x tolerance `xtol_rel`, 0 for none: the budget
+// alone stops it) from `point`, which receives its best point; returns the best objective value.
 double subplex(nlopt::vfunc objective, void* data, const std::vector<double>& lower,
                const std::vector<double>& upper, const std::vector<double>& step, int max_evaluations,
-               std::vector<double>& point) {
+               std::vector<double>& point, double xtol_rel = 1e-4) {
   nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(point.size()));
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_min_objective(objective, data);
   opt.set_maxeval(max_evaluations);
-  opt.set_xtol_rel(1e-4);
+  opt.set_xtol_rel(xtol_rel);
   opt.set_initial_step(step);
   double value = 0;
   try {
@@ -455,18 +455,8 @@ double profile_objective(const CalibrationProblem& p, const CalibrationFit& fit,
   if (others.empty())
     return objective_at(p, {value});
   Fixed fixed{&p, j, value};
-  double best = 0;
-  nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(others.size()));
-  opt.set_lower_bounds(lower);
-  opt.set_upper_bounds(upper);
-  opt.set_initial_step(step);
-  opt.set_maxeval(profile_evaluations);
-  opt.set_min_objective(fixed_objective, &fixed);
-  try {
-    opt.optimize(others, best);
-  } catch (const nlopt::roundoff_limited&) {
-    best = opt.last_optimum_value();
-  }
+  // The profile's short searches stop at their budget, not at an x tolerance.
+  const double best = subplex(fixed_objective, &fixed, lower, upper, step, profile_evaluations, others, 0);
   return std::min(best, objective_at(p, fixed.full(others)));
 }
 } // namespace
