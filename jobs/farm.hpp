@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace hrcsim::lab {
 
@@ -26,7 +27,8 @@ struct FarmOptions {
   Shard shard;         ///< the tasks this run computes (1/1: all)
   std::string journal; ///< the journal's path; empty: none (nothing survives an interrupt)
   bool resume = false; ///< keep the journal's tasks; otherwise an existing journal is replaced
-  int threads = 1;     ///< per process (an MPI rank computes one task at a time)
+  int threads = 1;     ///< per process (an MPI rank computes one unit at a time)
+  std::string job = "run"; ///< what a foreign journal's message calls the run ("sweep")
 };
 
 struct FarmRun {
@@ -66,11 +68,31 @@ private:
 Interrupted interrupted_run(std::size_t kept, std::size_t wanted, const std::string& units, const std::string& journal,
                             const std::string& out, const std::string& without_journal = "");
 
-/// Runs compute(task) for every task of the shard not already in the journal. Progress counts
-/// tasks (resumed ones included); a set JobControl::cancel stops the run after the tasks under
-/// way (complete = false; the journal holds every finished one). compute must depend only on the
-/// task index and what the identity names. Throws PartError for a journal of another run, and
-/// whatever compute throws (under MPI, RemoteError naming the rank).
+/// What a farm computes. A task may be made of units (a sweep point's replications), each
+/// computed on its own on any thread or rank, so a few long tasks still keep every core busy; the
+/// task's text is assembled from its units' texts once all of them are in.
+struct FarmWork {
+  std::size_t units_per_task = 1;
+  /// Unit `unit` of task `task`. It must depend only on the two indices and what the identity
+  /// names: its text is what a rank sends back.
+  std::function<std::string(std::size_t task, std::size_t unit)> compute;
+  /// The task's text (what the journal and FarmRun::texts hold) from its units' texts, in unit
+  /// order; called once per task, under the farm's lock. Empty: the one unit's text.
+  std::function<std::string(std::size_t task, std::vector<std::string>&& units)> assemble;
+  /// Optional: each task of the shard in task order, as soon as it and every task before it is
+  /// kept (the journal's first), under the farm's lock: what streams output in task order.
+  std::function<void(std::size_t task, const std::string& text)> in_order;
+};
+
+/// Runs every task of the shard not already in the journal, its units on lab::farm_units (the
+/// threads, or the ranks under mpirun). Progress counts units (a resumed task counts all of its
+/// own); a set JobControl::cancel starts no further unit, and the run stops after the ones under
+/// way (complete = false; the journal holds every finished task, a task with units missing is
+/// computed again on --resume). Throws PartError for a journal of another run, and whatever
+/// compute or assemble throws (under MPI, RemoteError naming the rank).
+FarmRun run_farm(const FarmOptions& options, const FarmWork& work, const JobControl& control);
+
+/// A farm of one-unit tasks: compute(task) is the task's text.
 FarmRun run_farm(const FarmOptions& options, const std::function<std::string(std::size_t)>& compute,
                  const JobControl& control);
 

@@ -5,7 +5,7 @@
 # for the CLI and the Python module are one floor up, in jobs/.
 add_library(hrcsim_lab STATIC
   experiment.cpp paper_claims.cpp replication.cpp sweep.cpp calibration.cpp cluster.cpp job.cpp
-  abc.cpp posterior_verdict.cpp particles.cpp study_summary.cpp priors.cpp limits.cpp)
+  abc.cpp unit_farm.cpp posterior_verdict.cpp particles.cpp study_summary.cpp priors.cpp limits.cpp)
 # Where the installed program finds the shipped files, relative to its own folder (the layout of
 # the install rules in the top-level CMakeLists.txt; the same under any --prefix).
 file(RELATIVE_PATH hrcsim_install_data_relative /prefix/${CMAKE_INSTALL_BINDIR}

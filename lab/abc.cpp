@@ -3,6 +3,7 @@
 #include "common/format.hpp"
 #include "common/parallel.hpp"
 #include "lab/cluster.hpp"
+#include "lab/unit_farm.hpp"
 #include "lab/limits.hpp"
 #include "lab/streams.hpp"
 #include "sim/random.hpp"
@@ -311,38 +312,6 @@ void recycle_into(AbcResult& result, const std::vector<RecycledGeneration>& gene
   result.distances = std::move(distances);
   result.weights = std::move(w);
   result.models.assign(result.particles.size(), 0);
-}
-
-// One batch of proposals under mpirun: rank 0 farms them to the workers (which simulate), then
-// broadcasts every result, so each rank scans the same batch and keeps the same population in
-// lockstep (the bytes are the single-process bytes). A failure anywhere fails every rank.
-std::vector<Proposal> farmed_batch(Cluster& cluster, std::size_t size, std::size_t dims,
-                                   const std::function<Proposal(std::size_t)>& propose) {
-  std::vector<std::size_t> tasks(size);
-  std::iota(tasks.begin(), tasks.end(), std::size_t{0});
-  std::vector<std::string> texts(size);
-  std::string all;
-  try {
-    cluster.farm(tasks, [&](std::size_t i) { return proposal_text(propose(i)); },
-                 [&](std::size_t i, const std::string& text) { texts[i] = text; });
-    for (const auto& t : texts)
-      all += t + '\n';
-  } catch (const RemoteError& e) {
-    all = "!" + std::to_string(e.code()) + " " + e.what();
-  }
-  cluster.broadcast(all);
-  if (!all.empty() && all[0] == '!') {
-    const auto space = all.find(' ');
-    throw RemoteError(std::stoi(all.substr(1, space - 1)), all.substr(space + 1));
-  }
-  std::vector<Proposal> proposals;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i < size; ++i) {
-    const auto stop = all.find('\n', start);
-    proposals.push_back(parse_proposal(all.substr(start, stop - start), dims));
-    start = stop + 1;
-  }
-  return proposals;
 }
 
 } // namespace
@@ -695,20 +664,15 @@ public:
         break;
       }
       const std::size_t size = static_cast<std::size_t>(std::min<std::uint64_t>(batch, remaining));
-      std::vector<Proposal> proposals(size);
       const std::uint64_t first = out.simulated;
-      if (cluster.distributed()) {
-        proposals = farmed_batch(cluster, size, d, [&](std::size_t i) { return propose(t, first + i, parents); });
-      } else {
-        parallel_for(size, threads, [&](std::size_t i) {
-          if (cancelled())
-            return false;
-          proposals[i] = propose(t, first + i, parents);
-          return true;
-        });
-      }
-      if (cancelled())
+      // Under mpirun every rank gets the whole batch, so each keeps the same population.
+      const UnitBatch farmed = farm_batch(
+          size, threads, [&](std::size_t i) { return proposal_text(propose(t, first + i, parents)); }, control.cancel);
+      if (cancelled() || !farmed.complete)
         throw Interrupted("interrupted in generation " + std::to_string(t) + "; nothing was written");
+      std::vector<Proposal> proposals;
+      for (const auto& text : farmed.texts)
+        proposals.push_back(parse_proposal(text, d));
       for (std::size_t i = 0; i < size && out.next.particles.size() < n; ++i) {
         ++out.simulated;
         out.attempts += static_cast<std::uint64_t>(proposals[i].attempts);
