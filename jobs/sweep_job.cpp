@@ -216,7 +216,6 @@ SweepProblem make_problem(const SweepJobOptions& o) {
   if (!o.models.empty())
     problem.overrides.push_back("study.models=" + nlohmann::json(o.models).dump());
   problem.reps = o.reps;
-  problem.threads = thread_count(o.threads);
   problem.alpha = o.alpha;
   AnswerPosterior drawn = answer_posterior(
       o.posterior, o.point, o.scenario_file,
@@ -254,21 +253,8 @@ void warn_about_posterior(const SweepProblem& problem, const JobControl& control
                     problem.posterior->provenance.in_words(static_cast<std::size_t>(problem.reps)));
 }
 
-// One grid point alone, as an MPI rank computes it: its CSV rows.
-std::function<std::string(std::size_t)> point_computer(const SweepProblem& problem) {
-  return [&problem](std::size_t point) {
-    SweepProblem one = problem;
-    one.points = {point};
-    one.validate_all = false;
-    std::string rows;
-    SweepHooks h;
-    h.point = [&rows, &problem](const PointResult& p) { rows = sweep_csv_rows(p, problem.posterior != nullptr); };
-    run_sweep(one, h);
-    return rows;
-  };
-}
-
-// --raw: every subject-round of every point, streamed as the points run; committed at the end.
+// --raw: every subject-round of every point, written in grid and replication order as the
+// points finish; committed at the end.
 class RawRows {
 public:
   RawRows(const std::string& path, const std::vector<SweepAxis>& axes) {
@@ -280,20 +266,21 @@ public:
     file_->stream() << "rep,";
     rounds_table().write_header(file_->stream());
   }
-  void hook(SweepHooks& hooks) {
-    if (!file_)
-      return;
-    hooks.raw = [this](const PointResult& p, int rep, const std::vector<RoundRow>& rows) {
-      std::string prefix;
-      for (const auto& label : p.labels)
-        prefix += label + ",";
-      prefix += std::to_string(rep) + ",";
-      Table table = rounds_table();
-      for (const auto& r : rows)
-        add_round(table, r);
-      table.write_rows(file_->stream(), 0, prefix);
-    };
+  bool wanted() const { return file_ != nullptr; }
+  /// A replication's rows as the file's lines (computed where the replication ran).
+  static std::string lines(const std::vector<std::string>& labels, int rep, const std::vector<RoundRow>& rows) {
+    std::string prefix;
+    for (const auto& label : labels)
+      prefix += label + ",";
+    prefix += std::to_string(rep) + ",";
+    Table table = rounds_table();
+    for (const auto& r : rows)
+      add_round(table, r);
+    std::ostringstream out;
+    table.write_rows(out, 0, prefix);
+    return out.str();
   }
+  void write(const std::string& text) { file_->stream() << text; }
   void commit() {
     if (file_)
       file_->commit();
@@ -303,52 +290,43 @@ private:
   std::unique_ptr<AtomicFile> file_;
 };
 
-// Where finished points go: the journal, the kept rows, and without an output file the CSV
-// sink as they finish (in grid order; under mpirun, at the end, as results arrive out of
-// order). The header goes out with the first point, so a grid point that fails validation
-// leaves the output empty rather than a header alone.
+// Without an output file, the CSV goes to its sink as points finish, in grid order (under
+// mpirun, whole at the end). The header goes out with the first point, so a grid point that
+// fails validation leaves the output empty rather than a header alone.
 class PointSink {
 public:
-  PointSink(std::string csv_header, const std::function<void(const std::string&)>& csv, bool streaming,
-            std::map<std::size_t, std::string>& finished, JournalWriter& journal)
-      : header_(std::move(csv_header)), csv_(csv), streaming_(streaming), finished_(finished), journal_(journal) {}
+  PointSink(std::string csv_header, const std::function<void(const std::string&)>& csv, bool streaming)
+      : header_(std::move(csv_header)), csv_(csv), streaming_(streaming) {}
 
-  void keep(std::size_t point, const std::string& rows) {
-    if (streaming_)
-      send(rows);
-    journal_.append(point, rows, finished_);
-    finished_.emplace(point, rows);
-  }
-  /// Finished points in grid order: the whole sweep, or a valid CSV of what an interrupt left.
-  std::string whole_csv() const {
-    std::string text = header_;
-    for (const auto& [point, rows] : finished_)
-      text += rows;
-    return text;
-  }
-  /// Without an output file: what has not gone out yet (under mpirun everything; after an
-  /// interrupt before any point finished, the header alone: still a valid, empty CSV).
-  void flush() {
+  void stream(const std::string& rows) {
     if (!streaming_)
-      csv_(whole_csv());
-    else if (!header_sent_)
-      csv_(header_);
-  }
-
-private:
-  void send(const std::string& rows) {
+      return;
     if (!header_sent_)
       csv_(header_);
     header_sent_ = true;
     csv_(rows);
   }
+  /// Finished points in grid order: the whole sweep, or a valid CSV of what an interrupt left.
+  std::string whole_csv(const std::map<std::size_t, std::string>& finished) const {
+    std::string text = header_;
+    for (const auto& [point, rows] : finished)
+      text += rows;
+    return text;
+  }
+  /// What has not gone out yet (under mpirun everything; after an interrupt before any point
+  /// finished, the header alone: still a valid, empty CSV).
+  void flush(const std::map<std::size_t, std::string>& finished) {
+    if (!streaming_)
+      csv_(whole_csv(finished));
+    else if (!header_sent_)
+      csv_(header_);
+  }
 
+private:
   std::string header_;
   const std::function<void(const std::string&)>& csv_;
   bool streaming_;
   bool header_sent_ = false;
-  std::map<std::size_t, std::string>& finished_;
-  JournalWriter& journal_;
 };
 
 // The finished points where they go: the part file of a shard, --out, or the stream's tail; and
@@ -361,14 +339,14 @@ void write_outputs(const SweepJobOptions& o, const SweepProblem& problem, const 
       write_part_file(o.out, header, finished);
   } else if (!o.out.empty()) {
     if (complete)
-      write_file_atomically(o.out, sink.whole_csv());
+      write_file_atomically(o.out, sink.whole_csv(finished));
   } else {
-    sink.flush();
+    sink.flush(finished);
   }
   if (complete && !o.report.empty())
     write_file_atomically(o.report, sweep_report_html(sim::scenario_from_json(problem.scenario, problem.source,
                                                                               problem.overrides, problem.base_dir),
-                                                      sink.whole_csv(), problem.reps, o.command));
+                                                      sink.whole_csv(finished), problem.reps, o.command));
 }
 
 } // namespace
@@ -397,56 +375,78 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
     result.preamble = first_line.substr(2, first_line.size() - 3);
   }
 
-  // Under mpirun every rank gets here with the same validated problem; the workers compute the
-  // points rank 0 hands them and write nothing.
+  // Under mpirun every rank gets here with the same problem. Rank 0 validates the whole grid
+  // and warns; a worker validates the shard's points, any of which it may be handed.
   Cluster& cluster = Cluster::world();
   if (cluster.distributed() && !o.raw.empty())
     throw PartError("--raw is not available under mpirun (run the points you need on one rank)");
   if (cluster.distributed() && o.table)
     throw std::logic_error("sweep: the typed table is not made under mpirun");
-  const auto compute_point = point_computer(problem);
-  if (cluster.distributed() && cluster.rank() != 0) {
-    cluster.farm({}, compute_point, {});
-    result.worker = true;
-    return result;
-  }
+  const bool worker = cluster.distributed() && cluster.rank() != 0;
+  problem.points = wanted;
+  problem.validate_all = !worker;
+  const SweepGrid grid(problem, worker ? nullptr : control.warning);
 
+  RawRows raw(worker ? "" : o.raw, problem.axes);
+  PointSink sink(csv_header, csv, o.out.empty() && !cluster.distributed());
+  std::map<std::size_t, PointResult> for_table; // assembled, not yet in the table (grid order)
+  std::map<std::size_t, std::string> for_raw;   // likewise for the raw file
+  FarmWork work;
+  // A unit is one replication of one point, so a few points at many replications still keep
+  // every thread busy; its text is the replication's figures, then (--raw) its rows' lines.
+  work.units_per_task = static_cast<std::size_t>(problem.reps);
+  work.compute = [&](std::size_t point, std::size_t unit) {
+    const int rep = static_cast<int>(unit);
+    const SweepReplication r = grid.replicate(point, rep, raw.wanted());
+    std::string text = grid.text_of(r);
+    if (raw.wanted())
+      text += '\n' + RawRows::lines(grid.labels(point), rep, r.rows);
+    return text;
+  };
+  work.assemble = [&](std::size_t point, std::vector<std::string>&& units) {
+    std::vector<SweepReplication> replications;
+    std::string raw_lines;
+    for (const auto& text : units) {
+      const auto newline = text.find('\n');
+      replications.push_back(grid.read(text.substr(0, newline)));
+      if (newline != std::string::npos)
+        raw_lines += text.substr(newline + 1);
+    }
+    PointResult p = grid.summarize(point, replications);
+    std::string rows = sweep_csv_rows(p, posterior);
+    if (o.table)
+      for_table.emplace(point, std::move(p));
+    if (raw.wanted())
+      for_raw.emplace(point, std::move(raw_lines));
+    return rows;
+  };
+  work.in_order = [&](std::size_t point, const std::string& rows) {
+    sink.stream(rows);
+    if (const auto it = for_table.find(point); it != for_table.end()) {
+      add_sweep_point(result.table, problem.axes, it->second, posterior);
+      for_table.erase(it);
+    }
+    if (const auto it = for_raw.find(point); it != for_raw.end()) {
+      raw.write(it->second);
+      for_raw.erase(it);
+    }
+  };
   // With an output file, finished points go to a journal as they complete, so a killed or
   // interrupted sweep can be resumed.
   const std::string journal_path = o.out.empty() ? "" : o.out + ".journal";
-  std::map<std::size_t, std::string> finished = read_journal(journal_path, o.resume, header, control, "sweep");
-  JournalWriter journal(journal_path, header);
-  for (std::size_t point : wanted)
-    if (!finished.count(point))
-      problem.points.push_back(point);
-  const std::size_t already = wanted.size() - problem.points.size();
-  RawRows raw(o.raw, problem.axes);
-  PointSink sink(csv_header, csv, o.out.empty() && !cluster.distributed(), finished, journal);
-
-  SweepHooks hooks;
-  hooks.stop = control.cancel;
-  hooks.warning = control.warning;
-  hooks.progress = control.progress;
-  hooks.point = [&](const PointResult& p) {
-    sink.keep(p.index, sweep_csv_rows(p, posterior));
-    if (o.table)
-      add_sweep_point(result.table, problem.axes, p, posterior);
-  };
-  raw.hook(hooks);
-  SweepOutcome outcome;
-  if (cluster.distributed()) {
-    cluster.farm(problem.points, compute_point,
-                 [&](std::size_t point, const std::string& rows) { sink.keep(point, rows); });
-  } else if (!problem.points.empty()) { // empty: a resumed sweep with nothing left to run
-    outcome = run_sweep(problem, hooks);
+  const FarmOptions farm{header.identity, header.points_total, header.shard, journal_path, o.resume,
+                         thread_count(o.threads), "sweep"};
+  const FarmRun run = run_farm(farm, work, control);
+  if (run.worker) {
+    result.worker = true;
+    return result;
   }
   raw.commit();
-  const bool complete = !outcome.interrupted;
-  write_outputs(o, problem, header, finished, sink, complete);
-  if (complete && !journal_path.empty())
+  write_outputs(o, problem, header, run.texts, sink, run.complete);
+  if (run.complete && !journal_path.empty())
     std::filesystem::remove(journal_path);
-  result.points_kept = already + outcome.points_done;
-  if (!complete)
+  result.points_kept = run.texts.size();
+  if (!run.complete)
     throw interrupted_run(result.points_kept, wanted.size(), "points", journal_path, o.out);
   return result;
 }

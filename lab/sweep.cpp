@@ -2,9 +2,9 @@
 
 #include "common/format.hpp"
 #include "common/numbers.hpp"
-#include "common/parallel.hpp"
 #include "common/suggest.hpp"
 #include "common/utf8.hpp"
+#include "lab/cluster.hpp"
 #include "lab/replication.hpp"
 #include "lab/study_summary.hpp"
 #include "sim/error.hpp"
@@ -20,7 +20,7 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <mutex>
+#include <stdexcept>
 
 namespace hrcsim::lab {
 
@@ -63,15 +63,6 @@ struct Running {
     return {mean - half, mean + half};
   }
 };
-
-// What one replication of one point contributes.
-struct UnitResult {
-  std::vector<double> model_means;  // [model slot][measure]
-  std::vector<double> percent;      // per comparison
-  std::vector<char> significant;    // per comparison
-  std::vector<RoundRow> rows;       // kept only for the raw hook
-};
-
 
 // The grid indices to run: `points`, checked to be increasing indices, or every point.
 std::vector<std::size_t> selected_points(std::size_t grid_size, const std::vector<std::size_t>& points) {
@@ -120,13 +111,13 @@ GridScenarios grid_scenarios(const SweepProblem& p, const std::vector<std::vecto
 
 // The axes' notes, then one line per scenario key that warns: the first point's message and how
 // many points share the problem.
-void warn_once_per_key(const SweepProblem& p, const SweepHooks& hooks,
+void warn_once_per_key(const SweepProblem& p, const std::function<void(const std::string&)>& warn,
                        const std::vector<std::unique_ptr<Scenario>>& scenarios) {
-  if (!hooks.warning)
+  if (!warn)
     return;
   for (const auto& axis : p.axes)
     if (!axis.note.empty())
-      hooks.warning(axis.note);
+      warn(axis.note);
   std::map<std::string, std::pair<std::string, std::size_t>> warned;
   for (const auto& s : scenarios)
     for (const auto& w : s ? s->warnings : std::vector<sim::ScenarioWarning>{}) {
@@ -135,51 +126,15 @@ void warn_once_per_key(const SweepProblem& p, const SweepHooks& hooks,
     }
   for (const auto& [path, warning] : warned) {
     const auto& [message, points] = warning;
-    hooks.warning(points == 1 ? message
+    warn(points == 1 ? message
                               : message + " (and " + std::to_string(points - 1) + " more of " +
                                     std::to_string(scenarios.size()) + " points)");
   }
 }
 
-// One replication of one point (unit = point's position * reps + rep): its rows summarised.
-UnitResult run_unit(const SweepProblem& p, const SweepHooks& hooks, const GridScenarios& grid,
-                    const std::vector<std::size_t>& selected, const std::vector<Model>& models,
-                    const std::vector<StudyComparison>& comparisons, std::size_t unit) {
-  const auto& scenarios = grid.scenarios;
-  const auto& axis_overrides = grid.axis_overrides;
-  const std::size_t point = selected[unit / static_cast<std::size_t>(p.reps)];
-  const int rep = static_cast<int>(unit % static_cast<std::size_t>(p.reps));
-  std::unique_ptr<Scenario> drawn;
-  if (p.posterior) { // the point's scenario with posterior draw `rep` beneath its axis values
-    std::vector<std::string> overrides = p.overrides;
-    for (auto& o : draw_overrides(*p.posterior, scenarios[point]->study.seed, static_cast<std::uint64_t>(rep)))
-      overrides.push_back(std::move(o));
-    overrides.insert(overrides.end(), p.held_overrides.begin(), p.held_overrides.end());
-    overrides.insert(overrides.end(), axis_overrides[point].begin(), axis_overrides[point].end());
-    drawn = std::make_unique<Scenario>(sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir));
-  }
-  const Scenario& s = drawn ? *drawn : *scenarios[point];
-  StudyRunner runner(s);
-  UnitResult u;
-  // Common random numbers: replication `rep` of every point draws the same humans (a round's
-  // streams are keyed by seed, replication, subject and round only), so the differences
-  // between points are the parameters' effect, not sampling noise, and a model that does not
-  // read a swept parameter gives identical rows at every point. A point's rows still do not
-  // depend on the rest of the grid.
-  const auto replication = static_cast<std::uint64_t>(rep);
-  u.rows = run_replication(runner, s, replication);
-  StudySummary summary = summarize_study(u.rows, models, comparisons, s.source, p.alpha);
-  u.model_means = std::move(summary.model_means);
-  u.percent = std::move(summary.percent);
-  u.significant = std::move(summary.significant);
-  if (!hooks.raw)
-    u.rows.clear();
-  return u;
-}
-
 // One point's replications folded in order: running means and CIs of every model-measure and
 // comparison, significant and negative shares, and (with a posterior) every value for the
-// predictive quantiles; `finish` writes the point's rows and starts the next point afresh.
+// predictive quantiles; `finish` writes the point's rows.
 class PointAccumulator {
 public:
   PointAccumulator(std::size_t model_measures, std::size_t comparisons, bool posterior)
@@ -187,7 +142,7 @@ public:
         less_(comparisons, 0), model_values_(model_measures), comparison_values_(comparisons),
         posterior_(posterior) {}
 
-  void add(const UnitResult& u) {
+  void add(const SweepReplication& u) {
     for (std::size_t i = 0; i < u.model_means.size(); ++i) {
       model_acc_[i].add(u.model_means[i]);
       if (posterior_)
@@ -221,14 +176,6 @@ public:
                                     static_cast<double>(significant_[c]) / reps, q05, q95,
                                     posterior_ ? static_cast<double>(less_[c]) / reps : nan});
     }
-    std::fill(model_acc_.begin(), model_acc_.end(), Running{});
-    std::fill(comparison_acc_.begin(), comparison_acc_.end(), Running{});
-    std::fill(significant_.begin(), significant_.end(), 0);
-    std::fill(less_.begin(), less_.end(), 0);
-    for (auto& v : model_values_)
-      v.clear();
-    for (auto& v : comparison_values_)
-      v.clear();
   }
 
 private:
@@ -341,66 +288,105 @@ std::vector<std::vector<std::size_t>> expand_grid(const std::vector<SweepAxis>& 
   return grid;
 }
 
-SweepOutcome run_sweep(const SweepProblem& p, const SweepHooks& hooks) {
+struct SweepGrid::State {
+  SweepProblem problem;
+  std::vector<std::size_t> selected;
+  // grid_scenarios' result, in the three parts (its type is this file's own)
+  std::vector<std::unique_ptr<Scenario>> scenarios;
+  std::vector<std::vector<std::string>> labels, axis_overrides;
+  std::vector<Model> models;
+  std::vector<StudyComparison> comparisons;
+};
+
+SweepGrid::SweepGrid(const SweepProblem& p, const std::function<void(const std::string&)>& warning)
+    : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.problem = p;
   const auto grid = expand_grid(p.axes);
-  const std::vector<std::size_t> selected = selected_points(grid.size(), p.points);
-  // Every point's scenario, validated before anything runs (or only the points to run).
-  const GridScenarios scenarios = grid_scenarios(p, grid, selected);
-  warn_once_per_key(p, hooks, scenarios.scenarios);
-  const std::vector<Model> models = scenarios.scenarios[selected.front()]->study.models;
-  for (const auto& s : scenarios.scenarios)
-    if (s && s->study.models != models)
+  s.selected = selected_points(grid.size(), p.points);
+  GridScenarios validated = grid_scenarios(p, grid, s.selected);
+  s.scenarios = std::move(validated.scenarios);
+  s.labels = std::move(validated.labels);
+  s.axis_overrides = std::move(validated.axis_overrides);
+  warn_once_per_key(p, warning, s.scenarios);
+  s.models = s.scenarios[s.selected.front()]->study.models;
+  for (const auto& scenario : s.scenarios)
+    if (scenario && scenario->study.models != s.models)
       throw ScenarioError("--vary study.models: every point must use the same models");
-  const std::vector<StudyComparison> comparisons = study_comparisons(models);
+  s.comparisons = study_comparisons(s.models);
+}
+
+SweepGrid::~SweepGrid() = default;
+SweepGrid::SweepGrid(SweepGrid&&) noexcept = default;
+
+std::size_t SweepGrid::size() const { return state_->scenarios.size(); }
+const std::vector<std::size_t>& SweepGrid::points() const { return state_->selected; }
+int SweepGrid::reps() const { return state_->problem.reps; }
+const std::vector<std::string>& SweepGrid::labels(std::size_t point) const { return state_->labels.at(point); }
+
+SweepReplication SweepGrid::replicate(std::size_t point, int rep, bool keep_rows) const {
+  const State& st = *state_;
+  const SweepProblem& p = st.problem;
+  const Scenario* point_scenario = st.scenarios.at(point).get();
+  if (!point_scenario)
+    throw std::invalid_argument("SweepGrid::replicate: point " + std::to_string(point) + " was not validated");
+  std::unique_ptr<Scenario> drawn;
+  if (p.posterior) { // the point's scenario with posterior draw `rep` beneath its axis values
+    std::vector<std::string> overrides = p.overrides;
+    for (auto& o : draw_overrides(*p.posterior, point_scenario->study.seed, static_cast<std::uint64_t>(rep)))
+      overrides.push_back(std::move(o));
+    overrides.insert(overrides.end(), p.held_overrides.begin(), p.held_overrides.end());
+    const auto& axis = st.axis_overrides[point];
+    overrides.insert(overrides.end(), axis.begin(), axis.end());
+    drawn = std::make_unique<Scenario>(sim::scenario_from_json(p.scenario, p.source, overrides, p.base_dir));
+  }
+  const Scenario& s = drawn ? *drawn : *point_scenario;
+  StudyRunner runner(s);
+  SweepReplication r;
+  // A point's rows do not depend on the rest of the grid: the streams are the replication's.
+  r.rows = run_replication(runner, s, static_cast<std::uint64_t>(rep));
+  StudySummary summary = summarize_study(r.rows, st.models, st.comparisons, s.source, p.alpha);
+  r.model_means = std::move(summary.model_means);
+  r.percent = std::move(summary.percent);
+  r.significant = std::move(summary.significant);
+  if (!keep_rows)
+    r.rows.clear();
+  return r;
+}
+
+PointResult SweepGrid::summarize(std::size_t point, const std::vector<SweepReplication>& replications) const {
+  const State& st = *state_;
   const auto& measures = measure_names();
+  PointAccumulator accumulator(st.models.size() * measures.size(), st.comparisons.size(),
+                               st.problem.posterior != nullptr);
+  for (const auto& r : replications)
+    accumulator.add(r);
+  PointResult result;
+  result.index = point;
+  result.labels = labels(point);
+  accumulator.finish(result, st.models, measures, st.comparisons, st.problem.reps);
+  return result;
+}
 
-  const std::size_t units = selected.size() * static_cast<std::size_t>(p.reps);
-  SweepOutcome outcome;
-  outcome.points_total = selected.size();
-  std::mutex mutex;
-  std::map<std::size_t, UnitResult> pending; // finished but not yet folded in, by unit
-  std::size_t next_to_fold = 0, done = 0;
-  PointAccumulator point_acc(models.size() * measures.size(), comparisons.size(), p.posterior != nullptr);
+std::string SweepGrid::text_of(const SweepReplication& r) const {
+  std::vector<double> values = r.model_means;
+  values.insert(values.end(), r.percent.begin(), r.percent.end());
+  for (char significant : r.significant)
+    values.push_back(significant ? 1.0 : 0.0);
+  return exact_numbers_text(values);
+}
 
-  // Folds finished units in unit order (caller holds the mutex); emits each completed point.
-  auto fold = [&] {
-    while (true) {
-      auto it = pending.find(next_to_fold);
-      if (it == pending.end())
-        return;
-      UnitResult u = std::move(it->second);
-      pending.erase(it);
-      const std::size_t point = selected[next_to_fold / static_cast<std::size_t>(p.reps)];
-      const int rep = static_cast<int>(next_to_fold % static_cast<std::size_t>(p.reps));
-      PointResult result;
-      result.index = point;
-      result.labels = scenarios.labels[point];
-      if (hooks.raw)
-        hooks.raw(result, rep, u.rows);
-      point_acc.add(u);
-      ++next_to_fold;
-      if (rep + 1 == p.reps) {
-        point_acc.finish(result, models, measures, comparisons, p.reps);
-        hooks.point(result);
-        ++outcome.points_done;
-      }
-    }
-  };
-
-  parallel_for(units, p.threads, [&](std::size_t unit) {
-    if (hooks.stop && hooks.stop->load())
-      return false;
-    UnitResult u = run_unit(p, hooks, scenarios, selected, models, comparisons, unit);
-    std::lock_guard<std::mutex> lock(mutex);
-    pending.emplace(unit, std::move(u));
-    ++done;
-    fold();
-    if (hooks.progress)
-      hooks.progress(done, units);
-    return true;
-  });
-  outcome.interrupted = outcome.points_done < outcome.points_total;
-  return outcome;
+SweepReplication SweepGrid::read(const std::string& text) const {
+  const std::size_t means = state_->models.size() * measure_names().size();
+  const std::size_t comparisons = state_->comparisons.size();
+  const std::vector<double> values = parse_exact_numbers(text, means + 2 * comparisons);
+  SweepReplication r;
+  r.model_means.assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(means));
+  r.percent.assign(values.begin() + static_cast<std::ptrdiff_t>(means),
+                   values.begin() + static_cast<std::ptrdiff_t>(means + comparisons));
+  for (std::size_t c = 0; c < comparisons; ++c)
+    r.significant.push_back(values[means + comparisons + c] != 0 ? 1 : 0);
+  return r;
 }
 
 } // namespace hrcsim::lab

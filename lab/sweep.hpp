@@ -1,6 +1,6 @@
-// Parameter sweeps: a full grid over scenario paths, each point replicated `reps` times, with
-// per-point aggregates streamed in grid order. Deterministic at any thread count, and a point's
-// result depends only on its own parameter values and the seed, not on the rest of the grid.
+// Parameter sweeps: a full grid over scenario paths, each point replicated `reps` times and
+// summarised over its replications. Deterministic at any thread count, and a point's result
+// depends only on its own parameter values and the seed, not on the rest of the grid.
 #pragma once
 
 #include "lab/model_names.hpp"
@@ -9,7 +9,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,7 +21,7 @@ struct SweepAxis {
   std::string path;
   std::vector<nlohmann::json> values;
   std::vector<std::string> labels;
-  std::string note; ///< e.g. a range whose step stops short of its end; run_sweep warns with it
+  std::string note; ///< e.g. a range whose step stops short of its end; SweepGrid warns with it
 };
 
 /// Parses "path=from:to:step" (numbers, inclusive of `to` up to rounding) or "path=a,b,c".
@@ -73,10 +72,9 @@ struct SweepProblem {
   /// Grid indices to run, increasing (one shard, or what a resumed sweep has left); empty: all.
   /// Every point is still validated, so a bad grid fails the same way in every shard.
   std::vector<std::size_t> points;
-  /// false: validate only `points` (an MPI worker, whose rank 0 has validated the whole grid).
+  /// false: validate only `points`.
   bool validate_all = true;
   int reps = 20;
-  int threads = 1;
   double alpha = 0.05;
   /// Parameters drawn from a posterior: replication r of every point draws draw r (the same
   /// parameters at every point, so points are compared on common draws), applied after
@@ -87,25 +85,51 @@ struct SweepProblem {
   std::vector<std::string> held_overrides;
 };
 
-struct SweepHooks {
-  std::function<void(const PointResult&)> point;   ///< each finished point, in grid order
-  std::function<void(const PointResult&, int rep, const std::vector<RoundRow>&)> raw; ///< optional
-  std::function<void(std::size_t done, std::size_t total)> progress; ///< units (point x rep)
-  /// Each distinct scenario warning over the grid, once, with how many points raise it.
-  std::function<void(const std::string&)> warning;
-  const std::atomic<bool>* stop = nullptr; ///< set to stop; finished points are still reported
+/// What one replication of one grid point contributes to the point's rows.
+struct SweepReplication {
+  std::vector<double> model_means; ///< [model slot][measure]
+  std::vector<double> percent;     ///< per comparison
+  std::vector<char> significant;   ///< per comparison
+  std::vector<RoundRow> rows;      ///< its subject-rounds, when asked for
 };
 
-struct SweepOutcome {
-  std::size_t points_done = 0;
-  std::size_t points_total = 0;
-  bool interrupted = false;
-};
+/// A sweep's grid, validated and ready to run one replication of one point at a time, anywhere:
+/// the job (jobs/sweep_job.hpp) farms the (point, replication) units and folds each point's
+/// replications in replication order, so a point's rows are the same bytes on any thread or rank
+/// count, and depend only on its own parameter values and the seed, not on the rest of the grid.
+class SweepGrid {
+public:
+  /// Validates every point's scenario (only `points` when !validate_all) before anything runs,
+  /// so bad values fail before any simulation; `warning` (optional) gets the axes' notes, then
+  /// each scenario warning once with how many points raise it. ScenarioError for a bad point or
+  /// points that do not all use the same models; std::invalid_argument for `points` that are not
+  /// increasing grid indices.
+  SweepGrid(const SweepProblem& problem, const std::function<void(const std::string&)>& warning);
+  ~SweepGrid();
+  SweepGrid(SweepGrid&&) noexcept;
 
-/// Validates every point's scenario first (so bad values fail before any simulation), then
-/// runs them. Replication r of every point draws from the same streams (seed, r, subject, round:
-/// common random numbers), so points differ only by their parameters. With a posterior, each replication's scenario (its draw and the
-/// point's values) is validated as it runs.
-SweepOutcome run_sweep(const SweepProblem& problem, const SweepHooks& hooks);
+  std::size_t size() const;                      ///< points in the whole grid
+  const std::vector<std::size_t>& points() const; ///< the grid indices to run, increasing
+  int reps() const;
+  const std::vector<std::string>& labels(std::size_t point) const; ///< one per axis
+
+  /// Replication `rep` of grid point `point`. Common random numbers: replication r of every
+  /// point draws the same humans (a round's streams are keyed by seed, replication, subject and
+  /// round only), and with a posterior the same draw r, so the differences between points are the
+  /// parameters' effect, not sampling noise. With a posterior the replication's scenario (its
+  /// draw beneath the point's values) is validated here.
+  SweepReplication replicate(std::size_t point, int rep, bool keep_rows) const;
+  /// The point's rows from all its replications, in replication order.
+  PointResult summarize(std::size_t point, const std::vector<SweepReplication>& replications) const;
+
+  /// A replication's figures as one line that reads back bit for bit (its rows are not in it):
+  /// what a rank sends back.
+  std::string text_of(const SweepReplication& replication) const;
+  SweepReplication read(const std::string& text) const;
+
+private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 } // namespace hrcsim::lab

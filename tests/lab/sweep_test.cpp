@@ -1,5 +1,6 @@
 #include "sim/error.hpp"
 #include "lab/sweep.hpp"
+#include "jobs/parts.hpp"
 #include "jobs/sweep_job.hpp"
 
 #include "../support/cli.hpp"
@@ -9,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -76,16 +79,17 @@ TEST(Sweep, DeterministicTimingSweepMatchesHandComputedIdleAtEveryPoint) {
   p.overrides = {"study.models=[\"timing\"]"};
   p.axes = {parse_axis("timing.interval=9:14:1")};
   p.reps = 2;
-  p.threads = 2;
   struct Expected {
     double human, robot, assembly;
   };
   const std::vector<Expected> expected = {{3, 3 + 1, 23}, {3, 0, 23}, {4, 1, 24},
                                           {5, 2, 25},     {6, 3, 26}, {7, 0, 27}};
   std::size_t seen = 0;
-  SweepHooks hooks;
-  hooks.point = [&](const PointResult& r) {
-    ASSERT_LT(r.index, expected.size());
+  const SweepGrid grid(p, {});
+  ASSERT_EQ(grid.points().size(), expected.size());
+  for (std::size_t point : grid.points()) {
+    const PointResult r = grid.summarize(point, {grid.replicate(point, 0, false), grid.replicate(point, 1, false)});
+    ASSERT_EQ(r.index, point);
     const Expected& e = expected[r.index];
     const double hold = r.index == 0 ? 1 : 0; // max(0, 10 - I)
     for (const ModelStats& m : r.models) {
@@ -104,32 +108,56 @@ TEST(Sweep, DeterministicTimingSweepMatchesHandComputedIdleAtEveryPoint) {
     }
     EXPECT_TRUE(r.comparisons.empty());
     ++seen;
-  };
-  const SweepOutcome o = run_sweep(p, hooks);
+  }
   EXPECT_EQ(seen, 6u);
-  EXPECT_FALSE(o.interrupted);
 }
 
-TEST(Sweep, StopKeepsOnlyFinishedPointsInOrder) {
+TEST(Sweep, AReplicationsTextReadsBackBitForBit) {
   SweepProblem p;
   p.scenario = hrcsim::testing::deterministic_document();
   p.source = "test.json";
   p.overrides = {"population.cube_cv=0.2", "study.subjects=4"};
-  p.axes = {parse_axis("timing.interval=10:20:2")};
-  p.reps = 3;
-  p.threads = 1;
+  p.axes = {parse_axis("timing.interval=10:20:5")};
+  p.reps = 2;
+  const SweepGrid grid(p, {});
+  const SweepReplication r = grid.replicate(1, 1, true);
+  EXPECT_FALSE(r.rows.empty());
+  const SweepReplication back = grid.read(grid.text_of(r));
+  EXPECT_EQ(back.model_means, r.model_means); // exact: the hexadecimal text is the bits
+  EXPECT_EQ(back.percent, r.percent);
+  EXPECT_EQ(back.significant, r.significant);
+  EXPECT_FALSE(r.percent.empty());
+  EXPECT_TRUE(grid.replicate(1, 1, false).rows.empty());
+}
+
+TEST(Sweep, StopKeepsOnlyFinishedPointsInOrder) {
+  // On one thread, units (point x replication) finish in order: stopped at the 7th unit, mid-way
+  // through point 2 (units 6, 7, 8), the journal keeps points 0 and 1 and nothing else.
+  const std::string dir = hrcsim::testing::fresh_dir("sweep_stop");
+  SweepJobOptions o;
+  o.scenario_file = hrcsim::testing::source_path("scenarios/paper.json");
+  o.overrides = {"study.subjects=4"};
+  o.vary = {"timing.interval=10:20:2"};
+  o.reps = 3;
+  o.threads = 1;
+  o.point = true;
+  o.out = dir + "/sweep.csv";
   std::atomic<bool> stop{false};
-  std::vector<std::size_t> points;
-  SweepHooks hooks;
-  hooks.stop = &stop;
-  hooks.point = [&](const PointResult& r) { points.push_back(r.index); };
-  hooks.progress = [&](std::size_t done, std::size_t) {
+  std::vector<std::size_t> progress;
+  JobControl control;
+  control.cancel = &stop;
+  control.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 18u);
+    progress.push_back(done);
     if (done == 7)
-      stop = true; // mid-way through point 2 (units 6, 7, 8)
+      stop = true;
   };
-  const SweepOutcome o = run_sweep(p, hooks);
-  EXPECT_TRUE(o.interrupted);
-  EXPECT_EQ(o.points_done, 2u);
+  EXPECT_THROW(run_sweep_job(o, control, {}), Interrupted);
+  EXPECT_EQ(progress, (std::vector<std::size_t>{1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_FALSE(std::filesystem::exists(o.out));
+  std::vector<std::size_t> points;
+  for (const auto& [point, rows] : read_part(o.out + ".journal").rows)
+    points.push_back(point);
   EXPECT_EQ(points, (std::vector<std::size_t>{0, 1}));
 }
 
