@@ -1,5 +1,7 @@
 #include "lab/calibration.hpp"
 
+#include "lab/cluster.hpp"
+
 #include "common/parallel.hpp"
 #include "sim/error.hpp"
 #include "lab/experiment.hpp"
@@ -250,45 +252,76 @@ std::vector<double> global_search(CountedProblem& coarse, const std::vector<doub
 }
 } // namespace
 
-CalibrationFit calibrate(const CalibrationProblem& p) {
+namespace {
+// The box of the search and the scenario's values clamped into it: where start 0 begins.
+struct SearchBox {
+  std::vector<double> lower, upper, x;
+};
+
+SearchBox search_box(const CalibrationProblem& p) {
   const Scenario base = scenario_at(p, {});
-  const std::size_t n = p.parameters.size();
-  CalibrationFit fit;
-  fit.algorithm = algorithm_words(p);
-  std::vector<double> lower(n), upper(n), x(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& fp = p.parameters[i];
+  SearchBox box;
+  for (const auto& fp : p.parameters) {
     const nlohmann::json* value = sim::numeric_value(base, fp.path);
     if (!value)
       throw ScenarioError(p.source + ": " + fp.path + ": not a numeric scenario value to calibrate");
-    lower[i] = fp.lower;
-    upper[i] = fp.upper;
-    x[i] = std::clamp(value->get<double>(), fp.lower, fp.upper);
+    box.lower.push_back(fp.lower);
+    box.upper.push_back(fp.upper);
+    box.x.push_back(std::clamp(value->get<double>(), fp.lower, fp.upper));
   }
-  CountedProblem ctx{&p};
+  return box;
+}
+} // namespace
+
+std::vector<int> calibration_starts(const CalibrationProblem& p) {
+  std::vector<int> starts;
+  for (int start = p.global_evaluations > 0 ? -1 : 0; start < std::max(1, p.starts); ++start)
+    starts.push_back(start);
+  return starts;
+}
+
+StartFit fit_from_start(const CalibrationProblem& p, int start) {
+  const SearchBox box = search_box(p);
+  const std::size_t n = p.parameters.size();
+  StartFit fit;
+  fit.start = start;
+  std::vector<double> point = box.x;
+  if (start < 0) {
+    CalibrationProblem coarse = p;
+    if (p.global_replications > 0)
+      coarse.replications = p.global_replications;
+    CountedProblem coarse_ctx{&coarse};
+    point = global_search(coarse_ctx, box.lower, box.upper, box.x);
+    fit.evaluations += coarse_ctx.evaluations;
+  } else if (start > 0) {
+    for (std::size_t i = 0; i < n; ++i)
+      point[i] = box.lower[i] + halton(static_cast<unsigned>(start), i) * (box.upper[i] - box.lower[i]);
+  }
   // A first step of a tenth of each range: big enough to leave a flat spot of the objective.
   std::vector<double> step(n);
   for (std::size_t i = 0; i < n; ++i)
-    step[i] = 0.1 * (upper[i] - lower[i]);
-  CalibrationProblem coarse = p;
-  if (p.global_replications > 0)
-    coarse.replications = p.global_replications;
-  CountedProblem coarse_ctx{&coarse};
-  const std::vector<double> global_best =
-      p.global_evaluations > 0 ? global_search(coarse_ctx, lower, upper, x) : std::vector<double>{};
+    step[i] = 0.1 * (box.upper[i] - box.lower[i]);
+  CountedProblem ctx{&p};
+  fit.objective = subplex(counted_objective, &ctx, box.lower, box.upper, step, p.max_evaluations, point);
+  fit.values = std::move(point);
+  fit.evaluations += ctx.evaluations;
+  return fit;
+}
+
+CalibrationFit best_fit(const CalibrationProblem& p, const std::vector<StartFit>& starts) {
+  const SearchBox box = search_box(p);
+  const std::size_t n = p.parameters.size();
+  CalibrationFit fit;
+  fit.algorithm = algorithm_words(p);
   double best = std::numeric_limits<double>::infinity();
-  std::vector<double> best_x = x;
-  const int first = global_best.empty() ? 0 : -1;
-  for (int start = first; start < std::max(1, p.starts); ++start) {
-    std::vector<double> point = start < 0 ? global_best : x;
-    if (start > 0)
-      for (std::size_t i = 0; i < n; ++i)
-        point[i] = lower[i] + halton(static_cast<unsigned>(start), i) * (upper[i] - lower[i]);
-    const double value = subplex(counted_objective, &ctx, lower, upper, step, p.max_evaluations, point);
-    if (value < best) {
-      best = value;
-      best_x = point;
-      fit.best_start = start;
+  std::vector<double> best_x = box.x;
+  int evaluations = 0;
+  for (const StartFit& s : starts) {
+    evaluations += s.evaluations;
+    if (s.objective < best) {
+      best = s.objective;
+      best_x = s.values;
+      fit.best_start = s.start;
     }
   }
   CalibrationProblem fine = p;
@@ -298,19 +331,41 @@ CalibrationFit calibrate(const CalibrationProblem& p) {
     // A small first step: the fit is near; only the noise it was tuned to is to be taken out.
     std::vector<double> fine_step(n);
     for (std::size_t i = 0; i < n; ++i)
-      fine_step[i] = 0.02 * (upper[i] - lower[i]);
-    subplex(counted_objective, &fine_ctx, lower, upper, fine_step, p.polish_evaluations, best_x);
+      fine_step[i] = 0.02 * (box.upper[i] - box.lower[i]);
+    subplex(counted_objective, &fine_ctx, box.lower, box.upper, fine_step, p.polish_evaluations, best_x);
   }
-  fit.start = x;
-  x = best_x;
-  fit.values = x;
-  fit.evaluations = ctx.evaluations + coarse_ctx.evaluations + fine_ctx.evaluations;
+  fit.start = box.x;
+  fit.values = best_x;
+  fit.evaluations = evaluations + fine_ctx.evaluations;
   fit.replications = fine.replications;
-  fit.simulated = simulate_targets(fine, x);
+  fit.simulated = simulate_targets(fine, fit.values);
   fit.residuals = scaled_residuals(fine, fit.simulated);
   fit.objective = 0;
   for (double r : fit.residuals)
     fit.objective += r * r;
+  return fit;
+}
+
+CalibrationFit calibrate(const CalibrationProblem& p) {
+  std::vector<StartFit> starts;
+  for (int start : calibration_starts(p))
+    starts.push_back(fit_from_start(p, start));
+  return best_fit(p, starts);
+}
+
+std::string start_fit_text(const StartFit& fit) {
+  std::vector<double> values{static_cast<double>(fit.start), fit.objective, static_cast<double>(fit.evaluations)};
+  values.insert(values.end(), fit.values.begin(), fit.values.end());
+  return exact_numbers_text(values);
+}
+
+StartFit read_start_fit(const std::string& text, std::size_t parameters) {
+  const std::vector<double> values = parse_exact_numbers(text, 3 + parameters);
+  StartFit fit;
+  fit.start = static_cast<int>(values[0]);
+  fit.objective = values[1];
+  fit.evaluations = static_cast<int>(values[2]);
+  fit.values.assign(values.begin() + 3, values.end());
   return fit;
 }
 
@@ -461,24 +516,70 @@ double profile_objective(const CalibrationProblem& p, const CalibrationFit& fit,
 }
 } // namespace
 
-Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
-                                int profile_points, int profile_evaluations, double margin) {
+Identifiability local_identifiability(const CalibrationProblem& p, const CalibrationFit& fit, int profile_points,
+                                      int profile_evaluations, double margin) {
   Identifiability id;
   id.profile_margin = margin;
   id.profile_points = profile_points;
   id.profile_evaluations = profile_evaluations;
   local_sensitivity(p, fit, id);
-  // Profiles: each parameter on a grid over its bounds, the others re-fitted from the optimum.
-  // The margin counts from the objective at the fit over these replications: fit.objective
-  // itself, unless a polish judged the fit over more of them.
-  const double at_fit = fit.replications == p.replications ? fit.objective : objective_at(p, fit.values);
-  for (std::size_t j = 0; j < p.parameters.size(); ++j) {
-    const auto& fp = p.parameters[j];
-    const auto at = [&](double value) { return profile_objective(p, fit, j, value, profile_evaluations); };
-    const double step = (fp.upper - fp.lower) / std::max(1, profile_points - 1);
-    id.profiles.push_back(profile_interval(at, fit.values[j], fp.lower, fp.upper, step, at_fit + margin, at_fit));
-  }
   return id;
+}
+
+double objective_at_fit(const CalibrationProblem& p, const CalibrationFit& fit) {
+  return fit.replications == p.replications ? fit.objective : objective_at(p, fit.values);
+}
+
+ProfileInterval profile_of(const CalibrationProblem& p, const CalibrationFit& fit, std::size_t j, int profile_points,
+                           int profile_evaluations, double at_fit, double margin) {
+  // Parameter j on a grid over its bounds, the others re-fitted from the optimum.
+  const auto& fp = p.parameters.at(j);
+  const auto at = [&](double value) { return profile_objective(p, fit, j, value, profile_evaluations); };
+  const double step = (fp.upper - fp.lower) / std::max(1, profile_points - 1);
+  return profile_interval(at, fit.values[j], fp.lower, fp.upper, step, at_fit + margin, at_fit);
+}
+
+Identifiability identifiability(const CalibrationProblem& p, const CalibrationFit& fit,
+                                int profile_points, int profile_evaluations, double margin) {
+  Identifiability id = local_identifiability(p, fit, profile_points, profile_evaluations, margin);
+  // The margin counts from the objective at the fit over these replications.
+  const double at_fit = objective_at_fit(p, fit);
+  for (std::size_t j = 0; j < p.parameters.size(); ++j)
+    id.profiles.push_back(profile_of(p, fit, j, profile_points, profile_evaluations, at_fit, margin));
+  return id;
+}
+
+namespace {
+const std::vector<std::string> profile_statuses = {"not moved", "bounded by the prior", "identified"};
+}
+
+std::string profile_text(const ProfileInterval& pr) {
+  const auto status = std::find(profile_statuses.begin(), profile_statuses.end(), pr.status);
+  std::vector<double> values{static_cast<double>(status - profile_statuses.begin()),
+                             pr.lower,
+                             pr.upper,
+                             pr.lower_bounded ? 1.0 : 0.0,
+                             pr.upper_bounded ? 1.0 : 0.0,
+                             static_cast<double>(pr.grid.size())};
+  values.insert(values.end(), pr.grid.begin(), pr.grid.end());
+  values.insert(values.end(), pr.objective.begin(), pr.objective.end());
+  return exact_numbers_text(values);
+}
+
+ProfileInterval read_profile(const std::string& text) {
+  const std::vector<double> head = parse_exact_numbers(text, 6);
+  const auto points = static_cast<std::size_t>(head[5]);
+  const std::vector<double> values = parse_exact_numbers(text, 6 + 2 * points);
+  ProfileInterval pr;
+  pr.status = profile_statuses.at(static_cast<std::size_t>(head[0]));
+  pr.identified = pr.status == "identified";
+  pr.lower = head[1];
+  pr.upper = head[2];
+  pr.lower_bounded = head[3] != 0;
+  pr.upper_bounded = head[4] != 0;
+  pr.grid.assign(values.begin() + 6, values.begin() + 6 + static_cast<std::ptrdiff_t>(points));
+  pr.objective.assign(values.begin() + 6 + static_cast<std::ptrdiff_t>(points), values.end());
+  return pr;
 }
 
 nlohmann::json calibrated_document(const CalibrationProblem& p, const CalibrationFit& fit) {

@@ -164,6 +164,38 @@ Identifiability identifiability(const CalibrationProblem& problem, const Calibra
 /// Throws ScenarioError for a free path the scenario does not have.
 CalibrationFit calibrate(const CalibrationProblem& problem);
 
+/// One local search of calibrate, run on its own (jobs/calibrate_job farms them, so a run resumes
+/// after its finished starts and spreads them over MPI ranks).
+struct StartFit {
+  int start = 0;              ///< -1: from the global search's best point; 0: the scenario's values; s: Halton point s
+  std::vector<double> values; ///< where its Subplex search ended
+  double objective = 0;
+  int evaluations = 0; ///< the global search's included (start -1)
+};
+/// The starts calibrate runs, in the order its best is picked (the first among equals wins):
+/// -1 when global_evaluations > 0, then 0..starts-1.
+std::vector<int> calibration_starts(const CalibrationProblem& problem);
+/// Start `start`'s search; start -1 runs the global search first, from the scenario's values.
+StartFit fit_from_start(const CalibrationProblem& problem, int start);
+/// The fit from every start's search, given in calibration_starts order: the best of them,
+/// polished when the problem asks for it. calibrate(p) is this over every fit_from_start(p, s).
+CalibrationFit best_fit(const CalibrationProblem& problem, const std::vector<StartFit>& starts);
+/// A start's search as one line that reads back bit for bit (the farm's text), and back.
+std::string start_fit_text(const StartFit& fit);
+StartFit read_start_fit(const std::string& text, std::size_t parameters);
+
+/// identifiability() in its parts, so each profile can run on its own: the Jacobian with its
+/// SVD and no profiles; the objective at the fit a profile's margin counts from (fit.objective
+/// unless a polish judged the fit over other replications); and parameter j's profile interval.
+Identifiability local_identifiability(const CalibrationProblem& problem, const CalibrationFit& fit,
+                                      int profile_points, int profile_evaluations, double profile_margin = 1.0);
+double objective_at_fit(const CalibrationProblem& problem, const CalibrationFit& fit);
+ProfileInterval profile_of(const CalibrationProblem& problem, const CalibrationFit& fit, std::size_t parameter,
+                           int profile_points, int profile_evaluations, double at_fit, double profile_margin = 1.0);
+/// A profile interval as one line that reads back bit for bit, and back.
+std::string profile_text(const ProfileInterval& profile);
+ProfileInterval read_profile(const std::string& text);
+
 /// The scenario with the fitted values, as the partial scenario calibrate writes to
 /// data/calibrated.json: population, human, robot, adaptive.weights and adaptive.lead_s.
 nlohmann::json calibrated_document(const CalibrationProblem& problem, const CalibrationFit& fit);
