@@ -1,6 +1,7 @@
 // `hrcsim calibrate`: fit the free parameters (population, robot timings) to the paper's
 // figures and write them as the shipped defaults, with the fit's residuals.
 #include "app/context.hpp"
+#include "app/terminal_job.hpp"
 #include "app/validators.hpp"
 
 #include "common/format.hpp"
@@ -17,8 +18,19 @@ namespace hrcsim::app {
 
 namespace {
 
-void calibrate(const lab::CalibrateJobOptions& o, Context& ctx) {
-  const lab::CalibrationRun run = lab::run_calibration(o);
+struct CalibrateCommandOptions {
+  lab::CalibrateJobOptions job;
+  bool quiet = false;
+  std::size_t stop_after_units = 0; // hidden: simulates Ctrl-C after this many starts (tests)
+};
+
+void calibrate(const CalibrateCommandOptions& options, Context& ctx) {
+  const lab::CalibrateJobOptions& o = options.job;
+  TerminalJob terminal(options.quiet, ctx.err, options.stop_after_units);
+  const lab::CalibrationRun run =
+      terminal.run([&](const lab::JobControl& control) { return lab::run_calibration(o, control); });
+  if (run.worker)
+    return; // an MPI worker rank: rank 0 writes
   const auto& problem = run.problem;
   const auto& fit = run.fit;
   char line[200];
@@ -82,7 +94,8 @@ void calibrate(const lab::CalibrateJobOptions& o, Context& ctx) {
 } // namespace
 
 void add_calibrate_command(CLI::App& app, Context& ctx) {
-  auto o = std::make_shared<lab::CalibrateJobOptions>();
+  auto options = std::make_shared<CalibrateCommandOptions>();
+  lab::CalibrateJobOptions* o = &options->job;
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Fit population and robot timings to the paper's figures (NLopt, CRN)");
   cmd->footer("Example:\n  hrcsim calibrate --scenario scenarios/calibration_start.json --out fitted.json --report report.json\nOutputs: --out a partial scenario of the fitted keys (include it from a scenario file); --report the parameters, residuals and hold-out figures as JSON");
@@ -143,7 +156,11 @@ void add_calibrate_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--inside-posterior", o->inside_posterior,
                   "posterior.json of hrcsim posterior: search each unknown only inside its posterior 90 % "
                   "interval, so the fitted point is a credible one (also the --posterior-summary unless given)");
-  cmd->callback([o, &ctx] { calibrate(*o, ctx); });
+  cmd->add_flag("--resume", o->resume,
+                "Keep the starts and profiles a stopped run journalled beside --report (or --out) and run the rest");
+  cmd->add_flag("--quiet", options->quiet, "No progress bar");
+  cmd->add_option("--stop-after-units", options->stop_after_units)->group("");
+  cmd->callback([options, &ctx] { calibrate(*options, ctx); });
 }
 
 } // namespace hrcsim::app

@@ -1,10 +1,14 @@
 #include "jobs/calibrate_job.hpp"
 
 #include "common/atomic_file.hpp"
+#include "common/hash.hpp"
 #include "common/text_file.hpp"
+#include "jobs/farm.hpp"
+#include "lab/cluster.hpp"
 #include "lab/job.hpp"
 #include "lab/limits.hpp"
 #include "lab/priors.hpp"
+#include "lab/unit_farm.hpp"
 #include "sim/error.hpp"
 #include "stats/error.hpp"
 
@@ -254,10 +258,114 @@ nlohmann::json fit_report(const CalibrateJobOptions& o, const CalibrationProblem
 
 } // namespace
 
-CalibrationRun run_calibration(const CalibrateJobOptions& o) {
+namespace {
+
+// Everything a start's search depends on: its journal is refused for another problem.
+nlohmann::json search_identity(const CalibrationProblem& p) {
+  const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
+  nlohmann::json parameters = nlohmann::json::array(), targets = nlohmann::json::array();
+  for (const auto& fp : p.parameters)
+    parameters.push_back({fp.path, exact_numbers_text({fp.lower, fp.upper}), fp.integer});
+  for (const auto& t : p.targets)
+    targets.push_back({t.name, t.measure, t.a, t.b, exact_numbers_text({t.value, t.scale})});
+  return {{"command", "calibrate"},
+          {"scenario_hash", fnv1a_hex(base.resolved.dump())},
+          {"parameters", parameters},
+          {"targets", targets},
+          {"replications", p.replications},
+          {"max_evaluations", p.max_evaluations},
+          {"starts", p.starts},
+          {"global_evaluations", p.global_evaluations},
+          {"global_replications", p.global_replications}};
+}
+
+// What the farmed tasks share: their journals' place, whether to keep them, and the job's
+// control. Calibration's tasks run one at a time on one process, each over every thread.
+struct CalibrationFarm {
+  std::string journal_base; ///< the first of --report and --out; empty: no journal
+  bool resume = false;
+  const JobControl& control;
+
+  FarmRun run(const nlohmann::json& identity, std::size_t tasks, const std::string& suffix,
+              const std::function<std::string(std::size_t)>& compute) const {
+    const std::string journal = journal_base.empty() ? "" : journal_base + suffix;
+    const FarmRun done = run_farm(FarmOptions{identity, tasks, Shard{}, journal, resume, 1, "calibration"}, compute,
+                                  control);
+    if (!done.worker && !done.complete)
+      throw interrupted_run(done.texts.size(), done.wanted, suffix == ".journal" ? "starts" : "profiles", journal,
+                            journal_base);
+    return done;
+  }
+  void finished() const {
+    for (const char* suffix : {".journal", ".profiles.journal"})
+      if (!journal_base.empty())
+        std::filesystem::remove(journal_base + suffix);
+  }
+};
+
+// Every start's search on the farm, then the best of them polished (on rank 0; every rank gets
+// the fit's values and the objective its profiles count from).
+struct FarmedFit {
+  CalibrationFit fit;
+  double at_fit = 0;
+  bool worker = false;
+};
+
+FarmedFit farmed_fit(const CalibrationProblem& search, const CalibrationProblem& problem, const CalibrationFarm& farm,
+                     bool profiles) {
+  const std::vector<int> starts = calibration_starts(search);
+  const FarmRun done = farm.run(search_identity(search), starts.size(), ".journal", [&](std::size_t t) {
+    return start_fit_text(fit_from_start(search, starts[t]));
+  });
+  FarmedFit out;
+  out.worker = done.worker;
+  const std::size_t n = search.parameters.size();
+  const std::string shared = made_on_rank_0([&] {
+    std::vector<StartFit> fits;
+    for (const auto& [task, text] : done.texts)
+      fits.push_back(read_start_fit(text, n));
+    out.fit = best_fit(search, fits);
+    out.at_fit = profiles ? objective_at_fit(problem, out.fit) : 0.0;
+    std::vector<double> values{out.at_fit};
+    values.insert(values.end(), out.fit.values.begin(), out.fit.values.end());
+    return exact_numbers_text(values);
+  });
+  if (out.worker) {
+    const std::vector<double> values = parse_exact_numbers(shared, 1 + n);
+    out.at_fit = values[0];
+    out.fit.values.assign(values.begin() + 1, values.end());
+  }
+  return out;
+}
+
+// Each unknown's profile interval on the farm (the Jacobian beside them, on rank 0).
+std::vector<ProfileInterval> farmed_profiles(const CalibrationProblem& problem, const FarmedFit& fitted,
+                                             const CalibrateJobOptions& o, const CalibrationFarm& farm) {
+  nlohmann::json identity = search_identity(problem);
+  identity["stage"] = "profiles";
+  std::vector<double> fit{fitted.at_fit};
+  fit.insert(fit.end(), fitted.fit.values.begin(), fitted.fit.values.end());
+  identity["fit"] = exact_numbers_text(fit);
+  identity["profile_points"] = o.profile_points;
+  identity["profile_evaluations"] = o.profile_evaluations;
+  const FarmRun done = farm.run(identity, problem.parameters.size(), ".profiles.journal", [&](std::size_t j) {
+    return profile_text(
+        profile_of(problem, fitted.fit, j, o.profile_points, o.profile_evaluations, fitted.at_fit));
+  });
+  std::vector<ProfileInterval> profiles;
+  for (const auto& [j, text] : done.texts)
+    profiles.push_back(read_profile(text));
+  return profiles;
+}
+
+} // namespace
+
+CalibrationRun run_calibration(const CalibrateJobOptions& o, const JobControl& control) {
   for (const std::string* path : {&o.out, &o.report})
     if (!path->empty())
       check_writable(*path);
+  if (o.resume && o.out.empty() && o.report.empty())
+    throw OptionError("--resume needs --report or --out: the journal of finished starts lives beside it");
   CalibrationRun run;
   std::string targets_path;
   run.problem = calibration_problem(o.scenario_file, o.overrides, o.targets_file, o.free, o.priors_file, targets_path);
@@ -278,7 +386,16 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
     box = inside_intervals(problem,
                            o.inside_posterior,
                            o.inside_posterior == summary_file ? intervals : posterior_intervals_90(o.inside_posterior));
-  run.fit = calibrate(box ? *box : problem);
+  const bool profiles = o.identifiability && !o.report.empty();
+  const CalibrationFarm farm{o.report.empty() ? o.out : o.report, o.resume, control};
+  FarmedFit fitted = farmed_fit(box ? *box : problem, problem, farm, profiles);
+  if (fitted.worker) {
+    if (profiles)
+      farmed_profiles(problem, fitted, o, farm);
+    run.worker = true;
+    return run;
+  }
+  run.fit = std::move(fitted.fit);
   const CalibrationFit& fit = run.fit;
   run.fitted = calibrated_document(problem, fit);
   nlohmann::json& report = run.report;
@@ -295,14 +412,17 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o) {
                          {"fit_replications", std::max(o.replications, o.polish_replications)},
                          {"targets", targets}};
   }
-  if (o.identifiability && !o.report.empty()) {
-    run.identifiability = identifiability(problem, fit, o.profile_points, o.profile_evaluations);
+  if (profiles) {
+    fitted.fit = fit; // the profiles' farm reads the values rank 0 has shared
+    run.identifiability = local_identifiability(problem, fit, o.profile_points, o.profile_evaluations);
+    run.identifiability->profiles = farmed_profiles(problem, fitted, o, farm);
     report["identifiability"] = identifiability_json(problem, fit, *run.identifiability, intervals, summary_file);
   }
   if (!o.out.empty())
     write_file_atomically(o.out, run.fitted.dump(2) + "\n");
   if (!o.report.empty())
     write_file_atomically(o.report, report.dump(2) + "\n");
+  farm.finished();
   return run;
 }
 

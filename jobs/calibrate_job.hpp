@@ -3,6 +3,7 @@
 #pragma once
 
 #include "lab/calibration.hpp"
+#include "lab/job.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +44,9 @@ struct CalibrateJobOptions {
   /// fitted point is one the posterior finds credible. The profiles still walk the prior's
   /// support, and the file also serves as `posterior_summary` when that is empty.
   std::string inside_posterior;
+  /// Keep the starts and profiles the journals beside the first of `report` and `out` hold
+  /// (REPORT.journal, REPORT.profiles.journal) and compute the rest.
+  bool resume = false;
 };
 
 struct CalibrationRun {
@@ -52,6 +56,7 @@ struct CalibrationRun {
   nlohmann::json report; ///< what `report` holds
   Holdout holdout;       ///< empty targets when options.holdout is 0
   std::optional<Identifiability> identifiability;
+  bool worker = false; ///< an MPI worker rank: it computed starts and profiles for rank 0, holds nothing
 };
 
 /// "key.path=lower:upper" with lower < upper; ScenarioError naming `option` otherwise.
@@ -71,7 +76,13 @@ CalibrationProblem calibration_problem(const std::string& scenario_file,
                                        const std::string& priors_file,
                                        std::string& targets_path, const std::string& option = "--free");
 
-/// Fits and writes `out` and `report` (when given; checked writable before the fit).
-CalibrationRun run_calibration(const CalibrateJobOptions& options);
+/// Fits and writes `out` and `report` (when given; checked writable before the fit). The local
+/// searches (one per start) and the profiles are tasks of lab::run_farm: under mpirun they go to
+/// the ranks, and each finished one is journalled beside the first of `report` and `out`, so a
+/// run stopped through `control.cancel` (Interrupted) or killed continues with `resume`. On one
+/// process the tasks run one at a time, each over the threads (a few uneven tasks, such as the
+/// global search beside short local ones, would leave threads idle); the files are the same
+/// bytes either way.
+CalibrationRun run_calibration(const CalibrateJobOptions& options, const JobControl& control = {});
 
 } // namespace hrcsim::lab

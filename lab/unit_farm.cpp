@@ -2,7 +2,9 @@
 
 #include "common/parallel.hpp"
 #include "lab/cluster.hpp"
+#include "lab/job.hpp"
 
+#include <exception>
 #include <mutex>
 #include <numeric>
 
@@ -91,6 +93,30 @@ UnitBatch farm_batch(std::size_t count, int threads, const std::function<std::st
   batch.texts = split(all, count);
   batch.complete = true;
   return batch;
+}
+
+std::string made_on_rank_0(const std::function<std::string()>& make) {
+  Cluster& cluster = Cluster::world();
+  if (!cluster.distributed())
+    return make();
+  std::string text;
+  std::exception_ptr failure;
+  if (cluster.rank() == 0) {
+    try {
+      text = "=" + make();
+    } catch (const std::exception& e) {
+      failure = std::current_exception();
+      text = "!" + std::to_string(exit_code_of(e)) + " rank 0: " + e.what();
+    }
+  }
+  cluster.broadcast(text);
+  if (failure)
+    std::rethrow_exception(failure);
+  if (text.empty() || text[0] == '!') {
+    const auto space = text.find(' ');
+    throw RemoteError(std::stoi(text.substr(1, space - 1)), text.substr(space + 1));
+  }
+  return text.substr(1);
 }
 
 } // namespace hrcsim::lab

@@ -39,4 +39,9 @@ struct UnitBatch {
 UnitBatch farm_batch(std::size_t count, int threads, const std::function<std::string(std::size_t)>& compute,
                      const std::atomic<bool>* cancel = nullptr);
 
+/// make()'s text on every rank: under mpirun rank 0 makes it and broadcasts it, so the workers go
+/// on from what rank 0 found (a fit, before farming its profiles); a failure on rank 0 is thrown
+/// there and, as RemoteError with its exit code, on every worker. Without MPI, make().
+std::string made_on_rank_0(const std::function<std::string()>& make);
+
 } // namespace hrcsim::lab

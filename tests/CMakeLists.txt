@@ -47,7 +47,7 @@ hrcsim_test(sim_tests
 hrcsim_test(lab_tests lab/profile_interval_test.cpp lab/replication_test.cpp lab/sweep_test.cpp lab/abc_test.cpp
   lab/streams_test.cpp lab/posterior_verdict_test.cpp lab/priors_test.cpp lab/limits_test.cpp
   jobs/tables_test.cpp jobs/posterior_test.cpp jobs/sensitivity_test.cpp jobs/validate_test.cpp jobs/plan_test.cpp
-  jobs/certificate_test.cpp jobs/farm_test.cpp)
+  jobs/certificate_test.cpp jobs/farm_test.cpp jobs/calibrate_test.cpp)
 hrcsim_test(app_tests app/run_command_test.cpp app/analyze_command_test.cpp app/analyze_real_data_test.cpp
   app/replicate_command_test.cpp app/sweep_command_test.cpp app/bad_input_test.cpp
   app/scenario_command_test.cpp app/analyze_factorial_test.cpp)

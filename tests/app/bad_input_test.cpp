@@ -273,6 +273,7 @@ std::vector<BadInput> cases() {
       {"plan_unknown_function", {"plan", "--subjects", "10", "--function", "unpaired-t"}, 2, "--function: expected paired-t, got 'unpaired-t'", true},
       {"replicate_resume_without_seeds", {"replicate", "--resume"}, 2, "--resume goes with --seeds: one study has nothing to resume", true},
       {"plan_resume_without_out", {"plan", "--subjects", "10", "--reps", "2", "--resume"}, 2, "--resume needs --out: the journal of finished studies lives beside it", true},
+      {"calibrate_resume_without_report", {"calibrate", "--starts", "1", "--max-evals", "2", "--resume"}, 2, "--resume needs --report or --out: the journal of finished starts lives beside it", true},
       {"plan_shard_with_report", {"plan", "--subjects", "10", "--reps", "2", "--shard", "1/2", "--out", "{in}/p.jsonl", "--report", "{in}/p.html"}, 2, "--shard writes a part file only: --report and --json come from the merged plan", true},
       {"sweep_point_and_posterior", {"sweep", s, p, "--vary", "timing.interval=60,70", "--point", "--posterior", "{in}/particles_degenerate.csv"}, 2, "--point and --posterior both given", true},
       {"sensitivity_shapley_unconverged", {"sensitivity", s, p, "--method", "shapley", "--posterior", "{in}/particles_degenerate.csv"}, 2, "particles_degenerate.csv: the posterior did not converge"},

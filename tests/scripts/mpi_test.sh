@@ -113,3 +113,26 @@ cmp "$work/plan_single.csv" "$work/plan_np3.csv"
 "$plain_hrcsim" merge "$work/plan_p1.jsonl" "$work/plan_p2.jsonl" --out "$work/plan_merged.csv"
 cmp "$work/plan_single.csv" "$work/plan_merged.csv"
 echo "plan under mpirun -np 3, and a shard under mpirun merged with one on one process: identical table"
+# calibrate's starts, then its profiles, farmed over the ranks (lab::run_farm; rank 0 shares the
+# polished fit before the profiles): the same fitted scenario and report as one process, and a
+# run stopped after two starts on one process resumed under MPI.
+calibrate=(calibrate --set study.subjects=6 --starts 2 --global-evals 6 --max-evals 8 --replications 2 --holdout 4
+           --profile-points 3 --profile-evals 3 --quiet)
+"$plain_hrcsim" "${calibrate[@]}" --out "$work/cal_single.json" --report "$work/cal_single_report.json" > /dev/null
+for np in 2 3; do
+  "${mpirun[@]}" -np "$np" "$mpi_hrcsim" "${calibrate[@]}" --out "$work/cal_np$np.json" \
+    --report "$work/cal_np${np}_report.json" > /dev/null
+  cmp "$work/cal_single.json" "$work/cal_np$np.json"
+  cmp <(grep -v '"commit"' "$work/cal_single_report.json") <(grep -v '"commit"' "$work/cal_np${np}_report.json")
+done
+set +e
+"$plain_hrcsim" "${calibrate[@]}" --out "$work/cal_resumed.json" --report "$work/cal_resumed_report.json" \
+  --stop-after-units 2 > /dev/null 2>&1
+code=$?
+set -e
+[ "$code" -eq 130 ] || { echo "calibrate --stop-after-units 2 exited $code, not 130"; exit 1; }
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${calibrate[@]}" --out "$work/cal_resumed.json" \
+  --report "$work/cal_resumed_report.json" --resume > /dev/null
+cmp "$work/cal_single.json" "$work/cal_resumed.json"
+cmp <(grep -v '"commit"' "$work/cal_single_report.json") <(grep -v '"commit"' "$work/cal_resumed_report.json")
+echo "calibrate under mpirun -np 2 and 3, and resumed under mpirun -np 3 from a one-process journal: identical files"
