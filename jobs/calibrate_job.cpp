@@ -4,6 +4,7 @@
 #include "common/hash.hpp"
 #include "common/text_file.hpp"
 #include "jobs/farm.hpp"
+#include "jobs/posterior_job.hpp"
 #include "lab/cluster.hpp"
 #include "lab/job.hpp"
 #include "lab/limits.hpp"
@@ -260,23 +261,20 @@ nlohmann::json fit_report(const CalibrateJobOptions& o, const CalibrationProblem
 
 namespace {
 
-// Everything a start's search depends on: its journal is refused for another problem.
+// Everything a start's search depends on: its journal is refused for another problem. The
+// posterior's fingerprint of the problem, and the resolved scenario's hash besides, since the
+// starting point is the scenario's own values of the unknowns (which that fingerprint leaves out).
 nlohmann::json search_identity(const CalibrationProblem& p) {
   const Scenario base = sim::scenario_from_json(p.scenario, p.source, p.overrides, p.base_dir);
-  nlohmann::json parameters = nlohmann::json::array(), targets = nlohmann::json::array();
-  for (const auto& fp : p.parameters)
-    parameters.push_back({fp.path, exact_numbers_text({fp.lower, fp.upper}), fp.integer});
-  for (const auto& t : p.targets)
-    targets.push_back({t.name, t.measure, t.a, t.b, exact_numbers_text({t.value, t.scale})});
-  return {{"command", "calibrate"},
-          {"scenario_hash", fnv1a_hex(base.resolved.dump())},
-          {"parameters", parameters},
-          {"targets", targets},
-          {"replications", p.replications},
-          {"max_evaluations", p.max_evaluations},
-          {"starts", p.starts},
-          {"global_evaluations", p.global_evaluations},
-          {"global_replications", p.global_replications}};
+  nlohmann::json identity = problem_fingerprint(p);
+  identity["command"] = "calibrate";
+  identity["resolved_scenario_hash"] = fnv1a_hex(base.resolved.dump());
+  identity["replications"] = p.replications;
+  identity["max_evaluations"] = p.max_evaluations;
+  identity["starts"] = p.starts;
+  identity["global_evaluations"] = p.global_evaluations;
+  identity["global_replications"] = p.global_replications;
+  return identity;
 }
 
 // What the farmed tasks share: their journals' place, whether to keep them, and the job's
