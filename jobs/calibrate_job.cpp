@@ -290,7 +290,7 @@ struct CalibrationFarm {
     const FarmRun done = run_farm(FarmOptions{identity, tasks, Shard{}, journal, resume, 1, "calibration"}, compute,
                                   control);
     if (!done.worker && !done.complete)
-      throw interrupted_run(done.texts.size(), done.wanted, suffix == ".journal" ? "starts" : "profiles", journal,
+      throw interrupted_run(done.kept, done.wanted, suffix == ".journal" ? "starts" : "profiles", journal,
                             journal_base);
     return done;
   }

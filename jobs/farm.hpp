@@ -29,11 +29,15 @@ struct FarmOptions {
   bool resume = false; ///< keep the journal's tasks; otherwise an existing journal is replaced
   int threads = 1;     ///< per process (an MPI rank computes one unit at a time)
   std::string job = "run"; ///< what a foreign journal's message calls the run ("sweep")
+  /// false: a task's text is dropped once FarmWork::in_order has had it, so FarmRun::texts ends
+  /// empty (for a job whose texts are large and read once: a table of studies).
+  bool keep_texts = true;
 };
 
 struct FarmRun {
   PartHeader header;                       ///< identity, shard, task count: a part file's header
-  std::map<std::size_t, std::string> texts; ///< every finished task of the shard, by index
+  std::map<std::size_t, std::string> texts; ///< every finished task of the shard, by index (with keep_texts)
+  std::size_t kept = 0;                    ///< finished tasks of the shard (resumed ones included)
   std::size_t wanted = 0;                  ///< tasks in the shard
   std::size_t resumed = 0;                 ///< of them, read back from the journal
   bool complete = false;                   ///< every task of the shard finished
@@ -55,6 +59,8 @@ class JournalWriter {
 public:
   JournalWriter(std::string path, PartHeader header) : path_(std::move(path)), header_(std::move(header)) {}
   void append(std::size_t task, const std::string& text, const std::map<std::size_t, std::string>& kept);
+  /// Opens it now (rewritten with the header and `kept`), unless it is open already.
+  void open(const std::map<std::size_t, std::string>& kept);
 
 private:
   std::string path_;
@@ -73,6 +79,9 @@ Interrupted interrupted_run(std::size_t kept, std::size_t wanted, const std::str
 /// task's text is assembled from its units' texts once all of them are in.
 struct FarmWork {
   std::size_t units_per_task = 1;
+  /// Optional: task t's own number of units (at least 1), for tasks of uneven size (the last
+  /// block of a table of studies); units_per_task is then not read.
+  std::function<std::size_t(std::size_t task)> units_in;
   /// Unit `unit` of task `task`. It must depend only on the two indices and what the identity
   /// names: its text is what a rank sends back.
   std::function<std::string(std::size_t task, std::size_t unit)> compute;

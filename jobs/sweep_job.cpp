@@ -445,7 +445,7 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
   write_outputs(o, problem, header, run.texts, sink, run.complete);
   if (run.complete && !journal_path.empty())
     std::filesystem::remove(journal_path);
-  result.points_kept = run.texts.size();
+  result.points_kept = run.kept;
   if (!run.complete)
     throw interrupted_run(result.points_kept, wanted.size(), "points", journal_path, o.out);
   return result;

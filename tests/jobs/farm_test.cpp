@@ -155,3 +155,56 @@ TEST(UnitFarm, ABatchHoldsEveryUnitByIndexAndAStopLeavesItIncomplete) {
   const UnitBatch stopped = farm_batch(50, 2, square, &stop);
   EXPECT_FALSE(stopped.complete);
 }
+
+TEST(Farm, TasksOfUnevenSizeAreEachAssembledWhole) {
+  // Blocks of 4 over 10 items: 4, 4, 2 units.
+  FarmWork work = joined_units(0);
+  work.units_in = [](std::size_t task) { return task < 2 ? std::size_t{4} : std::size_t{2}; };
+  std::vector<std::size_t> progress;
+  JobControl control;
+  control.progress = [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(total, 10u);
+    progress.push_back(done);
+  };
+  const FarmRun run = run_farm(options(3, 3), work, control);
+  ASSERT_TRUE(run.complete);
+  EXPECT_EQ(run.texts.at(0), "0.0+0.1+0.2+0.3");
+  EXPECT_EQ(run.texts.at(1), "1.0+1.1+1.2+1.3");
+  EXPECT_EQ(run.texts.at(2), "2.0+2.1");
+  EXPECT_EQ(progress.size(), 10u);
+  EXPECT_EQ(progress.back(), 10u);
+  work.units_in = [](std::size_t task) { return task == 1 ? std::size_t{0} : std::size_t{1}; };
+  EXPECT_THROW(run_farm(options(3, 1), work, {}), std::logic_error);
+}
+
+TEST(Farm, TextsDroppedOnceHandedOnStillJournalAndResume) {
+  // keep_texts = false: each task's text goes to in_order and is dropped; the journal still
+  // holds every finished task, resumed ones included, and a resume hands them on first.
+  const std::string dir = hrcsim::testing::fresh_dir("farm_drop");
+  const std::string journal = dir + "/run.journal";
+  FarmOptions o = options(4, 1, journal);
+  o.keep_texts = false;
+  std::atomic<bool> stop{false};
+  JobControl control;
+  control.cancel = &stop;
+  control.progress = [&](std::size_t done, std::size_t) {
+    if (done == 4)
+      stop = true; // two tasks of two units
+  };
+  FarmWork work = joined_units(2);
+  std::vector<std::string> seen;
+  work.in_order = [&](std::size_t, const std::string& text) { seen.push_back(text); };
+  const FarmRun first = run_farm(o, work, control);
+  EXPECT_FALSE(first.complete);
+  EXPECT_EQ(first.kept, 2u);
+  EXPECT_TRUE(first.texts.empty());
+  EXPECT_EQ(seen, (std::vector<std::string>{"0.0+0.1", "1.0+1.1"}));
+  seen.clear();
+  o.resume = true;
+  const FarmRun second = run_farm(o, work, {});
+  EXPECT_TRUE(second.complete);
+  EXPECT_EQ(second.kept, 4u);
+  EXPECT_TRUE(second.texts.empty());
+  EXPECT_EQ(seen, (std::vector<std::string>{"0.0+0.1", "1.0+1.1", "2.0+2.1", "3.0+3.1"}));
+  EXPECT_EQ(read_part(journal).rows.size(), 4u); // the resumed tasks were written back first
+}
