@@ -37,22 +37,23 @@ struct PosteriorCommandOptions {
   bool quiet = false;
   int certify = 0; ///< > 0: the calibration certificate over this many truths instead
   lab::CertifyOptions certificate;
+  std::size_t stop_after_units = 0; // hidden: --certify acts as after Ctrl-C after this many studies (tests)
 };
 
 // --certify N: the certificate over N truths into --out, and its table in words.
 void certify(PosteriorCommandOptions& o, Context& ctx) {
-  if (!o.make_targets.empty() || o.compare_models || o.job.resume)
-    throw lab::OptionError("posterior --certify: not with --make-targets, --compare-models or --resume");
+  if (!o.make_targets.empty() || o.compare_models)
+    throw lab::OptionError("posterior --certify: not with --make-targets or --compare-models");
   if (o.job.out_dir.empty())
     throw lab::OptionError("posterior --certify: --out DIR is required");
-  if (lab::Cluster::world().rank() != 0)
-    return; // the certificate runs in one process (threads), not across mpirun's ranks
   o.certificate.posterior = o.job;
   o.certificate.truths = o.certify;
   const auto start = std::chrono::steady_clock::now();
-  TerminalJob terminal(o.quiet, ctx.err);
+  TerminalJob terminal(o.quiet, ctx.err, o.stop_after_units);
   const lab::CertifyRun run =
       terminal.run([&](const lab::JobControl& control) { return lab::run_certificate(o.certificate, control); });
+  if (run.worker)
+    return; // an MPI worker rank: it simulated studies for rank 0, which writes
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto& r = run.report;
   auto& out = ctx.out;
@@ -241,8 +242,9 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
   cmd->add_option("--threads", o->job.abc.threads, "Threads (default: all cores)")->check(integer_in(lab::limits::threads));
   cmd->add_option("--out", o->job.out_dir, "Folder for particles.csv, generations.csv, posterior.json");
   cmd->add_flag("--resume", o->job.resume,
-                "Continue an interrupted run from the generations in DIR.journal (the same bytes as an "
-                "uninterrupted run); without it an earlier journal is discarded");
+                "Continue an interrupted run from the generations in DIR.journal (with --certify, the "
+                "studies in DIR.certificate.journal; the same bytes as an uninterrupted run); without it "
+                "an earlier journal is discarded");
   cmd->add_option("--make-targets", o->make_targets,
                   "Instead: simulate one study of the scenario (the truth, e.g. set by --set) and "
                   "write its figures as a targets file (for checks on known truths)");
@@ -267,6 +269,7 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
                 "--certify: regression-adjust each truth's draws (Beaumont et al. 2002, local-linear)")
       ->needs(certify_option);
   cmd->add_flag("--quiet", o->quiet, "No progress line");
+  cmd->add_option("--stop-after-units", o->stop_after_units)->group("");
   cmd->callback([o, &ctx] { posterior(*o, ctx); });
 }
 

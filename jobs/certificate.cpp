@@ -3,6 +3,8 @@
 #include "common/atomic_file.hpp"
 #include "common/format.hpp"
 #include "common/parallel.hpp"
+#include "jobs/farm.hpp"
+#include "lab/cluster.hpp"
 #include "lab/abc.hpp"
 #include "lab/calibration.hpp"
 #include "lab/limits.hpp"
@@ -16,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -40,37 +43,69 @@ struct Draws {
   std::vector<double> figures; // n x m
 };
 
-// n studies, each at a draw from the prior: study i is replication first + i.
-Draws simulate_draws(const CalibrationProblem& problem, const std::vector<AbcParameter>& ps,
-                     std::uint64_t seed, std::uint64_t first, std::size_t n, int threads,
-                     const JobControl& control, std::size_t& done, std::size_t total) {
+// The certificate's studies, each at its own draw from the prior: the table's `table` studies,
+// then the truths' (table study j is replication table_replication + j, truth i's
+// table_replication + truth_offset + i), on lab::run_farm: blocks of studies are its tasks, each
+// study a unit, so a block is journalled whole and the threads or ranks share the studies.
+struct Studies {
+  Draws table, truths;
+};
+
+constexpr std::size_t studies_per_block = 1024;
+
+Studies simulate_studies(const CalibrationProblem& problem, const std::vector<AbcParameter>& ps,
+                         const CertifyOptions& o, std::uint64_t seed, int threads, const std::string& journal,
+                         const JobControl& control) {
   const std::size_t d = ps.size(), m = problem.targets.size();
+  const std::size_t table = static_cast<std::size_t>(o.table), total = table + static_cast<std::size_t>(o.truths);
   const std::vector<stats::BoundedPrior> priors = priors_of(ps);
-  Draws out;
-  out.theta.resize(n * d);
-  out.figures.resize(n * m);
-  const auto cancelled = [&] { return control.cancel && control.cancel->load(); };
-  // In batches, so progress is reported from this thread (JobControl's rule) between them.
-  constexpr std::size_t batch = 2048;
-  for (std::size_t first_in_batch = 0; first_in_batch < n && !cancelled(); first_in_batch += batch) {
-    const std::size_t size = std::min(batch, n - first_in_batch);
-    parallel_for(size, threads, [&](std::size_t b) {
-      if (cancelled())
-        return false;
-      const std::size_t i = first_in_batch + b;
-      sim::Rng rng = sim::make_stream(seed, first + i, 0, draw_round);
-      const std::vector<double> theta = draw_prior(ps, priors, rng);
-      const std::vector<double> figures = targets_per_replication(problem, theta, seed, 1, first + i).front();
-      std::copy(theta.begin(), theta.end(), out.theta.begin() + static_cast<std::ptrdiff_t>(i * d));
-      std::copy(figures.begin(), figures.end(), out.figures.begin() + static_cast<std::ptrdiff_t>(i * m));
-      return true;
-    });
-    done += size;
-    if (control.progress)
-      control.progress(done, total);
+  const std::size_t blocks = (total + studies_per_block - 1) / studies_per_block;
+  FarmWork work;
+  work.units_in = [&](std::size_t block) { return std::min(studies_per_block, total - block * studies_per_block); };
+  work.compute = [&](std::size_t block, std::size_t unit) {
+    const std::size_t i = block * studies_per_block + unit;
+    const std::uint64_t replication = i < table ? table_replication + i : table_replication + truth_offset + (i - table);
+    sim::Rng rng = sim::make_stream(seed, replication, 0, draw_round);
+    std::vector<double> values = draw_prior(ps, priors, rng);
+    const std::vector<double> figures = targets_per_replication(problem, values, seed, 1, replication).front();
+    values.insert(values.end(), figures.begin(), figures.end());
+    return exact_numbers_text(values);
+  };
+  work.assemble = [](std::size_t, std::vector<std::string>&& units) {
+    std::string text;
+    for (const auto& u : units)
+      text += u;
+    return text;
+  };
+  Studies out;
+  for (Draws* draws : {&out.table, &out.truths}) {
+    const std::size_t n = draws == &out.table ? table : total - table;
+    draws->theta.reserve(n * d);
+    draws->figures.reserve(n * m);
   }
-  if (cancelled())
-    throw Interrupted("interrupted while simulating the certificate's studies; nothing was written");
+  // Each block read into the draws as it comes in order, and its text dropped: the table is
+  // held once, as numbers.
+  work.in_order = [&](std::size_t block, const std::string& text) {
+    const std::size_t first = block * studies_per_block, size = work.units_in(block);
+    const std::vector<double> values = parse_exact_numbers(text, size * (d + m));
+    for (std::size_t u = 0; u < size; ++u) {
+      Draws& draws = first + u < table ? out.table : out.truths;
+      const auto study = values.begin() + static_cast<std::ptrdiff_t>(u * (d + m));
+      draws.theta.insert(draws.theta.end(), study, study + static_cast<std::ptrdiff_t>(d));
+      draws.figures.insert(draws.figures.end(), study + static_cast<std::ptrdiff_t>(d),
+                           study + static_cast<std::ptrdiff_t>(d + m));
+    }
+  };
+  nlohmann::json identity = problem_fingerprint(problem);
+  identity["command"] = "posterior --certify";
+  identity["seed"] = seed;
+  identity["table"] = o.table;
+  identity["truths"] = o.truths;
+  FarmOptions farm{identity, blocks, Shard{}, journal, o.posterior.resume, threads, "certificate"};
+  farm.keep_texts = false;
+  const FarmRun run = run_farm(farm, work, control);
+  if (!run.worker && !run.complete)
+    throw interrupted_run(run.kept, run.wanted, "blocks of studies", journal, o.posterior.out_dir);
   return out;
 }
 
@@ -397,26 +432,29 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
   for (const auto& t : problem.targets)
     scales.push_back(t.scale);
 
-  std::size_t done = 0;
-  const std::size_t total = static_cast<std::size_t>(o.table) + n_truths;
-  Draws table, truths;
+  // Each finished block of studies is journalled beside the folder, so a stopped run resumes.
+  const std::string journal = out_dir.empty() ? "" : out_dir + ".certificate.journal";
+  Studies studies;
   try {
-    table = simulate_draws(problem, ps, seed, table_replication, static_cast<std::size_t>(o.table), threads,
-                           control, done, total);
-    truths = simulate_draws(problem, ps, seed, table_replication + truth_offset, n_truths, threads, control,
-                            done, total);
+    studies = simulate_studies(problem, ps, o, seed, threads, journal, control);
   } catch (const Interrupted&) {
     if (out_folder)
       out_folder->discard();
     throw;
   }
+  CertifyRun run;
+  if (Cluster::world().distributed() && Cluster::world().rank() != 0) {
+    run.worker = true;
+    return run;
+  }
+  const Draws& table = studies.table;
+  const Draws& truths = studies.truths;
   std::vector<TruthPosterior> posteriors(n_truths);
   parallel_for(n_truths, threads, [&](std::size_t i) {
     posteriors[i] = posterior_of_truth(table, truths, i, scales, ps, o.accept, o.adjust, seed);
     return true;
   });
 
-  CertifyRun run;
   std::ostringstream ecdf, coverage_csv;
   ecdf << "path,z,difference,lower,upper\n";
   coverage_csv << "path,level,inside,of,share,low,high\n";
@@ -438,6 +476,8 @@ CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
     write_file_atomically(out_dir + "/coverage.csv", run.coverage_csv);
     write_file_atomically(out_dir + "/certificate.json", run.report.dump(2) + "\n");
   }
+  if (!journal.empty())
+    std::filesystem::remove(journal);
   return run;
 }
 

@@ -42,11 +42,15 @@ struct CertifyRun {
   std::string ranks_csv;   ///< truth, path, value, rank, q025, q05, ..., q975 of its posterior, tolerance
   std::string ecdf_csv;    ///< path, z, difference, lower, upper: the figure's data
   std::string coverage_csv; ///< path, level, inside, of, share, low, high
+  bool worker = false;      ///< an MPI worker rank: it simulated studies for rank 0, holds nothing
 };
 
 /// OptionError for options out of range; ScenarioError for a bad scenario or priors file;
 /// Interrupted (nothing written) when control.cancel is set. With posterior.out_dir, writes
-/// certificate.json, ranks.csv, ecdf.csv and coverage.csv there, each atomically, at the end.
+/// certificate.json, ranks.csv, ecdf.csv and coverage.csv there, each atomically, at the end;
+/// the studies are simulated on lab::run_farm (threads, or the ranks under mpirun), each
+/// finished block of 1024 journalled to OUT_DIR.certificate.journal, which posterior.resume
+/// continues.
 CertifyRun run_certificate(const CertifyOptions& options, const JobControl& control = {});
 
 } // namespace hrcsim::lab

@@ -121,6 +121,30 @@ TEST(Certificate, AnInterruptedRunLeavesNoFolderItMade) {
   EXPECT_TRUE(std::filesystem::is_directory(dir));
 }
 
+// The studies are farmed in blocks of 1024, each journalled once whole: a run stopped inside the
+// second block keeps the first, and resumed writes the uninterrupted run's four files.
+TEST(Certificate, AStoppedRunResumesFromItsJournalToTheSameBytes) {
+  const std::string dir = hrcsim::testing::fresh_dir("certificate_resume");
+  CertifyOptions o = small_certificate(1);
+  o.truths = 20;
+  o.table = 2100; // with the truths, three blocks: 1024, 1024, 72 studies
+  o.accept = 20;
+  o.posterior.out_dir = dir + "/whole";
+  run_certificate(o);
+  o.posterior.out_dir = dir + "/stopped";
+  hrcsim::testing::StopAfter stop(1500, 2120);
+  EXPECT_THROW(run_certificate(o, stop.control), Interrupted);
+  EXPECT_FALSE(std::filesystem::exists(o.posterior.out_dir));
+  const std::string journal = o.posterior.out_dir + ".certificate.journal";
+  ASSERT_TRUE(std::filesystem::exists(journal));
+  o.posterior.resume = true;
+  run_certificate(o);
+  EXPECT_FALSE(std::filesystem::exists(journal)); // removed once the files are written
+  for (const char* file : {"certificate.json", "ranks.csv", "ecdf.csv", "coverage.csv"})
+    EXPECT_EQ(hrcsim::testing::slurp(dir + "/stopped/" + file), hrcsim::testing::slurp(dir + "/whole/" + file))
+        << file;
+}
+
 TEST(Certificate, RefusesOptionsOutOfRange) {
   CertifyOptions o = small_certificate(1);
   o.truths = 10;

@@ -136,3 +136,22 @@ set -e
 cmp "$work/cal_single.json" "$work/cal_resumed.json"
 cmp <(grep -v '"commit"' "$work/cal_single_report.json") <(grep -v '"commit"' "$work/cal_resumed_report.json")
 echo "calibrate under mpirun -np 2 and 3, and resumed under mpirun -np 3 from a one-process journal: identical files"
+# posterior --certify's studies farmed over the ranks in blocks (lab::run_farm): the same four
+# files as one process, and a run stopped on one process resumed under MPI.
+certify=(posterior --certify 20 --table 2100 --accept 20 --set study.subjects=6 --quiet)
+"$plain_hrcsim" "${certify[@]}" --out "$work/cert_single" > /dev/null
+"${mpirun[@]}" -np 3 "$mpi_hrcsim" "${certify[@]}" --out "$work/cert_np3" > /dev/null
+set +e
+"$plain_hrcsim" "${certify[@]}" --out "$work/cert_resumed" --stop-after-units 1500 > /dev/null 2>&1
+code=$?
+set -e
+[ "$code" -eq 130 ] || { echo "posterior --certify --stop-after-units 1500 exited $code, not 130"; exit 1; }
+"${mpirun[@]}" -np 2 "$mpi_hrcsim" "${certify[@]}" --out "$work/cert_resumed" --resume > /dev/null
+for f in ranks.csv ecdf.csv coverage.csv; do
+  cmp "$work/cert_single/$f" "$work/cert_np3/$f"
+  cmp "$work/cert_single/$f" "$work/cert_resumed/$f"
+done
+for d in cert_np3 cert_resumed; do
+  cmp <(grep -v '"commit"' "$work/cert_single/certificate.json") <(grep -v '"commit"' "$work/$d/certificate.json")
+done
+echo "posterior --certify under mpirun -np 3, and resumed under mpirun -np 2 from a one-process journal: identical files"
