@@ -45,7 +45,7 @@ void certify(PosteriorCommandOptions& o, Context& ctx) {
   if (!o.make_targets.empty() || o.compare_models)
     throw lab::OptionError("posterior --certify: not with --make-targets or --compare-models");
   if (o.job.out_dir.empty())
-    throw lab::OptionError("posterior --certify: --out DIR is required");
+    throw lab::OptionError("posterior --certify: --out DIR is required (with --shard, the part file)");
   o.certificate.posterior = o.job;
   o.certificate.truths = o.certify;
   const auto start = std::chrono::steady_clock::now();
@@ -54,6 +54,10 @@ void certify(PosteriorCommandOptions& o, Context& ctx) {
       terminal.run([&](const lab::JobControl& control) { return lab::run_certificate(o.certificate, control); });
   if (run.worker)
     return; // an MPI worker rank: it simulated studies for rank 0, which writes
+  if (run.part) {
+    ctx.out << "wrote " << o.job.out_dir << " (shard " << o.certificate.shard << "; hrcsim merge joins the parts)\n";
+    return;
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto& r = run.report;
   auto& out = ctx.out;
@@ -267,6 +271,10 @@ void add_posterior_command(CLI::App& app, Context& ctx) {
       ->needs(certify_option);
   cmd->add_flag("--adjust", o->certificate.adjust,
                 "--certify: regression-adjust each truth's draws (Beaumont et al. 2002, local-linear)")
+      ->needs(certify_option);
+  cmd->add_option("--shard", o->certificate.shard,
+                  "--certify: simulate only shard K/N of the table's studies into the part file --out names "
+                  "(hrcsim merge of every shard writes the folder)")
       ->needs(certify_option);
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->add_option("--stop-after-units", o->stop_after_units)->group("");

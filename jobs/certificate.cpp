@@ -4,6 +4,7 @@
 #include "common/format.hpp"
 #include "common/parallel.hpp"
 #include "jobs/farm.hpp"
+#include "jobs/parts.hpp"
 #include "lab/cluster.hpp"
 #include "lab/abc.hpp"
 #include "lab/calibration.hpp"
@@ -53,21 +54,89 @@ struct Studies {
 
 constexpr std::size_t studies_per_block = 1024;
 
-Studies simulate_studies(const CalibrationProblem& problem, const std::vector<AbcParameter>& ps,
-                         const CertifyOptions& o, std::uint64_t seed, int threads, const std::string& journal,
-                         const JobControl& control) {
-  const std::size_t d = ps.size(), m = problem.targets.size();
-  const std::size_t table = static_cast<std::size_t>(o.table), total = table + static_cast<std::size_t>(o.truths);
-  const std::vector<stats::BoundedPrior> priors = priors_of(ps);
-  const std::size_t blocks = (total + studies_per_block - 1) / studies_per_block;
+// What the certificate's numbers rest on, as its options make it.
+struct CertifyProblem {
+  CalibrationProblem problem;
+  std::string targets_path;
+  std::vector<AbcParameter> ps;
+  std::uint64_t seed = 0;
+  std::size_t table = 0, total = 0; // table studies; table + truths
+  std::size_t blocks() const { return (total + studies_per_block - 1) / studies_per_block; }
+  std::size_t studies_in(std::size_t block) const { return std::min(studies_per_block, total - block * studies_per_block); }
+};
+
+void check_certify_options(const CertifyOptions& o); // below, beside the report it guards
+
+CertifyProblem certify_problem(const CertifyOptions& o) {
+  check_certify_options(o);
+  CertifyProblem c;
+  c.problem = posterior_problem(o.posterior, c.targets_path);
+  c.ps = abc_parameters(c.problem);
+  check_abc_options(c.ps, AbcOptions{});
+  c.seed = sim::scenario_from_json(c.problem.scenario, c.problem.source, c.problem.overrides, c.problem.base_dir)
+               .study.seed;
+  c.table = static_cast<std::size_t>(o.table);
+  c.total = c.table + static_cast<std::size_t>(o.truths);
+  return c;
+}
+
+// Everything a certificate's options name that its bytes depend on (not threads, out, resume or
+// shard): what a shard's part carries, so that merge redoes the analysis from the same request.
+template <typename Options, typename Visit> void visit_request(Options& o, Visit&& visit) {
+  visit("scenario_file", o.posterior.scenario_file);
+  visit("overrides", o.posterior.overrides);
+  visit("targets_file", o.posterior.targets_file);
+  visit("free", o.posterior.free);
+  visit("priors_file", o.posterior.priors_file);
+  visit("leave_out", o.posterior.leave_out);
+  visit("truths", o.truths);
+  visit("table", o.table);
+  visit("accept", o.accept);
+  visit("adjust", o.adjust);
+}
+
+// Everything the studies depend on: journals and parts of another problem are refused.
+nlohmann::json studies_identity(const CertifyProblem& c, const CertifyOptions& o) {
+  nlohmann::json identity = problem_fingerprint(c.problem);
+  identity["command"] = "posterior --certify";
+  identity["seed"] = c.seed;
+  identity["table"] = o.table;
+  identity["truths"] = o.truths;
+  return identity;
+}
+
+// Block `block`'s text (its studies' unknowns and figures, each study's d + m numbers in turn)
+// into the draws: the table's, then the truths'.
+void add_block(Studies& out, const CertifyProblem& c, std::size_t block, const std::string& text) {
+  const std::size_t d = c.ps.size(), m = c.problem.targets.size();
+  const std::size_t first = block * studies_per_block, size = c.studies_in(block);
+  const std::vector<double> values = parse_exact_numbers(text, size * (d + m));
+  for (std::size_t u = 0; u < size; ++u) {
+    Draws& draws = first + u < c.table ? out.table : out.truths;
+    const auto study = values.begin() + static_cast<std::ptrdiff_t>(u * (d + m));
+    draws.theta.insert(draws.theta.end(), study, study + static_cast<std::ptrdiff_t>(d));
+    draws.figures.insert(draws.figures.end(), study + static_cast<std::ptrdiff_t>(d),
+                         study + static_cast<std::ptrdiff_t>(d + m));
+  }
+}
+
+// How the studies ended: all at hand, a shard written to its part file, or an MPI worker's share
+// computed for rank 0.
+enum class StudiesDone { all, part_written, worker };
+
+StudiesDone simulate_studies(const CertifyProblem& c, const CertifyOptions& o, int threads,
+                             const std::string& journal, const JobControl& control, Studies& out) {
+  const std::size_t d = c.ps.size(), m = c.problem.targets.size();
+  const std::vector<stats::BoundedPrior> priors = priors_of(c.ps);
   FarmWork work;
-  work.units_in = [&](std::size_t block) { return std::min(studies_per_block, total - block * studies_per_block); };
+  work.units_in = [&](std::size_t block) { return c.studies_in(block); };
   work.compute = [&](std::size_t block, std::size_t unit) {
     const std::size_t i = block * studies_per_block + unit;
-    const std::uint64_t replication = i < table ? table_replication + i : table_replication + truth_offset + (i - table);
-    sim::Rng rng = sim::make_stream(seed, replication, 0, draw_round);
-    std::vector<double> values = draw_prior(ps, priors, rng);
-    const std::vector<double> figures = targets_per_replication(problem, values, seed, 1, replication).front();
+    const std::uint64_t replication =
+        i < c.table ? table_replication + i : table_replication + truth_offset + (i - c.table);
+    sim::Rng rng = sim::make_stream(c.seed, replication, 0, draw_round);
+    std::vector<double> values = draw_prior(c.ps, priors, rng);
+    const std::vector<double> figures = targets_per_replication(c.problem, values, c.seed, 1, replication).front();
     values.insert(values.end(), figures.begin(), figures.end());
     return exact_numbers_text(values);
   };
@@ -77,36 +146,30 @@ Studies simulate_studies(const CalibrationProblem& problem, const std::vector<Ab
       text += u;
     return text;
   };
-  Studies out;
+  const bool sharded = !o.shard.empty();
   for (Draws* draws : {&out.table, &out.truths}) {
-    const std::size_t n = draws == &out.table ? table : total - table;
-    draws->theta.reserve(n * d);
-    draws->figures.reserve(n * m);
+    const std::size_t n = draws == &out.table ? c.table : c.total - c.table;
+    draws->theta.reserve(sharded ? 0 : n * d);
+    draws->figures.reserve(sharded ? 0 : n * m);
   }
   // Each block read into the draws as it comes in order, and its text dropped: the table is
-  // held once, as numbers.
-  work.in_order = [&](std::size_t block, const std::string& text) {
-    const std::size_t first = block * studies_per_block, size = work.units_in(block);
-    const std::vector<double> values = parse_exact_numbers(text, size * (d + m));
-    for (std::size_t u = 0; u < size; ++u) {
-      Draws& draws = first + u < table ? out.table : out.truths;
-      const auto study = values.begin() + static_cast<std::ptrdiff_t>(u * (d + m));
-      draws.theta.insert(draws.theta.end(), study, study + static_cast<std::ptrdiff_t>(d));
-      draws.figures.insert(draws.figures.end(), study + static_cast<std::ptrdiff_t>(d),
-                           study + static_cast<std::ptrdiff_t>(d + m));
-    }
-  };
-  nlohmann::json identity = problem_fingerprint(problem);
-  identity["command"] = "posterior --certify";
-  identity["seed"] = seed;
-  identity["table"] = o.table;
-  identity["truths"] = o.truths;
-  FarmOptions farm{identity, blocks, Shard{}, journal, o.posterior.resume, threads, "certificate"};
-  farm.keep_texts = false;
+  // held once, as numbers. A shard keeps the texts for its part file instead.
+  if (!sharded)
+    work.in_order = [&](std::size_t block, const std::string& text) { add_block(out, c, block, text); };
+  FarmOptions farm{studies_identity(c, o), c.blocks(), shard_option(o.shard, o.posterior.out_dir), journal,
+                   o.posterior.resume, threads, "certificate"};
+  if (sharded)
+    farm.identity["request"] = certificate_request(o);
+  farm.keep_texts = sharded;
   const FarmRun run = run_farm(farm, work, control);
-  if (!run.worker && !run.complete)
+  if (run.worker)
+    return StudiesDone::worker;
+  if (!run.complete)
     throw interrupted_run(run.kept, run.wanted, "blocks of studies", journal, o.posterior.out_dir);
-  return out;
+  if (!sharded)
+    return StudiesDone::all;
+  write_part_file(o.posterior.out_dir, run.header, run.texts);
+  return StudiesDone::part_written;
 }
 
 // One truth's posterior: its accept nearest table studies, per unknown the truth's rank among
@@ -412,73 +475,112 @@ nlohmann::json certificate_report(const CertifyOptions& o, const std::vector<Tru
 
 } // namespace
 
+namespace {
+
+// Each truth's posterior from the table, and the certificate's report and tables.
+CertifyRun certify_from(const CertifyOptions& o, const CertifyProblem& c, const Studies& studies, int threads) {
+  const std::size_t d = c.ps.size(), n_truths = static_cast<std::size_t>(o.truths);
+  std::vector<double> scales;
+  for (const auto& t : c.problem.targets)
+    scales.push_back(t.scale);
+  std::vector<TruthPosterior> posteriors(n_truths);
+  parallel_for(n_truths, threads, [&](std::size_t i) {
+    posteriors[i] = posterior_of_truth(studies.table, studies.truths, i, scales, c.ps, o.accept, o.adjust, c.seed);
+    return true;
+  });
+  CertifyRun run;
+  std::ostringstream ecdf, coverage_csv;
+  ecdf << "path,z,difference,lower,upper\n";
+  coverage_csv << "path,level,inside,of,share,low,high\n";
+  const std::vector<stats::BoundedPrior> priors = priors_of(c.ps);
+  nlohmann::json unknowns = nlohmann::json::array();
+  bool all_calibrated = true;
+  for (std::size_t k = 0; k < d; ++k) {
+    const UnknownSummary summary =
+        summarize_unknown(k, c.ps, studies.truths, posteriors, priors[k], o.accept, ecdf, coverage_csv);
+    all_calibrated = all_calibrated && summary.calibrated;
+    unknowns.push_back(summary.json);
+  }
+  run.report = certificate_report(o, posteriors, std::move(unknowns), all_calibrated, c.seed, c.problem,
+                                  c.targets_path);
+  run.ranks_csv = ranks_csv(c.ps, studies.truths, posteriors);
+  run.ecdf_csv = ecdf.str();
+  run.coverage_csv = coverage_csv.str();
+  return run;
+}
+
+} // namespace
+
+nlohmann::json certificate_request(const CertifyOptions& o) {
+  nlohmann::json request = nlohmann::json::object();
+  visit_request(o, [&](const char* name, const auto& value) { request[name] = value; });
+  return request;
+}
+
+std::vector<std::pair<std::string, std::string>> certificate_files(const CertifyRun& run) {
+  return {{"ranks.csv", run.ranks_csv},
+          {"ecdf.csv", run.ecdf_csv},
+          {"coverage.csv", run.coverage_csv},
+          {"certificate.json", run.report.dump(2) + "\n"}};
+}
+
 CertifyRun run_certificate(const CertifyOptions& o, const JobControl& control) {
-  check_certify_options(o);
-  std::string targets_path;
-  const CalibrationProblem problem = posterior_problem(o.posterior, targets_path);
-  const sim::Scenario base = sim::scenario_from_json(problem.scenario, problem.source, problem.overrides,
-                                                     problem.base_dir);
-  const std::vector<AbcParameter> ps = abc_parameters(problem);
-  check_abc_options(ps, AbcOptions{});
+  const CertifyProblem c = certify_problem(o);
+  const std::string& out_dir = o.posterior.out_dir;
+  const bool sharded = !o.shard.empty();
   // Made and checked before the table's minutes; removed again if interrupted while empty.
   std::optional<OutputFolder> out_folder;
-  const std::string& out_dir = o.posterior.out_dir;
-  if (!out_dir.empty())
+  if (!out_dir.empty() && !sharded)
     out_folder.emplace(out_dir, "certificate.json");
-  const std::uint64_t seed = base.study.seed;
+  if (sharded) {
+    shard_option(o.shard, out_dir); // K/N parsed, and the part file's path required
+    check_writable(out_dir);
+  }
   const int threads = thread_count(o.posterior.abc.threads);
-  const std::size_t d = ps.size(), n_truths = static_cast<std::size_t>(o.truths);
-  std::vector<double> scales;
-  for (const auto& t : problem.targets)
-    scales.push_back(t.scale);
-
-  // Each finished block of studies is journalled beside the folder, so a stopped run resumes.
-  const std::string journal = out_dir.empty() ? "" : out_dir + ".certificate.journal";
+  // Each finished block of studies is journalled beside the folder (or the part), so a stopped
+  // run resumes.
+  const std::string journal = out_dir.empty() ? "" : out_dir + (sharded ? ".journal" : ".certificate.journal");
   Studies studies;
+  StudiesDone done = StudiesDone::all;
   try {
-    studies = simulate_studies(problem, ps, o, seed, threads, journal, control);
+    done = simulate_studies(c, o, threads, journal, control, studies);
   } catch (const Interrupted&) {
     if (out_folder)
       out_folder->discard();
     throw;
   }
   CertifyRun run;
-  if (Cluster::world().distributed() && Cluster::world().rank() != 0) {
-    run.worker = true;
+  run.worker = done == StudiesDone::worker;
+  run.part = done == StudiesDone::part_written;
+  if (done != StudiesDone::all) {
+    if (run.part && !journal.empty())
+      std::filesystem::remove(journal);
     return run;
   }
-  const Draws& table = studies.table;
-  const Draws& truths = studies.truths;
-  std::vector<TruthPosterior> posteriors(n_truths);
-  parallel_for(n_truths, threads, [&](std::size_t i) {
-    posteriors[i] = posterior_of_truth(table, truths, i, scales, ps, o.accept, o.adjust, seed);
-    return true;
-  });
-
-  std::ostringstream ecdf, coverage_csv;
-  ecdf << "path,z,difference,lower,upper\n";
-  coverage_csv << "path,level,inside,of,share,low,high\n";
-  const std::vector<stats::BoundedPrior> priors = priors_of(ps);
-  nlohmann::json unknowns = nlohmann::json::array();
-  bool all_calibrated = true;
-  for (std::size_t k = 0; k < d; ++k) {
-    const UnknownSummary summary = summarize_unknown(k, ps, truths, posteriors, priors[k], o.accept, ecdf, coverage_csv);
-    all_calibrated = all_calibrated && summary.calibrated;
-    unknowns.push_back(summary.json);
-  }
-  run.report = certificate_report(o, posteriors, std::move(unknowns), all_calibrated, seed, problem, targets_path);
-  run.ranks_csv = ranks_csv(ps, truths, posteriors);
-  run.ecdf_csv = ecdf.str();
-  run.coverage_csv = coverage_csv.str();
-  if (!out_dir.empty()) {
-    write_file_atomically(out_dir + "/ranks.csv", run.ranks_csv);
-    write_file_atomically(out_dir + "/ecdf.csv", run.ecdf_csv);
-    write_file_atomically(out_dir + "/coverage.csv", run.coverage_csv);
-    write_file_atomically(out_dir + "/certificate.json", run.report.dump(2) + "\n");
-  }
+  run = certify_from(o, c, studies, threads);
+  if (!out_dir.empty())
+    for (const auto& [name, text] : certificate_files(run))
+      write_file_atomically(out_dir + "/" + name, text);
   if (!journal.empty())
     std::filesystem::remove(journal);
   return run;
+}
+
+CertifyRun merge_certificate_parts(const std::vector<Part>& parts) {
+  CertifyOptions o;
+  const nlohmann::json& request = parts.front().header.identity.at("request");
+  visit_request(o, [&](const char* name, auto& value) { request.at(name).get_to(value); });
+  const CertifyProblem c = certify_problem(o);
+  nlohmann::json identity = studies_identity(c, o);
+  identity["request"] = request;
+  if (parts.front().header.identity != identity || parts.front().header.points_total != c.blocks())
+    throw PartError(parts.front().source + ": the scenario, targets or priors file is no longer the one the shards "
+                                           "read (the certificate it names has another identity); run the shards again");
+  const std::vector<std::string> texts = join_parts(parts);
+  Studies studies;
+  for (std::size_t block = 0; block < texts.size(); ++block)
+    add_block(studies, c, block, texts[block]);
+  return certify_from(o, c, studies, thread_count(0));
 }
 
 } // namespace hrcsim::lab

@@ -10,12 +10,14 @@
 #pragma once
 
 #include "lab/job.hpp"
+#include "jobs/parts.hpp"
 #include "jobs/posterior_job.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hrcsim::lab {
@@ -32,6 +34,9 @@ struct CertifyOptions {
   /// logit of the support, Epanechnikov weights): is the sharper posterior still calibrated?
   /// Integer unknowns are never adjusted.
   bool adjust = false;
+  /// "K/N": only this shard's blocks of the table's studies, written to the part file
+  /// posterior.out_dir names (not a folder); `hrcsim merge` of every shard writes the folder.
+  std::string shard;
 };
 
 /// The nominal levels whose coverage is reported.
@@ -43,6 +48,7 @@ struct CertifyRun {
   std::string ecdf_csv;    ///< path, z, difference, lower, upper: the figure's data
   std::string coverage_csv; ///< path, level, inside, of, share, low, high
   bool worker = false;      ///< an MPI worker rank: it simulated studies for rank 0, holds nothing
+  bool part = false;        ///< a shard: its studies went to the part file, nothing else is made
 };
 
 /// OptionError for options out of range; ScenarioError for a bad scenario or priors file;
@@ -52,5 +58,14 @@ struct CertifyRun {
 /// finished block of 1024 journalled to OUT_DIR.certificate.journal, which posterior.resume
 /// continues.
 CertifyRun run_certificate(const CertifyOptions& options, const JobControl& control = {});
+
+/// The folder's four files (name, bytes), as run_certificate writes them.
+std::vector<std::pair<std::string, std::string>> certificate_files(const CertifyRun& run);
+
+/// The request a shard's part carries (every option the bytes depend on), and the certificate
+/// from the parts of every shard: the unsharded run's, once the files the request names still
+/// make the problem the shards simulated (PartError otherwise).
+nlohmann::json certificate_request(const CertifyOptions& options);
+CertifyRun merge_certificate_parts(const std::vector<Part>& parts);
 
 } // namespace hrcsim::lab

@@ -3,6 +3,7 @@
 // mixed up truths and posteriors would cover them about as often as the intervals' width says);
 // regression adjustment sharper; the same bytes on one and two threads; and the options it refuses.
 #include "jobs/certificate.hpp"
+#include "jobs/parts.hpp"
 
 #include "../support/cli.hpp"
 #include "../support/jobs.hpp"
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace hrcsim::lab {
@@ -143,6 +145,55 @@ TEST(Certificate, AStoppedRunResumesFromItsJournalToTheSameBytes) {
   for (const char* file : {"certificate.json", "ranks.csv", "ecdf.csv", "coverage.csv"})
     EXPECT_EQ(hrcsim::testing::slurp(dir + "/stopped/" + file), hrcsim::testing::slurp(dir + "/whole/" + file))
         << file;
+}
+
+// Shards of the table's blocks, merged: the unsharded run's four files; parts whose priors file
+// changed since are refused.
+TEST(Certificate, ShardsMergedAreTheUnshardedFolder) {
+  const std::string dir = hrcsim::testing::fresh_dir("certificate_shards");
+  CertifyOptions o = small_certificate(2);
+  o.truths = 20;
+  o.table = 2100; // three blocks over two shards
+  o.accept = 20;
+  const CertifyRun whole = run_certificate(o);
+  std::vector<std::string> paths;
+  for (const char* shard : {"1/2", "2/2"}) {
+    CertifyOptions part = o;
+    part.shard = shard;
+    part.posterior.out_dir = dir + "/part" + std::string(1, shard[0]) + ".jsonl";
+    const CertifyRun run = run_certificate(part);
+    EXPECT_TRUE(run.part);
+    EXPECT_TRUE(run.ranks_csv.empty());
+    paths.push_back(part.posterior.out_dir);
+  }
+  EXPECT_EQ(read_part(paths[0]).rows.size(), 2u); // blocks 0 and 2
+  EXPECT_EQ(read_part(paths[1]).rows.size(), 1u);
+  std::vector<Part> parts;
+  for (const auto& path : {paths[1], paths[0]}) // in any order
+    parts.push_back(read_part(path));
+  const CertifyRun merged = merge_certificate_parts(parts);
+  EXPECT_EQ(certificate_files(merged), certificate_files(whole));
+  CertifyOptions missing = o;
+  missing.shard = "1/2";
+  EXPECT_THROW(run_certificate(missing), PartError); // a shard needs the part file's path
+
+  // Shards of a scenario file that changes before the merge: refused, not mixed in.
+  const std::string scenario = dir + "/scenario.json";
+  nlohmann::json document = {{"include", {o.posterior.scenario_file}}, {"study", {{"seed", 20161}}}};
+  std::ofstream(scenario) << document.dump();
+  CertifyOptions moved = o;
+  moved.posterior.scenario_file = scenario;
+  moved.shard = "1/1";
+  moved.posterior.out_dir = dir + "/all.jsonl";
+  run_certificate(moved);
+  document["study"]["seed"] = 7;
+  std::ofstream(scenario) << document.dump();
+  try {
+    merge_certificate_parts({read_part(moved.posterior.out_dir)});
+    ADD_FAILURE() << "parts of another scenario were merged";
+  } catch (const PartError& e) {
+    EXPECT_NE(std::string(e.what()).find("is no longer the one the shards read"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Certificate, RefusesOptionsOutOfRange) {

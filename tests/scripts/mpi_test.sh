@@ -155,3 +155,10 @@ for d in cert_np3 cert_resumed; do
   cmp <(grep -v '"commit"' "$work/cert_single/certificate.json") <(grep -v '"commit"' "$work/$d/certificate.json")
 done
 echo "posterior --certify under mpirun -np 3, and resumed under mpirun -np 2 from a one-process journal: identical files"
+# A --certify shard under MPI, merged with one on one process: the unsharded folder.
+"${mpirun[@]}" -np 2 "$mpi_hrcsim" "${certify[@]}" --shard 1/2 --out "$work/cert_p1.jsonl" > /dev/null
+"$plain_hrcsim" "${certify[@]}" --shard 2/2 --out "$work/cert_p2.jsonl" > /dev/null
+"$plain_hrcsim" merge "$work/cert_p1.jsonl" "$work/cert_p2.jsonl" --out "$work/cert_merged" > /dev/null
+for f in ranks.csv ecdf.csv coverage.csv; do cmp "$work/cert_single/$f" "$work/cert_merged/$f"; done
+cmp <(grep -v '"commit"' "$work/cert_single/certificate.json") <(grep -v '"commit"' "$work/cert_merged/certificate.json")
+echo "posterior --certify: a shard under mpirun merged with one on one process: identical folder"
