@@ -329,6 +329,64 @@ private:
   bool header_sent_ = false;
 };
 
+// What a finished point feeds beside its CSV rows, in grid order: the typed table and the raw
+// file, with what is assembled and not yet handed on.
+struct SweepOutputs {
+  const SweepGrid& grid;
+  const std::vector<SweepAxis>& axes;
+  bool posterior;
+  RawRows& raw;
+  PointSink& sink;
+  Table* table; ///< null: no typed table
+  std::map<std::size_t, PointResult> for_table;
+  std::map<std::size_t, std::string> for_raw;
+};
+
+// The sweep as lab::run_farm's work. A unit is one replication of one point, so a few points at
+// many replications still keep every thread busy; its text is the replication's figures, then
+// (--raw) its rows' lines. A point's replications fold in replication order into its rows.
+FarmWork sweep_work(SweepOutputs& out, int reps) {
+  FarmWork work;
+  work.units_per_task = static_cast<std::size_t>(reps);
+  work.compute = [&out](std::size_t point, std::size_t unit) {
+    const int rep = static_cast<int>(unit);
+    const SweepReplication r = out.grid.replicate(point, rep, out.raw.wanted());
+    std::string text = out.grid.text_of(r);
+    if (out.raw.wanted())
+      text += '\n' + RawRows::lines(out.grid.labels(point), rep, r.rows);
+    return text;
+  };
+  work.assemble = [&out](std::size_t point, std::vector<std::string>&& units) {
+    std::vector<SweepReplication> replications;
+    std::string raw_lines;
+    for (const auto& text : units) {
+      const auto newline = text.find('\n');
+      replications.push_back(out.grid.read(text.substr(0, newline)));
+      if (newline != std::string::npos)
+        raw_lines += text.substr(newline + 1);
+    }
+    PointResult p = out.grid.summarize(point, replications);
+    std::string rows = sweep_csv_rows(p, out.posterior);
+    if (out.table)
+      out.for_table.emplace(point, std::move(p));
+    if (out.raw.wanted())
+      out.for_raw.emplace(point, std::move(raw_lines));
+    return rows;
+  };
+  work.in_order = [&out](std::size_t point, const std::string& rows) {
+    out.sink.stream(rows);
+    if (const auto it = out.for_table.find(point); it != out.for_table.end()) {
+      add_sweep_point(*out.table, out.axes, it->second, out.posterior);
+      out.for_table.erase(it);
+    }
+    if (const auto it = out.for_raw.find(point); it != out.for_raw.end()) {
+      out.raw.write(it->second);
+      out.for_raw.erase(it);
+    }
+  };
+  return work;
+}
+
 // The finished points where they go: the part file of a shard, --out, or the stream's tail; and
 // --report. Nothing but the stream's tail for an interrupted sweep, whose points are in the
 // journal: --out is always whole.
@@ -389,48 +447,8 @@ SweepJobResult run_sweep_job(const SweepJobOptions& o, const JobControl& control
 
   RawRows raw(worker ? "" : o.raw, problem.axes);
   PointSink sink(csv_header, csv, o.out.empty() && !cluster.distributed());
-  std::map<std::size_t, PointResult> for_table; // assembled, not yet in the table (grid order)
-  std::map<std::size_t, std::string> for_raw;   // likewise for the raw file
-  FarmWork work;
-  // A unit is one replication of one point, so a few points at many replications still keep
-  // every thread busy; its text is the replication's figures, then (--raw) its rows' lines.
-  work.units_per_task = static_cast<std::size_t>(problem.reps);
-  work.compute = [&](std::size_t point, std::size_t unit) {
-    const int rep = static_cast<int>(unit);
-    const SweepReplication r = grid.replicate(point, rep, raw.wanted());
-    std::string text = grid.text_of(r);
-    if (raw.wanted())
-      text += '\n' + RawRows::lines(grid.labels(point), rep, r.rows);
-    return text;
-  };
-  work.assemble = [&](std::size_t point, std::vector<std::string>&& units) {
-    std::vector<SweepReplication> replications;
-    std::string raw_lines;
-    for (const auto& text : units) {
-      const auto newline = text.find('\n');
-      replications.push_back(grid.read(text.substr(0, newline)));
-      if (newline != std::string::npos)
-        raw_lines += text.substr(newline + 1);
-    }
-    PointResult p = grid.summarize(point, replications);
-    std::string rows = sweep_csv_rows(p, posterior);
-    if (o.table)
-      for_table.emplace(point, std::move(p));
-    if (raw.wanted())
-      for_raw.emplace(point, std::move(raw_lines));
-    return rows;
-  };
-  work.in_order = [&](std::size_t point, const std::string& rows) {
-    sink.stream(rows);
-    if (const auto it = for_table.find(point); it != for_table.end()) {
-      add_sweep_point(result.table, problem.axes, it->second, posterior);
-      for_table.erase(it);
-    }
-    if (const auto it = for_raw.find(point); it != for_raw.end()) {
-      raw.write(it->second);
-      for_raw.erase(it);
-    }
-  };
+  SweepOutputs outputs{grid, problem.axes, posterior, raw, sink, o.table ? &result.table : nullptr, {}, {}};
+  const FarmWork work = sweep_work(outputs, problem.reps);
   // With an output file, finished points go to a journal as they complete, so a killed or
   // interrupted sweep can be resumed.
   const std::string journal_path = o.out.empty() ? "" : o.out + ".journal";

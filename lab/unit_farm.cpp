@@ -44,7 +44,7 @@ UnitFarmRun farm_units(const std::vector<std::size_t>& units, int threads,
 namespace {
 
 // A batch as one text for the broadcast: each unit's length, a colon, its text (texts may hold
-// any byte); a failure as "!CODE MESSAGE".
+// any byte).
 std::string joined(const std::vector<std::string>& texts) {
   std::string all;
   for (const auto& t : texts)
@@ -62,6 +62,17 @@ std::vector<std::string> split(const std::string& all, std::size_t count) {
     at = colon + 1 + size;
   }
   return texts;
+}
+
+// A failure as the broadcast carries it, "!CODE MESSAGE", and thrown again on the ranks that
+// receive it (as RemoteError with that exit code).
+std::string failure_text(int code, const std::string& what) { return "!" + std::to_string(code) + " " + what; }
+
+void throw_if_failure(const std::string& text) {
+  if (text.empty() || text[0] != '!')
+    return;
+  const auto space = text.find(' ');
+  throw RemoteError(std::stoi(text.substr(1, space - 1)), text.substr(space + 1));
 }
 
 } // namespace
@@ -83,13 +94,10 @@ UnitBatch farm_batch(std::size_t count, int threads, const std::function<std::st
     if (!farm_units(units, threads, compute, keep).worker)
       all = joined(batch.texts);
   } catch (const RemoteError& e) {
-    all = "!" + std::to_string(e.code()) + " " + e.what();
+    all = failure_text(e.code(), e.what());
   }
   cluster.broadcast(all);
-  if (!all.empty() && all[0] == '!') {
-    const auto space = all.find(' ');
-    throw RemoteError(std::stoi(all.substr(1, space - 1)), all.substr(space + 1));
-  }
+  throw_if_failure(all);
   batch.texts = split(all, count);
   batch.complete = true;
   return batch;
@@ -106,16 +114,13 @@ std::string made_on_rank_0(const std::function<std::string()>& make) {
       text = "=" + make();
     } catch (const std::exception& e) {
       failure = std::current_exception();
-      text = "!" + std::to_string(exit_code_of(e)) + " rank 0: " + e.what();
+      text = failure_text(exit_code_of(e), std::string("rank 0: ") + e.what());
     }
   }
   cluster.broadcast(text);
   if (failure)
     std::rethrow_exception(failure);
-  if (text.empty() || text[0] == '!') {
-    const auto space = text.find(' ');
-    throw RemoteError(std::stoi(text.substr(1, space - 1)), text.substr(space + 1));
-  }
+  throw_if_failure(text);
   return text.substr(1);
 }
 
