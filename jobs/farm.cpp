@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -181,20 +182,29 @@ FarmRun run_farm(const FarmOptions& o, const FarmWork& work, const JobControl& c
   }
   const std::vector<std::size_t> wanted = o.shard.points(o.tasks);
   run.wanted = wanted.size();
-  run.texts = read_journal(o.journal, o.resume, run.header, control, o.job);
-  run.resumed = run.texts.size();
   std::vector<std::size_t> units; // of the tasks the journal does not hold
-  for (std::size_t task : wanted)
-    if (!run.texts.count(task))
-      for (std::size_t u = 0; u < numbering.units_in(task); ++u)
-        units.push_back(numbering.first_unit(task) + u);
-  Keeper keeper(o, work, numbering, run, wanted, control);
-  keeper.resumed(); // may drop the journal's texts (keep_texts = false): `units` is made first
+  std::optional<Keeper> keeper;
+  try {
+    run.texts = read_journal(o.journal, o.resume, run.header, control, o.job);
+    run.resumed = run.texts.size();
+    for (std::size_t task : wanted)
+      if (!run.texts.count(task))
+        for (std::size_t u = 0; u < numbering.units_in(task); ++u)
+          units.push_back(numbering.first_unit(task) + u);
+    keeper.emplace(o, work, numbering, run, wanted, control);
+    keeper->resumed(); // may drop the journal's texts (keep_texts = false): `units` is made first
+  } catch (...) {
+    // Under mpirun the workers already wait for units: a farm of none lets them go, so a
+    // foreign journal ends the job with its message rather than leaving it hanging.
+    if (Cluster::world().distributed())
+      farm_units({}, o.threads, compute, {});
+    throw;
+  }
   farm_units(
       units, o.threads, compute,
       [&](std::size_t id, std::string text) {
         const auto [task, unit] = numbering.task_and_unit(id);
-        keeper.keep(task, unit, std::move(text));
+        keeper->keep(task, unit, std::move(text));
       },
       control.cancel);
   run.complete = run.kept == run.wanted;

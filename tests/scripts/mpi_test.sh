@@ -162,3 +162,15 @@ echo "posterior --certify under mpirun -np 3, and resumed under mpirun -np 2 fro
 for f in ranks.csv ecdf.csv coverage.csv; do cmp "$work/cert_single/$f" "$work/cert_merged/$f"; done
 cmp <(grep -v '"commit"' "$work/cert_single/certificate.json") <(grep -v '"commit"' "$work/cert_merged/certificate.json")
 echo "posterior --certify: a shard under mpirun merged with one on one process: identical folder"
+# A journal of another run, refused on rank 0 before any unit: the workers are let go and the
+# job ends with the message and exit 2 (it used to hang, every worker waiting for work).
+set +e
+"$plain_hrcsim" sweep --vary timing.interval=50,70,90 --reps 3 --subjects 6 --point --quiet \
+  --out "$work/foreign.csv" --stop-after-units 4 > /dev/null 2>&1
+timeout 120 "${mpirun[@]}" -np 2 "$mpi_hrcsim" sweep --vary timing.interval=50,70,90 --reps 4 --subjects 6 \
+  --point --quiet --out "$work/foreign.csv" --resume > /dev/null 2> "$work/foreign.err"
+code=$?
+set -e
+[ "$code" -eq 2 ] || { echo "a foreign journal under mpirun exited $code, not 2"; cat "$work/foreign.err"; exit 1; }
+grep -q "the journal belongs to a different sweep or shard" "$work/foreign.err"
+echo "a foreign journal under mpirun -np 2: refused with exit 2, no hang"
