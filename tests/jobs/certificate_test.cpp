@@ -124,21 +124,29 @@ TEST(Certificate, AnInterruptedRunLeavesNoFolderItMade) {
 }
 
 // The studies are farmed in blocks of 1024, each journalled once whole: a run stopped inside the
-// second block keeps the first, and resumed writes the uninterrupted run's four files.
+// second block keeps the first, and resumed writes the uninterrupted run's four files. Studies
+// of 6 subjects, so the two blocks cost little under the sanitizers too.
+CertifyOptions two_blocks() {
+  CertifyOptions o = small_certificate(1);
+  o.posterior.overrides = {"study.subjects=6"};
+  o.truths = 20;
+  o.table = 1030; // with the truths, two blocks: 1024 and 26 studies
+  o.accept = 20;
+  return o;
+}
+
 TEST(Certificate, AStoppedRunResumesFromItsJournalToTheSameBytes) {
   const std::string dir = hrcsim::testing::fresh_dir("certificate_resume");
-  CertifyOptions o = small_certificate(1);
-  o.truths = 20;
-  o.table = 2100; // with the truths, three blocks: 1024, 1024, 72 studies
-  o.accept = 20;
+  CertifyOptions o = two_blocks();
   o.posterior.out_dir = dir + "/whole";
   run_certificate(o);
   o.posterior.out_dir = dir + "/stopped";
-  hrcsim::testing::StopAfter stop(1500, 2120);
+  hrcsim::testing::StopAfter stop(1030, 1050); // one thread: block 0 whole, block 1 begun
   EXPECT_THROW(run_certificate(o, stop.control), Interrupted);
   EXPECT_FALSE(std::filesystem::exists(o.posterior.out_dir));
   const std::string journal = o.posterior.out_dir + ".certificate.journal";
   ASSERT_TRUE(std::filesystem::exists(journal));
+  EXPECT_EQ(read_part(journal).rows.size(), 1u);
   o.posterior.resume = true;
   run_certificate(o);
   EXPECT_FALSE(std::filesystem::exists(journal)); // removed once the files are written
@@ -151,10 +159,8 @@ TEST(Certificate, AStoppedRunResumesFromItsJournalToTheSameBytes) {
 // changed since are refused.
 TEST(Certificate, ShardsMergedAreTheUnshardedFolder) {
   const std::string dir = hrcsim::testing::fresh_dir("certificate_shards");
-  CertifyOptions o = small_certificate(2);
-  o.truths = 20;
-  o.table = 2100; // three blocks over two shards
-  o.accept = 20;
+  CertifyOptions o = two_blocks();
+  o.posterior.abc.threads = 2;
   const CertifyRun whole = run_certificate(o);
   std::vector<std::string> paths;
   for (const char* shard : {"1/2", "2/2"}) {
@@ -166,8 +172,8 @@ TEST(Certificate, ShardsMergedAreTheUnshardedFolder) {
     EXPECT_TRUE(run.ranks_csv.empty());
     paths.push_back(part.posterior.out_dir);
   }
-  EXPECT_EQ(read_part(paths[0]).rows.size(), 2u); // blocks 0 and 2
-  EXPECT_EQ(read_part(paths[1]).rows.size(), 1u);
+  EXPECT_EQ(read_part(paths[0]).rows.count(0), 1u); // every second block from the first
+  EXPECT_EQ(read_part(paths[1]).rows.count(1), 1u);
   std::vector<Part> parts;
   for (const auto& path : {paths[1], paths[0]}) // in any order
     parts.push_back(read_part(path));
@@ -182,6 +188,7 @@ TEST(Certificate, ShardsMergedAreTheUnshardedFolder) {
   nlohmann::json document = {{"include", {o.posterior.scenario_file}}, {"study", {{"seed", 20161}}}};
   std::ofstream(scenario) << document.dump();
   CertifyOptions moved = o;
+  moved.table = 200; // one block is enough to be refused
   moved.posterior.scenario_file = scenario;
   moved.shard = "1/1";
   moved.posterior.out_dir = dir + "/all.jsonl";
