@@ -279,16 +279,22 @@ nlohmann::json search_identity(const CalibrationProblem& p) {
 
 // What the farmed tasks share: their journals' place, whether to keep them, and the job's
 // control. Calibration's tasks run one at a time on one process, each over every thread.
+// Progress counts the starts and the profiles as one run (`before` tasks came before a farm's
+// first, of `all`), so the bar does not begin again between them.
 struct CalibrationFarm {
   std::string journal_base; ///< the first of --report and --out; empty: no journal
   bool resume = false;
   const JobControl& control;
+  std::size_t all = 0; ///< the starts, and the profiles when there are any
 
-  FarmRun run(const nlohmann::json& identity, std::size_t tasks, const std::string& suffix,
+  FarmRun run(const nlohmann::json& identity, std::size_t tasks, std::size_t before, const std::string& suffix,
               const std::function<std::string(std::size_t)>& compute) const {
     const std::string journal = journal_base.empty() ? "" : journal_base + suffix;
+    JobControl counted = control;
+    if (control.progress)
+      counted.progress = [this, before](std::size_t done, std::size_t) { control.progress(before + done, all); };
     const FarmRun done = run_farm(FarmOptions{identity, tasks, Shard{}, journal, resume, 1, "calibration"}, compute,
-                                  control);
+                                  counted);
     if (!done.worker && !done.complete)
       throw interrupted_run(done.kept, done.wanted, suffix == ".journal" ? "starts" : "profiles", journal,
                             journal_base);
@@ -312,7 +318,7 @@ struct FarmedFit {
 FarmedFit farmed_fit(const CalibrationProblem& search, const CalibrationProblem& problem, const CalibrationFarm& farm,
                      bool profiles) {
   const std::vector<int> starts = calibration_starts(search);
-  const FarmRun done = farm.run(search_identity(search), starts.size(), ".journal", [&](std::size_t t) {
+  const FarmRun done = farm.run(search_identity(search), starts.size(), 0, ".journal", [&](std::size_t t) {
     return start_fit_text(fit_from_start(search, starts[t]));
   });
   FarmedFit out;
@@ -346,7 +352,8 @@ std::vector<ProfileInterval> farmed_profiles(const CalibrationProblem& problem, 
   identity["fit"] = exact_numbers_text(fit);
   identity["profile_points"] = o.profile_points;
   identity["profile_evaluations"] = o.profile_evaluations;
-  const FarmRun done = farm.run(identity, problem.parameters.size(), ".profiles.journal", [&](std::size_t j) {
+  const FarmRun done = farm.run(identity, problem.parameters.size(), calibration_starts(problem).size(),
+                                ".profiles.journal", [&](std::size_t j) {
     return profile_text(
         profile_of(problem, fitted.fit, j, o.profile_points, o.profile_evaluations, fitted.at_fit));
   });
@@ -385,7 +392,9 @@ CalibrationRun run_calibration(const CalibrateJobOptions& o, const JobControl& c
                            o.inside_posterior,
                            o.inside_posterior == summary_file ? intervals : posterior_intervals_90(o.inside_posterior));
   const bool profiles = o.identifiability && !o.report.empty();
-  const CalibrationFarm farm{o.report.empty() ? o.out : o.report, o.resume, control};
+  const CalibrationFarm farm{o.report.empty() ? o.out : o.report, o.resume, control,
+                             calibration_starts(box ? *box : problem).size() +
+                                 (profiles ? problem.parameters.size() : 0)};
   FarmedFit fitted = farmed_fit(box ? *box : problem, problem, farm, profiles);
   if (fitted.worker) {
     if (profiles)

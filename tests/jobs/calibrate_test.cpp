@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 using namespace hrcsim::lab;
 
@@ -47,7 +49,12 @@ std::string contents(const std::string& path) {
 
 TEST(CalibrateJob, StoppedAtAnyTaskAndResumedWritesTheUninterruptedBytes) {
   const std::string whole_dir = hrcsim::testing::fresh_dir("calibrate_whole");
-  const CalibrationRun whole = run_calibration(small_fit(whole_dir));
+  std::vector<std::pair<std::size_t, std::size_t>> progress;
+  JobControl watched;
+  watched.progress = [&](std::size_t done, std::size_t total) { progress.emplace_back(done, total); };
+  const CalibrationRun whole = run_calibration(small_fit(whole_dir), watched);
+  // The three starts and the two profiles count as one run of five tasks.
+  EXPECT_EQ(progress, (std::vector<std::pair<std::size_t, std::size_t>>{{1, 5}, {2, 5}, {3, 5}, {4, 5}, {5, 5}}));
   ASSERT_TRUE(whole.identifiability.has_value());
   ASSERT_EQ(whole.identifiability->profiles.size(), 2u);
   const std::string fitted = contents(whole_dir + "/fit.json"), report = contents(whole_dir + "/report.json");
