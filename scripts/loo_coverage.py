@@ -70,6 +70,7 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows, started = [], time.time()
     for i in range(1, a.truths + 1):
+        truth_started = time.time()
         seed = a.seed * 1000 + i
         rng = random.Random(seed)
         truth = {p["path"]: draw(p, rng.random()) for p in priors}
@@ -100,8 +101,12 @@ def main():
                          "q05": t["q05"], "q50": t["q50"], "q95": t["q95"],
                          "inside_90": int(t["inside_90"]), "converged": int(t["posterior"]["converged"]),
                          "ess": t["posterior"]["ess"], **{"truth." + p: v for p, v in truth.items()}})
+        now = time.time()
+        # This truth's own time and the run's so far: the second alone read as the first once
+        # overstated a truth's cost several times over.
         print(f"truth {i}/{a.truths}: {sum(t['inside_90'] for t in report['targets'])} of "
-              f"{len(report['targets'])} inside, {time.time() - started:.0f} s", file=sys.stderr)
+              f"{len(report['targets'])} inside, {now - truth_started:.0f} s (this run {now - started:.0f} s)",
+              file=sys.stderr)
 
     write_csv(os.path.join(a.out, "rows.csv"), rows)
     targets = list(dict.fromkeys(r["target"] for r in rows))
