@@ -287,8 +287,8 @@ struct CalibrationFarm {
   const JobControl& control;
   std::size_t all = 0; ///< the starts, and the profiles when there are any
 
-  FarmRun run(const nlohmann::json& identity, std::size_t tasks, std::size_t before, const std::string& suffix,
-              const std::function<std::string(std::size_t)>& compute) const {
+  FarmRun run(const nlohmann::json& identity, std::size_t tasks, std::size_t before, const char* units,
+              const std::string& suffix, const std::function<std::string(std::size_t)>& compute) const {
     const std::string journal = journal_base.empty() ? "" : journal_base + suffix;
     JobControl counted = control;
     if (control.progress)
@@ -296,7 +296,7 @@ struct CalibrationFarm {
     const FarmRun done = run_farm(FarmOptions{identity, tasks, Shard{}, journal, resume, 1, "calibration"}, compute,
                                   counted);
     if (!done.worker && !done.complete)
-      throw interrupted_run(done.kept, done.wanted, suffix == ".journal" ? "starts" : "profiles", journal,
+      throw interrupted_run(done.kept, done.wanted, units, journal,
                             journal_base);
     return done;
   }
@@ -318,7 +318,7 @@ struct FarmedFit {
 FarmedFit farmed_fit(const CalibrationProblem& search, const CalibrationProblem& problem, const CalibrationFarm& farm,
                      bool profiles) {
   const std::vector<int> starts = calibration_starts(search);
-  const FarmRun done = farm.run(search_identity(search), starts.size(), 0, ".journal", [&](std::size_t t) {
+  const FarmRun done = farm.run(search_identity(search), starts.size(), 0, "starts", ".journal", [&](std::size_t t) {
     return start_fit_text(fit_from_start(search, starts[t]));
   });
   FarmedFit out;
@@ -353,7 +353,7 @@ std::vector<ProfileInterval> farmed_profiles(const CalibrationProblem& problem, 
   identity["profile_points"] = o.profile_points;
   identity["profile_evaluations"] = o.profile_evaluations;
   const FarmRun done = farm.run(identity, problem.parameters.size(), calibration_starts(problem).size(),
-                                ".profiles.journal", [&](std::size_t j) {
+                                "profiles", ".profiles.journal", [&](std::size_t j) {
     return profile_text(
         profile_of(problem, fitted.fit, j, o.profile_points, o.profile_evaluations, fitted.at_fit));
   });

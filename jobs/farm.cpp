@@ -24,29 +24,22 @@ public:
   UnitNumbering(const FarmWork& work, std::size_t tasks) : first_{0} {
     if (!work.units_in && work.units_per_task == 0)
       throw std::logic_error("run_farm: a task has at least one unit");
-    if (work.units_in) {
-      for (std::size_t t = 0; t < tasks; ++t) {
-        const std::size_t units = work.units_in(t);
-        if (units == 0)
-          throw std::logic_error("run_farm: a task has at least one unit");
-        first_.push_back(first_.back() + units);
-      }
-    } else {
-      per_task_ = work.units_per_task;
+    for (std::size_t t = 0; t < tasks; ++t) {
+      const std::size_t units = work.units_in ? work.units_in(t) : work.units_per_task;
+      if (units == 0)
+        throw std::logic_error("run_farm: a task has at least one unit");
+      first_.push_back(first_.back() + units);
     }
   }
-  std::size_t units_in(std::size_t task) const { return per_task_ ? per_task_ : first_[task + 1] - first_[task]; }
-  std::size_t first_unit(std::size_t task) const { return per_task_ ? task * per_task_ : first_[task]; }
+  std::size_t units_in(std::size_t task) const { return first_[task + 1] - first_[task]; }
+  std::size_t first_unit(std::size_t task) const { return first_[task]; }
   std::pair<std::size_t, std::size_t> task_and_unit(std::size_t id) const {
-    if (per_task_)
-      return {id / per_task_, id % per_task_};
-    const std::size_t task = static_cast<std::size_t>(std::upper_bound(first_.begin(), first_.end(), id) - first_.begin()) - 1;
+    const auto task = static_cast<std::size_t>(std::upper_bound(first_.begin(), first_.end(), id) - first_.begin()) - 1;
     return {task, id - first_[task]};
   }
 
 private:
-  std::size_t per_task_ = 0;
-  std::vector<std::size_t> first_; // with units_in: task t's units are first_[t] .. first_[t + 1] - 1
+  std::vector<std::size_t> first_; // task t's units are first_[t] .. first_[t + 1] - 1
 };
 
 // Finished units as they arrive, from any thread (farm_units holds its lock around keep): each
